@@ -1,0 +1,268 @@
+"""Compiled right-hand sides, touchdown reset and energy of the hybrid dynamics.
+
+The leg formulas come from :mod:`quadgait._generated` (derived in
+:mod:`quadgait.derive`); this module assembles them for the four legs and
+compiles them with numba.
+
+State layout (internal, 14 entries): positions then velocities,
+
+``s = [x, y, phi, a_LH, a_LF, a_RH, a_RF, dx, dy, dphi, da_LH, da_LF, da_RH, da_RF]``
+
+(see :data:`STATE_NAMES`), and the contact configuration is a length-4 array
+of flags in leg order LH, LF, RH, RF (1 = foot on the ground). The packed
+parameter array ``P`` is :meth:`quadgait.Params.to_array`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from . import _generated as _g
+from .params import Params, as_params
+
+STATE_NAMES = (
+    "x", "y", "phi", "a_LH", "a_LF", "a_RH", "a_RF",
+    "dx", "dy", "dphi", "da_LH", "da_LF", "da_RH", "da_RF",
+)  # fmt: skip
+#: Where ``Z[0:13]`` (MODEL.md layout) sits in the internal state: ``s[ZIDX[i]] = Z[i]``.
+ZIDX = np.array([7, 1, 8, 2, 9, 3, 10, 4, 11, 5, 12, 6, 13], dtype=np.int64)
+
+# Packed parameter layout (Params.to_array).
+_K, _D, _OM2, _J, _L0 = 0, 4, 8, 9, 10
+
+_jit = njit(cache=True)
+stance_force = _jit(_g.stance_force)
+stance_force_d = _jit(_g.stance_force_d)
+swing_acc = _jit(_g.swing_acc)
+swing_acc_d = _jit(_g.swing_acc_d)
+stance_acc = _jit(_g.stance_acc)
+stance_acc_d = _jit(_g.stance_acc_d)
+touchdown_rate = _jit(_g.touchdown_rate)
+touchdown_rate_d = _jit(_g.touchdown_rate_d)
+foot_height = _jit(_g.foot_height)
+foot_height_d = _jit(_g.foot_height_d)
+torso_energy = _jit(_g.torso_energy)
+
+
+@njit(cache=True)
+def _leg_trig(s, i):
+    """``sin`` and ``cos`` of leg ``i``'s absolute angle ``theta = phi + alpha_i``."""
+    th = s[2] + s[3 + i]
+    return math.sin(th), math.cos(th)
+
+
+@njit(cache=True)
+def _legs_trig(s):
+    """``sin`` and ``cos`` of all four absolute leg angles, as tuples (no heap allocation)."""
+    t0, t1, t2, t3 = s[2] + s[3], s[2] + s[4], s[2] + s[5], s[2] + s[6]
+    return (
+        (math.sin(t0), math.sin(t1), math.sin(t2), math.sin(t3)),
+        (math.cos(t0), math.cos(t1), math.cos(t2), math.cos(t3)),
+    )
+
+
+@njit(cache=True)
+def accelerations(s, stance, P, out):
+    """Write the 7 accelerations ``(xdd, ydd, phidd, a_LH'', ...)`` into ``out``.
+
+    Torso (eq. `torso`): ``xdd = sum fx``, ``ydd = sum fy - 1``,
+    ``phidd = sum tau / J`` over the stance legs (``M = g = 1``); then each
+    leg's angular acceleration from the stance constraint (eq. `stance`) or
+    the massless swing equation (eq. `swing`), both driven by the torso's
+    accelerations.
+    """
+    sphi, cphi = math.sin(s[2]), math.cos(s[2])
+    sth, cth = _legs_trig(s)
+    fx = 0.0
+    fy = 0.0
+    tau = 0.0
+    for i in range(4):
+        if stance[i]:
+            _, _, a, b, c = stance_force(s[1], sphi, cphi, sth[i], cth[i], P[_D + i], P[_K + i], P[_L0])
+            fx += a
+            fy += b
+            tau += c
+    xdd = fx
+    ydd = fy - 1.0
+    phidd = tau / P[_J]
+    out[0] = xdd
+    out[1] = ydd
+    out[2] = phidd
+    for i in range(4):
+        if stance[i]:
+            out[3 + i] = stance_acc(
+                s[7], s[1], s[8], sphi, cphi, sth[i], cth[i], s[9], s[10 + i], xdd, ydd, phidd, P[_D + i]
+            )
+        else:
+            out[3 + i] = swing_acc(
+                sphi, cphi, sth[i], cth[i], s[3 + i], s[9], xdd, ydd, phidd, P[_D + i], P[_OM2], P[_L0]
+            )
+
+
+@njit(cache=True)
+def rhs(s, stance, P, ds):
+    """Right-hand side ``ds = f(s)`` of the flow in a fixed contact configuration."""
+    for i in range(7):
+        ds[i] = s[7 + i]
+    accelerations(s, stance, P, ds[7:])
+
+
+@njit(cache=True)
+def accelerations_d(s, stance, P, out, A):
+    """Accelerations (into ``out``, shape (7,)) and their state Jacobian (into ``A``, shape (7, 14)).
+
+    ``A[r, c] = d out[r] / d s[c]``, by the chain rule through the torso's
+    accelerations, which depend on the positions of the stance legs only.
+    """
+    A[:, :] = 0.0
+    sphi, cphi = math.sin(s[2]), math.cos(s[2])
+    sth, cth = _legs_trig(s)
+    fx = 0.0
+    fy = 0.0
+    tau = 0.0
+    for i in range(4):
+        if stance[i]:
+            r = stance_force_d(s[1], sphi, cphi, sth[i], cth[i], P[_D + i], P[_K + i], P[_L0])
+            fx += r[2]
+            fy += r[3]
+            tau += r[4]
+            # partials of (fx, fy, tau) w.r.t. (y, phi, alpha_i): r[11:20]
+            for k in range(3):
+                A[k, 1] += r[11 + 3 * k]
+                A[k, 2] += r[12 + 3 * k]
+                A[k, 3 + i] += r[13 + 3 * k]
+    invJ = 1.0 / P[_J]
+    for c in range(14):
+        A[2, c] *= invJ
+    xdd = fx
+    ydd = fy - 1.0
+    phidd = tau * invJ
+    out[0] = xdd
+    out[1] = ydd
+    out[2] = phidd
+    for i in range(4):
+        row = 3 + i
+        if stance[i]:
+            r = stance_acc_d(
+                s[7], s[1], s[8], sphi, cphi, sth[i], cth[i], s[9], s[10 + i], xdd, ydd, phidd, P[_D + i]
+            )
+            out[row] = r[0]
+            # direct partials w.r.t. dx, y, dy, phi, dphi, alpha, dalpha
+            A[row, 7] += r[1]
+            A[row, 1] += r[2]
+            A[row, 8] += r[3]
+            A[row, 2] += r[4]
+            A[row, 9] += r[5]
+            A[row, 3 + i] += r[6]
+            A[row, 10 + i] += r[7]
+            g0, g1, g2 = r[8], r[9], r[10]
+        else:
+            r = swing_acc_d(
+                sphi, cphi, sth[i], cth[i], s[3 + i], s[9], xdd, ydd, phidd, P[_D + i], P[_OM2], P[_L0]
+            )
+            out[row] = r[0]
+            A[row, 2] += r[1]
+            A[row, 3 + i] += r[2]
+            A[row, 9] += r[3]
+            g0, g1, g2 = r[4], r[5], r[6]
+        # chain rule through the torso accelerations (only position columns 1..6 are nonzero)
+        for c in range(1, 7):
+            A[row, c] += g0 * A[0, c] + g1 * A[1, c] + g2 * A[2, c]
+
+
+@njit(cache=True)
+def touchdown(s, leg, P):
+    """Apply the touchdown reset of ``leg`` to ``s`` in place (eq. `reset`): only its rate jumps."""
+    sth, cth = _leg_trig(s, leg)
+    s[10 + leg] = touchdown_rate(
+        s[7], s[1], s[8], math.sin(s[2]), math.cos(s[2]), sth, cth, s[9], P[_D + leg]
+    )
+
+
+@njit(cache=True)
+def touchdown_d(s, leg, P, G):
+    """Touchdown reset in place, with its Jacobian ``G`` (14, 14) w.r.t. the pre-event state."""
+    sth, cth = _leg_trig(s, leg)
+    r = touchdown_rate_d(s[7], s[1], s[8], math.sin(s[2]), math.cos(s[2]), sth, cth, s[9], P[_D + leg])
+    G[:, :] = 0.0
+    for i in range(14):
+        G[i, i] = 1.0
+    row = 10 + leg
+    G[row, row] = 0.0
+    G[row, 7] = r[1]
+    G[row, 1] = r[2]
+    G[row, 8] = r[3]
+    G[row, 2] = r[4]
+    G[row, 9] = r[5]
+    G[row, 3 + leg] = r[6]
+    s[row] = r[0]
+
+
+@njit(cache=True)
+def leg_height(s, leg, P):
+    """Height of ``leg``'s foot at rest length (the event condition)."""
+    sth, cth = _leg_trig(s, leg)
+    return foot_height(s[1], math.sin(s[2]), math.cos(s[2]), sth, cth, P[_D + leg], P[_L0])
+
+
+@njit(cache=True)
+def leg_height_d(s, leg, P):
+    """:func:`leg_height` and its partials w.r.t. ``(y, phi, alpha_leg)``."""
+    sth, cth = _leg_trig(s, leg)
+    return foot_height_d(s[1], math.sin(s[2]), math.cos(s[2]), sth, cth, P[_D + leg], P[_L0])
+
+
+@njit(cache=True)
+def leg_length_force(s, leg, P):
+    """Length ``l`` and ground reaction force ``(Fx, Fy)`` of a stance leg."""
+    sth, cth = _leg_trig(s, leg)
+    ln, _, fx, fy, _ = stance_force(
+        s[1], math.sin(s[2]), math.cos(s[2]), sth, cth, P[_D + leg], P[_K + leg], P[_L0]
+    )
+    return ln, fx, fy
+
+
+@njit(cache=True)
+def energy_kernel(s, stance, P):
+    """Total energy of one state (eq. `energy`)."""
+    e = torso_energy(s[7], s[8], s[9], s[1], P[_J])
+    for i in range(4):
+        if stance[i]:
+            ln = leg_length_force(s, i, P)[0]
+            e += 0.5 * P[_K + i] * (P[_L0] - ln) ** 2
+    return e
+
+
+def energy(state, contacts, params=None):
+    """Total energy ``E = (dx^2 + dy^2)/2 + J dphi^2/2 + y + sum k_leg (l0 - l)^2 / 2``.
+
+    Parameters
+    ----------
+    state : array_like, shape (14,) or (n, 14)
+        Full state(s) in the layout of :data:`STATE_NAMES`.
+    contacts : array_like of bool, shape (4,) or (n, 4)
+        Which legs (LH, LF, RH, RF) are on the ground; only those store
+        elastic energy (a swinging leg stores none in the ``m -> 0`` limit).
+    params : Params, optional
+
+    Returns
+    -------
+    float or ndarray, shape (n,)
+    """
+    P = as_params(params).to_array()
+    s = np.asarray(state, dtype=float)
+    c = np.asarray(contacts)
+    if s.shape[-1] != 14:
+        raise ValueError(f"state must have 14 entries (layout STATE_NAMES), got shape {s.shape}")
+    if c.shape[-1] != 4:
+        raise ValueError(f"contacts must have 4 flags (LH, LF, RH, RF), got shape {c.shape}")
+    if s.ndim == 1:
+        return float(energy_kernel(s, c.astype(np.int64), P))
+    c = np.broadcast_to(c, s.shape[:-1] + (4,)).astype(np.int64)
+    return np.array([energy_kernel(si, ci, P) for si, ci in zip(s, c)])
+
+
+__all__ = ["STATE_NAMES", "ZIDX", "energy", "Params"]

@@ -1,0 +1,117 @@
+"""Model parameters of the planar quadruped (conventions in MODEL.md).
+
+Everything is dimensionless: total mass ``M = 1``, gravity ``g = 1`` and the
+rest leg length ``l0`` set the units (time in ``sqrt(l0/g)``, speed in
+``sqrt(g*l0)``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+#: Leg order used everywhere in the package: left hind, left front, right hind, right front.
+LEGS = ("LH", "LF", "RH", "RF")
+#: ``True`` for the hind legs (joint at the hip), in :data:`LEGS` order.
+IS_HIND = (True, False, True, False)
+
+
+@dataclass(frozen=True)
+class Params:
+    """Parameters of the quadruped model.
+
+    Parameters
+    ----------
+    k : float
+        Stiffness of ONE leg, in ``M*g/l0`` (default 10). With ``kr = 1`` every
+        leg has stiffness ``k``; in general the hind legs have
+        ``2*k*kr/(1+kr)`` and the front legs ``2*k/(1+kr)``.
+    omega2 : float
+        Squared natural frequency of a swinging leg, ``k_swing/(m*l0**2)``,
+        in ``g/l0`` (default 20). The seed paper calls it ``omega_swing``.
+    J : float
+        Pitch inertia of the torso, in ``M*l0**2`` (default 2).
+    lb : float
+        COM position along the torso: the hip is ``lb*L`` behind the COM and
+        the shoulder ``(1-lb)*L`` ahead of it; ``0 < lb < 1`` (default 0.5).
+    kr : float
+        Hind/front stiffness ratio at constant total stiffness (default 1).
+    L : float
+        Torso length between hip and shoulder, in ``l0`` (default 1).
+    l0 : float
+        Rest leg length (default 1, the unit of length).
+
+    Raises
+    ------
+    ValueError
+        If a field is not a finite number in its allowed range; the message
+        names the field and the range.
+
+    Examples
+    --------
+    >>> Params().leg_stiffness()
+    (10.0, 10.0, 10.0, 10.0)
+    >>> Params(lb=1.5)
+    Traceback (most recent call last):
+    ...
+    ValueError: Params.lb must satisfy 0 < lb < 1, got 1.5
+    """
+
+    k: float = 10.0
+    omega2: float = 20.0
+    J: float = 2.0
+    lb: float = 0.5
+    kr: float = 1.0
+    L: float = 1.0
+    l0: float = 1.0
+
+    def __post_init__(self):
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
+                raise ValueError(f"Params.{f.name} must be a real number, got {v!r}")
+            if not math.isfinite(float(v)):
+                raise ValueError(f"Params.{f.name} must be finite, got {v!r}")
+            object.__setattr__(self, f.name, float(v))
+        for name in ("k", "omega2", "J", "kr", "L", "l0"):
+            if getattr(self, name) <= 0:
+                raise ValueError(f"Params.{name} must be > 0, got {getattr(self, name)!r}")
+        if not 0.0 < self.lb < 1.0:
+            raise ValueError(f"Params.lb must satisfy 0 < lb < 1, got {self.lb!r}")
+
+    def leg_stiffness(self) -> tuple[float, float, float, float]:
+        """Stiffness of each leg in :data:`LEGS` order (hind ``2k kr/(1+kr)``, front ``2k/(1+kr)``)."""
+        kh = 2.0 * self.k * self.kr / (1.0 + self.kr)
+        kf = 2.0 * self.k / (1.0 + self.kr)
+        return tuple(kh if h else kf for h in IS_HIND)
+
+    def joint_offsets(self) -> tuple[float, float, float, float]:
+        """Signed joint position along the torso axis, from the COM, per leg.
+
+        ``-lb*L`` for the hind legs (hip) and ``(1-lb)*L`` for the front legs
+        (shoulder), in :data:`LEGS` order.
+        """
+        return tuple(-self.lb * self.L if h else (1.0 - self.lb) * self.L for h in IS_HIND)
+
+    def to_array(self) -> np.ndarray:
+        """Pack the parameters for the compiled kernels.
+
+        Layout: ``[k_LH, k_LF, k_RH, k_RF, d_LH, d_LF, d_RH, d_RF, omega2, J, l0]``
+        with leg stiffnesses from :meth:`leg_stiffness` and joint offsets from
+        :meth:`joint_offsets`.
+        """
+        return np.array(
+            [*self.leg_stiffness(), *self.joint_offsets(), self.omega2, self.J, self.l0],
+            dtype=np.float64,
+        )
+
+
+def as_params(params) -> Params:
+    """Return ``params`` as :class:`Params` (``None`` means the defaults)."""
+    if params is None:
+        return Params()
+    if isinstance(params, Params):
+        return params
+    raise ValueError(f"params must be a quadgait.Params or None, got {type(params).__name__}")

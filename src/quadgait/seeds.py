@@ -1,0 +1,98 @@
+"""First solutions: hopping in place (closed form) and a pronking gait found from it."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .params import Params, as_params
+from .stride import check_z, jacobian, residual
+
+
+def hopping_period(apex_height: float = 1.2, params=None) -> tuple[float, float, float]:
+    """Closed-form timing of hopping in place: ``(t_fall, t_stance, T)``.
+
+    All legs are vertical and land together at ``y = l0``. Flight is a free
+    fall from the apex; in stance the four springs (total stiffness ``4k``)
+    act as one harmonic oscillator of frequency ``w = sqrt(4k/M)`` about
+    ``y_e = l0 - M g/(4k)``. With ``delta = l0 - y_e`` and touchdown speed
+    ``v = sqrt(2 g (y0 - l0))``, the stance lasts ``2 (pi - atan2(v/w, delta))/w``.
+    Units ``M = g = 1``.
+    """
+    p = as_params(params)
+    h = apex_height - p.l0
+    if not h > 0:
+        raise ValueError(f"apex_height must exceed the leg length l0 = {p.l0}, got {apex_height!r}")
+    k_total = sum(p.leg_stiffness())
+    w = math.sqrt(k_total)
+    delta = 1.0 / k_total
+    v = math.sqrt(2.0 * h)
+    t_fall = math.sqrt(2.0 * h)
+    t_stance = 2.0 * (math.pi - math.atan2(v / w, delta)) / w
+    return t_fall, t_stance, 2.0 * t_fall + t_stance
+
+
+def hopping_in_place(apex_height: float = 1.2, params=None) -> np.ndarray:
+    """The hopping-in-place solution ``Z`` (pronking at zero speed) with the given apex height.
+
+    Requires a torso that does not pitch when all legs push equally:
+    ``lb * kr == 1 - lb`` (true for the defaults), otherwise hopping in
+    place is not a solution and ``ValueError`` is raised.
+    """
+    p = as_params(params)
+    kh, kf = p.leg_stiffness()[:2]
+    if abs(p.lb * kh - (1.0 - p.lb) * kf) > 1e-12 * max(kh, kf):
+        raise ValueError(
+            "hopping in place needs balanced pitch torques, lb*k_hind == (1-lb)*k_front "
+            f"(lb*kr == 1-lb); got lb={p.lb}, kr={p.kr}"
+        )
+    t_fall, t_stance, T = hopping_period(apex_height, p)
+    z = np.zeros(22)
+    z[1] = apex_height
+    z[13:21:2] = t_fall
+    z[14:21:2] = t_fall + t_stance
+    z[21] = T
+    return z
+
+
+def find_pronking(dx: float = 1.0, params=None, z0=None, steps: int = 4) -> np.ndarray:
+    """A pronking solution at apex speed ``dx``, from hopping in place.
+
+    A plain corrector: ``scipy.optimize.least_squares`` on the 22 equations
+    plus ``Z[0] - target = 0`` (the 23rd equation fixes where on the
+    one-parameter family to land), stepping the target speed from the
+    starting point in ``steps`` equal increments. The Jacobian is the exact
+    one of :func:`quadgait.jacobian`. Continuation proper is in the atlas.
+
+    Raises
+    ------
+    RuntimeError
+        If the corrector does not reach ``max |R| <= 1e-10``.
+    """
+    from scipy.optimize import least_squares
+
+    p = as_params(params)
+    z = hopping_in_place(params=p) if z0 is None else check_z(z0).copy()
+    start = z[0]
+    for target in np.linspace(start, dx, steps + 1)[1:]:
+
+        def fun(u, target=target):
+            return np.append(residual(u, p), u[0] - target)
+
+        def jac(u):
+            J = np.zeros((23, 22))
+            J[:22] = jacobian(u, p)
+            J[22, 0] = 1.0
+            return J
+
+        z[0] = target
+        sol = least_squares(fun, z, jac=jac, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15)
+        z = sol.x
+    r = np.abs(residual(z, p)).max()
+    if not r <= 1e-10:
+        raise RuntimeError(f"pronking corrector did not converge at dx={dx}: max|R| = {r:.2e}")
+    return z
+
+
+__all__ = ["find_pronking", "hopping_in_place", "hopping_period"]

@@ -1,0 +1,550 @@
+"""One stride from the apex: the periodic-orbit residual, its exact Jacobian, and simulation.
+
+The unknown vector ``Z`` (22 entries) and the 22 equations follow MODEL.md:
+
+``Z = [dx, y, dy, phi, dphi, a_LH, da_LH, a_LF, da_LF, a_RH, da_RH, a_RF, da_RF,
+td_LH, lo_LH, td_LF, lo_LF, td_RH, lo_RH, td_RF, lo_RF, T]`` at ``x(0) = 0``;
+
+``R[0:13]``  periodicity: state at ``T`` minus state at 0, in the order of ``Z[0:13]``;
+``R[13:21]`` foot height of each leg at its touchdown and lift-off, in the order of ``Z[13:21]``;
+``R[21]``    apex condition ``dy(T)``.
+
+Integration scheme
+------------------
+The stride is cut at the event times (taken modulo ``T``) into intervals of
+fixed contact configuration, and each interval is integrated with the
+explicit 8th-order Dormand-Prince method (DOP853 tableau) with ``n`` equal
+steps that land exactly on the interval's ends. The step rule is
+
+``n = ceil(duration * rate / C_STEP)``, ``rate = omega + |dphi0| + 1`` in flight,
+plus ``|dx0|/l0 + sqrt(sum_stance k_leg * (1 + d_max**2/J))`` with legs in stance,
+
+with ``omega = sqrt(omega2)``, ``dx0 = Z[0]``, ``dphi0 = Z[4]`` and
+:data:`C_STEP` = 0.2: each step resolves a fraction of the fastest time
+scale of the interval (swing oscillation, leg sweep at speed, stance spring,
+pitch). The step count depends on ``Z`` only through these quantities, so the
+discrete stride map is smooth between changes of ``n``; the exact Jacobian is
+the derivative of this discrete map (the variational equations are
+integrated with the same steps), including the event times and ``T``.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from . import _dop853
+from .dynamics import (
+    ZIDX,
+    accelerations,
+    accelerations_d,
+    leg_height,
+    leg_height_d,
+    leg_length_force,
+    rhs,
+    touchdown,
+    touchdown_d,
+)
+from .params import LEGS, as_params
+
+#: Fraction of the fastest time scale resolved by one step (see module docstring).
+C_STEP = 0.2
+#: Names of the 22 entries of ``Z`` (MODEL.md layout).
+Z_NAMES = (
+    "dx", "y", "dy", "phi", "dphi",
+    "a_LH", "da_LH", "a_LF", "da_LF", "a_RH", "da_RH", "a_RF", "da_RF",
+    "td_LH", "lo_LH", "td_LF", "lo_LF", "td_RH", "lo_RH", "td_RF", "lo_RF", "T",
+)  # fmt: skip
+
+_A = np.ascontiguousarray(_dop853.A)
+_B = np.ascontiguousarray(_dop853.B)
+_NS = _dop853.N_STAGES
+
+
+# --------------------------------------------------------------------------- planning
+
+
+@njit(cache=True)
+def _plan(z):
+    """Wrapped event times, their wrap counts, processing order and the contacts at t = 0.
+
+    Event ``e`` (0..7) is leg ``e // 2``'s touchdown (even ``e``) or lift-off (odd).
+    """
+    T = z[21]
+    tau = np.empty(8)
+    nwrap = np.empty(8)
+    for e in range(8):
+        raw = z[13 + e]
+        w = math.floor(raw / T)
+        te = raw - w * T
+        if te >= T:  # rounding: raw just below a multiple of T
+            te -= T
+            w += 1.0
+        if te < 0.0:
+            te = 0.0
+        tau[e] = te
+        nwrap[e] = w
+    order = np.argsort(tau, kind="mergesort")
+    stance0 = np.zeros(4, dtype=np.int64)
+    for i in range(4):
+        if tau[2 * i] > tau[2 * i + 1]:
+            stance0[i] = 1
+    return tau, nwrap, order, stance0
+
+
+@njit(cache=True)
+def _nsteps(dt, stance, z, P, cstep):
+    """Number of equal DOP853 steps for an interval of length ``dt`` (module docstring)."""
+    if dt <= 0.0:
+        return 0
+    rate = math.sqrt(P[8]) + abs(z[4]) + 1.0
+    ks = 0.0
+    dmax = max(abs(P[4]), abs(P[5]))
+    for i in range(4):
+        if stance[i]:
+            ks += P[i]
+    if ks > 0.0:
+        rate += abs(z[0]) / P[10] + math.sqrt(ks * (1.0 + dmax * dmax / P[9]))
+    return max(1, int(math.ceil(dt * rate / cstep)))
+
+
+# --------------------------------------------------------------------------- steps
+
+
+@njit(cache=True)
+def _step(s, h, stance, P, K, tmp):
+    """One DOP853 step of the flow, in place."""
+    for i in range(_NS):
+        for c in range(14):
+            tmp[c] = s[c]
+        for j in range(i):
+            a = h * _A[i, j]
+            if a != 0.0:
+                for c in range(14):
+                    tmp[c] += a * K[j, c]
+        rhs(tmp, stance, P, K[i])
+    for j in range(_NS):
+        b = h * _B[j]
+        if b != 0.0:
+            for c in range(14):
+                s[c] += b * K[j, c]
+
+
+@njit(cache=True)
+def _step_var(s, Phi, h, stance, P, K, KP, tmp, tmpP, Aj):
+    """One DOP853 step of the flow and of its state-transition matrix ``Phi`` (14, 14), in place.
+
+    The stages of ``Phi`` use the Jacobian at the stages of ``s``, so the
+    result is the exact derivative of the discrete step.
+    """
+    for i in range(_NS):
+        for c in range(14):
+            tmp[c] = s[c]
+        for r in range(14):
+            for c in range(14):
+                tmpP[r, c] = Phi[r, c]
+        for j in range(i):
+            a = h * _A[i, j]
+            if a != 0.0:
+                for c in range(14):
+                    tmp[c] += a * K[j, c]
+                for r in range(14):
+                    for c in range(14):
+                        tmpP[r, c] += a * KP[j, r, c]
+        for c in range(7):
+            K[i, c] = tmp[7 + c]
+        accelerations_d(tmp, stance, P, K[i, 7:], Aj)
+        # d/dt Phi = [[0, I], [A_q, A_v]] Phi
+        for r in range(7):
+            for c in range(14):
+                KP[i, r, c] = tmpP[7 + r, c]
+        for r in range(7):
+            for c in range(14):
+                KP[i, 7 + r, c] = 0.0
+            for m in range(1, 14):
+                a = Aj[r, m]
+                if a != 0.0:
+                    for c in range(14):
+                        KP[i, 7 + r, c] += a * tmpP[m, c]
+    for j in range(_NS):
+        b = h * _B[j]
+        if b != 0.0:
+            for c in range(14):
+                s[c] += b * K[j, c]
+            for r in range(14):
+                for c in range(14):
+                    Phi[r, c] += b * KP[j, r, c]
+
+
+# --------------------------------------------------------------------------- stride
+
+
+@njit(cache=True)
+def _left_multiply(M, S, work):
+    """``S <- M @ S`` for ``M`` (14, 14) and ``S`` (14, 22), using ``work`` (>= 14 x 14) as scratch.
+
+    Written out so that the kernels need no BLAS."""
+    ncol = S.shape[1]
+    for c0 in range(0, ncol, 14):
+        c1 = min(ncol, c0 + 14)
+        for r in range(14):
+            for c in range(c0, c1):
+                acc = 0.0
+                for m in range(14):
+                    acc += M[r, m] * S[m, c]
+                work[r, c - c0] = acc
+        for r in range(14):
+            for c in range(c0, c1):
+                S[r, c] = work[r, c - c0]
+
+
+@njit(cache=True)
+def _stride(z, P, want_jac, cstep):
+    """Residual (22,) and, if ``want_jac``, its Jacobian (22, 22) of one stride."""
+    T = z[21]
+    tau, nwrap, order, stance = _plan(z)
+    s = np.zeros(14)
+    for i in range(13):
+        s[ZIDX[i]] = z[i]
+    R = np.zeros(22)
+    Jac = np.zeros((22, 22))
+    K = np.empty((_NS, 14))
+    tmp = np.empty(14)
+    if want_jac:
+        S = np.zeros((14, 22))  # d s / d Z
+        for i in range(13):
+            S[ZIDX[i], i] = 1.0
+        Phi = np.empty((14, 14))
+        KP = np.empty((_NS, 14, 14))
+        tmpP = np.empty((14, 14))
+        Aj = np.empty((7, 14))
+        G = np.empty((14, 14))
+        fm = np.empty(14)
+        fp = np.empty(14)
+        col = np.empty(14)
+    else:
+        S = np.zeros((1, 1))
+        Phi = S
+        KP = np.zeros((1, 1, 1))
+        tmpP = S
+        Aj = S
+        G = S
+        fm = tmp
+        fp = tmp
+        col = tmp
+    t = 0.0
+    for q in range(9):
+        t_next = T if q == 8 else tau[order[q]]
+        dt = t_next - t
+        n = _nsteps(dt, stance, z, P, cstep)
+        if n > 0:
+            h = dt / n
+            if want_jac:
+                Phi[:, :] = 0.0
+                for i in range(14):
+                    Phi[i, i] = 1.0
+                for _ in range(n):
+                    _step_var(s, Phi, h, stance, P, K, KP, tmp, tmpP, Aj)
+                _left_multiply(Phi, S, G)
+            else:
+                for _ in range(n):
+                    _step(s, h, stance, P, K, tmp)
+        t = t_next
+        if q == 8:
+            break
+        e = order[q]
+        leg = e // 2
+        R[13 + e] = leg_height(s, leg, P)
+        if want_jac:
+            gh = leg_height_d(s, leg, P)
+            rhs(s, stance, P, fm)
+            for c in range(22):
+                Jac[13 + e, c] = gh[1] * S[1, c] + gh[2] * S[2, c] + gh[3] * S[3 + leg, c]
+            # moving the event time moves the evaluation point along the pre-event flow
+            Jac[13 + e, 13 + e] += gh[1] * fm[1] + gh[2] * fm[2] + gh[3] * fm[3 + leg]
+        if e % 2 == 0:  # touchdown
+            if want_jac:
+                touchdown_d(s, leg, P, G)
+                stance[leg] = 1
+                rhs(s, stance, P, fp)
+                _left_multiply(G, S, Phi)
+                # d s+ / d tau = G f- - f+
+                for r in range(14):
+                    acc = -fp[r]
+                    for c in range(14):
+                        acc += G[r, c] * fm[c]
+                    col[r] = acc
+                for r in range(14):
+                    S[r, 13 + e] += col[r]
+            else:
+                touchdown(s, leg, P)
+                stance[leg] = 1
+        else:  # lift-off: nothing jumps, the vector field changes
+            stance[leg] = 0
+            if want_jac:
+                rhs(s, stance, P, fp)
+                for r in range(14):
+                    S[r, 13 + e] += fm[r] - fp[r]
+    for i in range(13):
+        R[i] = s[ZIDX[i]] - z[i]
+    R[21] = s[8]
+    if want_jac:
+        rhs(s, stance, P, fp)
+        for r in range(14):
+            S[r, 21] += fp[r]
+        # wrapped event times: tau = raw - nwrap*T, so d tau / d T = -nwrap
+        for e in range(8):
+            if nwrap[e] != 0.0:
+                for r in range(14):
+                    S[r, 21] -= nwrap[e] * S[r, 13 + e]
+                Jac[13 + e, 21] -= nwrap[e] * Jac[13 + e, 13 + e]
+        for i in range(13):
+            for c in range(22):
+                Jac[i, c] = S[ZIDX[i], c]
+            Jac[i, i] -= 1.0
+        for c in range(22):
+            Jac[21, c] = S[8, c]
+    return R, Jac
+
+
+@njit(cache=True)
+def _record(z, P, min_steps, cstep):
+    """States at every step node of a stride (both sides of each event), contacts and times."""
+    T = z[21]
+    tau, nwrap, order, stance = _plan(z)
+    counts = np.zeros(9, dtype=np.int64)
+    st = stance.copy()
+    t = 0.0
+    for q in range(9):
+        t_next = T if q == 8 else tau[order[q]]
+        dt = t_next - t
+        n = _nsteps(dt, st, z, P, cstep)
+        nmin = int(math.ceil(min_steps * dt / T)) if dt > 0.0 else 0
+        counts[q] = max(n, nmin)
+        t = t_next
+        if q < 8:
+            e = order[q]
+            st[e // 2] = 1 if e % 2 == 0 else 0
+    npts = 1 + counts.sum() + 8
+    ts = np.empty(npts)
+    ss = np.empty((npts, 14))
+    cs = np.empty((npts, 4), dtype=np.int64)
+    ev = np.empty((8, 14))
+    s = np.zeros(14)
+    for i in range(13):
+        s[ZIDX[i]] = z[i]
+    K = np.empty((_NS, 14))
+    tmp = np.empty(14)
+    k = 0
+    ts[k] = 0.0
+    ss[k] = s
+    cs[k] = stance
+    k += 1
+    t = 0.0
+    for q in range(9):
+        t_next = T if q == 8 else tau[order[q]]
+        n = counts[q]
+        if n > 0:
+            h = (t_next - t) / n
+            for j in range(n):
+                _step(s, h, stance, P, K, tmp)
+                ts[k] = t + (j + 1) * h
+                ss[k] = s
+                cs[k] = stance
+                k += 1
+        t = t_next
+        if q == 8:
+            break
+        e = order[q]
+        leg = e // 2
+        ev[e] = s
+        if e % 2 == 0:
+            touchdown(s, leg, P)
+            stance[leg] = 1
+        else:
+            stance[leg] = 0
+        ts[k] = t
+        ss[k] = s
+        cs[k] = stance
+        k += 1
+    return ts[:k], ss[:k], cs[:k], ev, tau
+
+
+# --------------------------------------------------------------------------- public API
+
+
+@functools.lru_cache(maxsize=64)
+def _packed(params):
+    arr = params.to_array()
+    arr.setflags(write=False)
+    return arr
+
+
+def check_z(z) -> np.ndarray:
+    """Validate an unknown vector and return it as a float array of shape (22,).
+
+    Raises
+    ------
+    ValueError
+        If ``z`` does not have 22 entries, contains NaN or inf, or its period
+        ``T = z[21]`` is not positive.
+    """
+    try:
+        arr = np.asarray(z, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"Z must be an array of 22 real numbers (layout in MODEL.md): {exc}") from None
+    if arr.shape != (22,):
+        raise ValueError(
+            f"Z must have shape (22,) (dx, y, dy, phi, dphi, 4 legs x (a, da), 8 event times, T); got shape {arr.shape}"
+        )
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        names = ", ".join(Z_NAMES[i] for i in np.flatnonzero(bad))
+        raise ValueError(f"Z must be finite; NaN or inf in: {names}")
+    if arr[21] <= 0.0:
+        raise ValueError(f"the stride period T = Z[21] must be > 0, got {arr[21]!r}")
+    return np.ascontiguousarray(arr)
+
+
+def residual(z, params=None, backend: str = "numba") -> np.ndarray:
+    """The 22 periodic-orbit equations of MODEL.md at ``Z``.
+
+    Parameters
+    ----------
+    z : array_like, shape (22,)
+        Unknowns in MODEL.md's layout (:data:`Z_NAMES`); event times outside
+        ``[0, T)`` are wrapped modulo ``T``.
+    params : Params, optional
+        Model parameters (defaults if omitted).
+    backend : {"numba", "scipy"}
+        ``"numba"``: the compiled fixed-step DOP853 integrator (module
+        docstring). ``"scipy"``: ``scipy.integrate.solve_ivp`` with DOP853 at
+        ``rtol = atol = 1e-12``, the readable reference.
+
+    Returns
+    -------
+    ndarray, shape (22,)
+        Periodicity (13, in the order of ``Z[0:13]``), foot heights at the 8
+        events (in the order of ``Z[13:21]``), and ``dy(T)``.
+
+    Examples
+    --------
+    >>> import quadgait
+    >>> z = quadgait.hopping_in_place(apex_height=1.2)
+    >>> bool(abs(quadgait.residual(z)).max() < 1e-9)
+    True
+    """
+    z = check_z(z)
+    p = as_params(params)
+    if backend == "numba":
+        return _stride(z, _packed(p), False, C_STEP)[0]
+    if backend == "scipy":
+        from .scipy_backend import residual_scipy
+
+        return residual_scipy(z, p)
+    raise ValueError(f"backend must be 'numba' or 'scipy', got {backend!r}")
+
+
+def residual_and_jacobian(z, params=None):
+    """Residual (22,) and exact Jacobian (22, 22) from one integration; see :func:`jacobian`."""
+    z = check_z(z)
+    R, J = _stride(z, _packed(as_params(params)), True, C_STEP)
+    return R, J
+
+
+def jacobian(z, params=None) -> np.ndarray:
+    """Exact Jacobian ``dR/dZ`` of :func:`residual`, shape (22, 22).
+
+    Computed from the variational equations integrated with the stride by
+    the same DOP853 steps (so it is the derivative of the discrete residual),
+    with the jumps of the sensitivities at touchdowns, the derivatives with
+    respect to every event time (``G f- - f+`` at an event) and to ``T``
+    (the flow at the end, and ``-floor(raw/T)`` for wrapped event times).
+    """
+    return residual_and_jacobian(z, params)[1]
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """One simulated stride.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n,)
+        Times; each event appears twice (just before and just after).
+    state : ndarray, shape (n, 14)
+        Full state, layout :data:`quadgait.dynamics.STATE_NAMES`.
+    contacts : ndarray of bool, shape (n, 4)
+        Legs on the ground (LH, LF, RH, RF) after each sample.
+    event_times : ndarray, shape (8,)
+        Event times wrapped into ``[0, T)``, order of ``Z[13:21]``.
+    event_states : ndarray, shape (8, 14)
+        State at each event, before any reset.
+    leg_lengths : ndarray, shape (n, 4)
+        Leg lengths (``l0`` in the air, joint height over ``cos(phi+alpha)`` on the ground).
+    grf : ndarray, shape (n, 4, 2)
+        Ground reaction force ``(Fx, Fy)`` on each foot (zero in the air).
+    foot : ndarray, shape (n, 4, 2)
+        Foot positions ``(x, y)``, where the model puts them (a swinging foot may be below ground).
+    energy : ndarray, shape (n,)
+        Total energy (eq. `energy`).
+    T : float
+        Stride period.
+    """
+
+    t: np.ndarray
+    state: np.ndarray
+    contacts: np.ndarray
+    event_times: np.ndarray
+    event_states: np.ndarray
+    leg_lengths: np.ndarray
+    grf: np.ndarray
+    foot: np.ndarray
+    energy: np.ndarray
+    T: float
+
+
+def simulate(z, params=None, samples: int = 400) -> Trajectory:
+    """Simulate one stride from the apex state in ``Z`` with the event times in ``Z``.
+
+    Parameters
+    ----------
+    z : array_like, shape (22,)
+    params : Params, optional
+    samples : int
+        Minimum number of points over the stride (more where the step rule
+        asks for more); the integration is the same scheme as :func:`residual`.
+    """
+    z = check_z(z)
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1:
+        raise ValueError(f"samples must be a positive integer, got {samples!r}")
+    p = as_params(params)
+    P = _packed(p)
+    t, s, c, ev, tau = _record(z, P, int(samples), C_STEP)
+    n = len(t)
+    lengths = np.full((n, 4), p.l0)
+    grf = np.zeros((n, 4, 2))
+    foot = np.empty((n, 4, 2))
+    from .dynamics import energy_kernel
+
+    en = np.empty(n)
+    for k in range(n):
+        for i in range(4):
+            d = P[4 + i]
+            th = s[k, 2] + s[k, 3 + i]
+            if c[k, i]:
+                ln, fx, fy = leg_length_force(s[k], i, P)
+                lengths[k, i] = ln
+                grf[k, i] = (fx, fy)
+            jx = s[k, 0] + d * math.cos(s[k, 2])
+            jy = s[k, 1] + d * math.sin(s[k, 2])
+            foot[k, i] = (jx + lengths[k, i] * math.sin(th), jy - lengths[k, i] * math.cos(th))
+        en[k] = energy_kernel(s[k], c[k], P)
+    return Trajectory(t, s, c.astype(bool), tau, ev, lengths, grf, foot, en, float(z[21]))
+
+
+__all__ = ["LEGS", "Z_NAMES", "Trajectory", "check_z", "jacobian", "residual", "residual_and_jacobian", "simulate"]
