@@ -50,7 +50,7 @@ def classify(z, tol: float = TD_TOL) -> str:
     hind = _circular_gap(td[0], td[2], T) <= tol
     front = _circular_gap(td[1], td[3], T) <= tol
     if hind and front:
-        if _circular_gap(0.5 * (td[0] + td[2]), 0.5 * (td[1] + td[3]), T) <= tol:
+        if _circular_gap(td[0], td[1], T) <= tol:
             return "PF"
         base = "B"
     elif hind:

@@ -296,18 +296,17 @@ def _stride(z, P, want_jac, cstep):
         rhs(s, stance, P, fp)
         for r in range(14):
             S[r, 21] += fp[r]
-        # wrapped event times: tau = raw - nwrap*T, so d tau / d T = -nwrap
-        for e in range(8):
-            if nwrap[e] != 0.0:
-                for r in range(14):
-                    S[r, 21] -= nwrap[e] * S[r, 13 + e]
-                Jac[13 + e, 21] -= nwrap[e] * Jac[13 + e, 13 + e]
         for i in range(13):
             for c in range(22):
                 Jac[i, c] = S[ZIDX[i], c]
             Jac[i, i] -= 1.0
         for c in range(22):
             Jac[21, c] = S[8, c]
+        # wrapped event times: tau = raw - nwrap*T, so d tau / d T = -nwrap
+        for e in range(8):
+            if nwrap[e] != 0.0:
+                for r in range(22):
+                    Jac[r, 21] -= nwrap[e] * Jac[r, 13 + e]
     return R, Jac
 
 

@@ -1,0 +1,97 @@
+"""Benchmark: compiled stride kernels against the project's plain SciPy backend.
+
+Run with ``make bench`` (or ``python benchmarks/bench_stride.py``). Prints,
+for a set of pronking and bounding-like states across the speed range, the
+median time per residual for both backends, their ratio, the Jacobian's cost
+in residuals, and the time of a warm-cache import plus first call (measured
+in a fresh interpreter). Targets (issue 2): residual >= 100x faster than
+SciPy, Jacobian <= 10 residuals, warm import + first call < 1 s.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+import quadgait as qg
+
+
+def states():
+    """Named test states: pronking solutions and perturbed, bounding-like versions of them."""
+    out = {}
+    z = None
+    for dx in (1.0, 3.0, 5.0):
+        z = qg.find_pronking(dx, z0=z)
+        out[f"pronking dx={dx:g}"] = z
+    rng = np.random.default_rng(7)
+    for name in list(out):
+        zb = out[name].copy()
+        zb[4] = 0.3  # pitching
+        zb[[15, 16, 19, 20]] += 0.08  # front pair lands later than the hind pair
+        zb[5:13] += 0.02 * rng.standard_normal(8)
+        out[name.replace("pronking", "bounding-like")] = zb
+    fast = out["pronking dx=5"].copy()
+    fast[0] = 10.5
+    fast[14:21:2] = fast[13:21:2] + 0.12
+    out["fast stance dx=10.5"] = fast
+    return out
+
+
+def median_time(f, repeat, number=1):
+    ts = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(number):
+            f()
+        ts.append((time.perf_counter() - t0) / number)
+    return float(np.median(ts))
+
+
+def warm_start_time():
+    code = "import time; t=time.perf_counter(); import quadgait as q; q.residual(q.hopping_in_place()); print(time.perf_counter()-t)"
+    subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)  # make sure the cache is warm
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
+    return float(out.stdout.strip())
+
+
+def main():
+    qg.residual_and_jacobian(qg.hopping_in_place())  # compile outside the timings
+    rows = []
+    for name, z in states().items():
+        t_res = median_time(lambda z=z: qg.residual(z), repeat=7, number=20)
+        t_jac = median_time(lambda z=z: qg.jacobian(z), repeat=7, number=5)
+        t_sci = median_time(lambda z=z: qg.residual(z, backend="scipy"), repeat=3)
+        diff = np.abs(qg.residual(z) - qg.residual(z, backend="scipy")).max()
+        rows.append((name, t_res, t_jac, t_sci, diff))
+    warm = warm_start_time()
+    lines = [
+        "| state | residual (us) | Jacobian (us) | Jacobian / residual | SciPy residual (ms) | SciPy / compiled | max diff |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for name, tr, tj, ts, diff in rows:
+        lines.append(
+            f"| {name} | {tr * 1e6:.0f} | {tj * 1e6:.0f} | {tj / tr:.1f} | {ts * 1e3:.1f} | {ts / tr:.0f}x | {diff:.1e} |"
+        )
+    ratios = [ts / tr for _, tr, _, ts, _ in rows]
+    jr = [tj / tr for _, tr, tj, _, _ in rows]
+    lines.append("")
+    lines.append(f"median SciPy/compiled ratio: {np.median(ratios):.0f}x (min {min(ratios):.0f}x; target >= 100x)")
+    lines.append(f"max Jacobian cost: {max(jr):.1f} residuals (target <= 10)")
+    lines.append(f"warm-cache import + first residual: {warm:.2f} s (target < 1 s)")
+    lines.append(
+        f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+        f"numpy {np.__version__}"
+    )
+    print("\n".join(lines))
+    ok = np.median(ratios) >= 100 and max(jr) <= 10 and warm < 1.0
+    print("targets met" if ok else "TARGETS NOT MET")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

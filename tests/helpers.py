@@ -1,0 +1,26 @@
+"""Helpers shared by the tests."""
+
+import numpy as np
+
+
+def mirror(z):
+    """Swap left and right legs in a Z vector (LH <-> RH, LF <-> RF)."""
+    z = np.asarray(z, dtype=float)
+    w = z.copy()
+    # legs at t=0: (a, da) pairs at 5+2i; events (td, lo) at 13+2i
+    for a, b in ((0, 2), (1, 3)):
+        w[5 + 2 * a : 7 + 2 * a], w[5 + 2 * b : 7 + 2 * b] = z[5 + 2 * b : 7 + 2 * b], z[5 + 2 * a : 7 + 2 * a]
+        w[13 + 2 * a : 15 + 2 * a], w[13 + 2 * b : 15 + 2 * b] = (
+            z[13 + 2 * b : 15 + 2 * b],
+            z[13 + 2 * a : 15 + 2 * a],
+        )
+    return w
+
+
+def bounding_like(z, rng, shift=0.08, pitch=0.3, noise=0.02):
+    """A hand-built bounding-like state: the front pair lands later than the hind pair, torso pitching."""
+    w = np.array(z, dtype=float)
+    w[4] = pitch
+    w[[15, 16, 19, 20]] += shift
+    w[5:13] += noise * rng.standard_normal(8)
+    return w
