@@ -1,0 +1,45 @@
+# quadgait: make book | make test | make bench | make codegen | make lint | make clean
+# Every target sets up .venv first (python3 -m venv + the exact pins in requirements.txt).
+
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+JOBS   ?= 2
+
+.PHONY: env book test test-fast bench codegen lint clean
+
+env: $(STAMP)
+
+$(STAMP): requirements.txt pyproject.toml
+	python3 -m venv $(VENV)
+	$(PY) -m pip install --disable-pip-version-check -q -r requirements.txt
+	$(PY) -m pip install --disable-pip-version-check -q --no-deps --no-build-isolation -e .
+	$(PY) -m ipykernel install --sys-prefix --name python3 >/dev/null
+	touch $(STAMP)
+
+# The HTML book in _build/html (warnings are errors; a failing cell's report is in _build/html/reports/).
+book: $(STAMP)
+	$(VENV)/bin/jupyter-book build . -W -n --keep-going
+
+# Every test: unit tests, doctests of the package, and every notebook under nbmake.
+test: $(STAMP)
+	$(PY) -m pytest tests src/quadgait --nbmake notebooks
+
+# Unit tests only, without the notebooks.
+test-fast: $(STAMP)
+	$(PY) -m pytest tests src/quadgait
+
+bench: $(STAMP)
+	$(PY) benchmarks/bench_stride.py
+
+codegen: $(STAMP)
+	$(PY) -m quadgait.codegen
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check src tests benchmarks
+	$(VENV)/bin/ruff format --check src tests benchmarks
+	$(VENV)/bin/codespell src tests benchmarks book README.md
+
+clean:
+	rm -rf _build .pytest_cache .ruff_cache
+	find . -path ./$(VENV) -prune -o -name __pycache__ -type d -print -exec rm -rf {} +

@@ -1,0 +1,3 @@
+# Table of contents (https://jupyterbook.org/en/stable/structure/toc.html)
+format: jb-book
+root: book/intro
