@@ -22,23 +22,19 @@ import quadgait as qg
 
 
 def states():
-    """Named test states: pronking solutions and perturbed, bounding-like versions of them."""
+    """Named test states: pronking solutions across the speed range and bounding-like versions of them."""
     out = {}
     z = None
-    for dx in (1.0, 3.0, 5.0):
+    for dx in (1.0, 3.0, 6.0, 10.5):
         z = qg.find_pronking(dx, z0=z)
         out[f"pronking dx={dx:g}"] = z
     rng = np.random.default_rng(7)
     for name in list(out):
         zb = out[name].copy()
         zb[4] = 0.3  # pitching
-        zb[[15, 16, 19, 20]] += 0.08  # front pair lands later than the hind pair
+        zb[[15, 16, 19, 20]] += 0.05  # front pair lands later than the hind pair
         zb[5:13] += 0.02 * rng.standard_normal(8)
         out[name.replace("pronking", "bounding-like")] = zb
-    fast = out["pronking dx=5"].copy()
-    fast[0] = 10.5
-    fast[14:21:2] = fast[13:21:2] + 0.12
-    out["fast stance dx=10.5"] = fast
     return out
 
 

@@ -16,10 +16,10 @@ def hop():
 
 @pytest.fixture(scope="session")
 def pronking():
-    """Pronking solutions at apex speeds 1, 3 and 5 (found from hopping in place)."""
+    """Pronking solutions at apex speeds 1 to 10.5 (found from hopping in place, one from the other)."""
     out = {}
     z = None
-    for dx in (1.0, 3.0, 5.0):
+    for dx in (1.0, 3.0, 5.0, 7.5, 10.5):
         z = qg.find_pronking(dx, z0=z)
         out[dx] = z
     return out

@@ -103,8 +103,8 @@ def _stance_consistent(z, params):
 def test_energy_conserved_within_each_contact_phase(params, pronking):
     """Any state whose stance feet are at rest, not only solutions: each phase conserves E."""
     rng = np.random.default_rng(3)
-    for i in range(8):
-        z = pronking[(1.0, 3.0, 5.0)[i % 3]].copy()
+    for i in range(10):
+        z = pronking[list(pronking)[i % len(pronking)]].copy()
         z[0] += rng.uniform(-0.5, 0.5)
         z[4] = rng.uniform(-1, 1)
         z[5:13] += 0.05 * rng.standard_normal(8)
@@ -150,27 +150,32 @@ def test_mirror_symmetry_permutes_the_residual(pronking):
     assert np.abs(r - r[perm]).max() > 1e-6  # the test state really is asymmetric
 
 
-def _near_solutions():
+def _near_solutions(pronking):
     rng = np.random.default_rng(11)
-    hop = qg.hopping_in_place(1.2)
-    z = None
-    out = []
-    for dx in (1.0, 4.0):
-        z = qg.find_pronking(dx, z0=z)
-        out.append(z + 1e-3 * rng.standard_normal(22) * (np.arange(22) != 0))
+    out = [qg.hopping_in_place(1.2) + 1e-2 * rng.standard_normal(22)]
+    for z in pronking.values():
+        out.append(z + 1e-3 * rng.standard_normal(22))
         out.append(bounding_like(z, rng))
-    out.append(hop + 1e-2 * rng.standard_normal(22))
-    fast = z.copy()
-    fast[0] = 10.5
-    fast[14:21:2] = fast[13:21:2] + 0.12
-    out.append(fast)
     return out
 
 
-@pytest.mark.parametrize("i", range(6))
-def test_backends_agree(i):
-    z = _near_solutions()[i]
-    assert np.abs(qg.residual(z) - qg.residual(z, backend="scipy")).max() < 1e-10
+def test_backends_agree_across_the_speed_range(pronking):
+    """Compiled fixed-step DOP853 and SciPy's adaptive DOP853 (rtol = atol = 1e-12) agree to 1e-10."""
+    for z in _near_solutions(pronking):
+        assert np.abs(qg.residual(z) - qg.residual(z, backend="scipy")).max() < 1e-10, z[0]
+
+
+def test_step_rule_is_converged_across_the_speed_range(pronking):
+    """Ten times smaller steps change the residual by less than 1e-11, from hopping to apex speed 10.5."""
+    from quadgait import stride
+
+    P = qg.Params().to_array()
+    fine = stride.STEP_RULE.copy()
+    fine[0] /= 10
+    for z in _near_solutions(pronking):
+        coarse = stride._stride(z, P, False, stride.STEP_RULE)[0]
+        ref = stride._stride(z, P, False, fine)[0]
+        assert np.abs(coarse - ref).max() < 1e-11, z[0]
 
 
 def test_event_times_wrap(pronking):

@@ -33,7 +33,7 @@ ZIDX = np.array([7, 1, 8, 2, 9, 3, 10, 4, 11, 5, 12, 6, 13], dtype=np.int64)
 # Packed parameter layout (Params.to_array).
 _K, _D, _OM2, _J, _L0 = 0, 4, 8, 9, 10
 
-_jit = njit(cache=True)
+_jit = njit(cache=True, error_model="numpy")
 stance_force = _jit(_g.stance_force)
 stance_force_d = _jit(_g.stance_force_d)
 swing_acc = _jit(_g.swing_acc)
@@ -47,14 +47,14 @@ foot_height_d = _jit(_g.foot_height_d)
 torso_energy = _jit(_g.torso_energy)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _leg_trig(s, i):
     """``sin`` and ``cos`` of leg ``i``'s absolute angle ``theta = phi + alpha_i``."""
     th = s[2] + s[3 + i]
     return math.sin(th), math.cos(th)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _legs_trig(s):
     """``sin`` and ``cos`` of all four absolute leg angles, as tuples (no heap allocation)."""
     t0, t1, t2, t3 = s[2] + s[3], s[2] + s[4], s[2] + s[5], s[2] + s[6]
@@ -64,7 +64,7 @@ def _legs_trig(s):
     )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def accelerations(s, stance, P, out):
     """Write the 7 accelerations ``(xdd, ydd, phidd, a_LH'', ...)`` into ``out``.
 
@@ -73,7 +73,23 @@ def accelerations(s, stance, P, out):
     leg's angular acceleration from the stance constraint (eq. `stance`) or
     the massless swing equation (eq. `swing`), both driven by the torso's
     accelerations.
+
+    In flight (no leg on the ground) the torso is ballistic (``xdd = phidd =
+    0``, ``ydd = -1``), so the swing equation depends on the angles only
+    through ``cos(alpha)``: it reduces to ``-omega2*alpha + d*dphi**2*cos(alpha)/l0``.
+    The same generated formula is then evaluated with ``phi = 0`` and
+    ``sin(theta) = 0``, which leaves that value unchanged and needs four
+    cosines instead of ten trigonometric calls.
     """
+    if stance[0] + stance[1] + stance[2] + stance[3] == 0:
+        out[0] = 0.0
+        out[1] = -1.0
+        out[2] = 0.0
+        for i in range(4):
+            out[3 + i] = swing_acc(
+                0.0, 1.0, 0.0, math.cos(s[3 + i]), s[3 + i], s[9], 0.0, -1.0, 0.0, P[_D + i], P[_OM2], P[_L0]
+            )
+        return
     sphi, cphi = math.sin(s[2]), math.cos(s[2])
     sth, cth = _legs_trig(s)
     fx = 0.0
@@ -102,7 +118,7 @@ def accelerations(s, stance, P, out):
             )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rhs(s, stance, P, ds):
     """Right-hand side ``ds = f(s)`` of the flow in a fixed contact configuration."""
     for i in range(7):
@@ -110,7 +126,7 @@ def rhs(s, stance, P, ds):
     accelerations(s, stance, P, ds[7:])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def accelerations_d(s, stance, P, out, A):
     """Accelerations (into ``out``, shape (7,)) and their state Jacobian (into ``A``, shape (7, 14)).
 
@@ -173,7 +189,7 @@ def accelerations_d(s, stance, P, out, A):
             A[row, c] += g0 * A[0, c] + g1 * A[1, c] + g2 * A[2, c]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def touchdown(s, leg, P):
     """Apply the touchdown reset of ``leg`` to ``s`` in place (eq. `reset`): only its rate jumps."""
     sth, cth = _leg_trig(s, leg)
@@ -182,7 +198,7 @@ def touchdown(s, leg, P):
     )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def touchdown_d(s, leg, P, G):
     """Touchdown reset in place, with its Jacobian ``G`` (14, 14) w.r.t. the pre-event state."""
     sth, cth = _leg_trig(s, leg)
@@ -201,21 +217,21 @@ def touchdown_d(s, leg, P, G):
     s[row] = r[0]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def leg_height(s, leg, P):
     """Height of ``leg``'s foot at rest length (the event condition)."""
     sth, cth = _leg_trig(s, leg)
     return foot_height(s[1], math.sin(s[2]), math.cos(s[2]), sth, cth, P[_D + leg], P[_L0])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def leg_height_d(s, leg, P):
     """:func:`leg_height` and its partials w.r.t. ``(y, phi, alpha_leg)``."""
     sth, cth = _leg_trig(s, leg)
     return foot_height_d(s[1], math.sin(s[2]), math.cos(s[2]), sth, cth, P[_D + leg], P[_L0])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def leg_length_force(s, leg, P):
     """Length ``l`` and ground reaction force ``(Fx, Fy)`` of a stance leg."""
     sth, cth = _leg_trig(s, leg)
@@ -225,7 +241,7 @@ def leg_length_force(s, leg, P):
     return ln, fx, fy
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def energy_kernel(s, stance, P):
     """Total energy of one state (eq. `energy`)."""
     e = torso_energy(s[7], s[8], s[9], s[1], P[_J])

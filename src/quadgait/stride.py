@@ -16,13 +16,20 @@ fixed contact configuration, and each interval is integrated with the
 explicit 8th-order Dormand-Prince method (DOP853 tableau) with ``n`` equal
 steps that land exactly on the interval's ends. The step rule is
 
-``n = ceil(duration * rate / C_STEP)``, ``rate = omega + |dphi0| + 1`` in flight,
-plus ``|dx0|/l0 + sqrt(sum_stance k_leg * (1 + d_max**2/J))`` with legs in stance,
+``n = ceil(duration * rate / C_STEP)`` with :data:`C_STEP` = 0.3 and
 
-with ``omega = sqrt(omega2)``, ``dx0 = Z[0]``, ``dphi0 = Z[4]`` and
-:data:`C_STEP` = 0.2: each step resolves a fraction of the fastest time
-scale of the interval (swing oscillation, leg sweep at speed, stance spring,
-pitch). The step count depends on ``Z`` only through these quantities, so the
+- in flight: ``rate = omega + |dphi0| + 1 + 0.3*|dx0|``;
+- with legs in stance: ``rate = omega + |dphi0| + 1 + 4*|dx0|/min(y0, l0)
+  + sqrt(sum_stance k_leg * (1 + d_max**2/J))``,
+
+where ``omega = sqrt(omega2)``, ``dx0, y0, dphi0 = Z[0], Z[1], Z[4]`` and
+``d_max`` is the larger joint offset. Each step resolves a fraction of the
+fastest time scale of the interval: the swing oscillation (whose amplitude
+grows with speed), the leg's sweep under a torso moving at ``dx0``, the
+stance springs and pitch. On pronking and perturbed bounding states from
+apex speed 1 to 10.5 this rule is within 2e-12 of a run with ten times
+smaller steps (``benchmarks/bench_stride.py`` prints the difference from
+the SciPy backend). The step count depends on ``Z`` only through these quantities, so the
 discrete stride map is smooth between changes of ``n``; the exact Jacobian is
 the derivative of this discrete map (the variational equations are
 integrated with the same steps), including the event times and ``T``.
@@ -52,7 +59,9 @@ from .dynamics import (
 from .params import LEGS, as_params
 
 #: Fraction of the fastest time scale resolved by one step (see module docstring).
-C_STEP = 0.2
+C_STEP = 0.3
+#: Step rule ``(C_STEP, weight of |dx0|/min(y0, l0) in stance, weight of |dx0| in flight)``.
+STEP_RULE = np.array([C_STEP, 4.0, 0.3])
 #: Names of the 22 entries of ``Z`` (MODEL.md layout).
 Z_NAMES = (
     "dx", "y", "dy", "phi", "dphi",
@@ -68,7 +77,7 @@ _NS = _dop853.N_STAGES
 # --------------------------------------------------------------------------- planning
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _plan(z):
     """Wrapped event times, their wrap counts, processing order and the contacts at t = 0.
 
@@ -96,9 +105,12 @@ def _plan(z):
     return tau, nwrap, order, stance0
 
 
-@njit(cache=True)
-def _nsteps(dt, stance, z, P, cstep):
-    """Number of equal DOP853 steps for an interval of length ``dt`` (module docstring)."""
+@njit(cache=True, error_model="numpy")
+def _nsteps(dt, stance, z, P, rule):
+    """Number of equal DOP853 steps for an interval of length ``dt`` (module docstring).
+
+    ``rule = (c, beta, gamma)``: see :data:`STEP_RULE`.
+    """
     if dt <= 0.0:
         return 0
     rate = math.sqrt(P[8]) + abs(z[4]) + 1.0
@@ -107,15 +119,17 @@ def _nsteps(dt, stance, z, P, cstep):
     for i in range(4):
         if stance[i]:
             ks += P[i]
-    if ks > 0.0:
-        rate += abs(z[0]) / P[10] + math.sqrt(ks * (1.0 + dmax * dmax / P[9]))
-    return max(1, int(math.ceil(dt * rate / cstep)))
+    if ks == 0.0:
+        rate += rule[2] * abs(z[0])
+    else:
+        rate += rule[1] * abs(z[0]) / min(abs(z[1]), P[10]) + math.sqrt(ks * (1.0 + dmax * dmax / P[9]))
+    return max(1, int(math.ceil(dt * rate / rule[0])))
 
 
 # --------------------------------------------------------------------------- steps
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _step(s, h, stance, P, K, tmp):
     """One DOP853 step of the flow, in place."""
     for i in range(_NS):
@@ -134,7 +148,7 @@ def _step(s, h, stance, P, K, tmp):
                 s[c] += b * K[j, c]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _step_var(s, Phi, h, stance, P, K, KP, tmp, tmpP, Aj):
     """One DOP853 step of the flow and of its state-transition matrix ``Phi`` (14, 14), in place.
 
@@ -183,7 +197,7 @@ def _step_var(s, Phi, h, stance, P, K, KP, tmp, tmpP, Aj):
 # --------------------------------------------------------------------------- stride
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _left_multiply(M, S, work):
     """``S <- M @ S`` for ``M`` (14, 14) and ``S`` (14, 22), using ``work`` (>= 14 x 14) as scratch.
 
@@ -202,7 +216,7 @@ def _left_multiply(M, S, work):
                 S[r, c] = work[r, c - c0]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _stride(z, P, want_jac, cstep):
     """Residual (22,) and, if ``want_jac``, its Jacobian (22, 22) of one stride."""
     T = z[21]
@@ -310,7 +324,7 @@ def _stride(z, P, want_jac, cstep):
     return R, Jac
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _record(z, P, min_steps, cstep):
     """States at every step node of a stride (both sides of each event), contacts and times."""
     T = z[21]
@@ -351,7 +365,7 @@ def _record(z, P, min_steps, cstep):
             h = (t_next - t) / n
             for j in range(n):
                 _step(s, h, stance, P, K, tmp)
-                ts[k] = t + (j + 1) * h
+                ts[k] = t_next if j == n - 1 else t + (j + 1) * h
                 ss[k] = s
                 cs[k] = stance
                 k += 1
@@ -440,7 +454,7 @@ def residual(z, params=None, backend: str = "numba") -> np.ndarray:
     z = check_z(z)
     p = as_params(params)
     if backend == "numba":
-        return _stride(z, _packed(p), False, C_STEP)[0]
+        return _stride(z, _packed(p), False, STEP_RULE)[0]
     if backend == "scipy":
         from .scipy_backend import residual_scipy
 
@@ -451,7 +465,7 @@ def residual(z, params=None, backend: str = "numba") -> np.ndarray:
 def residual_and_jacobian(z, params=None):
     """Residual (22,) and exact Jacobian (22, 22) from one integration; see :func:`jacobian`."""
     z = check_z(z)
-    R, J = _stride(z, _packed(as_params(params)), True, C_STEP)
+    R, J = _stride(z, _packed(as_params(params)), True, STEP_RULE)
     return R, J
 
 
@@ -523,7 +537,7 @@ def simulate(z, params=None, samples: int = 400) -> Trajectory:
         raise ValueError(f"samples must be a positive integer, got {samples!r}")
     p = as_params(params)
     P = _packed(p)
-    t, s, c, ev, tau = _record(z, P, int(samples), C_STEP)
+    t, s, c, ev, tau = _record(z, P, int(samples), STEP_RULE)
     n = len(t)
     lengths = np.full((n, 4), p.l0)
     grf = np.zeros((n, 4, 2))
