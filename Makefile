@@ -30,7 +30,7 @@ test-fast: $(STAMP)
 	$(PY) -m pytest tests src/quadgait
 
 bench: $(STAMP)
-	$(PY) benchmarks/bench_stride.py
+	$(PY) benchmarks/bench_stride.py --write
 
 codegen: $(STAMP)
 	$(PY) -m quadgait.codegen

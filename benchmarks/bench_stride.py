@@ -15,6 +15,7 @@ import platform
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -48,44 +49,71 @@ def median_time(f, repeat, number=1):
     return float(np.median(ts))
 
 
+WARM_START = """
+import time
+t0 = time.perf_counter()
+import quadgait as q
+t1 = time.perf_counter()
+q.residual(q.hopping_in_place())
+q.jacobian(q.hopping_in_place())
+t2 = time.perf_counter()
+print(t1 - t0, t2 - t1)
+"""
+
+
 def warm_start_time():
-    code = "import time; t=time.perf_counter(); import quadgait as q; q.residual(q.hopping_in_place()); print(time.perf_counter()-t)"
-    subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)  # make sure the cache is warm
-    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
-    return float(out.stdout.strip())
+    """(import, first residual + Jacobian) seconds in a fresh interpreter with numba's cache warm."""
+    subprocess.run([sys.executable, "-c", WARM_START], check=True, capture_output=True)  # warm the cache
+    out = subprocess.run([sys.executable, "-c", WARM_START], check=True, capture_output=True, text=True)
+    t_import, t_first = (float(v) for v in out.stdout.split())
+    return t_import, t_first
 
 
 def main():
     qg.residual_and_jacobian(qg.hopping_in_place())  # compile outside the timings
     rows = []
     for name, z in states().items():
-        t_res = median_time(lambda z=z: qg.residual(z), repeat=7, number=20)
-        t_jac = median_time(lambda z=z: qg.jacobian(z), repeat=7, number=5)
-        t_sci = median_time(lambda z=z: qg.residual(z, backend="scipy"), repeat=3)
+        t_res = median_time(lambda z=z: qg.residual(z), repeat=15, number=20)
+        t_jac = median_time(lambda z=z: qg.jacobian(z), repeat=15, number=5)
+        t_sci = median_time(lambda z=z: qg.residual(z, backend="scipy"), repeat=5)
         diff = np.abs(qg.residual(z) - qg.residual(z, backend="scipy")).max()
         rows.append((name, t_res, t_jac, t_sci, diff))
-    warm = warm_start_time()
-    lines = [
-        "| state | residual (us) | Jacobian (us) | Jacobian / residual | SciPy residual (ms) | SciPy / compiled | max diff |",
-        "|---|---:|---:|---:|---:|---:|---:|",
-    ]
+    t_import, t_first = warm_start_time()
+    warm = t_import + t_first
+    header = ("state", "residual (us)", "Jacobian (us)", "Jacobian / residual", "SciPy residual (ms)")
+    header += ("SciPy / compiled", "max diff")
+    lines = ["| " + " | ".join(header) + " |", "|---|" + "---:|" * (len(header) - 1)]
     for name, tr, tj, ts, diff in rows:
-        lines.append(
-            f"| {name} | {tr * 1e6:.0f} | {tj * 1e6:.0f} | {tj / tr:.1f} | {ts * 1e3:.1f} | {ts / tr:.0f}x | {diff:.1e} |"
-        )
+        cells = (name, f"{tr * 1e6:.0f}", f"{tj * 1e6:.0f}", f"{tj / tr:.1f}", f"{ts * 1e3:.1f}")
+        cells += (f"{ts / tr:.0f}x", f"{diff:.1e}")
+        lines.append("| " + " | ".join(cells) + " |")
     ratios = [ts / tr for _, tr, _, ts, _ in rows]
     jr = [tj / tr for _, tr, tj, _, _ in rows]
     lines.append("")
     lines.append(f"median SciPy/compiled ratio: {np.median(ratios):.0f}x (min {min(ratios):.0f}x; target >= 100x)")
     lines.append(f"max Jacobian cost: {max(jr):.1f} residuals (target <= 10)")
-    lines.append(f"warm-cache import + first residual: {warm:.2f} s (target < 1 s)")
+    lines.append(
+        f"warm-cache import + first residual and Jacobian: {warm:.2f} s "
+        f"(import {t_import:.2f} s, cached kernels {t_first:.2f} s; target < 1 s)"
+    )
     lines.append(
         f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
         f"numpy {np.__version__}"
     )
-    print("\n".join(lines))
-    ok = np.median(ratios) >= 100 and max(jr) <= 10 and warm < 1.0
-    print("targets met" if ok else "TARGETS NOT MET")
+    ok = np.median(ratios) >= 100 and min(ratios) >= 100 and max(jr) <= 10 and warm < 1.0
+    lines.append("all targets met" if ok else "NOT ALL TARGETS MET (see the lines above)")
+    text = "\n".join(lines)
+    print(text)
+    if "--write" in sys.argv[1:]:
+        path = Path(__file__).with_name("RESULTS.md")
+        body = (
+            "# Stride benchmark: last measured results\n\n"
+            f"Measured {time.strftime('%Y-%m-%d')} with `make bench` "
+            "(`python benchmarks/bench_stride.py --write`).\n\n" + text + "\n"
+        )
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text(body)
+        os.replace(tmp, path)
     return 0
 
 

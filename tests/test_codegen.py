@@ -27,7 +27,12 @@ def test_hash_matches_sources():
 
 
 def _trig_values(phi, alpha):
-    return {"sphi": math.sin(phi), "cphi": math.cos(phi), "sth": math.sin(phi + alpha), "cth": math.cos(phi + alpha)}
+    return {
+        "sphi": math.sin(phi),
+        "cphi": math.cos(phi),
+        "sth": math.sin(phi + alpha),
+        "cth": math.cos(phi + alpha),
+    }
 
 
 @pytest.mark.parametrize("spec", codegen.specs(), ids=lambda s: s[0])

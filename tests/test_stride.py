@@ -4,10 +4,9 @@ import math
 
 import numpy as np
 import pytest
-from helpers import bounding_like, mirror
 
 import quadgait as qg
-
+from helpers import bounding_like, mirror
 
 # ----------------------------------------------------------------- hopping in place
 
@@ -82,7 +81,7 @@ def _segments(tr):
     """Index ranges of the samples between consecutive events (same contacts, no reset)."""
     cut = np.flatnonzero(np.diff(tr.t) == 0.0) + 1
     edges = np.concatenate([[0], cut, [len(tr.t)]])
-    return [(a, b) for a, b in zip(edges[:-1], edges[1:]) if b - a > 1]
+    return [(a, b) for a, b in zip(edges[:-1], edges[1:], strict=True) if b - a > 1]
 
 
 def _stance_consistent(z, params):
@@ -145,7 +144,12 @@ def test_mirror_symmetry_permutes_the_residual(pronking):
     perm = np.arange(22)
     for a, b in ((0, 2), (1, 3)):
         perm[[5 + 2 * a, 6 + 2 * a, 5 + 2 * b, 6 + 2 * b]] = [5 + 2 * b, 6 + 2 * b, 5 + 2 * a, 6 + 2 * a]
-        perm[[13 + 2 * a, 14 + 2 * a, 13 + 2 * b, 14 + 2 * b]] = [13 + 2 * b, 14 + 2 * b, 13 + 2 * a, 14 + 2 * a]
+        perm[[13 + 2 * a, 14 + 2 * a, 13 + 2 * b, 14 + 2 * b]] = [
+            13 + 2 * b,
+            14 + 2 * b,
+            13 + 2 * a,
+            14 + 2 * a,
+        ]
     np.testing.assert_allclose(rm, r[perm], atol=1e-13)
     assert np.abs(r - r[perm]).max() > 1e-6  # the test state really is asymmetric
 
@@ -259,7 +263,7 @@ def test_simulate_contents(pronking):
     assert n >= 250
     assert tr.state.shape == (n, 14) and tr.contacts.shape == (n, 4) and tr.grf.shape == (n, 4, 2)
     assert np.all(np.diff(tr.t) >= 0) and tr.t[0] == 0 and tr.t[-1] == pytest.approx(z[21])
-    np.testing.assert_allclose(tr.state[0, 1:], tr.state[-1, 1:][np.argsort(np.argsort(range(13)))], atol=1e-9)
+    np.testing.assert_allclose(tr.state[0, 1:], tr.state[-1, 1:], atol=1e-9)  # periodic (not x)
     # stance feet are on the ground, legs shorter than rest, forces push up
     on = tr.contacts
     assert np.abs(tr.foot[..., 1][on]).max() < 1e-9

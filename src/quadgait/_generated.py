@@ -2,13 +2,13 @@
 
 Generator: python -m quadgait.codegen (src/quadgait/codegen.py)
 SymPy version: 1.14.0
-Derivation hash (sha256 of derive.py, codegen.py, params.py): 7ca0af57149be5b32a29fb94ae6be1f81d92958747ee3e4a8a5bff6ce9a133fd
+Derivation hash (sha256 of derive.py, codegen.py, params.py): e63735b7d2c7b659f91218b6676a9636ee88d268f62bd82aebc1d466eafc2097
 """
 
 import math
 
 SYMPY_VERSION = '1.14.0'
-DERIVATION_HASH = '7ca0af57149be5b32a29fb94ae6be1f81d92958747ee3e4a8a5bff6ce9a133fd'
+DERIVATION_HASH = 'e63735b7d2c7b659f91218b6676a9636ee88d268f62bd82aebc1d466eafc2097'
 
 
 def stance_force(y, sphi, cphi, sth, cth, d, k_leg, l0):

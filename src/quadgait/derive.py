@@ -52,9 +52,7 @@ def joint_position(offset=d) -> sp.Matrix:
 
 def foot_position(offset=d, angle=alpha, length=l0) -> sp.Matrix:
     """Foot position of a leg of the given length: ``joint + l*(sin(phi+a), -cos(phi+a))``."""
-    return joint_position(offset) + length * sp.Matrix(
-        [sp.sin(phi + angle), -sp.cos(phi + angle)]
-    )
+    return joint_position(offset) + length * sp.Matrix([sp.sin(phi + angle), -sp.cos(phi + angle)])
 
 
 def lagrangian(legs: dict | None = None) -> sp.Expr:

@@ -162,9 +162,7 @@ def accelerations_d(s, stance, P, out, A):
     for i in range(4):
         row = 3 + i
         if stance[i]:
-            r = stance_acc_d(
-                s[7], s[1], s[8], sphi, cphi, sth[i], cth[i], s[9], s[10 + i], xdd, ydd, phidd, P[_D + i]
-            )
+            r = stance_acc_d(s[7], s[1], s[8], sphi, cphi, sth[i], cth[i], s[9], s[10 + i], xdd, ydd, phidd, P[_D + i])
             out[row] = r[0]
             # direct partials w.r.t. dx, y, dy, phi, dphi, alpha, dalpha
             A[row, 7] += r[1]
@@ -176,9 +174,7 @@ def accelerations_d(s, stance, P, out, A):
             A[row, 10 + i] += r[7]
             g0, g1, g2 = r[8], r[9], r[10]
         else:
-            r = swing_acc_d(
-                sphi, cphi, sth[i], cth[i], s[3 + i], s[9], xdd, ydd, phidd, P[_D + i], P[_OM2], P[_L0]
-            )
+            r = swing_acc_d(sphi, cphi, sth[i], cth[i], s[3 + i], s[9], xdd, ydd, phidd, P[_D + i], P[_OM2], P[_L0])
             out[row] = r[0]
             A[row, 2] += r[1]
             A[row, 3 + i] += r[2]
@@ -193,9 +189,7 @@ def accelerations_d(s, stance, P, out, A):
 def touchdown(s, leg, P):
     """Apply the touchdown reset of ``leg`` to ``s`` in place (eq. `reset`): only its rate jumps."""
     sth, cth = _leg_trig(s, leg)
-    s[10 + leg] = touchdown_rate(
-        s[7], s[1], s[8], math.sin(s[2]), math.cos(s[2]), sth, cth, s[9], P[_D + leg]
-    )
+    s[10 + leg] = touchdown_rate(s[7], s[1], s[8], math.sin(s[2]), math.cos(s[2]), sth, cth, s[9], P[_D + leg])
 
 
 @njit(cache=True, error_model="numpy")
@@ -235,9 +229,7 @@ def leg_height_d(s, leg, P):
 def leg_length_force(s, leg, P):
     """Length ``l`` and ground reaction force ``(Fx, Fy)`` of a stance leg."""
     sth, cth = _leg_trig(s, leg)
-    ln, _, fx, fy, _ = stance_force(
-        s[1], math.sin(s[2]), math.cos(s[2]), sth, cth, P[_D + leg], P[_K + leg], P[_L0]
-    )
+    ln, _, fx, fy, _ = stance_force(s[1], math.sin(s[2]), math.cos(s[2]), sth, cth, P[_D + leg], P[_K + leg], P[_L0])
     return ln, fx, fy
 
 
@@ -278,7 +270,7 @@ def energy(state, contacts, params=None):
     if s.ndim == 1:
         return float(energy_kernel(s, c.astype(np.int64), P))
     c = np.broadcast_to(c, s.shape[:-1] + (4,)).astype(np.int64)
-    return np.array([energy_kernel(si, ci, P) for si, ci in zip(s, c)])
+    return np.array([energy_kernel(si, ci, P) for si, ci in zip(s, c, strict=True)])
 
 
 __all__ = ["STATE_NAMES", "ZIDX", "energy", "Params"]

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from .stride import check_z
 
 #: The nine gait families of the model.

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .params import Params, as_params
+from .params import as_params
 from .stride import check_z, jacobian, residual
 
 

@@ -16,9 +16,9 @@ fixed contact configuration, and each interval is integrated with the
 explicit 8th-order Dormand-Prince method (DOP853 tableau) with ``n`` equal
 steps that land exactly on the interval's ends. The step rule is
 
-``n = ceil(duration * rate / C_STEP)`` with :data:`C_STEP` = 0.3 and
+``n = ceil(duration * rate / C_STEP)`` with :data:`C_STEP` = 0.35 and
 
-- in flight: ``rate = omega + |dphi0| + 1 + 0.3*|dx0|``;
+- in flight: ``rate = omega + |dphi0| + 1 + 0.4*|dx0|``;
 - with legs in stance: ``rate = omega + |dphi0| + 1 + 4*|dx0|/min(y0, l0)
   + sqrt(sum_stance k_leg * (1 + d_max**2/J))``,
 
@@ -27,7 +27,7 @@ where ``omega = sqrt(omega2)``, ``dx0, y0, dphi0 = Z[0], Z[1], Z[4]`` and
 fastest time scale of the interval: the swing oscillation (whose amplitude
 grows with speed), the leg's sweep under a torso moving at ``dx0``, the
 stance springs and pitch. On pronking and perturbed bounding states from
-apex speed 1 to 10.5 this rule is within 2e-12 of a run with ten times
+apex speed 1 to 10.5 this rule is within 3e-12 of a run with ten times
 smaller steps (``benchmarks/bench_stride.py`` prints the difference from
 the SciPy backend). The step count depends on ``Z`` only through these quantities, so the
 discrete stride map is smooth between changes of ``n``; the exact Jacobian is
@@ -47,7 +47,6 @@ from numba import njit
 from . import _dop853
 from .dynamics import (
     ZIDX,
-    accelerations,
     accelerations_d,
     leg_height,
     leg_height_d,
@@ -59,9 +58,9 @@ from .dynamics import (
 from .params import LEGS, as_params
 
 #: Fraction of the fastest time scale resolved by one step (see module docstring).
-C_STEP = 0.3
+C_STEP = 0.35
 #: Step rule ``(C_STEP, weight of |dx0|/min(y0, l0) in stance, weight of |dx0| in flight)``.
-STEP_RULE = np.array([C_STEP, 4.0, 0.3])
+STEP_RULE = np.array([C_STEP, 4.0, 0.4])
 #: Names of the 22 entries of ``Z`` (MODEL.md layout).
 Z_NAMES = (
     "dx", "y", "dy", "phi", "dphi",
@@ -560,4 +559,13 @@ def simulate(z, params=None, samples: int = 400) -> Trajectory:
     return Trajectory(t, s, c.astype(bool), tau, ev, lengths, grf, foot, en, float(z[21]))
 
 
-__all__ = ["LEGS", "Z_NAMES", "Trajectory", "check_z", "jacobian", "residual", "residual_and_jacobian", "simulate"]
+__all__ = [
+    "LEGS",
+    "Z_NAMES",
+    "Trajectory",
+    "check_z",
+    "jacobian",
+    "residual",
+    "residual_and_jacobian",
+    "simulate",
+]
