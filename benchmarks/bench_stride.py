@@ -39,6 +39,16 @@ def states():
     return out
 
 
+def cpu_model():
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown CPU"
+
+
 def median_time(f, repeat, number=1):
     ts = []
     for _ in range(repeat):
@@ -97,8 +107,8 @@ def main():
         f"(import {t_import:.2f} s, cached kernels {t_first:.2f} s; target < 1 s)"
     )
     lines.append(
-        f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-        f"numpy {np.__version__}"
+        f"machine: {cpu_model()}, {platform.machine()}, {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}, numpy {np.__version__}"
     )
     ok = np.median(ratios) >= 100 and min(ratios) >= 100 and max(jr) <= 10 and warm < 1.0
     lines.append("all targets met" if ok else "NOT ALL TARGETS MET (see the lines above)")

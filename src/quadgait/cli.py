@@ -1,0 +1,105 @@
+"""Command line: ``python -m quadgait ...`` (or the ``quadgait`` script).
+
+Commands
+--------
+``info``
+    Version, parameters and the layout of ``Z``.
+``pronking --dx DX [--out FILE.npy]``
+    Find a pronking gait at apex speed ``DX`` from hopping in place; print
+    its unknowns and residual, optionally save ``Z`` (atomically).
+``residual FILE.npy``
+    Residual of a saved ``Z`` (a ``.npy`` file holding 22 numbers).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .params import Params
+from .stride import Z_NAMES, check_z, residual
+
+
+def _finite_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not np.isfinite(v):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return v
+
+
+def _load_z(path: str) -> np.ndarray:
+    p = Path(path)
+    if p.suffix != ".npy":
+        raise ValueError(f"{path}: expected a .npy file holding Z (22 numbers)")
+    try:
+        arr = np.load(p, allow_pickle=False)
+    except FileNotFoundError:
+        raise ValueError(f"{path}: no such file") from None
+    except (ValueError, OSError) as exc:
+        raise ValueError(f"{path}: not a readable .npy array ({exc})") from None
+    return check_z(arr)
+
+
+def _save_z(path: str, z: np.ndarray) -> None:
+    p = Path(path)
+    if p.suffix != ".npy":
+        raise ValueError(f"--out {path}: the file name must end in .npy")
+    tmp = p.with_name(p.name + ".tmp.npy")
+    np.save(tmp, z, allow_pickle=False)
+    os.replace(tmp, p)
+
+
+def _print_z(z: np.ndarray) -> None:
+    for name, v in zip(Z_NAMES, z, strict=True):
+        print(f"  {name:>6} = {v: .12f}")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="quadgait", description=__doc__.split("\n")[0])
+    parser.add_argument("--version", action="version", version=f"quadgait {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    sub.add_parser("info", help="version, parameters and the layout of Z")
+    p_pronk = sub.add_parser("pronking", help="find a pronking gait at a given apex speed")
+    p_pronk.add_argument("--dx", type=_finite_float, default=1.0, help="apex forward speed (default 1)")
+    p_pronk.add_argument("--out", help="save Z to this .npy file")
+    p_res = sub.add_parser("residual", help="residual of a saved Z")
+    p_res.add_argument("file", help=".npy file holding Z (22 numbers)")
+    args = parser.parse_args(argv)
+    try:
+        if args.command == "info":
+            print(f"quadgait {__version__}")
+            print(f"default parameters: {Params()}")
+            print("Z layout: " + ", ".join(f"{i}:{n}" for i, n in enumerate(Z_NAMES)))
+        elif args.command == "pronking":
+            from .seeds import find_pronking
+
+            if args.out and Path(args.out).suffix != ".npy":
+                raise ValueError(f"--out {args.out}: the file name must end in .npy")
+            z = find_pronking(args.dx)
+            print(f"pronking at dx = {args.dx:g}: max |R| = {np.abs(residual(z)).max():.2e}")
+            _print_z(z)
+            if args.out:
+                _save_z(args.out, z)
+                print(f"saved to {args.out}")
+        elif args.command == "residual":
+            z = _load_z(args.file)
+            r = residual(z)
+            print(f"max |R| = {np.abs(r).max():.3e}")
+            for i, v in enumerate(r):
+                print(f"  R[{i:2d}] = {v: .3e}")
+    except (ValueError, RuntimeError) as exc:
+        print(f"quadgait {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,34 @@
+import numpy as np
+import pytest
+
+from quadgait.cli import main
+
+
+def test_info(capsys):
+    assert main(["info"]) == 0
+    assert "td_LH" in capsys.readouterr().out
+
+
+def test_pronking_saves_and_residual_reads(tmp_path, capsys):
+    out = tmp_path / "z.npy"
+    assert main(["pronking", "--dx", "0.5", "--out", str(out)]) == 0
+    z = np.load(out)
+    assert z.shape == (22,) and z[0] == pytest.approx(0.5)
+    assert main(["residual", str(out)]) == 0
+    assert "max |R|" in capsys.readouterr().out
+
+
+def test_bad_arguments(tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        main(["pronking", "--dx", "fast"])
+    assert "expected a number" in capsys.readouterr().err
+    bad = tmp_path / "bad.npy"
+    np.save(bad, np.zeros(5))
+    assert main(["residual", str(bad)]) == 2
+    assert "shape (22,)" in capsys.readouterr().err
+    junk = tmp_path / "junk.npy"
+    junk.write_bytes(b"not an array")
+    assert main(["residual", str(junk)]) == 2
+    assert "not a readable" in capsys.readouterr().err
+    assert main(["residual", str(tmp_path / "missing.npy")]) == 2
+    assert main(["pronking", "--out", str(tmp_path / "z.txt")]) == 2
