@@ -1,0 +1,540 @@
+"""The gait atlas: every family from hopping in place, found automatically.
+
+:func:`build_atlas` does, with no input but the parameters:
+
+1. **Hopping in place** (closed form, :func:`quadgait.hopping_in_place` at
+   apex height 1.2) is continued to lower apex heights inside the fully
+   symmetric subspace until the first branch point; there forward pronking
+   branches off.
+2. **Pronking** (``PF``) is continued in the sense of increasing apex speed
+   up to ``max_speed``, recording its branch points.
+3. **Switching and recursion**, level by level: at every simple branch point
+   of a branch of the previous level the new branch is followed
+   (:func:`quadgait.branching.switch`). At the multiple point on pronking
+   only the symmetric (bounding) direction is taken, in both senses
+   (``BG`` and ``BE``); see :mod:`quadgait.branching`. A symmetry-breaking
+   switch is followed in one sense: the other is its image under the pair
+   exchange that the switch breaks (for a half-bound, the left/right
+   mirror), the same family.
+4. A new branch ends when it reaches a junction already known (for example
+   the half-bounds, which run from a bounding branch back to the multiple
+   point on pronking), comes back to a more symmetric family, leaves the
+   speed range or uses up its point budget. A switch at a junction that an
+   earlier branch has reached, or whose branch reproduces an earlier one, is
+   not repeated.
+5. Every point is **classified** (:func:`quadgait.classify`) and the branches
+   are split into the nine labelled families.
+
+Every stored point was accepted by the corrector at ``max |R| <= 1e-10`` and
+is checked again (``<= 1e-9``) when the atlas is assembled.
+
+File format (``.npz``, no pickle): one float array ``(n, 22)`` per family
+label, points in branch order (``segments_<label>`` gives the ``[start,
+stop)`` rows of each branch piece); ``hopping`` (the hopping-in-place
+points); ``junction_labels`` ``(m, 2)`` strings (parent, child);
+``junction_names`` ``(m,)`` (the paper's letters A to G where they apply);
+``junction_kinds`` ``(m,)`` (``"switch"``: a new family branches off;
+``"end"``: a family ends on a known junction); ``junction_z`` ``(m, 22)``;
+``params`` (the seven parameters in :class:`quadgait.Params` order);
+``version``.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .branching import GaitProblem, images, switch, switch_direction
+from .continuation import Branch, ContinuationOptions, continuation
+from .gaits import FAMILIES
+from .params import Params, as_params
+from .seeds import hopping_in_place
+from .stride import residual
+
+#: The junctions of the seed paper, apex speeds read off its figures (rounded).
+PAPER_JUNCTIONS = {
+    "A": ("PF", "BG/BE", 4.4),
+    "B": ("BG", "HG", 4.6),
+    "C": ("BE", "HE", 6.1),
+    "D": ("BG", "FG", 5.7),
+    "E": ("BE", "FE", 4.8),
+    "F": ("FG", "GG", 6.0),
+    "G": ("HE", "GE", 6.2),
+}
+_NAMES = {("P", "B"): "A", ("BG", "H"): "B", ("BE", "H"): "C", ("BG", "F"): "D", ("BE", "F"): "E"}
+_NAMES.update({("F", "G"): "F", ("H", "G"): "G"})
+#: Tolerance (in ``Z``) under which two junctions are the same point.
+SAME_POINT = 1e-4
+#: Branch points located less precisely than this (near the multiple point) are not switched.
+LOCATED = 1e-5
+_VERSION_KEY = "version"
+
+
+def default_options(max_speed: float = 10.0) -> ContinuationOptions:
+    """Continuation options used by the atlas."""
+    return ContinuationOptions(step=0.05, step_max=0.25, max_points=500, speed_max=max_speed)
+
+
+@dataclass
+class Junction:
+    """A point where two families meet."""
+
+    parent: str
+    child: str
+    kind: str
+    z: np.ndarray
+    name: str = ""
+
+
+@dataclass
+class Atlas:
+    """All gait families and their junctions (see the module docstring for the file format).
+
+    Attributes
+    ----------
+    families : dict
+        ``label -> ndarray (n, 22)``, for the labels of :data:`quadgait.gaits.FAMILIES` found.
+    segments : dict
+        ``label -> ndarray (k, 2)``: row ranges of each branch piece in ``families[label]``.
+    hopping : ndarray (n, 22)
+        Hopping-in-place points from apex height 1.2 down to where pronking branches off.
+    junctions : list of Junction
+    params : Params
+    version : str
+    branches : list of Branch
+        The continued branches (not saved to file).
+    seconds : float
+        Time to build (not saved).
+    """
+
+    families: dict
+    segments: dict
+    hopping: np.ndarray
+    junctions: list
+    params: Params
+    version: str = __version__
+    branches: list = field(default_factory=list)
+    seconds: float = 0.0
+
+    @property
+    def junction_labels(self) -> np.ndarray:
+        return np.array([[j.parent, j.child] for j in self.junctions], dtype=str).reshape(-1, 2)
+
+    @property
+    def junction_z(self) -> np.ndarray:
+        return np.array([j.z for j in self.junctions], dtype=float).reshape(-1, 22)
+
+    def n_points(self) -> int:
+        return sum(len(v) for v in self.families.values())
+
+    def summary(self) -> str:
+        """A printable summary: families with point counts and speed ranges, then the junction table."""
+        lines = [f"quadgait atlas ({self.version}), {self.n_points()} points, {self.params}"]
+        lines.append(f"{'family':<7}{'points':>7}{'dx min':>9}{'dx max':>9}")
+        for lab in FAMILIES:
+            if lab in self.families:
+                pts = self.families[lab]
+                lines.append(f"{lab:<7}{len(pts):>7}{pts[:, 0].min():>9.3f}{pts[:, 0].max():>9.3f}")
+            else:
+                lines.append(f"{lab:<7}{0:>7}{'-':>9}{'-':>9}")
+        lines.append("")
+        lines.append(f"{'junction':<9}{'kind':<8}{'families':<12}{'dx':>9}{'dphi':>9}{'paper dx':>10}")
+        for j in self.junctions:
+            paper = f"{PAPER_JUNCTIONS[j.name][2]:.1f}" if j.name in PAPER_JUNCTIONS else ""
+            fam = f"{j.parent}-{j.child}"
+            lines.append(f"{j.name or '-':<9}{j.kind:<8}{fam:<12}{j.z[0]:>9.4f}{j.z[4]:>9.4f}{paper:>10}")
+        return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------- building
+
+
+def _first_own_label(branch: Branch, symmetry: str) -> str:
+    from .branching import symmetry_of_label
+
+    for lab in branch.labels:
+        if symmetry_of_label(lab) == symmetry and lab != "PF":
+            return lab
+    return branch.labels[-1]
+
+
+def _label_at(branch: Branch, index: int) -> str:
+    return branch.labels[min(index, len(branch.labels) - 1)]
+
+
+def _near(z, points, tol=SAME_POINT) -> bool:
+    return any(np.linalg.norm(w - p) < tol for p in points for w in images(z))
+
+
+def _run_switch(task):
+    """Worker: follow one switch (picklable arguments, for the process pool)."""
+    sw, params, opts, sign, targets = task
+    return switch(sw, params, opts, sign=sign, targets=targets)
+
+
+def build_atlas(params=None, max_speed: float = 10.0, options=None, jobs: int = 1, progress: bool = False) -> Atlas:
+    """Build the atlas of gait families from hopping in place (module docstring).
+
+    Parameters
+    ----------
+    params : Params, optional
+    max_speed : float
+        Upper bound of the apex speed (default 10).
+    options : ContinuationOptions, optional
+        Defaults to :func:`default_options`.
+    jobs : int
+        Branches of one level are followed in parallel processes when > 1;
+        the result is identical to ``jobs = 1``.
+    progress : bool
+        Show a tqdm bar per branch.
+
+    Returns
+    -------
+    Atlas
+    """
+    p = as_params(params)
+    if not (isinstance(max_speed, (int, float)) and np.isfinite(max_speed) and max_speed > 0):
+        raise ValueError(f"max_speed must be a positive number, got {max_speed!r}")
+    if not isinstance(jobs, int) or isinstance(jobs, bool) or jobs < 1:
+        raise ValueError(f"jobs must be a positive integer, got {jobs!r}")
+    opts = options or default_options(max_speed)
+    t_start = time.perf_counter()
+    bar = _Progress(progress)
+
+    # 1. hopping in place, down in apex height to the first branch point
+    sym = GaitProblem(p, "both")
+    z_hop = hopping_in_place(1.2, p)
+    up = np.zeros(sym.B.shape[1])
+    up[1] = 1.0
+    hop_opts = ContinuationOptions(step=0.02, step_max=0.05, max_points=200, stop_at_bp=True)
+    hop = continuation(sym, sym.reduce(z_hop), -up, hop_opts)
+    bps = hop.of_kind("bp")
+    if not bps:
+        raise RuntimeError("no branch point on hopping in place between apex height 1.2 and 1: no pronking found")
+    bp0 = bps[0]
+    sw0 = switch_direction(sym, bp0.z, sym.embed(hop.tangents[bp0.index]), bp0.info["test"])
+    # 2. pronking, towards positive speed
+    pf = switch(sw0, p, opts, sign=1 if sw0.direction[0] > 0 else -1, progress=bar.tick("PF"))
+    if pf is None:
+        raise RuntimeError("could not switch from hopping in place onto pronking")
+    bar.done()
+    pf_label = "PF"
+    branches = [(pf, "both", pf_label, None)]
+    junctions: list[Junction] = []
+    multiple: list[np.ndarray] = []
+    reached: list[np.ndarray] = []
+    level = [(pf, "both")]
+    ends: list = []  # (start junction, end junction or None) of every switched branch
+    while level:
+        # the switches of this level: (parent branch, its symmetry, branch point)
+        cands = []
+        for br, symmetry in level:
+            bpl = br.of_kind("bp")
+            for s in bpl:
+                others = [o for o in bpl if o is not s and np.linalg.norm(o.z - s.z) < 1e-3]
+                is_multiple = any(o.info["test"] != s.info["test"] for o in others)
+                if is_multiple and not _near(s.z, multiple, 1e-3):
+                    multiple.append(s.z)
+                if is_multiple and s.info["test"] != "sym":
+                    continue  # the multiple point: only the symmetric direction is taken
+                if not is_multiple and _near(s.z, multiple, 1e-2):
+                    continue  # a poorly located echo of the multiple point
+                if s.info["du"] > LOCATED:
+                    continue  # not a cleanly located simple branch point
+                if s.info["test"] == "sym" and br is not pf:
+                    continue  # a symmetric crossing off pronking is a return to a parent family
+                if _near(s.z, reached, 1e-3) or _near(s.z, [j.z for j in junctions], SAME_POINT):
+                    continue  # reached already, or found twice
+                if _near(s.z, [c[2].z for c in cands], SAME_POINT):
+                    continue
+                cands.append((br, symmetry, s))
+        if not cands:
+            break
+        tasks, metas = [], []
+        stops = [j.z for j in junctions] + multiple + [c[2].z for c in cands]
+        for br, symmetry, s in cands:
+            prob = GaitProblem(p, symmetry)
+            sw = switch_direction(prob, s.z, prob.embed(br.tangents[s.index]), s.info["test"])
+            targets = [z for z in stops if not _near(z, [s.z], 1e-3)]
+            for sign in (1, -1) if s.info["test"] == "sym" else (1,):
+                tasks.append((sw, p, opts, sign, targets))
+                metas.append((br, s, sw))
+        if jobs > 1 and len(tasks) > 1:
+            with ProcessPoolExecutor(max_workers=jobs) as ex:
+                results = list(ex.map(_run_switch, tasks))
+        else:
+            results = []
+            for task, (br, s, _) in zip(tasks, metas, strict=True):
+                tick = bar.tick(_label_at(br, s.index))
+                results.append(switch(task[0], task[1], task[2], sign=task[3], targets=task[4], progress=tick))
+                bar.done()
+        next_level = []
+        for (br, s, sw), nb, task in zip(metas, results, tasks, strict=True):
+            if nb is None or len(nb.points) < 2:
+                continue
+            end = nb.of_kind("end")[0]
+            reason = end.info.get("reason") or ""
+            target = _closest(nb.points[-1], task[4]) if reason.startswith("reached junction") else None
+            # the same branch again, from its other end (or mirrored): keep the first
+            if target is not None and any(
+                e is not None and _near(target, [st], 1e-3) and _near(s.z, [e], 1e-3) for st, e in ends
+            ):
+                continue
+            parent = _label_at(br, s.index)
+            child = _first_own_label(nb, sw.symmetry)
+            name = _NAMES.get((parent, child[0])) or _NAMES.get((parent[0], child[0]), "")
+            junctions.append(Junction(parent, child, "switch", s.z.copy(), name))
+            if target is not None:
+                reached.append(target)
+                last = nb.labels[-2] if len(nb.labels) > 1 else nb.labels[-1]
+                host = _host_label(target, junctions, cands)
+                name_end = _name_of(target, junctions) or _NAMES.get((host[0], last[0]), "")
+                junctions.append(Junction(host, last, "end", target.copy(), name_end))
+            ends.append((s.z, target))
+            branches.append((nb, sw.symmetry, child, s))
+            next_level.append((nb, sw.symmetry))
+        level = next_level
+    bar.close()
+
+    families, segments = _split_families([b for b, *_ in branches])
+    atlas = Atlas(families, segments, hop.points.copy(), junctions, p, __version__, [b for b, *_ in branches])
+    _check_points(atlas)
+    atlas.seconds = time.perf_counter() - t_start
+    return atlas
+
+
+def _closest(z, candidates):
+    best = min(candidates, key=lambda c: min(np.linalg.norm(w - c) for w in images(z)))
+    return np.asarray(best, dtype=float)
+
+
+def _host_label(z, junctions, cands=()) -> str:
+    """The family on which the junction ``z`` lies (pronking for the multiple point)."""
+    for j in junctions:
+        if j.kind == "switch" and _near(z, [j.z], SAME_POINT):
+            return j.parent
+    for br, _, s in cands:
+        if _near(z, [s.z], SAME_POINT):
+            return _label_at(br, s.index)
+    return "PF"
+
+
+def _name_of(z, junctions) -> str:
+    for j in junctions:
+        if j.name and _near(z, [j.z], SAME_POINT):
+            return j.name
+    return ""
+
+
+def _split_families(branches):
+    families: dict = {}
+    segments: dict = {}
+    for br in branches:
+        labels = br.labels
+        start = 0
+        for i in range(1, len(labels) + 1):
+            if i == len(labels) or labels[i] != labels[start]:
+                lab = labels[start]
+                pts = br.points[start:i]
+                prev = families.get(lab, np.zeros((0, 22)))
+                segments.setdefault(lab, []).append((len(prev), len(prev) + len(pts)))
+                families[lab] = np.vstack([prev, pts])
+                start = i
+    segments = {k: np.array(v, dtype=np.int64).reshape(-1, 2) for k, v in segments.items()}
+    order = {lab: i for i, lab in enumerate(FAMILIES)}
+    families = dict(sorted(families.items(), key=lambda kv: order.get(kv[0], 99)))
+    return families, segments
+
+
+def _check_points(atlas: Atlas, limit: float = 1e-9):
+    """Measure every stored point's residual; refuse an atlas with a point above ``limit``."""
+    for lab, pts in atlas.families.items():
+        for k, z in enumerate(pts):
+            r = np.abs(residual(z, atlas.params)).max()
+            if not r <= limit:
+                raise RuntimeError(f"atlas point {lab}[{k}] has max|R| = {r:.2e} > {limit:g}; not stored")
+
+
+class _Progress:
+    """A tqdm bar per branch (or nothing)."""
+
+    def __init__(self, enabled):
+        self.enabled = enabled
+        self.bar = None
+
+    def tick(self, label):
+        if not self.enabled:
+            return None
+        from tqdm.auto import tqdm
+
+        self.bar = tqdm(desc=f"branch from {label}", unit="pt", leave=False)
+
+        def update(n, speed):
+            self.bar.update(1)
+            self.bar.set_postfix(dx=f"{speed:.3f}")
+
+        return update
+
+    def done(self):
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+    def close(self):
+        self.done()
+
+
+# --------------------------------------------------------------------------- files
+
+
+def save_atlas(atlas: Atlas, path) -> Path:
+    """Write ``atlas`` to ``path`` (``.npz``) atomically: a temporary file, then a rename."""
+    path = Path(path)
+    if path.suffix != ".npz":
+        raise ValueError(f"atlas file name must end in .npz, got {path}")
+    data = {}
+    for lab, pts in atlas.families.items():
+        data[lab] = np.asarray(pts, dtype=float)
+        data[f"segments_{lab}"] = atlas.segments[lab]
+    data["hopping"] = np.asarray(atlas.hopping, dtype=float)
+    data["junction_labels"] = atlas.junction_labels
+    data["junction_names"] = np.array([j.name for j in atlas.junctions], dtype=str)
+    data["junction_kinds"] = np.array([j.kind for j in atlas.junctions], dtype=str)
+    data["junction_z"] = atlas.junction_z
+    data["params"] = np.array([getattr(atlas.params, f.name) for f in fields(Params)], dtype=float)
+    data[_VERSION_KEY] = np.array(atlas.version)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.npz")
+    try:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **data)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path
+
+
+def load_atlas(path, params=None, version: str | None = None) -> Atlas:
+    """Read and validate an atlas file written by :func:`save_atlas`.
+
+    Checks that the file is a readable ``.npz`` without pickled objects,
+    that every family array has shape ``(n, 22)`` and finite entries, that
+    the junction arrays agree in length, and (if given) that the parameters
+    and version match.
+
+    Raises
+    ------
+    ValueError
+        For a missing, truncated or corrupt file, a wrong shape, NaN or inf,
+        an unknown key, or parameters/version other than those asked for.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"{path}: no atlas file there")
+    try:
+        with np.load(path, allow_pickle=False) as f:
+            data = {k: f[k] for k in f.files}
+    except Exception as exc:  # zipfile.BadZipFile, EOFError, ValueError (pickled), OSError
+        raise ValueError(f"{path}: not a readable atlas file ({type(exc).__name__}: {exc})") from None
+
+    def need(cond, msg):
+        if not cond:
+            raise ValueError(f"{path}: {msg}")
+
+    required = ("hopping", "junction_labels", "junction_names", "junction_kinds", "junction_z", "params", _VERSION_KEY)
+    for k in required:
+        need(k in data, f"missing key {k!r}")
+    allowed = set(required) | set(FAMILIES) | {f"segments_{lab}" for lab in FAMILIES}
+    unknown = sorted(set(data) - allowed)
+    need(not unknown, f"unknown keys {unknown}")
+    fam = {}
+    seg = {}
+    for lab in FAMILIES:
+        if lab not in data:
+            continue
+        a = data[lab]
+        need(
+            a.dtype.kind == "f" and a.ndim == 2 and a.shape[1] == 22,
+            f"{lab} must be a float array (n, 22), got {a.dtype} {a.shape}",
+        )
+        need(np.isfinite(a).all(), f"{lab} contains NaN or inf")
+        s = data.get(f"segments_{lab}")
+        need(s is not None, f"missing key 'segments_{lab}'")
+        need(
+            s.ndim == 2 and s.shape[1] == 2 and (s.size == 0 or (s.min() >= 0 and s.max() <= len(a))),
+            f"bad segments_{lab}",
+        )
+        fam[lab] = a
+        seg[lab] = s.astype(np.int64)
+    need(fam, "no gait family in the file")
+    hz = data["hopping"]
+    need(hz.ndim == 2 and hz.shape[1] == 22 and np.isfinite(hz).all(), "hopping must be a finite (n, 22) array")
+    jl, jz, jn, jk = (data[k] for k in ("junction_labels", "junction_z", "junction_names", "junction_kinds"))
+    m = len(jz)
+    need(jl.shape == (m, 2) and jn.shape == (m,) and jk.shape == (m,), "junction arrays disagree in length")
+    need(jz.ndim == 2 and jz.shape[1] == 22 and np.isfinite(jz).all(), "junction_z must be a finite (m, 22) array")
+    pv = data["params"]
+    need(pv.shape == (len(fields(Params)),) and np.isfinite(pv).all(), "params must hold the 7 model parameters")
+    try:
+        file_params = Params(*[float(v) for v in pv])
+    except ValueError as exc:
+        raise ValueError(f"{path}: invalid parameters ({exc})") from None
+    if params is not None and as_params(params) != file_params:
+        raise ValueError(f"{path}: built for {file_params}, not {as_params(params)}")
+    file_version = str(data[_VERSION_KEY])
+    if version is not None and file_version != version:
+        raise ValueError(f"{path}: written by quadgait {file_version}, not {version}")
+    junctions = [
+        Junction(str(a), str(b), str(k), z.copy(), str(n)) for (a, b), k, z, n in zip(jl, jk, jz, jn, strict=True)
+    ]
+    return Atlas(fam, seg, hz, junctions, file_params, file_version)
+
+
+def cache_path(params=None) -> Path:
+    """Where :func:`cached_atlas` keeps the atlas for ``params``.
+
+    The folder is ``$QUADGAIT_CACHE`` if set, else ``~/.cache/quadgait``;
+    the file name encodes the parameters.
+    """
+    p = as_params(params)
+    root = Path(os.environ.get("QUADGAIT_CACHE") or Path.home() / ".cache" / "quadgait")
+    tag = "_".join(f"{f.name}{getattr(p, f.name):.12g}" for f in fields(Params))
+    return root / f"atlas_{tag}.npz"
+
+
+def cached_atlas(params=None, path=None, rebuild: bool = False, progress: bool = False) -> Atlas:
+    """The atlas for ``params`` from the cache, built (and saved) when missing, stale or corrupt.
+
+    A cached file is used only if it loads, validates, and was built with
+    the same parameters by the same package version.
+    """
+    p = as_params(params)
+    path = Path(path) if path is not None else cache_path(p)
+    if not rebuild and path.exists():
+        try:
+            return load_atlas(path, params=p, version=__version__)
+        except ValueError:
+            pass  # stale or corrupt: rebuild below
+    atlas = build_atlas(p, progress=progress)
+    save_atlas(atlas, path)
+    return atlas
+
+
+__all__ = [
+    "PAPER_JUNCTIONS",
+    "Atlas",
+    "Junction",
+    "build_atlas",
+    "cache_path",
+    "cached_atlas",
+    "default_options",
+    "load_atlas",
+    "save_atlas",
+]

@@ -1,0 +1,131 @@
+"""Corrector: Newton's method with the pseudo-arclength condition.
+
+A family of gaits is a curve: the 22 equations have rank 21 on solutions
+(energy conservation makes one of them redundant). A predicted point
+``u_pred`` is corrected onto the curve in the hyperplane through it that is
+orthogonal to the tangent ``t`` (the pseudo-arclength condition, the
+linearisation of the paper's eq. (8b)):
+
+    F(u) = 0,        t . (u - u_pred) = 0.
+
+Each Newton step solves the bordered system ``[J; t^T] du = -[F; t.(u - u_pred)]``
+by least squares. With ``m`` equations of rank ``m - 1`` (the redundant one)
+and ``m`` unknowns, the bordered matrix has ``m + 1`` rows and full column
+rank near a regular point, so the least-squares solution is the exact
+Newton step of the consistent system and the redundant row costs nothing.
+The same code handles ``m = n - 1`` equations without redundancy (the small
+test problems).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Converged means ``max |F| <= TOL``.
+TOL = 1e-10
+#: A point is never accepted above this residual, whatever the options say.
+ACCEPT_MAX = 1e-9
+
+
+@dataclass(frozen=True)
+class Correction:
+    """Result of :func:`correct`.
+
+    Attributes
+    ----------
+    u : ndarray
+        Last iterate.
+    converged : bool
+        ``max |F(u)| <= tol``.
+    iterations : int
+        Newton steps taken.
+    residual : float
+        ``max |F(u)|`` at ``u``.
+    reason : str
+        ``"converged"`` or why it stopped (``"diverged"``, ``"max_iter"``,
+        ``"not finite"``).
+    F, J : ndarray
+        Residual and Jacobian at ``u`` (reused by the continuation).
+    """
+
+    u: np.ndarray
+    converged: bool
+    iterations: int
+    residual: float
+    reason: str
+    F: np.ndarray
+    J: np.ndarray
+
+
+def correct(
+    evaluate,
+    u_pred: np.ndarray,
+    tangent: np.ndarray | None,
+    tol: float = TOL,
+    max_iter: int = 8,
+    project=None,
+) -> Correction:
+    """Newton corrector with the pseudo-arclength condition.
+
+    Parameters
+    ----------
+    evaluate : callable
+        ``evaluate(u) -> (F, J)``: residual (m,) and Jacobian (m, n).
+    u_pred : ndarray, shape (n,)
+        Predicted point.
+    tangent : ndarray, shape (n,) or None
+        Unit tangent defining the correction hyperplane; ``None`` means a
+        plain least-squares (Gauss-Newton) correction, as for a first point.
+    tol : float
+        Convergence threshold on ``max |F|`` (at most :data:`ACCEPT_MAX`).
+    max_iter : int
+        Newton steps allowed.
+    project : callable, optional
+        Applied to each iterate (e.g. onto a symmetry subspace).
+
+    Returns
+    -------
+    Correction
+    """
+    if not 0 < tol <= ACCEPT_MAX:
+        raise ValueError(f"tol must be in (0, {ACCEPT_MAX}], got {tol!r}")
+    u = np.array(u_pred, dtype=float)
+    F, J = evaluate(u)
+    r = float(np.abs(F).max())
+    r0 = r
+    for it in range(max_iter + 1):
+        if not np.isfinite(r):
+            return Correction(u, False, it, r, "not finite", F, J)
+        if r <= tol:
+            return Correction(u, True, it, r, "converged", F, J)
+        if it == max_iter:
+            break
+        if tangent is None:
+            A, b = J, -F
+        else:
+            A = np.vstack([J, tangent])
+            b = -np.append(F, tangent @ (u - u_pred))
+        du = np.linalg.lstsq(A, b, rcond=None)[0]
+        u = u + du
+        if project is not None:
+            u = project(u)
+        F, J = evaluate(u)
+        r = float(np.abs(F).max())
+        if not np.isfinite(r) or r > 1e3 * max(r0, 1e-3):
+            return Correction(u, False, it + 1, r, "diverged", F, J)
+    return Correction(u, False, max_iter, r, "max_iter", F, J)
+
+
+def null_vector(J: np.ndarray) -> np.ndarray:
+    """Unit vector spanning the (numerical) null space of ``J`` (m, n) along the curve.
+
+    For ``m = n`` with one redundant row, or ``m = n - 1``, it is the right
+    singular vector of the smallest singular value.
+    """
+    _, _, vt = np.linalg.svd(J)
+    return vt[-1].copy()
+
+
+__all__ = ["ACCEPT_MAX", "TOL", "Correction", "correct", "null_vector"]
