@@ -6,18 +6,30 @@ Public API (conventions in MODEL.md):
 - :func:`residual`, :func:`jacobian` - the periodic-orbit problem at ``Z``;
 - :func:`simulate` - one stride as a :class:`Trajectory`;
 - :func:`energy`, :func:`classify` - energy of a state, gait label of a ``Z``;
-- :func:`hopping_in_place`, :func:`find_pronking` - first solutions.
+- :func:`hopping_in_place`, :func:`find_pronking` - first solutions;
+- :func:`continuation`, :class:`ContinuationOptions`, :class:`Branch` - the continuation engine;
+- :func:`build_atlas`, :func:`load_atlas`, :func:`cached_atlas` - all gait families and their junctions.
 """
 
+from ._version import __version__
+from .atlas import Atlas, build_atlas, cached_atlas, load_atlas, save_atlas
+from .continuation import Branch, ContinuationOptions, continuation
 from .dynamics import STATE_NAMES, energy
 from .gaits import FAMILIES, classify
 from .params import LEGS, Params
 from .seeds import find_pronking, hopping_in_place, hopping_period
 from .stride import Z_NAMES, Trajectory, jacobian, residual, residual_and_jacobian, simulate
 
-__version__ = "0.1.0"
-
 __all__ = [
+    "__version__",
+    "Atlas",
+    "Branch",
+    "ContinuationOptions",
+    "build_atlas",
+    "cached_atlas",
+    "continuation",
+    "load_atlas",
+    "save_atlas",
     "FAMILIES",
     "LEGS",
     "STATE_NAMES",

@@ -49,7 +49,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
+from ._version import __version__
 from .branching import GaitProblem, images, switch, switch_direction
 from .continuation import Branch, ContinuationOptions, continuation
 from .gaits import FAMILIES

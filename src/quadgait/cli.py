@@ -9,6 +9,10 @@ Commands
     its unknowns and residual, optionally save ``Z`` (atomically).
 ``residual FILE.npy``
     Residual of a saved ``Z`` (a ``.npy`` file holding 22 numbers).
+``atlas --out atlas.npz [--max-speed 10] [--jobs N] [--quiet]``
+    Build the atlas of all gait families from hopping in place, print its
+    summary and junction table, and write it atomically (an interrupted run
+    leaves no file behind).
 """
 
 from __future__ import annotations
@@ -20,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
+from ._version import __version__
 from .params import Params
 from .stride import Z_NAMES, check_z, residual
 
@@ -32,6 +36,23 @@ def _finite_float(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
     if not np.isfinite(v):
         raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return v
+
+
+def _positive_float(text: str) -> float:
+    v = _finite_float(text)
+    if v <= 0:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
+    return v
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
     return v
 
 
@@ -72,6 +93,11 @@ def main(argv=None) -> int:
     p_pronk.add_argument("--out", help="save Z to this .npy file")
     p_res = sub.add_parser("residual", help="residual of a saved Z")
     p_res.add_argument("file", help=".npy file holding Z (22 numbers)")
+    p_atlas = sub.add_parser("atlas", help="build the atlas of all gait families")
+    p_atlas.add_argument("--out", required=True, help="output file (.npz)")
+    p_atlas.add_argument("--max-speed", type=_positive_float, default=10.0, help="largest apex speed (default 10)")
+    p_atlas.add_argument("--jobs", type=_positive_int, default=1, help="parallel processes (default 1)")
+    p_atlas.add_argument("--quiet", action="store_true", help="no progress bars")
     args = parser.parse_args(argv)
     try:
         if args.command == "info":
@@ -89,6 +115,16 @@ def main(argv=None) -> int:
             if args.out:
                 _save_z(args.out, z)
                 print(f"saved to {args.out}")
+        elif args.command == "atlas":
+            from .atlas import build_atlas, save_atlas
+
+            if Path(args.out).suffix != ".npz":
+                raise ValueError(f"--out {args.out}: the file name must end in .npz")
+            atlas = build_atlas(max_speed=args.max_speed, jobs=args.jobs, progress=not args.quiet)
+            save_atlas(atlas, args.out)
+            print(atlas.summary())
+            ms = 1e3 * atlas.seconds / atlas.n_points()
+            print(f"\nbuilt in {atlas.seconds:.2f} s ({ms:.1f} ms per point); wrote {args.out}")
         elif args.command == "residual":
             z = _load_z(args.file)
             r = residual(z)
@@ -98,6 +134,9 @@ def main(argv=None) -> int:
     except (ValueError, RuntimeError) as exc:
         print(f"quadgait {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"quadgait {args.command}: interrupted; nothing was written", file=sys.stderr)
+        return 130
     return 0
 
 
