@@ -31,6 +31,7 @@ test-fast: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_stride.py --write
+	$(PY) benchmarks/bench_atlas.py --write
 
 codegen: $(STAMP)
 	$(PY) -m quadgait.codegen

@@ -115,15 +115,9 @@ def main():
     text = "\n".join(lines)
     print(text)
     if "--write" in sys.argv[1:]:
-        path = Path(__file__).with_name("RESULTS.md")
-        body = (
-            "# Stride benchmark: last measured results\n\n"
-            f"Measured {time.strftime('%Y-%m-%d')} with `make bench` "
-            "(`python benchmarks/bench_stride.py --write`).\n\n" + text + "\n"
-        )
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(body)
-        os.replace(tmp, path)
+        from _results import write_section
+
+        write_section("Stride kernels", "python benchmarks/bench_stride.py --write", text)
     return 0
 
 

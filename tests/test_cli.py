@@ -32,3 +32,30 @@ def test_bad_arguments(tmp_path, capsys):
     assert "not a readable" in capsys.readouterr().err
     assert main(["residual", str(tmp_path / "missing.npy")]) == 2
     assert main(["pronking", "--out", str(tmp_path / "z.txt")]) == 2
+
+
+def test_atlas_command(tmp_path, capsys, monkeypatch):
+    out = tmp_path / "atlas.npz"
+    assert main(["atlas", "--out", str(out), "--quiet"]) == 0
+    text = capsys.readouterr().out
+    assert "junction" in text and "GE" in text and "ms per point" in text
+    import quadgait as qg
+
+    assert set(qg.load_atlas(out).families) == set(qg.FAMILIES)
+    # bad arguments
+    with pytest.raises(SystemExit):
+        main(["atlas", "--out", str(out), "--jobs", "0"])
+    assert "positive integer" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["atlas", "--out", str(out), "--max-speed", "-3"])
+    assert main(["atlas", "--out", str(tmp_path / "atlas.txt")]) == 2
+
+    # Ctrl-C while building: no file, a clear message
+    def interrupted(**kw):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr("quadgait.atlas.build_atlas", interrupted)
+    fresh = tmp_path / "fresh.npz"
+    assert main(["atlas", "--out", str(fresh), "--quiet"]) == 130
+    assert not fresh.exists() and not list(tmp_path.glob("*.tmp*"))
+    assert "interrupted" in capsys.readouterr().err

@@ -322,10 +322,19 @@ def test_classify_patterns():
     h = b.copy()
     h[17] += 0.05
     assert qg.classify(h) == "HE"
+    f[4] = 0.2
+    assert qg.classify(f) == "FG"
+    h[4] = 0.2
+    assert qg.classify(h) == "HG"
     g = f.copy()
     g[17] += 0.03
     g[4] = 0.1
     assert qg.classify(g) == "GG"
+    g[4] = -0.1
+    assert qg.classify(g) == "GE"
+    near = z.copy()
+    near[15] += 0.5 * qg.gaits.TD_TOL  # below the tolerance: still together
+    assert qg.classify(near) == "PF"
     # touchdowns equal modulo T count as simultaneous
     w = z.copy()
     w[17] += z[21]

@@ -223,6 +223,7 @@ def build_atlas(params=None, max_speed: float = 10.0, options=None, jobs: int = 
     pf = switch(sw0, p, opts, sign=1 if sw0.direction[0] > 0 else -1, progress=bar.tick("PF"))
     if pf is None:
         raise RuntimeError("could not switch from hopping in place onto pronking")
+    pf = _prepend(pf, bp0, sym)  # pronking starts where it leaves hopping in place, at dx = 0
     bar.done()
     pf_label = "PF"
     branches = [(pf, "both", pf_label, None)]
@@ -307,6 +308,24 @@ def build_atlas(params=None, max_speed: float = 10.0, options=None, jobs: int = 
     _check_points(atlas)
     atlas.seconds = time.perf_counter() - t_start
     return atlas
+
+
+def _prepend(br: Branch, sp, problem) -> Branch:
+    """``br`` with the located point ``sp`` (a special point on the same curve) put first."""
+    u = sp.u
+    F, J = problem.evaluate(u)
+    t = problem.tangent(u, J)
+    t = t if t @ br.tangents[0] >= 0 else -t
+    shifted = [type(s)(s.kind, s.index + 1, s.u, s.z, s.info) for s in br.special_points]
+    return Branch(
+        points=np.vstack([problem.embed(u), br.points]),
+        coords=np.vstack([u, br.coords]),
+        tangents=np.vstack([t, br.tangents]),
+        labels=[problem.label(u), *br.labels],
+        residuals=np.append(np.abs(F).max(), br.residuals),
+        tests=np.vstack([problem.test_functions(u, J, t), br.tests]),
+        special_points=shifted,
+    )
 
 
 def _closest(z, candidates):
@@ -439,7 +458,7 @@ def load_atlas(path, params=None, version: str | None = None) -> Atlas:
     if not path.is_file():
         raise ValueError(f"{path}: no atlas file there")
     try:
-        with np.load(path, allow_pickle=False) as f:
+        with open(path, "rb") as fh, np.load(fh, allow_pickle=False) as f:
             data = {k: f[k] for k in f.files}
     except Exception as exc:  # zipfile.BadZipFile, EOFError, ValueError (pickled), OSError
         raise ValueError(f"{path}: not a readable atlas file ({type(exc).__name__}: {exc})") from None

@@ -235,6 +235,21 @@ def images(z) -> list:
     return [z, swap(z, "H"), swap(z, "F"), swap(z, "LR")]
 
 
+def crossing_direction(J, t_old) -> np.ndarray:
+    """Direction of the crossing branch at a simple branch point.
+
+    There the Jacobian's null space is two-dimensional and contains the old
+    tangent; the new direction is its unit vector orthogonal to ``t_old``
+    (the combination of the two right singular vectors of smallest singular
+    value that ``t_old`` does not see).
+    """
+    _, _, vt = np.linalg.svd(J)
+    cands = vt[-2:]
+    coef = cands @ t_old
+    v = coef[1] * cands[0] - coef[0] * cands[1]
+    return v / np.linalg.norm(v)
+
+
 @dataclass
 class Switch:
     """A branch switch: where, onto which symmetry, in which direction (in ``Z``)."""
@@ -255,14 +270,7 @@ def switch_direction(problem: GaitProblem, z_bp, t_old_z, test: str) -> Switch:
     u = problem.reduce(z_bp)
     R, J = problem.full(u)
     if test == "sym":
-        JF = problem.B.T @ J @ problem.B
-        _, _, vt = np.linalg.svd(JF)
-        t_old = problem.reduce(t_old_z)
-        cands = vt[-2:]
-        # the combination of the two smallest singular vectors orthogonal to the old tangent
-        coef = cands @ t_old
-        v = coef[1] * cands[0] - coef[0] * cands[1]
-        v /= np.linalg.norm(v)
+        v = crossing_direction(problem.B.T @ J @ problem.B, problem.reduce(t_old_z))
         return Switch(np.asarray(z_bp, float), problem.symmetry, problem.B @ v, test)
     C = problem.blocks[test]
     _, _, vt = np.linalg.svd(C.T @ J @ C)
@@ -310,6 +318,7 @@ __all__ = [
     "Branch",
     "GaitProblem",
     "Switch",
+    "crossing_direction",
     "fixed_basis",
     "images",
     "swap",

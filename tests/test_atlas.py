@@ -1,0 +1,157 @@
+"""The atlas on the model: pronking from hopping, the junctions, every family, the file format."""
+
+import zipfile
+
+import numpy as np
+import pytest
+
+import quadgait as qg
+from quadgait.atlas import PAPER_JUNCTIONS, cached_atlas, load_atlas, save_atlas
+from quadgait.branching import GaitProblem, switch, switch_direction
+
+
+@pytest.fixture(scope="session")
+def atlas():
+    return qg.build_atlas()
+
+
+def test_pronking_from_hopping_reaches_speed_10(atlas):
+    pf = atlas.families["PF"]
+    assert abs(pf[0, 0]) < 1e-9 and pf[:, 0].max() == pytest.approx(10.0, abs=1e-9)  # from dx = 0 to 10
+    np.testing.assert_allclose(pf[:, [3, 4]], 0, atol=1e-9)  # no pitch on pronking
+    hop = atlas.hopping
+    np.testing.assert_allclose(hop[:, 0], 0, atol=1e-12)  # hopping in place: no forward speed
+    assert hop[0, 1] == pytest.approx(1.2)
+
+
+def test_first_branch_point_is_the_multiple_point(atlas):
+    pf = atlas.branches[0]
+    bps = pf.of_kind("bp")
+    first = min(bps, key=lambda s: s.z[0])
+    assert 4.2 < first.z[0] < 4.6
+    at_a = [s for s in bps if abs(s.z[0] - first.z[0]) < 1e-5]
+    assert {s.info["test"] for s in at_a} == {"sym", "hind", "front"}
+    speeds = [s.z[0] for s in at_a]
+    assert max(speeds) - min(speeds) < 1e-6  # the three crossings coincide
+    assert all(s.info["du"] <= 1e-6 for s in at_a)
+
+
+def test_switching_at_a_lands_on_bg_and_be(atlas):
+    pf = atlas.branches[0]
+    a = next(s for s in pf.of_kind("bp") if s.info["test"] == "sym")
+    prob = GaitProblem(symmetry="both")
+    sw = switch_direction(prob, a.z, prob.embed(pf.tangents[a.index]), "sym")
+    opts = qg.ContinuationOptions(max_points=6)
+    labels = {switch(sw, options=opts, sign=s).labels[-1] for s in (1, -1)}
+    assert labels == {"BG", "BE"}
+    bg = atlas.families["BG"]
+    assert np.all(np.mod(bg[:, 13], bg[:, 21]) < np.mod(bg[:, 15], bg[:, 21]))  # hind legs land first
+    assert np.all(bg[:, 4] > 0) and np.all(atlas.families["BE"][:, 4] < 0)
+
+
+def test_all_nine_families_and_every_point_converged(atlas):
+    assert set(atlas.families) == set(qg.FAMILIES)
+    for lab, pts in atlas.families.items():
+        assert len(pts) >= 5, lab
+        for z in pts:
+            assert np.abs(qg.residual(z)).max() <= 1e-9
+            assert qg.classify(z) == lab
+
+
+def test_junction_table_matches_the_papers_map(atlas):
+    names = {j.name: j for j in atlas.junctions if j.name}
+    assert set(names) == set(PAPER_JUNCTIONS)
+    for name, (parent, child, speed) in PAPER_JUNCTIONS.items():
+        j = names[name]
+        assert abs(j.z[0] - speed) < 0.15, (name, j.z[0], speed)
+        assert {j.parent, j.child} & set(f"{parent}/{child}".split("/")), (name, j.parent, j.child)
+    for j in atlas.junctions:
+        assert np.abs(qg.residual(j.z)).max() <= 1e-9
+    # the half-bounds run from a bounding branch back to the multiple point on pronking
+    a = names["A"].z
+    ends = {j.child for j in atlas.junctions if j.kind == "end" and np.linalg.norm(j.z - a) < 1e-6}
+    assert ends == {"HG", "HE", "FG", "FE"}
+
+
+def test_atlas_is_deterministic(atlas):
+    again = qg.build_atlas(jobs=2)
+    assert atlas.families.keys() == again.families.keys()
+    for lab in atlas.families:
+        assert np.array_equal(atlas.families[lab], again.families[lab])
+    assert np.array_equal(atlas.junction_z, again.junction_z)
+
+
+def test_save_load_roundtrip(atlas, tmp_path):
+    path = save_atlas(atlas, tmp_path / "a.npz")
+    back = load_atlas(path, params=qg.Params(), version=qg.__version__)
+    for lab in atlas.families:
+        assert np.array_equal(back.families[lab], atlas.families[lab])
+        assert np.array_equal(back.segments[lab], atlas.segments[lab])
+    assert np.array_equal(back.junction_labels, atlas.junction_labels)
+    assert [j.name for j in back.junctions] == [j.name for j in atlas.junctions]
+    assert not list(tmp_path.glob("*.tmp*"))
+
+
+def _rewrite(src, dst, change):
+    with np.load(src) as f:
+        data = {k: f[k] for k in f.files}
+    change(data)
+    np.savez(dst, **data)
+
+
+def test_load_rejects_bad_files(atlas, tmp_path):
+    good = save_atlas(atlas, tmp_path / "good.npz")
+    with pytest.raises(ValueError, match="no atlas file"):
+        load_atlas(tmp_path / "missing.npz")
+    junk = tmp_path / "junk.npz"
+    junk.write_bytes(b"this is not a zip file")
+    with pytest.raises(ValueError, match="not a readable"):
+        load_atlas(junk)
+    truncated = tmp_path / "trunc.npz"
+    truncated.write_bytes(good.read_bytes()[: good.stat().st_size // 2])
+    with pytest.raises(ValueError, match="not a readable"):
+        load_atlas(truncated)
+    cases = {
+        "shape": (lambda d: d.__setitem__("BG", d["BG"][:, :21]), "(n, 22)"),
+        "nan": (lambda d: d["PF"].__setitem__((3, 5), np.nan), "NaN"),
+        "missing": (lambda d: d.pop("junction_z"), "missing key"),
+        "unknown": (lambda d: d.__setitem__("XX", np.zeros(3)), "unknown keys"),
+        "junctions": (lambda d: d.__setitem__("junction_names", d["junction_names"][:-1]), "disagree"),
+        "params": (lambda d: d.__setitem__("params", np.array([10, 20, 2, 1.5, 1, 1, 1.0])), "invalid parameters"),
+    }
+    for name, (change, match) in cases.items():
+        bad = tmp_path / f"{name}.npz"
+        _rewrite(good, bad, change)
+        with pytest.raises(ValueError, match=match):
+            load_atlas(bad)
+    with pytest.raises(ValueError, match="built for"):
+        load_atlas(good, params=qg.Params(k=12))
+    with pytest.raises(ValueError, match="written by"):
+        load_atlas(good, version="0.0.0")
+    # a pickled object array is refused (allow_pickle stays off)
+    pickled = tmp_path / "pickled.npz"
+    with zipfile.ZipFile(good) as zin, zipfile.ZipFile(pickled, "w") as zout:
+        for item in zin.namelist():
+            zout.writestr(item, zin.read(item))
+    _rewrite(good, pickled, lambda d: d.__setitem__("version", np.array([{"a": 1}], dtype=object)))
+    with pytest.raises(ValueError, match="not a readable"):
+        load_atlas(pickled)
+
+
+def test_cached_atlas_rebuilds_a_corrupt_cache(tmp_path, monkeypatch, atlas):
+    path = tmp_path / "cache.npz"
+    save_atlas(atlas, path)
+    assert cached_atlas(path=path).n_points() == atlas.n_points()  # loaded, not rebuilt
+    path.write_bytes(b"garbage")
+    calls = []
+    monkeypatch.setattr("quadgait.atlas.build_atlas", lambda p, progress=False: calls.append(p) or atlas)
+    assert cached_atlas(path=path).n_points() == atlas.n_points()
+    assert calls, "a corrupt cache must be rebuilt"
+    assert load_atlas(path).n_points() == atlas.n_points()  # and rewritten
+
+
+def test_build_atlas_checks_arguments():
+    with pytest.raises(ValueError, match="max_speed"):
+        qg.build_atlas(max_speed=-1)
+    with pytest.raises(ValueError, match="jobs"):
+        qg.build_atlas(jobs=0)
