@@ -8,7 +8,10 @@ import time
 from pathlib import Path
 
 RESULTS = Path(__file__).with_name("RESULTS.md")
-HEADER = "# Benchmarks: last measured results\n\nRun `make bench` to measure again; each section is rewritten by its script.\n"
+HEADER = (
+    "# Benchmarks: last measured results\n\n"
+    "Run `make bench` to measure again; each section is rewritten by its script.\n"
+)
 
 
 def write_section(name: str, command: str, text: str) -> None:
