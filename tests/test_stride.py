@@ -225,7 +225,7 @@ def _all_events_apart():
 def test_jacobian_matches_central_differences_away_from_coincident_events():
     z = _all_events_apart()
     R, J = qg.residual_and_jacobian(z)
-    np.testing.assert_allclose(R, qg.residual(z), atol=1e-14)
+    np.testing.assert_allclose(R, qg.residual(z), atol=1e-15)
     Jn = _central(z)
     assert np.abs(J - Jn).max() < 1e-6 * max(1.0, np.abs(J).max())
 
