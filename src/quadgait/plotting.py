@@ -1,0 +1,321 @@
+"""Figures and animations. Every function draws on a given Axes (or makes one) and returns its artists.
+
+One colour per gait family (:data:`FAMILY_COLORS`), the same in every figure
+of the book; gathered-suspension families are drawn solid, extended ones
+dashed, pronking solid. :func:`use_style` sets the book's matplotlib style.
+Only this module imports matplotlib.
+"""
+
+from __future__ import annotations
+
+import math
+
+import matplotlib as mpl
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib import animation
+from matplotlib.lines import Line2D
+
+from .gaits import FAMILIES
+from .params import IS_HIND, LEGS, as_params
+
+#: One colour per gait family, used in every figure.
+FAMILY_COLORS = {
+    "PF": "#1f4e9c",  # blue
+    "BG": "#f28e2b",  # orange
+    "BE": "#d62728",  # red
+    "HG": "#b5a000",  # olive yellow
+    "HE": "#e8b820",  # gold
+    "FG": "#2ca02c",  # green
+    "FE": "#17a2a8",  # teal
+    "GG": "#7b4fa3",  # purple
+    "GE": "#d46fb8",  # pink
+}
+#: Line style per family: gathered solid, extended dashed.
+FAMILY_STYLES = {lab: ("--" if lab.endswith("E") else "-") for lab in FAMILIES}
+#: Colours of the four legs in time-series plots (LH, LF, RH, RF).
+LEG_COLORS = {"LH": "#444444", "LF": "#c44e52", "RH": "#8c8c8c", "RF": "#f0a0a0"}
+
+STYLE = {
+    "figure.figsize": (7.0, 3.6),
+    "figure.dpi": 110,
+    "savefig.dpi": 150,
+    "font.size": 11,
+    "axes.titlesize": 11,
+    "axes.labelsize": 11,
+    "legend.fontsize": 9,
+    "xtick.labelsize": 10,
+    "ytick.labelsize": 10,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "lines.linewidth": 1.8,
+    "animation.embed_limit": 30.0,
+}
+
+
+def use_style():
+    """Apply the book's matplotlib style (fonts readable at the page width, light grid)."""
+    mpl.rcParams.update(STYLE)
+
+
+def _ax(ax):
+    return plt.gca() if ax is None else ax
+
+
+def family_legend(ax, labels=FAMILIES, **kw):
+    """A legend with one entry per family label (colour and line style)."""
+    handles = [Line2D([], [], color=FAMILY_COLORS[lab], ls=FAMILY_STYLES[lab], label=lab) for lab in labels]
+    return ax.legend(handles=handles, **kw)
+
+
+AXIS_LABELS = {
+    "dx": r"apex forward speed $\dot x$ [$\sqrt{g l_0}$]",
+    "dphi": r"apex pitch rate $\dot\phi$ [$\sqrt{g/l_0}$]",
+    "y": r"apex height $y$ [$l_0$]",
+    "T": r"stride period $T$ [$\sqrt{l_0/g}$]",
+}
+_INDEX = {"dx": 0, "y": 1, "dphi": 4, "T": 21}
+
+
+def plot_branches(atlas, ax=None, x="dx", y="dphi", families=None, junctions=True, legend=True, **kw):
+    """Draw the atlas's families in the plane of two apex quantities (``"dx"``, ``"dphi"``, ``"y"``, ``"T"``).
+
+    Each branch piece (``atlas.segments``) is one line in its family's colour
+    and style; junctions are black dots labelled with their letter.
+
+    Returns
+    -------
+    list of matplotlib artists
+    """
+    ax = _ax(ax)
+    ix, iy = _INDEX[x], _INDEX[y]
+    arts = []
+    for lab in families or FAMILIES:
+        if lab not in atlas.families:
+            continue
+        pts = atlas.families[lab]
+        for a, b in atlas.segments[lab]:
+            (line,) = ax.plot(pts[a:b, ix], pts[a:b, iy], color=FAMILY_COLORS[lab], ls=FAMILY_STYLES[lab], **kw)
+            arts.append(line)
+    if junctions:
+        seen = set()
+        for j in atlas.junctions:
+            if families and not ({j.parent, j.child} & set(families)):
+                continue
+            key = (j.name, round(j.z[ix], 6), round(j.z[iy], 6))
+            if key in seen:
+                continue
+            seen.add(key)
+            arts.append(ax.plot(j.z[ix], j.z[iy], "o", color="k", ms=5, zorder=5)[0])
+            if j.name:
+                arts.append(ax.annotate(j.name, (j.z[ix], j.z[iy]), xytext=(4, 4), textcoords="offset points"))
+    ax.set_xlabel(AXIS_LABELS[x])
+    ax.set_ylabel(AXIS_LABELS[y])
+    if legend:
+        present = [lab for lab in (families or FAMILIES) if lab in atlas.families]
+        arts.append(family_legend(ax, present, ncol=3, loc="best"))
+    return arts
+
+
+# --------------------------------------------------------------------------- the quadruped
+
+
+def joints(state, params=None):
+    """Hip and shoulder positions ``(2, 2)`` of a state (layout ``STATE_NAMES``)."""
+    p = as_params(params)
+    x, y, phi = state[0], state[1], state[2]
+    c, s = math.cos(phi), math.sin(phi)
+    return np.array([[x - p.lb * p.L * c, y - p.lb * p.L * s], [x + (1 - p.lb) * p.L * c, y + (1 - p.lb) * p.L * s]])
+
+
+def feet(state, lengths, params=None):
+    """Foot positions ``(4, 2)`` for leg lengths ``lengths`` (4,), in LEGS order."""
+    hip, shoulder = joints(state, params)
+    out = np.empty((4, 2))
+    for i in range(4):
+        j = hip if IS_HIND[i] else shoulder
+        th = state[2] + state[3 + i]
+        out[i] = j + lengths[i] * np.array([math.sin(th), -math.cos(th)])
+    return out
+
+
+def draw_quadruped(ax, state, lengths=None, contacts=None, params=None, color="#333333", alpha=1.0, ground=True):
+    """Draw the quadruped in one state: torso, four legs, feet (stance feet black, left legs transparent).
+
+    Parameters
+    ----------
+    state : array (14,)
+        Layout :data:`quadgait.STATE_NAMES`.
+    lengths : array (4,), optional
+        Leg lengths (rest length ``l0`` if omitted).
+    contacts : array of bool (4,), optional
+        Legs on the ground; their feet are drawn black.
+    """
+    p = as_params(params)
+    lengths = np.full(4, p.l0) if lengths is None else np.asarray(lengths)
+    contacts = np.zeros(4, bool) if contacts is None else np.asarray(contacts, bool)
+    hip, shoulder = joints(state, p)
+    ft = feet(state, lengths, p)
+    arts = []
+    # right legs first (behind), then torso, then left legs (transparent, in front), as in the paper
+    order = [2, 3, 0, 1]
+    for i in order[:2]:
+        arts += _leg(ax, hip if IS_HIND[i] else shoulder, ft[i], contacts[i], color, alpha)
+    arts += ax.plot(
+        [hip[0], shoulder[0]], [hip[1], shoulder[1]], color=color, lw=5, alpha=alpha, solid_capstyle="round"
+    )
+    arts += ax.plot(state[0], state[1], "o", ms=5, mfc="white", mec=color, alpha=alpha)
+    for i in order[2:]:
+        arts += _leg(ax, hip if IS_HIND[i] else shoulder, ft[i], contacts[i], color, 0.35 * alpha)
+    if ground:
+        arts.append(ax.axhline(0.0, color="#8b6f47", lw=1.2, zorder=0))
+    return arts
+
+
+def _leg(ax, joint, foot, stance, color, alpha):
+    line = ax.plot([joint[0], foot[0]], [joint[1], foot[1]], color=color, lw=2, alpha=alpha)
+    dot = ax.plot(foot[0], foot[1], "o", ms=6, color="k" if stance else "white", mec=color, alpha=alpha)
+    return line + dot
+
+
+def draw_model_diagram(ax=None, params=None):
+    """An annotated drawing of the model with the symbols of the parameter table."""
+    ax = _ax(ax)
+    p = as_params(params)
+    s = np.zeros(14)
+    s[1], s[2] = 0.95, 0.12
+    s[3:7] = [0.35, -0.25, 0.15, -0.05]
+    arts = draw_quadruped(ax, s, params=p, contacts=[True, False, False, False])
+    hip, shoulder = joints(s, p)
+    ft = feet(s, np.full(4, p.l0), p)
+    kw = dict(fontsize=11, ha="center")
+    arts.append(ax.annotate(r"$(x, y)$, $M$, $J$", (s[0], s[1]), xytext=(0, 16), textcoords="offset points", **kw))
+    arts.append(ax.annotate(r"hip", hip, xytext=(-18, 6), textcoords="offset points", **kw))
+    arts.append(ax.annotate(r"shoulder", shoulder, xytext=(34, -4), textcoords="offset points", **kw))
+    mid = 0.5 * (hip + np.array([s[0], s[1]]))
+    arts.append(ax.annotate(r"$l_b L$", mid, xytext=(0, -16), textcoords="offset points", **kw))
+    mid = 0.5 * (shoulder + np.array([s[0], s[1]]))
+    arts.append(ax.annotate(r"$(1-l_b) L$", mid, xytext=(0, -16), textcoords="offset points", **kw))
+    arts.append(ax.annotate(r"pitch $\phi$", (s[0], s[1]), xytext=(60, 30), textcoords="offset points", **kw))
+    legm = 0.5 * (hip + ft[0])
+    arts.append(ax.annotate(r"$l_{LH},\ k_{\rm hind}$", legm, xytext=(-38, 0), textcoords="offset points", **kw))
+    legf = 0.5 * (shoulder + ft[1])
+    arts.append(ax.annotate(r"$\alpha_{LF}$, $\omega^2$", legf, xytext=(34, 0), textcoords="offset points", **kw))
+    arts.append(ax.annotate("stance foot (black)", ft[0], xytext=(-30, -22), textcoords="offset points", **kw))
+    arts.append(ax.annotate("swing foot", ft[1], xytext=(30, -22), textcoords="offset points", **kw))
+    # torso normal and leg angle reference
+    n = np.array([math.sin(s[2]), -math.cos(s[2])])
+    arts += ax.plot(*np.c_[shoulder, shoulder + 0.45 * n], color="0.5", ls=":", lw=1)
+    ax.set_aspect("equal")
+    ax.set_xlim(-1.3, 1.3)
+    ax.set_ylim(-0.25, 1.45)
+    ax.set_xlabel(r"$x$ [$l_0$]")
+    ax.set_ylabel(r"$y$ [$l_0$]")
+    return arts
+
+
+def keyframes(ax, traj, params=None, times=None, spacing=None, color="#333333"):
+    """Draw the quadruped at several instants of a stride side by side (default: events and apex)."""
+    p = as_params(params)
+    if times is None:
+        times = np.unique(np.r_[0.0, np.sort(traj.event_times)])
+    arts = []
+    for k, t in enumerate(times):
+        i = int(np.searchsorted(traj.t, t, side="right") - 1)
+        st = traj.state[i].copy()
+        # at an event the sample appears twice: a foot on the ground on either side counts as stance
+        on = traj.contacts[i] | (traj.contacts[i - 1] if i > 0 and traj.t[i - 1] == traj.t[i] else False)
+        if spacing is not None:
+            st[0] = k * spacing
+        arts += draw_quadruped(ax, st, traj.leg_lengths[i], on, p, color=color, ground=k == 0)
+    ax.set_aspect("equal")
+    ax.set_xlabel(r"$x$ [$l_0$]")
+    ax.set_ylabel(r"$y$ [$l_0$]")
+    return arts
+
+
+def plot_footfalls(traj, ax=None, color="k"):
+    """Footfall diagram: a bar per leg over the stance intervals, time in units of the stride."""
+    ax = _ax(ax)
+    arts = []
+    T = traj.T
+    for row, i in enumerate([3, 1, 2, 0]):  # RF, LF, RH, LH from top to bottom
+        td, lo = traj.event_times[2 * i], traj.event_times[2 * i + 1]
+        spans = [(td, lo)] if td < lo else [(0.0, lo), (td, T)]
+        for a, b in spans:
+            arts.append(ax.broken_barh([(a / T, (b - a) / T)], (row - 0.35, 0.7), color=color))
+    ax.set_yticks(range(4), [LEGS[i] for i in [3, 1, 2, 0]])
+    ax.set_xlim(0, 1)
+    ax.set_ylim(-0.6, 3.6)
+    ax.set_xlabel(r"time in the stride $t/T$")
+    ax.grid(False)
+    return arts
+
+
+def plot_legs(traj, ax=None, quantity="angle"):
+    """Leg angles [rad], lengths [l0] or vertical ground reaction forces [Mg] against time."""
+    ax = _ax(ax)
+    arts = []
+    for i, leg in enumerate(LEGS):
+        if quantity == "angle":
+            y, lab = traj.state[:, 3 + i], r"leg angle $\alpha$ [rad]"
+        elif quantity == "length":
+            y, lab = traj.leg_lengths[:, i], r"leg length $l$ [$l_0$]"
+        elif quantity == "force":
+            y, lab = traj.grf[:, i, 1], r"vertical ground force $F_y$ [$Mg$]"
+        else:
+            raise ValueError(f"quantity must be 'angle', 'length' or 'force', got {quantity!r}")
+        arts += ax.plot(traj.t, y, color=LEG_COLORS[leg], label=leg, ls="-" if IS_HIND[i] else "--")
+    ax.set_xlabel(r"time $t$ [$\sqrt{l_0/g}$]")
+    ax.set_ylabel(lab)
+    ax.legend(ncol=4, loc="best")
+    return arts
+
+
+def animate_stride(traj, params=None, frames=60, interval=50, figsize=(6.4, 2.8)):
+    """An animation of one stride (use ``.to_jshtml()`` in a notebook); the camera follows the torso.
+
+    Feet are drawn where the model puts them, also when a swinging foot
+    passes below the ground (see the book's chapter on reproducibility).
+    """
+    p = as_params(params)
+    fig, ax = plt.subplots(figsize=figsize)
+    times = np.linspace(0.0, traj.T, frames, endpoint=False)
+
+    def draw(k):
+        ax.clear()
+        i = int(np.searchsorted(traj.t, times[k], side="right") - 1)
+        st = traj.state[i]
+        draw_quadruped(ax, st, traj.leg_lengths[i], traj.contacts[i], p)
+        ax.set_xlim(st[0] - 1.6, st[0] + 1.6)
+        ax.set_ylim(-0.3, 1.5)
+        ax.set_aspect("equal")
+        ax.set_xlabel(r"$x$ [$l_0$]")
+        ax.set_ylabel(r"$y$ [$l_0$]")
+        ax.text(0.02, 0.92, f"t/T = {times[k] / traj.T:.2f}", transform=ax.transAxes)
+        return ax.get_children()
+
+    anim = animation.FuncAnimation(fig, draw, frames=frames, interval=interval, blit=False)
+    plt.close(fig)
+    return anim
+
+
+__all__ = [
+    "AXIS_LABELS",
+    "FAMILY_COLORS",
+    "FAMILY_STYLES",
+    "LEG_COLORS",
+    "animate_stride",
+    "draw_model_diagram",
+    "draw_quadruped",
+    "family_legend",
+    "feet",
+    "joints",
+    "keyframes",
+    "plot_branches",
+    "plot_footfalls",
+    "plot_legs",
+    "use_style",
+]
