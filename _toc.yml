@@ -1,3 +1,11 @@
 # Table of contents (https://jupyterbook.org/en/stable/structure/toc.html)
 format: jb-book
 root: book/intro
+parts:
+  - caption: "Part 1: the method"
+    chapters:
+      - file: notebooks/01_model
+      - file: notebooks/02_derivation
+  - caption: Back matter
+    chapters:
+      - file: book/references

@@ -2,13 +2,13 @@
 
 Generator: python -m quadgait.codegen (src/quadgait/codegen.py)
 SymPy version: 1.14.0
-Derivation hash (sha256 of derive.py, codegen.py, params.py): e63735b7d2c7b659f91218b6676a9636ee88d268f62bd82aebc1d466eafc2097
+Derivation hash (sha256 of derive.py, codegen.py, params.py): 72390373e09a6b52a25024c6867890c2b51701e71cf73f1632eebc5506fbffc0
 """
 
 import math
 
 SYMPY_VERSION = '1.14.0'
-DERIVATION_HASH = 'e63735b7d2c7b659f91218b6676a9636ee88d268f62bd82aebc1d466eafc2097'
+DERIVATION_HASH = '72390373e09a6b52a25024c6867890c2b51701e71cf73f1632eebc5506fbffc0'
 
 
 def stance_force(y, sphi, cphi, sth, cth, d, k_leg, l0):

@@ -222,3 +222,45 @@ def plain(expr):
     # Derivatives first, so that f(t) inside them is not replaced on its own.
     out = expr.subs(subs)
     return out.subs({f: sp.Symbol(f.func.__name__, real=True) for f in (x, y, phi, alpha, *alphas.values())})
+
+
+_PRETTY = {
+    "omega2": r"\omega^{2}",
+    "l_0": "l_0",
+    "l_b": "l_b",
+    "k_leg": r"k_{\rm leg}",
+}
+
+
+def pretty(expr):
+    """``expr`` with display names: ``dx -> \\dot{x}``, ``ddphi -> \\ddot{\\phi}``, ``omega2 -> \\omega^2``.
+
+    For showing results only; the names are LaTeX, not valid Python.
+    """
+    subs = {}
+    for s in sp.sympify(expr).free_symbols:
+        name = s.name
+        base = name.lstrip("d")
+        n_dots = len(name) - len(base)
+        if name in _PRETTY:
+            new = _PRETTY[name]
+        elif base in {"x", "y", "phi", "alpha"} or base.startswith("alpha_"):
+            tex = sp.latex(sp.Symbol(base))
+            new = {0: tex, 1: rf"\dot{{{tex}}}", 2: rf"\ddot{{{tex}}}"}.get(n_dots, name)
+        else:
+            continue
+        subs[s] = sp.Symbol(new, **s.assumptions0)
+    return sp.sympify(expr).xreplace(subs)
+
+
+def latex_lines(expr, lhs: str | None = None, per_line: int = 3) -> str:
+    """LaTeX of a long sum broken into lines of ``per_line`` terms (an ``aligned`` block)."""
+    expr = pretty(expr)
+    terms = list(sp.Add.make_args(sp.expand(expr))) if isinstance(sp.expand(expr), sp.Add) else [expr]
+    chunks = []
+    for i in range(0, len(terms), per_line):
+        part = " + ".join(sp.latex(t) for t in terms[i : i + per_line]).replace("+ -", "- ")
+        chunks.append(part)
+    head = f"{lhs} &= " if lhs else "&"
+    body = (r" \\ &\quad + ").join(chunks).replace("+ -", "- ")
+    return r"\begin{aligned}" + head + body + r"\end{aligned}"
