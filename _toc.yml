@@ -6,6 +6,7 @@ parts:
     chapters:
       - file: notebooks/01_model
       - file: notebooks/02_derivation
+      - file: notebooks/03_stride
   - caption: Back matter
     chapters:
       - file: book/references
