@@ -7,6 +7,7 @@ parts:
       - file: notebooks/01_model
       - file: notebooks/02_derivation
       - file: notebooks/03_stride
+      - file: notebooks/04_poincare
   - caption: Back matter
     chapters:
       - file: book/references
