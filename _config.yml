@@ -23,8 +23,21 @@ execute:
 bibtex_bibfiles:
   - book/references.bib
 
+repository:
+  # Set to the public repository when there is one: the launch buttons point there.
+  url: https://github.com/quadgait/quadgait
+  path_to_book: ""
+  branch: main
+
+launch_buttons:
+  notebook_interface: classic
+  binderhub_url: https://mybinder.org
+  colab_url: https://colab.research.google.com
+  thebe: false
+
 html:
   use_repository_button: false
+  use_download_button: true
 
 sphinx:
   extra_extensions:

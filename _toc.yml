@@ -8,6 +8,7 @@ parts:
       - file: notebooks/02_derivation
       - file: notebooks/03_stride
       - file: notebooks/04_poincare
+      - file: notebooks/05_continuation
   - caption: Back matter
     chapters:
       - file: book/references

@@ -155,3 +155,20 @@ def test_build_atlas_checks_arguments():
         qg.build_atlas(max_speed=-1)
     with pytest.raises(ValueError, match="jobs"):
         qg.build_atlas(jobs=0)
+
+
+def test_plot_branches(atlas):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from quadgait import plotting as qp
+
+    fig, ax = plt.subplots()
+    arts = qp.plot_branches(atlas, ax)
+    colours = {line.get_color() for line in ax.get_lines() if line.get_linestyle() in ("-", "--")}
+    assert set(qp.FAMILY_COLORS.values()) <= colours
+    assert ax.get_legend() is not None and len(ax.get_legend().get_texts()) == 9
+    assert arts
+    plt.close(fig)

@@ -187,7 +187,7 @@ class GaitProblem(Problem):
 
     def test_functions(self, u, JF, t):
         rows = np.delete(JF, 1, axis=0)  # drop the redundant y-periodicity row
-        vals = [np.linalg.slogdet(np.vstack([rows, t]))[0]]
+        vals = [np.linalg.det(np.vstack([rows, t]))]
         _, J = self.full(u)
         for C in self.blocks.values():
             vals.append(np.linalg.det(C.T @ J @ C))

@@ -302,8 +302,42 @@ def animate_stride(traj, params=None, frames=60, interval=50, figsize=(6.4, 2.8)
     return anim
 
 
+_ICONS = {
+    "fast-backward": "&#x23EE;",
+    "step-backward": "&#x23F4;&#x23F4;",
+    "pause": "&#x23F8;",
+    "play": "&#x25B6;",
+    "step-forward": "&#x23F5;&#x23F5;",
+    "fast-forward": "&#x23ED;",
+    "minus": "&#x2212;",
+    "plus": "+",
+}
+
+
+def animation_html(anim) -> str:
+    """``anim.to_jshtml()`` made self-contained: no icon font from a CDN, Unicode symbols on the buttons.
+
+    matplotlib's player links Font Awesome from the internet for its button
+    icons; the book must work offline, so the link is dropped and each icon
+    replaced by a symbol.
+    """
+    import re
+
+    html = anim.to_jshtml()
+    html = re.sub(r"<link[^>]*font-awesome[^>]*>", "", html)
+
+    def icon(m):
+        names = m.group(1).split()
+        if "fa-flip-horizontal" in names:  # "play backwards"
+            return "&#x25C0;"
+        return _ICONS.get(names[0].removeprefix("fa-"), names[0])
+
+    return re.sub(r'<i class="fa ([a-z -]+)">\s*</i>', icon, html)
+
+
 __all__ = [
     "AXIS_LABELS",
+    "animation_html",
     "FAMILY_COLORS",
     "FAMILY_STYLES",
     "LEG_COLORS",

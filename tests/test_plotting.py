@@ -1,0 +1,51 @@
+"""Figures: each function draws on a given Axes and returns artists; animations need no internet."""
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+import quadgait as qg  # noqa: E402
+from quadgait import plotting as qp  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def traj():
+    return qg.simulate(qg.find_pronking(2.0))
+
+
+def test_each_family_has_its_own_colour():
+    assert set(qp.FAMILY_COLORS) == set(qg.FAMILIES)
+    assert len(set(qp.FAMILY_COLORS.values())) == len(qg.FAMILIES)
+
+
+def test_drawing_functions_return_artists(traj):
+    fig, axs = plt.subplots(2, 3)
+    for f, ax in (
+        (lambda ax: qp.plot_footfalls(traj, ax), axs[0, 0]),
+        (lambda ax: qp.plot_legs(traj, ax, "angle"), axs[0, 1]),
+        (lambda ax: qp.plot_legs(traj, ax, "force"), axs[0, 2]),
+        (lambda ax: qp.keyframes(ax, traj, spacing=2.0), axs[1, 0]),
+        (lambda ax: qp.draw_model_diagram(ax), axs[1, 1]),
+    ):
+        arts = f(ax)
+        assert arts and all(a.axes is ax or a.figure is fig for a in arts if hasattr(a, "axes"))
+    assert axs[0, 1].get_ylabel().startswith("leg angle")
+    with pytest.raises(ValueError, match="quantity"):
+        qp.plot_legs(traj, axs[1, 2], "speed")
+    plt.close(fig)
+
+
+def test_stance_feet_are_on_the_ground(traj):
+    i = np.flatnonzero(traj.contacts.all(axis=1))[0]
+    ft = qp.feet(traj.state[i], traj.leg_lengths[i])
+    np.testing.assert_allclose(ft[:, 1], 0, atol=1e-9)
+    np.testing.assert_allclose(ft, traj.foot[i], atol=1e-12)
+
+
+def test_animation_html_is_offline(traj):
+    html = qp.animation_html(qp.animate_stride(traj, frames=4))
+    assert "https://" not in html.split("<img")[0] and "maxcdn" not in html and 'class="fa ' not in html
