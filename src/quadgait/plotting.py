@@ -186,26 +186,35 @@ def draw_model_diagram(ax=None, params=None):
     p = as_params(params)
     s = np.zeros(14)
     s[1], s[2] = 0.95, 0.12
-    s[3:7] = [0.35, -0.25, 0.15, -0.05]
-    arts = draw_quadruped(ax, s, params=p, contacts=[True, False, False, False])
+    s[3:7] = [0.35, -0.3, 0.2, -0.1]  # LH, LF, RH, RF
     hip, shoulder = joints(s, p)
-    ft = feet(s, np.full(4, p.l0), p)
-    kw = dict(fontsize=11, ha="center")
-    arts.append(ax.annotate(r"$(x, y)$, $M$, $J$", (s[0], s[1]), xytext=(0, 16), textcoords="offset points", **kw))
-    arts.append(ax.annotate(r"hip", hip, xytext=(-18, 6), textcoords="offset points", **kw))
-    arts.append(ax.annotate(r"shoulder", shoulder, xytext=(34, -4), textcoords="offset points", **kw))
-    mid = 0.5 * (hip + np.array([s[0], s[1]]))
-    arts.append(ax.annotate(r"$l_b L$", mid, xytext=(0, -16), textcoords="offset points", **kw))
-    mid = 0.5 * (shoulder + np.array([s[0], s[1]]))
-    arts.append(ax.annotate(r"$(1-l_b) L$", mid, xytext=(0, -16), textcoords="offset points", **kw))
-    arts.append(ax.annotate(r"pitch $\phi$", (s[0], s[1]), xytext=(60, 30), textcoords="offset points", **kw))
-    legm = 0.5 * (hip + ft[0])
-    arts.append(ax.annotate(r"$l_{LH},\ k_{\rm hind}$", legm, xytext=(-38, 0), textcoords="offset points", **kw))
-    legf = 0.5 * (shoulder + ft[1])
-    arts.append(ax.annotate(r"$\alpha_{LF}$, $\omega^2$", legf, xytext=(34, 0), textcoords="offset points", **kw))
-    arts.append(ax.annotate("stance foot (black)", ft[0], xytext=(-30, -22), textcoords="offset points", **kw))
-    arts.append(ax.annotate("swing foot", ft[1], xytext=(30, -22), textcoords="offset points", **kw))
-    # torso normal and leg angle reference
+    lengths = np.full(4, p.l0)
+    lengths[2] = hip[1] / math.cos(s[2] + s[5])  # the right hind foot is on the ground
+    arts = draw_quadruped(ax, s, lengths, contacts=[False, False, True, False], params=p)
+    ft = feet(s, lengths, p)
+    kw = dict(fontsize=11, ha="center", textcoords="offset points")
+    com = (s[0], s[1])
+    arts.append(ax.annotate(r"$(x, y)$, $M$, $J$", com, xytext=(0, 16), **kw))
+    arts.append(ax.annotate(r"hip", hip, xytext=(-22, 4), **kw))
+    arts.append(ax.annotate(r"shoulder", shoulder, xytext=(36, -4), **kw))
+    arts.append(ax.annotate(r"$l_b L$", 0.5 * (hip + np.array(com)), xytext=(0, -18), **kw))
+    arts.append(ax.annotate(r"$(1-l_b) L$", 0.5 * (shoulder + np.array(com)), xytext=(0, -18), **kw))
+    arts.append(ax.annotate(r"pitch $\phi$", com, xytext=(70, 34), **kw))
+    arts.append(ax.annotate(r"torso length $L$", 0.5 * (hip + shoulder), xytext=(0, 44), **kw))
+    arts.append(ax.annotate(r"$l_{RH} < l_0$", 0.5 * (hip + ft[2]), xytext=(-30, 0), **kw))
+    arts.append(ax.annotate(r"$\alpha_{RF}$, $\omega^2$", 0.5 * (shoulder + ft[3]), xytext=(36, 8), **kw))
+    arts.append(ax.annotate(r"rest length $l_0$", 0.5 * (shoulder + ft[3]), xytext=(48, -12), **kw))
+    arts.append(ax.annotate("stance foot (black)", ft[2], xytext=(-40, -22), **kw))
+    arts.append(ax.annotate("swing foot", ft[3], xytext=(34, -22), **kw))
+    note = "\n".join(
+        [
+            r"hind legs: $k_{\rm hind} = 2k\,k_r/(1+k_r)$",
+            r"front legs: $k_{\rm front} = 2k/(1+k_r)$",
+            "left legs drawn transparent",
+        ]
+    )
+    arts.append(ax.text(1.03, 0.98, note, fontsize=10, va="top", transform=ax.transAxes))
+    # the torso's downward normal, from which the leg angle is measured
     n = np.array([math.sin(s[2]), -math.cos(s[2])])
     arts += ax.plot(*np.c_[shoulder, shoulder + 0.45 * n], color="0.5", ls=":", lw=1)
     ax.set_aspect("equal")

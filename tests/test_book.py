@@ -1,0 +1,65 @@
+"""Browser check of the built book: math is rendered by the MathJax shipped with it, none comes from the network.
+
+Run after ``make book`` (``.ci/run`` does); skipped with a reason when the
+book has not been built or Chromium is not installed.
+"""
+
+import re
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import pytest
+
+HTML = Path(__file__).parents[1] / "_build" / "html"
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+
+pytestmark = pytest.mark.book
+
+
+def _need_book():
+    if not (HTML / "notebooks" / "02_derivation.html").exists():
+        pytest.skip("the book is not built: run `make book` first")
+
+
+def test_no_page_loads_mathjax_or_fonts_from_the_network():
+    _need_book()
+    pages = list(HTML.rglob("*.html"))
+    assert pages
+    remote = re.compile(r"""<(?:script|link)[^>]+(?:src|href)=["'](https?:)?//[^"']+["']""", re.I)
+    for page in pages:
+        text = page.read_text(errors="replace")
+        assert not remote.search(text), f"{page.relative_to(HTML)} loads {remote.search(text).group(0)}"
+    assert (HTML / "_static" / "mathjax" / "tex-chtml.js").exists(), "MathJax is not shipped with the book"
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (apt-get install chromium)")
+def test_derivation_chapter_renders_math_in_chromium():
+    _need_book()
+    page = HTML / "notebooks" / "02_derivation.html"
+    with tempfile.TemporaryDirectory() as profile:
+        out = subprocess.run(
+            [
+                CHROMIUM,
+                "--headless",
+                "--no-sandbox",
+                "--disable-gpu",
+                "--disable-quic",
+                "--no-first-run",
+                "--disable-background-networking",
+                "--disable-component-update",
+                "--disable-sync",
+                f"--user-data-dir={profile}",
+                "--virtual-time-budget=15000",
+                "--dump-dom",
+                page.as_uri(),
+            ],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+    dom = out.stdout
+    assert "<html" in dom, f"Chromium returned no page: {out.stderr[-500:]}"
+    n = dom.count("<mjx-container")
+    assert n > 20, f"only {n} MathJax-rendered formulas in the derivation chapter"
