@@ -9,6 +9,8 @@ td_LH, lo_LH, td_LF, lo_LF, td_RH, lo_RH, td_RF, lo_RF, T]`` at ``x(0) = 0``;
 ``R[13:21]`` foot height of each leg at its touchdown and lift-off, in the order of ``Z[13:21]``;
 ``R[21]``    apex condition ``dy(T)``.
 
+(The book's eq. `residual`.)
+
 Integration scheme
 ------------------
 The stride is cut at the event times (taken modulo ``T``) into intervals of
