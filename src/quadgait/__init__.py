@@ -13,9 +13,10 @@ Public API (conventions in MODEL.md):
 
 from ._version import __version__
 from .atlas import Atlas, build_atlas, cached_atlas, load_atlas, save_atlas
+from .clearance import clearance, early_crossings
 from .continuation import Branch, ContinuationOptions, continuation
 from .dynamics import STATE_NAMES, energy
-from .gaits import FAMILIES, classify
+from .gaits import FAMILIES, classify, footfall
 from .params import LEGS, Params
 from .seeds import find_pronking, hopping_in_place, hopping_period
 from .stride import Z_NAMES, Trajectory, jacobian, residual, residual_and_jacobian, simulate
@@ -26,6 +27,9 @@ __all__ = [
     "Branch",
     "ContinuationOptions",
     "build_atlas",
+    "clearance",
+    "early_crossings",
+    "footfall",
     "cached_atlas",
     "continuation",
     "load_atlas",

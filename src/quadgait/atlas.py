@@ -130,6 +130,17 @@ class Atlas:
     def junction_z(self) -> np.ndarray:
         return np.array([j.z for j in self.junctions], dtype=float).reshape(-1, 22)
 
+    def point(self, label: str, dx: float | None = None) -> np.ndarray:
+        """The gait of family ``label`` whose apex speed is closest to ``dx`` (default: the family's median speed)."""
+        from .gaits import check_label
+
+        check_label(label)
+        if label not in self.families:
+            raise ValueError(f"family {label!r} is not in this atlas (it has {', '.join(self.families)})")
+        pts = self.families[label]
+        target = np.median(pts[:, 0]) if dx is None else dx
+        return pts[int(np.argmin(np.abs(pts[:, 0] - target)))].copy()
+
     def n_points(self) -> int:
         return sum(len(v) for v in self.families.values())
 

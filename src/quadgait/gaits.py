@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from .stride import check_z
 
 #: The nine gait families of the model.
@@ -67,4 +69,48 @@ def check_label(label: str) -> str:
     return label
 
 
-__all__ = ["FAMILIES", "TD_TOL", "check_label", "classify"]
+def footfall(z) -> dict:
+    """Footfall pattern of a gait ``Z``: duty factors and phase lags, in Hildebrand's terms.
+
+    Returns
+    -------
+    dict with
+        ``"duty"`` : ndarray (4,)
+            Fraction of the stride each leg (LH, LF, RH, RF) is on the ground.
+        ``"phase"`` : ndarray (4,)
+            Touchdown of each leg after the left hind's, as a fraction of the
+            stride in ``[0, 1)`` (so ``phase[0] = 0``).
+        ``"fore_lead"`` : float
+            Mean front touchdown after mean hind touchdown, fraction of the
+            stride in ``[-0.5, 0.5)``: positive when the hind legs land first.
+        ``"hind_split"``, ``"fore_split"`` : float
+            Touchdown lag within the hind and the front pair, in ``[0, 0.5]``.
+    """
+    z = check_z(z)
+    T = z[21]
+    td = np.mod(z[[13, 15, 17, 19]], T)
+    lo = np.mod(z[[14, 16, 18, 20]], T)
+    duty = np.mod(lo - td, T) / T
+    phase = np.mod(td - td[0], T) / T
+
+    def gap(a, b):
+        d = np.mod(b - a, T) / T
+        return min(d, 1 - d)
+
+    def circ_mean(a, b):
+        # the mean of two times on the circle, taken along the shorter arc from a to b
+        d = np.mod(b - a + 0.5 * T, T) - 0.5 * T
+        return a + 0.5 * d
+
+    hind, front = circ_mean(td[0], td[2]), circ_mean(td[1], td[3])
+    lead = (np.mod(front - hind + 0.5 * T, T) - 0.5 * T) / T
+    return {
+        "duty": duty,
+        "phase": phase,
+        "fore_lead": float(lead),
+        "hind_split": float(gap(td[0], td[2])),
+        "fore_split": float(gap(td[1], td[3])),
+    }
+
+
+__all__ = ["FAMILIES", "TD_TOL", "check_label", "classify", "footfall"]
