@@ -142,7 +142,7 @@ def check_clearance(height, dx: float = 8.0) -> str:
 
 
 def check_secant_points(n_points, d: float = 0.1, start: float = 1.0, stop: float = 10.0) -> str:
-    """Assignment 8: how many points the paper's fixed secant step ``d`` needs along pronking from ``start`` to ``stop``."""
+    """Assignment 8: points the paper's fixed secant step ``d`` needs along pronking from ``start`` to ``stop``."""
     want = reference_secant_points(d, start, stop)
     if not isinstance(n_points, (int, np.integer)) or isinstance(n_points, bool):
         raise AssertionError(f"n_points: expected an integer, got {n_points!r}")
