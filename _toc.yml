@@ -9,6 +9,14 @@ parts:
       - file: notebooks/03_stride
       - file: notebooks/04_poincare
       - file: notebooks/05_continuation
+  - caption: "Part 2: the gaits"
+    chapters:
+      - file: notebooks/06_pronking_bounding
+      - file: notebooks/07_half_bounding
+      - file: notebooks/08_galloping
+      - file: notebooks/09_atlas
+      - file: notebooks/10_reproducibility
+      - file: notebooks/11_assignments
   - caption: Back matter
     chapters:
       - file: book/references

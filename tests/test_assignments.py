@@ -49,7 +49,10 @@ def test_atlas_checkers():
     z = bg[np.argmin(abs(bg[:, 0] - 6.0))]
     assert qa.check_duty_factor(qg.footfall(z)["duty"][0], atlas=atlas).startswith("correct")
     a = next(j.z[0] for j in atlas.junctions if j.name == "A")
-    assert qa.check_junction_a(a).startswith("correct")
+    assert qa.check_junction_a(a).startswith("correct")  # the atlas's A, found by another route
+    assert qa.check_balanced_kr(0.55 / 0.45).startswith("correct")
+    with pytest.raises(AssertionError, match="torques"):
+        qa.check_balanced_kr(1.0)
 
 
 def test_clearance_and_secant_checkers():

@@ -120,14 +120,41 @@ def check_fold_speed(speed, atlas=None) -> str:
     return f"correct: the HG fold is near dx = {want:.3f}"
 
 
+def junction_a(J: float = 2.0) -> float:
+    """Apex speed of the first branch point on pronking for torso inertia ``J`` (reference of assignment 6)."""
+    from .branching import GaitProblem
+    from .continuation import ContinuationOptions, continuation
+
+    p = Params(J=J)
+    prob = GaitProblem(p, "both")
+    u0 = prob.reduce(find_pronking(3.0, params=p))
+    _, Jac = prob.evaluate(u0)
+    t = prob.tangent(u0, Jac)
+    branch = continuation(prob, u0, t if t[0] > 0 else -t, ContinuationOptions(speed_max=8.0, stop_at_bp=True))
+    bps = branch.of_kind("bp")
+    if not bps:
+        raise RuntimeError(f"no branch point on pronking up to apex speed 8 for J = {J}")
+    return float(bps[0].z[0])
+
+
 def check_junction_a(speed, J: float = 2.0) -> str:
     """Assignment 6: the apex speed of the first junction on pronking for torso inertia ``J``."""
-    from .atlas import build_atlas
-
-    atlas = build_atlas(Params(J=J))
-    want = next(j.z[0] for j in atlas.junctions if j.name == "A")
+    want = junction_a(J)
     _close("junction A", speed, want, 1e-5, "Hint: locate the first sign change of a test function along pronking.")
     return f"correct: junction A at dx = {want:.5f} for J = {J:g}"
+
+
+def check_balanced_kr(kr, lb: float = 0.45) -> str:
+    """Assignment 9: the stiffness ratio for which hopping in place exists with the COM at ``lb``."""
+    want = (1.0 - lb) / lb
+    _close(
+        "kr",
+        kr,
+        want,
+        1e-9,
+        "Hint: in place, the hind and front torques about the COM must cancel: lb*k_hind = (1-lb)*k_front.",
+    )
+    return f"correct: kr = {want:.6f} balances the pitch torques for lb = {lb:g}"
 
 
 def check_clearance(height, dx: float = 8.0) -> str:
@@ -175,6 +202,7 @@ def reference_secant_points(d: float = 0.1, start: float = 1.0, stop: float = 10
 
 
 __all__ = [
+    "check_balanced_kr",
     "check_classifier",
     "check_clearance",
     "check_duty_factor",
@@ -184,5 +212,6 @@ __all__ = [
     "check_pronking_energy",
     "check_secant_points",
     "check_stance_time",
+    "junction_a",
     "reference_secant_points",
 ]

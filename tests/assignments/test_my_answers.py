@@ -2,7 +2,7 @@
 
 Create ``tests/assignments/answers.py`` defining any of ``T_hop``,
 ``t_stance``, ``E_pronk``, ``classify``, ``duty_BG``, ``fold_speed``,
-``junction_A``, ``clearance_8``, ``n_secant``; each one that exists is checked.
+``junction_A``, ``clearance_8``, ``n_secant``, ``kr_balanced``; each one that exists is checked.
 Without an answers file the tests are skipped.
 """
 
@@ -24,6 +24,7 @@ CHECKS = {
     "junction_A": qa.check_junction_a,
     "clearance_8": qa.check_clearance,
     "n_secant": qa.check_secant_points,
+    "kr_balanced": qa.check_balanced_kr,
 }
 
 
