@@ -19,6 +19,7 @@ from .dynamics import STATE_NAMES, energy
 from .gaits import FAMILIES, classify, footfall
 from .params import LEGS, Params
 from .seeds import find_pronking, hopping_in_place, hopping_period
+from .stability import floquet
 from .stride import Z_NAMES, Trajectory, jacobian, residual, residual_and_jacobian, simulate
 
 __all__ = [
@@ -29,6 +30,7 @@ __all__ = [
     "build_atlas",
     "clearance",
     "early_crossings",
+    "floquet",
     "footfall",
     "cached_atlas",
     "continuation",
