@@ -89,6 +89,9 @@ def test_save_load_roundtrip(atlas, tmp_path):
         assert np.array_equal(back.segments[lab], atlas.segments[lab])
     assert np.array_equal(back.junction_labels, atlas.junction_labels)
     assert [j.name for j in back.junctions] == [j.name for j in atlas.junctions]
+    for lab in atlas.families:
+        assert np.array_equal(back.multipliers[lab], atlas.multipliers[lab])
+        assert back.stable(lab).shape == (len(atlas.families[lab]),)
     assert not list(tmp_path.glob("*.tmp*"))
 
 
@@ -118,6 +121,7 @@ def test_load_rejects_bad_files(atlas, tmp_path):
         "unknown": (lambda d: d.__setitem__("XX", np.zeros(3)), "unknown keys"),
         "junctions": (lambda d: d.__setitem__("junction_names", d["junction_names"][:-1]), "disagree"),
         "params": (lambda d: d.__setitem__("params", np.array([10, 20, 2, 1.5, 1, 1, 1.0])), "invalid parameters"),
+        "multipliers": (lambda d: d.pop("BG_multipliers"), "missing key 'BG_multipliers'"),
     }
     for name, (change, match) in cases.items():
         bad = tmp_path / f"{name}.npz"

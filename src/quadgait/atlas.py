@@ -36,7 +36,8 @@ points); ``junction_labels`` ``(m, 2)`` strings (parent, child);
 ``junction_kinds`` ``(m,)`` (``"switch"``: a new family branches off;
 ``"end"``: a family ends on a known junction); ``junction_z`` ``(m, 22)``;
 ``params`` (the seven parameters in :class:`quadgait.Params` order);
-``version``.
+``version``; ``<label>_multipliers`` ``(n, 12)`` complex, the Floquet
+multipliers of every point (:mod:`quadgait.stability`).
 """
 
 from __future__ import annotations
@@ -111,6 +112,9 @@ class Atlas:
         The continued branches (not saved to file).
     seconds : float
         Time to build (not saved).
+    multipliers : dict
+        ``label -> ndarray (n, 12) complex``: Floquet multipliers of every
+        point (:func:`quadgait.stability.floquet`), sorted by modulus.
     """
 
     families: dict
@@ -121,6 +125,19 @@ class Atlas:
     version: str = __version__
     branches: list = field(default_factory=list)
     seconds: float = 0.0
+    multipliers: dict = field(default_factory=dict)
+
+    def stable(self, label: str) -> np.ndarray:
+        """Stability flag (bool, one per point) of a family, from its Floquet multipliers."""
+        from .stability import is_stable
+
+        return np.array([is_stable(m) for m in self.multipliers[label]], dtype=bool)
+
+    def largest_multiplier(self, label: str) -> np.ndarray:
+        """Largest non-trivial multiplier modulus per point of a family."""
+        from .stability import nontrivial
+
+        return np.array([np.abs(nontrivial(m)).max() for m in self.multipliers[label]])
 
     @property
     def junction_labels(self) -> np.ndarray:
@@ -147,11 +164,16 @@ class Atlas:
     def summary(self) -> str:
         """A printable summary: families with point counts and speed ranges, then the junction table."""
         lines = [f"quadgait atlas ({self.version}), {self.n_points()} points, {self.params}"]
-        lines.append(f"{'family':<7}{'points':>7}{'dx min':>9}{'dx max':>9}")
+        lines.append(f"{'family':<7}{'points':>7}{'dx min':>9}{'dx max':>9}{'stable':>8}{'min |mu|max':>13}")
         for lab in FAMILIES:
             if lab in self.families:
                 pts = self.families[lab]
-                lines.append(f"{lab:<7}{len(pts):>7}{pts[:, 0].min():>9.3f}{pts[:, 0].max():>9.3f}")
+                stab = (
+                    f"{int(self.stable(lab).sum()):>8}{self.largest_multiplier(lab).min():>13.3f}"
+                    if self.multipliers
+                    else ""
+                )
+                lines.append(f"{lab:<7}{len(pts):>7}{pts[:, 0].min():>9.3f}{pts[:, 0].max():>9.3f}{stab}")
             else:
                 lines.append(f"{lab:<7}{0:>7}{'-':>9}{'-':>9}")
         lines.append("")
@@ -317,6 +339,9 @@ def build_atlas(params=None, max_speed: float = 10.0, options=None, jobs: int = 
     families, segments = _split_families([b for b, *_ in branches])
     atlas = Atlas(families, segments, hop.points.copy(), junctions, p, __version__, [b for b, *_ in branches])
     _check_points(atlas)
+    from .stability import floquet
+
+    atlas.multipliers = {lab: np.array([floquet(z, p) for z in pts]) for lab, pts in families.items()}
     atlas.seconds = time.perf_counter() - t_start
     return atlas
 
@@ -432,6 +457,7 @@ def save_atlas(atlas: Atlas, path) -> Path:
     for lab, pts in atlas.families.items():
         data[lab] = np.asarray(pts, dtype=float)
         data[f"segments_{lab}"] = atlas.segments[lab]
+        data[f"{lab}_multipliers"] = np.asarray(atlas.multipliers[lab], dtype=complex)
     data["hopping"] = np.asarray(atlas.hopping, dtype=float)
     data["junction_labels"] = atlas.junction_labels
     data["junction_names"] = np.array([j.name for j in atlas.junctions], dtype=str)
@@ -482,10 +508,12 @@ def load_atlas(path, params=None, version: str | None = None) -> Atlas:
     for k in required:
         need(k in data, f"missing key {k!r}")
     allowed = set(required) | set(FAMILIES) | {f"segments_{lab}" for lab in FAMILIES}
+    allowed |= {f"{lab}_multipliers" for lab in FAMILIES}
     unknown = sorted(set(data) - allowed)
     need(not unknown, f"unknown keys {unknown}")
     fam = {}
     seg = {}
+    mult = {}
     for lab in FAMILIES:
         if lab not in data:
             continue
@@ -501,8 +529,15 @@ def load_atlas(path, params=None, version: str | None = None) -> Atlas:
             s.ndim == 2 and s.shape[1] == 2 and (s.size == 0 or (s.min() >= 0 and s.max() <= len(a))),
             f"bad segments_{lab}",
         )
+        mu = data.get(f"{lab}_multipliers")
+        need(mu is not None, f"missing key '{lab}_multipliers'")
+        need(
+            mu.dtype.kind == "c" and mu.shape == (len(a), 12) and np.isfinite(mu).all(),
+            f"{lab}_multipliers must be a finite complex array ({len(a)}, 12)",
+        )
         fam[lab] = a
         seg[lab] = s.astype(np.int64)
+        mult[lab] = mu
     need(fam, "no gait family in the file")
     hz = data["hopping"]
     need(hz.ndim == 2 and hz.shape[1] == 22 and np.isfinite(hz).all(), "hopping must be a finite (n, 22) array")
@@ -524,7 +559,7 @@ def load_atlas(path, params=None, version: str | None = None) -> Atlas:
     junctions = [
         Junction(str(a), str(b), str(k), z.copy(), str(n)) for (a, b), k, z, n in zip(jl, jk, jz, jn, strict=True)
     ]
-    return Atlas(fam, seg, hz, junctions, file_params, file_version)
+    return Atlas(fam, seg, hz, junctions, file_params, file_version, multipliers=mult)
 
 
 def cache_path(params=None) -> Path:
