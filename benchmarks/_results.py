@@ -28,3 +28,12 @@ def write_section(name: str, command: str, text: str) -> None:
     tmp = RESULTS.with_name(RESULTS.name + ".tmp")
     tmp.write_text(body)
     os.replace(tmp, RESULTS)
+
+
+def report(name: str, script: str, text: str) -> None:
+    """Print a benchmark's text and, when run with ``--write``, keep it in RESULTS.md."""
+    import sys
+
+    print(text)
+    if "--write" in sys.argv[1:]:
+        write_section(name, f"python benchmarks/{script} --write", text)

@@ -9,7 +9,6 @@ both give identical arrays. Target (issue 3): at most 30 s on one core.
 from __future__ import annotations
 
 import os
-import sys
 import time
 
 import numpy as np
@@ -37,12 +36,9 @@ def main():
     lines.append(f"machine: {os.cpu_count()} cores")
     lines.append("")
     lines.append(atlases[1].summary())
-    text = "\n".join(lines)
-    print(text)
-    if "--write" in sys.argv[1:]:
-        from _results import write_section
+    from _results import report
 
-        write_section("Gait atlas", "python benchmarks/bench_atlas.py --write", text)
+    report("Gait atlas", "bench_atlas.py", "\n".join(lines))
     return 0
 
 

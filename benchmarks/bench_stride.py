@@ -112,12 +112,9 @@ def main():
     )
     ok = np.median(ratios) >= 100 and min(ratios) >= 100 and max(jr) <= 10 and warm < 1.0
     lines.append("all targets met" if ok else "NOT ALL TARGETS MET (see the lines above)")
-    text = "\n".join(lines)
-    print(text)
-    if "--write" in sys.argv[1:]:
-        from _results import write_section
+    from _results import report
 
-        write_section("Stride kernels", "python benchmarks/bench_stride.py --write", text)
+    report("Stride kernels", "bench_stride.py", "\n".join(lines))
     return 0
 
 
