@@ -176,3 +176,11 @@ def test_plot_branches(atlas):
     assert ax.get_legend() is not None and len(ax.get_legend().get_texts()) == 9
     assert arts
     plt.close(fig)
+
+
+def test_energy_conserved_over_strides_of_every_family(atlas):
+    """Every family's gaits conserve energy over a whole stride to 1e-10 (the foundation's energy test, on the atlas)."""
+    for lab, pts in atlas.families.items():
+        for z in pts[:: max(1, len(pts) // 6)]:
+            tr = qg.simulate(z, samples=200)
+            assert np.ptp(tr.energy) < 1e-10, (lab, z[0], np.ptp(tr.energy))
