@@ -179,7 +179,7 @@ def test_plot_branches(atlas):
 
 
 def test_energy_conserved_over_strides_of_every_family(atlas):
-    """Every family's gaits conserve energy over a whole stride to 1e-10 (the foundation's energy test, on the atlas)."""
+    """Every family conserves energy over a whole stride to 1e-10 (the energy test, on the atlas)."""
     for lab, pts in atlas.families.items():
         for z in pts[:: max(1, len(pts) // 6)]:
             tr = qg.simulate(z, samples=200)

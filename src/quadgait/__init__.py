@@ -18,6 +18,7 @@ from .continuation import Branch, ContinuationOptions, continuation
 from .dynamics import STATE_NAMES, energy
 from .gaits import FAMILIES, classify, footfall
 from .params import LEGS, Params
+from .replay import replay
 from .seeds import find_pronking, hopping_in_place, hopping_period
 from .stability import floquet
 from .stride import Z_NAMES, Trajectory, jacobian, residual, residual_and_jacobian, simulate
@@ -48,6 +49,7 @@ __all__ = [
     "hopping_in_place",
     "hopping_period",
     "jacobian",
+    "replay",
     "residual",
     "residual_and_jacobian",
     "simulate",

@@ -1,0 +1,50 @@
+"""Event-driven replay: the atlas's gaits come back with events found from the motion."""
+
+import numpy as np
+import pytest
+
+import quadgait as qg
+from quadgait.dynamics import ZIDX
+
+
+@pytest.fixture(scope="module")
+def atlas():
+    return qg.cached_atlas()
+
+
+def test_one_touchdown_reproduces_every_family(atlas):
+    for lab, pts in atlas.families.items():
+        for z in pts[:: max(1, len(pts) // 5)]:
+            tr = qg.replay(z)
+            tau = np.mod(z[13:21], z[21])
+            assert np.abs(tr.event_times - tau).max() < 1e-8, (lab, z[0])
+            assert abs(tr.T - z[21]) < 1e-8, (lab, z[0])
+            assert np.abs(tr.state[-1][ZIDX] - z[:13]).max() < 1e-8, (lab, z[0])
+
+
+def test_two_strides_return_twice(atlas):
+    z = atlas.point("HE")
+    tr = qg.replay(z, strides=2)
+    assert tr.T == pytest.approx(2 * z[21], abs=1e-8)
+    np.testing.assert_allclose(tr.state[-1][ZIDX], z[:13], atol=1e-8)
+
+
+def test_any_crossing_breaks_a_bounding_gait(atlas):
+    """A plain event detector lands the front feet mid-swing, long before their touchdown; the stride falls apart."""
+    z = atlas.point("BG", dx=6.0)
+    early = qg.replay(z, rule="any-crossing", t_end=0.3)
+    front_td = np.mod(z[[15, 19]], z[21])
+    assert np.all(early.event_times[[2, 6]] < front_td - 0.5)  # the front legs land 0.6 too early
+    assert np.isnan(qg.replay(z, t_end=0.3).event_times).all()  # the model's rule: no touchdown yet
+    with pytest.raises(RuntimeError):
+        qg.replay(z, rule="any-crossing")
+
+
+def test_replay_arguments(atlas):
+    z = atlas.point("PF")
+    with pytest.raises(ValueError, match="rule"):
+        qg.replay(z, rule="sometimes")
+    with pytest.raises(ValueError, match="strides"):
+        qg.replay(z, strides=0)
+    with pytest.raises(ValueError, match="shape"):
+        qg.replay(z[:5])
