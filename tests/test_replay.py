@@ -12,9 +12,9 @@ def atlas():
     return qg.cached_atlas()
 
 
-def test_one_touchdown_reproduces_every_family(atlas):
+def test_one_touchdown_reproduces_every_atlas_point(atlas):
     for lab, pts in atlas.families.items():
-        for z in pts[:: max(1, len(pts) // 5)]:
+        for z in pts:
             tr = qg.replay(z)
             tau = np.mod(z[13:21], z[21])
             assert np.abs(tr.event_times - tau).max() < 1e-8, (lab, z[0])
