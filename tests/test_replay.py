@@ -36,8 +36,11 @@ def test_any_crossing_breaks_a_bounding_gait(atlas):
     front_td = np.mod(z[[15, 19]], z[21])
     assert np.all(early.event_times[[2, 6]] < front_td - 0.5)  # the front legs land 0.6 too early
     assert np.isnan(qg.replay(z, t_end=0.3).event_times).all()  # the model's rule: no touchdown yet
-    with pytest.raises(RuntimeError):
-        qg.replay(z, rule="any-crossing")
+    # by t = 0.5 the torso is far from the gait's motion
+    wrong = qg.replay(z, rule="any-crossing", t_end=0.5)
+    right = qg.simulate(z)
+    k = np.searchsorted(right.t, 0.5)
+    assert np.abs(wrong.state[-1][1:3] - right.state[k][1:3]).max() > 1e-2
 
 
 def test_replay_arguments(atlas):
