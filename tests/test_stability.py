@@ -41,3 +41,23 @@ def test_stability_flag():
     assert is_stable(np.array([1.0, 0.5, -0.3 + 0.2j]))
     assert not is_stable(np.array([1.0, 0.5, 1.2]))
     assert not is_stable(np.array([1.0, 0.5, -1.0]))
+
+
+def test_stability_changes_along_the_atlas():
+    from quadgait.stability import stability_changes
+
+    atlas = qg.cached_atlas()
+    pf = stability_changes(atlas.families["PF"], atlas.multipliers["PF"])
+    lost = [c for c in pf if 0.3 < c["dx"] < 1.0]
+    assert len(lost) == 1 and lost[0]["kind"] == "complex"  # slow pronking loses stability through a complex pair
+    assert atlas.stable("PF")[1] and not atlas.stable("PF")[-1]
+    # a multiplier passes through +1 where a family branches off (junctions B, C, F, G)
+    junctions = {j.name: j.z[0] for j in atlas.junctions if j.name}
+    plus_one = [
+        c["dx"]
+        for lab in atlas.families
+        for c in stability_changes(atlas.families[lab], atlas.multipliers[lab])
+        if c["kind"] == "+1"
+    ]
+    for name in "BCFG":
+        assert min(abs(np.array(plus_one) - junctions[name])) < 0.03, name

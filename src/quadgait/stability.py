@@ -104,4 +104,57 @@ def return_map(state, z_ref, params=None, tol: float = 1e-12, max_iter: int = 20
     return end[list(SECTION)]
 
 
-__all__ = ["SECTION", "floquet", "is_stable", "nontrivial", "return_map", "return_map_jacobian"]
+
+
+def stability_changes(points, multipliers, tol: float = 1e-9) -> list:
+    """Where multipliers cross the unit circle between consecutive points of a branch.
+
+    Parameters
+    ----------
+    points : ndarray (n, 22)
+        Gaits in branch order.
+    multipliers : ndarray (n, 12)
+        Their multipliers (:func:`floquet`).
+
+    Returns
+    -------
+    list of dict
+        One entry per crossing: ``"kind"`` (``"+1"``: a real multiplier
+        through +1, ``"-1"``: through -1, period doubling; ``"complex"``: a
+        complex pair, torus), ``"index"`` (the point before the crossing),
+        ``"dx"`` (apex speed, linearly interpolated where the crossing
+        multiplier's modulus is 1) and ``"z"`` (the interpolated gait, a
+        first estimate to correct).
+    """
+    out = []
+    for k in range(len(points) - 1):
+        a, b = nontrivial(multipliers[k]), nontrivial(multipliers[k + 1])
+        outside_a = np.abs(a) > 1 + tol
+        outside_b = np.abs(b) > 1 + tol
+        if outside_a.sum() == outside_b.sum():
+            continue
+        # the multiplier of b closest to the unit circle, matched to its counterpart in a
+        j = int(np.argmin(np.abs(np.abs(b) - 1)))
+        mb = b[j]
+        ma = a[int(np.argmin(np.abs(a - mb)))]
+        if abs(mb.imag) > 1e-8:
+            kind = "complex"
+        else:
+            kind = "+1" if mb.real > 0 else "-1"
+        fa, fb = abs(ma) - 1, abs(mb) - 1
+        s = fa / (fa - fb) if fa != fb else 0.5
+        s = float(np.clip(s, 0.0, 1.0))
+        z = (1 - s) * points[k] + s * points[k + 1]
+        out.append({"kind": kind, "index": k, "dx": float(z[0]), "z": z})
+    return out
+
+
+__all__ = [
+    "SECTION",
+    "floquet",
+    "is_stable",
+    "nontrivial",
+    "return_map",
+    "return_map_jacobian",
+    "stability_changes",
+]
