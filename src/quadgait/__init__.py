@@ -8,7 +8,9 @@ Public API (conventions in MODEL.md):
 - :func:`energy`, :func:`classify` - energy of a state, gait label of a ``Z``;
 - :func:`hopping_in_place`, :func:`find_pronking` - first solutions;
 - :func:`continuation`, :class:`ContinuationOptions`, :class:`Branch` - the continuation engine;
-- :func:`build_atlas`, :func:`load_atlas`, :func:`cached_atlas` - all gait families and their junctions.
+- :func:`build_atlas`, :func:`load_atlas`, :func:`cached_atlas` - all gait families and their junctions;
+- :func:`footfall`, :func:`clearance`, :func:`early_crossings` - footfall patterns and where the swinging feet go;
+- :func:`replay` - the event-driven simulation; :func:`floquet` - the multipliers of a gait.
 """
 
 from ._version import __version__
