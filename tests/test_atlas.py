@@ -83,7 +83,8 @@ def test_atlas_is_deterministic(atlas):
 
 def test_save_load_roundtrip(atlas, tmp_path):
     path = save_atlas(atlas, tmp_path / "a.npz")
-    back = load_atlas(path, params=qg.Params(), version=qg.__version__)
+    back = load_atlas(path, params=qg.Params(), version=atlas.version)
+    assert atlas.version.startswith(qg.__version__ + "+")
     for lab in atlas.families:
         assert np.array_equal(back.families[lab], atlas.families[lab])
         assert np.array_equal(back.segments[lab], atlas.segments[lab])

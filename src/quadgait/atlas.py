@@ -75,6 +75,19 @@ SAME_POINT = 1e-4
 #: Branch points located less precisely than this (near the multiple point) are not switched.
 LOCATED = 1e-5
 _VERSION_KEY = "version"
+#: Modules whose code decides the atlas's contents; a change in any of them invalidates a cached atlas.
+_SOURCES = ("atlas.py", "branching.py", "continuation.py", "solve.py", "stride.py", "dynamics.py", "_generated.py")
+_SOURCES += ("stability.py", "gaits.py", "seeds.py", "params.py")
+
+
+def build_id() -> str:
+    """Package version plus a short hash of the code that builds the atlas (stored as the file's ``version``)."""
+    import hashlib
+
+    h = hashlib.sha256()
+    for name in _SOURCES:
+        h.update((Path(__file__).parent / name).read_bytes())
+    return f"{__version__}+{h.hexdigest()[:12]}"
 
 
 def default_options(max_speed: float = 10.0) -> ContinuationOptions:
@@ -337,7 +350,7 @@ def build_atlas(params=None, max_speed: float = 10.0, options=None, jobs: int = 
     bar.close()
 
     families, segments = _split_families([b for b, *_ in branches])
-    atlas = Atlas(families, segments, hop.points.copy(), junctions, p, __version__, [b for b, *_ in branches])
+    atlas = Atlas(families, segments, hop.points.copy(), junctions, p, build_id(), [b for b, *_ in branches])
     _check_points(atlas)
     from .stability import floquet
 
@@ -578,13 +591,14 @@ def cached_atlas(params=None, path=None, rebuild: bool = False, progress: bool =
     """The atlas for ``params`` from the cache, built (and saved) when missing, stale or corrupt.
 
     A cached file is used only if it loads, validates, and was built with
-    the same parameters by the same package version.
+    the same parameters by the same code (:func:`build_id`: the package
+    version and a hash of the modules that build the atlas).
     """
     p = as_params(params)
     path = Path(path) if path is not None else cache_path(p)
     if not rebuild and path.exists():
         try:
-            return load_atlas(path, params=p, version=__version__)
+            return load_atlas(path, params=p, version=build_id())
         except ValueError:
             pass  # stale or corrupt: rebuild below
     atlas = build_atlas(p, progress=progress)
