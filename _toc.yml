@@ -17,6 +17,9 @@ parts:
       - file: notebooks/09_atlas
       - file: notebooks/10_reproducibility
       - file: notebooks/11_assignments
+  - caption: "Part 3: beyond the paper"
+    chapters:
+      - file: notebooks/12_stability_morphology
   - caption: Back matter
     chapters:
       - file: book/references
