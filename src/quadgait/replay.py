@@ -35,9 +35,9 @@ import math
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .dynamics import ZIDX, energy_kernel, leg_height, leg_length_force, rhs, touchdown
+from .dynamics import ZIDX, leg_height, leg_length_force, rhs, touchdown
 from .params import as_params
-from .stride import Trajectory, _packed, check_z
+from .stride import Trajectory, _packed, check_z, trajectory
 
 RULES = ("one-touchdown", "any-crossing")
 #: Events closer than this to the start of an integration segment belong to the event that started it.
@@ -227,26 +227,7 @@ def replay(
                 ss.append(s.copy())
                 cs.append(stance.copy())
     t_arr = np.array(ts)
-    s_arr = np.array(ss)
-    c_arr = np.array(cs, dtype=bool)
-    n = len(t_arr)
-    lengths = np.full((n, 4), p.l0)
-    grf = np.zeros((n, 4, 2))
-    foot = np.empty((n, 4, 2))
-    en = np.empty(n)
-    for k in range(n):
-        for i in range(4):
-            if c_arr[k, i]:
-                ln, fx, fy = leg_length_force(s_arr[k], i, P)
-                lengths[k, i] = ln
-                grf[k, i] = (fx, fy)
-            d = P[4 + i]
-            th = s_arr[k, 2] + s_arr[k, 3 + i]
-            jx = s_arr[k, 0] + d * math.cos(s_arr[k, 2])
-            jy = s_arr[k, 1] + d * math.sin(s_arr[k, 2])
-            foot[k, i] = (jx + lengths[k, i] * math.sin(th), jy - lengths[k, i] * math.cos(th))
-        en[k] = energy_kernel(s_arr[k], c_arr[k].astype(np.int64), P)
-    return Trajectory(t_arr, s_arr, c_arr, ev_times, ev_states, lengths, grf, foot, en, float(t_arr[-1]))
+    return trajectory(t_arr, np.array(ss), np.array(cs, dtype=bool), ev_times, ev_states, t_arr[-1], p)
 
 
 __all__ = ["RULES", "replay"]

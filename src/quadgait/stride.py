@@ -539,26 +539,35 @@ def simulate(z, params=None, samples: int = 400) -> Trajectory:
     p = as_params(params)
     P = _packed(p)
     t, s, c, ev, tau = _record(z, P, int(samples), STEP_RULE)
+    return trajectory(t, s, c, tau, ev, float(z[21]), p)
+
+
+def trajectory(t, state, contacts, event_times, event_states, T, params) -> Trajectory:
+    """Assemble a :class:`Trajectory` from sampled states: leg lengths, ground forces, feet and energy."""
+    from .dynamics import energy_kernel
+
+    p = as_params(params)
+    P = _packed(p)
+    c = np.asarray(contacts).astype(np.int64)
     n = len(t)
     lengths = np.full((n, 4), p.l0)
     grf = np.zeros((n, 4, 2))
     foot = np.empty((n, 4, 2))
-    from .dynamics import energy_kernel
-
     en = np.empty(n)
     for k in range(n):
+        sk = state[k]
         for i in range(4):
-            d = P[4 + i]
-            th = s[k, 2] + s[k, 3 + i]
             if c[k, i]:
-                ln, fx, fy = leg_length_force(s[k], i, P)
+                ln, fx, fy = leg_length_force(sk, i, P)
                 lengths[k, i] = ln
                 grf[k, i] = (fx, fy)
-            jx = s[k, 0] + d * math.cos(s[k, 2])
-            jy = s[k, 1] + d * math.sin(s[k, 2])
+            d = P[4 + i]
+            th = sk[2] + sk[3 + i]
+            jx = sk[0] + d * math.cos(sk[2])
+            jy = sk[1] + d * math.sin(sk[2])
             foot[k, i] = (jx + lengths[k, i] * math.sin(th), jy - lengths[k, i] * math.cos(th))
-        en[k] = energy_kernel(s[k], c[k], P)
-    return Trajectory(t, s, c.astype(bool), tau, ev, lengths, grf, foot, en, float(z[21]))
+        en[k] = energy_kernel(sk, c[k], P)
+    return Trajectory(t, state, c.astype(bool), event_times, event_states, lengths, grf, foot, en, float(T))
 
 
 __all__ = [
@@ -570,4 +579,5 @@ __all__ = [
     "residual",
     "residual_and_jacobian",
     "simulate",
+    "trajectory",
 ]
