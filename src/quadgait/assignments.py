@@ -128,9 +128,8 @@ def junction_a(J: float = 2.0) -> float:
     p = Params(J=J)
     prob = GaitProblem(p, "both")
     u0 = prob.reduce(find_pronking(3.0, params=p))
-    _, Jac = prob.evaluate(u0)
-    t = prob.tangent(u0, Jac)
-    branch = continuation(prob, u0, t if t[0] > 0 else -t, ContinuationOptions(speed_max=8.0, stop_at_bp=True))
+    opts = ContinuationOptions(speed_max=8.0, stop_at_bp=True)
+    branch = continuation(prob, u0, prob.forward_tangent(u0), opts)
     bps = branch.of_kind("bp")
     if not bps:
         raise RuntimeError(f"no branch point on pronking up to apex speed 8 for J = {J}")
@@ -186,9 +185,7 @@ def reference_secant_points(d: float = 0.1, start: float = 1.0, stop: float = 10
 
     prob = GaitProblem(symmetry="both")
     u0 = prob.reduce(find_pronking(start))
-    _, J = prob.evaluate(u0)
-    t = prob.tangent(u0, J)
-    t = t if t[0] > 0 else -t
+    t = prob.forward_tangent(u0)
     u_prev, u = u0, correct(prob.evaluate, u0 + d * t, t).u
     count = 2
     while prob.speed(u) < stop:

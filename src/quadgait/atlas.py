@@ -51,7 +51,7 @@ from pathlib import Path
 import numpy as np
 
 from ._version import __version__
-from .branching import GaitProblem, images, switch, switch_direction
+from .branching import GaitProblem, images, switch, switch_direction, symmetry_of_label
 from .continuation import Branch, ContinuationOptions, continuation
 from .gaits import FAMILIES
 from .params import Params, as_params
@@ -202,8 +202,6 @@ class Atlas:
 
 
 def _first_own_label(branch: Branch, symmetry: str) -> str:
-    from .branching import symmetry_of_label
-
     for lab in branch.labels:
         if symmetry_of_label(lab) == symmetry and lab != "PF":
             return lab
@@ -271,8 +269,7 @@ def build_atlas(params=None, max_speed: float = 10.0, options=None, jobs: int = 
         raise RuntimeError("could not switch from hopping in place onto pronking")
     pf = _prepend(pf, bp0, sym)  # pronking starts where it leaves hopping in place, at dx = 0
     bar.done()
-    pf_label = "PF"
-    branches = [(pf, "both", pf_label, None)]
+    branches = [pf]
     junctions: list[Junction] = []
     multiple: list[np.ndarray] = []
     reached: list[np.ndarray] = []
@@ -344,13 +341,13 @@ def build_atlas(params=None, max_speed: float = 10.0, options=None, jobs: int = 
                 name_end = _name_of(target, junctions) or _NAMES.get((host[0], last[0]), "")
                 junctions.append(Junction(host, last, "end", target.copy(), name_end))
             ends.append((s.z, target))
-            branches.append((nb, sw.symmetry, child, s))
+            branches.append(nb)
             next_level.append((nb, sw.symmetry))
         level = next_level
     bar.close()
 
-    families, segments = _split_families([b for b, *_ in branches])
-    atlas = Atlas(families, segments, hop.points.copy(), junctions, p, build_id(), [b for b, *_ in branches])
+    families, segments = _split_families(branches)
+    atlas = Atlas(families, segments, hop.points.copy(), junctions, p, build_id(), branches)
     _check_points(atlas)
     from .stability import floquet
 

@@ -169,6 +169,12 @@ class GaitProblem(Problem):
     def speed(self, u):
         return float(u[0])
 
+    def forward_tangent(self, u):
+        """Unit tangent of the family at ``u``, oriented towards higher apex speed."""
+        _, JF = self.evaluate(u)
+        t = self.tangent(u, JF)
+        return t if t[0] > 0 else -t
+
     # -- equations
     def full(self, u):
         """Residual (22,) and full Jacobian (22, 22) at the point ``B u`` (NaN where ``Z`` is invalid)."""

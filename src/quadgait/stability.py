@@ -104,8 +104,6 @@ def return_map(state, z_ref, params=None, tol: float = 1e-12, max_iter: int = 20
     return end[list(SECTION)]
 
 
-
-
 def stability_changes(points, multipliers, tol: float = 1e-9) -> list:
     """Where multipliers cross the unit circle between consecutive points of a branch.
 
