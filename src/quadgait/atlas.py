@@ -45,15 +45,16 @@ from __future__ import annotations
 import os
 import time
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
 import numpy as np
 
 from ._version import __version__
-from .branching import GaitProblem, images, switch, switch_direction, symmetry_of_label
-from .continuation import Branch, ContinuationOptions, continuation
-from .gaits import FAMILIES
+from .branching import GaitProblem, _segment_distance, images, switch, switch_direction, symmetry_of_label
+from .continuation import Branch, ContinuationOptions, SpecialPoint, continuation
+from .gaits import FAMILIES, classify
+from .morphology import balanced_kr, is_balanced
 from .params import Params, as_params
 from .seeds import hopping_in_place
 from .stride import residual
@@ -77,7 +78,7 @@ LOCATED = 1e-5
 _VERSION_KEY = "version"
 #: Modules whose code decides the atlas's contents; a change in any of them invalidates a cached atlas.
 _SOURCES = ("atlas.py", "branching.py", "continuation.py", "solve.py", "stride.py", "dynamics.py", "_generated.py")
-_SOURCES += ("stability.py", "gaits.py", "seeds.py", "params.py")
+_SOURCES += ("stability.py", "gaits.py", "seeds.py", "params.py", "morphology.py")
 
 
 def build_id() -> str:
@@ -251,29 +252,21 @@ def build_atlas(params=None, max_speed: float = 10.0, options=None, jobs: int = 
     t_start = time.perf_counter()
     bar = _Progress(progress)
 
-    # 1. hopping in place, down in apex height to the first branch point
-    sym = GaitProblem(p, "both")
-    z_hop = hopping_in_place(1.2, p)
-    up = np.zeros(sym.B.shape[1])
-    up[1] = 1.0
-    hop_opts = ContinuationOptions(step=0.02, step_max=0.05, max_points=200, stop_at_bp=True)
-    hop = continuation(sym, sym.reduce(z_hop), -up, hop_opts)
-    bps = hop.of_kind("bp")
-    if not bps:
-        raise RuntimeError("no branch point on hopping in place between apex height 1.2 and 1: no pronking found")
-    bp0 = bps[0]
-    sw0 = switch_direction(sym, bp0.z, sym.embed(hop.tangents[bp0.index]), bp0.info["test"])
-    # 2. pronking, towards positive speed
-    pf = switch(sw0, p, opts, sign=1 if sw0.direction[0] > 0 else -1, progress=bar.tick("PF"))
-    if pf is None:
-        raise RuntimeError("could not switch from hopping in place onto pronking")
-    pf = _prepend(pf, bp0, sym)  # pronking starts where it leaves hopping in place, at dx = 0
-    bar.done()
-    branches = [pf]
+    if is_balanced(p):
+        hop, pf = _from_hopping(p, opts, bar)
+        primaries, hop_points = [pf], hop.points.copy()
+    else:
+        opts = replace(opts, speed_min=max(opts.speed_min, 0.0))  # forward gaits only (see _from_balanced_body)
+        primaries, hop_points = _from_balanced_body(p, max_speed, opts, bar)
+        if not primaries:
+            raise RuntimeError(
+                f"no gait of the balanced body (kr = {balanced_kr(p.lb):.6g}) could be continued to kr = {p.kr:g}"
+            )
+    branches = list(primaries)
     junctions: list[Junction] = []
     multiple: list[np.ndarray] = []
     reached: list[np.ndarray] = []
-    level = [(pf, "both")]
+    level = [(br, "both") for br in primaries]
     ends: list = []  # (start junction, end junction or None) of every switched branch
     while level:
         # the switches of this level: (parent branch, its symmetry, branch point)
@@ -291,7 +284,7 @@ def build_atlas(params=None, max_speed: float = 10.0, options=None, jobs: int = 
                     continue  # a poorly located echo of the multiple point
                 if s.info["du"] > LOCATED:
                     continue  # not a cleanly located simple branch point
-                if s.info["test"] == "sym" and br is not pf:
+                if s.info["test"] == "sym" and not any(br is q for q in primaries):
                     continue  # a symmetric crossing off pronking is a return to a parent family
                 if _near(s.z, reached, 1e-3) or _near(s.z, [j.z for j in junctions], SAME_POINT):
                     continue  # reached already, or found twice
@@ -330,6 +323,8 @@ def build_atlas(params=None, max_speed: float = 10.0, options=None, jobs: int = 
                 e is not None and _near(target, [st], 1e-3) and _near(s.z, [e], 1e-3) for st, e in ends
             ):
                 continue
+            if any(_on_branch(nb.points[min(2, len(nb.points) - 1)], b) for b in branches):
+                continue  # it retraces a branch found already (reached through another of its junctions)
             parent = _label_at(br, s.index)
             child = _first_own_label(nb, sw.symmetry)
             name = _NAMES.get((parent, child[0])) or _NAMES.get((parent[0], child[0]), "")
@@ -345,15 +340,119 @@ def build_atlas(params=None, max_speed: float = 10.0, options=None, jobs: int = 
             next_level.append((nb, sw.symmetry))
         level = next_level
     bar.close()
+    junctions = _distinct(junctions)
 
     families, segments = _split_families(branches)
-    atlas = Atlas(families, segments, hop.points.copy(), junctions, p, build_id(), branches)
+    atlas = Atlas(families, segments, hop_points, junctions, p, build_id(), branches)
     _check_points(atlas)
     from .stability import floquet
 
     atlas.multipliers = {lab: np.array([floquet(z, p) for z in pts]) for lab, pts in families.items()}
     atlas.seconds = time.perf_counter() - t_start
     return atlas
+
+
+def _from_hopping(p, opts, bar):
+    """Steps 1 and 2 on a balanced body: hopping in place down to its first branch point, then pronking."""
+    sym = GaitProblem(p, "both")
+    z_hop = hopping_in_place(1.2, p)
+    up = np.zeros(sym.B.shape[1])
+    up[1] = 1.0
+    hop_opts = ContinuationOptions(step=0.02, step_max=0.05, max_points=200, stop_at_bp=True)
+    hop = continuation(sym, sym.reduce(z_hop), -up, hop_opts)
+    bps = hop.of_kind("bp")
+    if not bps:
+        raise RuntimeError("no branch point on hopping in place between apex height 1.2 and 1: no pronking found")
+    bp0 = bps[0]
+    sw0 = switch_direction(sym, bp0.z, sym.embed(hop.tangents[bp0.index]), bp0.info["test"])
+    pf = switch(sw0, p, opts, sign=1 if sw0.direction[0] > 0 else -1, progress=bar.tick("PF"))
+    if pf is None:
+        raise RuntimeError("could not switch from hopping in place onto pronking")
+    pf = _prepend(pf, bp0, sym)  # pronking starts where it leaves hopping in place, at dx = 0
+    bar.done()
+    return hop, pf
+
+
+#: Where along each symmetric family of the balanced body (fractions of its points) seeds are taken.
+SEED_FRACTIONS = (0.1, 0.3, 0.5, 0.7, 0.9)
+
+
+def _from_balanced_body(p, max_speed, opts, bar):
+    """The symmetric branches of an unbalanced body, carried over from the balanced body with the same ``lb``.
+
+    The atlas of the balanced body (``kr = (1 - lb) / lb``) is built; points
+    of its pronking and bounding families (:data:`SEED_FRACTIONS`) are
+    continued in ``kr`` at fixed apex speed to the target body
+    (:func:`quadgait.morphology.continue_parameter`); each one that arrives
+    and is not on a branch found already is continued in apex speed both
+    ways, from ``dx = 0`` to ``max_speed``. Returns the branches and an empty
+    hopping array (an unbalanced body pitches: it has no hopping in place).
+    """
+    from .morphology import continue_parameter
+
+    ref = build_atlas(replace(p, kr=balanced_kr(p.lb)), max_speed, opts)
+    found: list[Branch] = []
+    for lab in ("PF", "BG", "BE"):
+        pts = ref.families.get(lab)
+        if pts is None:
+            continue
+        for frac in SEED_FRACTIONS:
+            z0 = pts[int(round(frac * (len(pts) - 1)))]
+            z, _ = continue_parameter(z0, ref.params, "kr", p.kr, "both")
+            if z is None or any(_on_branch(z, br) for br in found):
+                continue
+            found.append(_both_ways(p, z, opts, bar))
+    return found, np.zeros((0, 22))
+
+
+def _on_branch(z, br: Branch, radius: float = 0.05) -> bool:
+    """Whether ``z`` (or an image under the pair exchanges) lies within ``radius`` of the polyline of ``br``."""
+    pts = br.points
+    for w in images(z):
+        if len(pts) == 1 and np.linalg.norm(w - pts[0]) < radius:
+            return True
+        for a, b in zip(pts[:-1], pts[1:], strict=True):
+            if _segment_distance(w, a, b) < radius:
+                return True
+    return False
+
+
+def _both_ways(p, z, opts, bar) -> Branch:
+    """The branch of symmetric gaits through ``z``, continued down and up in apex speed, as one branch."""
+    prob = GaitProblem(p, "both")
+    u = prob.reduce(z)
+    t = prob.forward_tangent(u)
+    down = continuation(GaitProblem(p, "both"), u, -t, opts, progress=bar.tick(classify(z)))
+    bar.done()
+    up = continuation(GaitProblem(p, "both"), u, t, opts, progress=bar.tick(classify(z)))
+    bar.done()
+    return _join(down, up)
+
+
+def _join(down: Branch, up: Branch) -> Branch:
+    """One branch from ``down`` (reversed) and ``up``, which start at the same point."""
+    n = len(down.points)
+    rev = [type(s)(s.kind, n - 2 - s.index, s.u, s.z, s.info) for s in down.special_points if s.kind != "end"]
+    fwd = [type(s)(s.kind, s.index + n - 1, s.u, s.z, s.info) for s in up.special_points]
+    start = SpecialPoint("end", 0, down.coords[-1].copy(), down.points[-1].copy(), down.of_kind("end")[0].info)
+    return Branch(
+        points=np.vstack([down.points[::-1], up.points[1:]]),
+        coords=np.vstack([down.coords[::-1], up.coords[1:]]),
+        tangents=np.vstack([-down.tangents[::-1], up.tangents[1:]]),
+        labels=[*down.labels[::-1], *up.labels[1:]],
+        residuals=np.concatenate([down.residuals[::-1], up.residuals[1:]]),
+        tests=np.vstack([down.tests[::-1], up.tests[1:]]),
+        special_points=[start, *rev[::-1], *fwd],
+    )
+
+
+def _distinct(junctions):
+    """The junctions without repeats (same families and kind, same point up to the pair exchanges)."""
+    out = []
+    for j in junctions:
+        if not any((o.parent, o.child, o.kind) == (j.parent, j.child, j.kind) and _near(j.z, [o.z]) for o in out):
+            out.append(j)
+    return out
 
 
 def _prepend(br: Branch, sp, problem) -> Branch:

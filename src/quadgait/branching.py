@@ -189,7 +189,8 @@ class GaitProblem(Problem):
 
     def evaluate(self, u):
         R, J = self.full(u)
-        return self.B.T @ R, self.B.T @ J @ self.B
+        with np.errstate(invalid="ignore"):  # NaN (an invalid Z) passes through to the corrector, which backs off
+            return self.B.T @ R, self.B.T @ J @ self.B
 
     def test_functions(self, u, JF, t):
         rows = np.delete(JF, 1, axis=0)  # drop the redundant y-periodicity row
