@@ -28,6 +28,26 @@ def test_jacobian_matches_central_differences_of_the_map(gaits, label):
     assert np.abs(M - Mn).max() < 1e-5 * max(1.0, np.abs(M).max())
 
 
+@pytest.mark.parametrize("label", ["PF", "BG", "HE", "GG"])
+def test_floquet_matches_central_differences_of_the_replay(gaits, label):
+    # the multipliers come from the exact Jacobian; the replay finds every event by root finding
+    from quadgait.stability import replay_map
+
+    z = gaits[label]
+    M = return_map_jacobian(z)
+    s0 = z[list(SECTION)]
+    np.testing.assert_allclose(replay_map(s0, z), s0, atol=1e-8)
+    h = 1e-5
+    Mn = np.empty_like(M)
+    for j in range(len(s0)):
+        e = np.zeros(len(s0))
+        e[j] = h
+        Mn[:, j] = (replay_map(s0 + e, z) - replay_map(s0 - e, z)) / (2 * h)
+    assert np.abs(M - Mn).max() < 1e-5 * max(1.0, np.abs(M).max())
+    mu, mu_n = np.sort_complex(np.linalg.eigvals(M)), np.sort_complex(np.linalg.eigvals(Mn))
+    assert np.abs(np.abs(mu) - np.abs(mu_n)).max() < 1e-4 * np.abs(mu).max()
+
+
 def test_trivial_multiplier_on_every_family():
     atlas = qg.cached_atlas()
     for lab, pts in atlas.families.items():
@@ -49,15 +69,33 @@ def test_stability_changes_along_the_atlas():
     atlas = qg.cached_atlas()
     pf = stability_changes(atlas.families["PF"], atlas.multipliers["PF"])
     lost = [c for c in pf if 0.3 < c["dx"] < 1.0]
-    assert len(lost) == 1 and lost[0]["kind"] == "complex"  # slow pronking loses stability through a complex pair
+    # slow pronking loses stability by period doubling: a real multiplier leaves through -1
+    assert len(lost) == 1 and lost[0]["kind"] == "-1" and not lost[0]["located"]
     assert atlas.stable("PF")[1] and not atlas.stable("PF")[-1]
-    # a multiplier passes through +1 where a family branches off (junctions B, C, F, G)
-    junctions = {j.name: j.z[0] for j in atlas.junctions if j.name}
-    plus_one = [
-        c["dx"]
-        for lab in atlas.families
-        for c in stability_changes(atlas.families[lab], atlas.multipliers[lab])
-        if c["kind"] == "+1"
-    ]
-    for name in "BCFG":
-        assert min(abs(np.array(plus_one) - junctions[name])) < 0.03, name
+    located = [c for c in atlas.stability if c.label == "PF" and 0.3 < c.dx < 1.0]
+    assert len(located) == 1 and located[0].kind == "-1"
+    assert abs(located[0].mu + 1) < 1e-6  # located where the multiplier is -1
+    assert abs(qg.residual(located[0].z)).max() < 1e-9
+    assert lost[0]["index"] < np.searchsorted(atlas.families["PF"][:, 0], located[0].dx) <= lost[0]["index"] + 1
+
+
+def test_plus_one_crossings_are_the_junctions():
+    # a multiplier passes through +1 where a family branches off: located, it lands on the junctions
+    atlas = qg.cached_atlas()
+    junctions = {j.name: j.z[0] for j in atlas.junctions if j.name and j.kind == "switch"}
+    plus_one = np.array([c.dx for c in atlas.stability if c.kind == "+1"])
+    for name in "BCDEF":
+        assert min(abs(plus_one - junctions[name])) < 1e-5, name
+    near = [c for c in atlas.stability if c.kind == "+1" and min(abs(c.dx - v) for v in junctions.values()) < 1e-5]
+    assert all(abs(c.mu - 1) < 1e-6 for c in near)
+
+
+def test_stability_changes_are_special_points():
+    atlas = qg.build_atlas(max_speed=5.0)
+    kinds = {s.info["change"] for br in atlas.branches for s in br.special_points if s.kind == "stability"}
+    assert {"+1", "-1"} <= kinds
+    n = sum(1 for br in atlas.branches for s in br.special_points if s.kind == "stability")
+    assert n == len(atlas.stability)
+    for br in atlas.branches:
+        idx = [s.index for s in br.special_points]
+        assert idx == sorted(idx) and br.special_points[-1].kind == "end"

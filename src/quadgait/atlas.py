@@ -25,6 +25,19 @@
 5. Every point is **classified** (:func:`quadgait.classify`) and the branches
    are split into the nine labelled families.
 
+On a body that is not fore-aft balanced (``lb * kr != 1 - lb``,
+:func:`quadgait.morphology.is_balanced`) there is no hopping in place and no
+pronking: steps 1 and 2 are replaced by the symmetric branches carried over
+from the balanced body with the same ``lb`` (continuation in ``kr`` at
+fixed apex speed, :func:`quadgait.morphology.continue_parameter`), each
+continued from ``dx = 0`` to ``max_speed``; steps 3 to 5 are the same.
+
+6. Every point gets its **Floquet multipliers**; where one crosses the unit
+   circle between two points of a branch, the change is located on the
+   branch (:func:`quadgait.stability.locate_change`) and added to the
+   branch's special points (kind ``"stability"``) and to
+   :attr:`Atlas.stability`.
+
 Every stored point was accepted by the corrector at ``max |R| <= 1e-10`` and
 is checked again (``<= 1e-9``) when the atlas is assembled.
 
@@ -37,7 +50,9 @@ points); ``junction_labels`` ``(m, 2)`` strings (parent, child);
 ``"end"``: a family ends on a known junction); ``junction_z`` ``(m, 22)``;
 ``params`` (the seven parameters in :class:`quadgait.Params` order);
 ``version``; ``<label>_multipliers`` ``(n, 12)`` complex, the Floquet
-multipliers of every point (:mod:`quadgait.stability`).
+multipliers of every point (:mod:`quadgait.stability`); ``stability_labels``,
+``stability_kinds`` (``"+1"``, ``"-1"``, ``"complex"``), ``stability_z``
+``(k, 22)`` and ``stability_mu`` ``(k,)``: the located stability changes.
 """
 
 from __future__ import annotations
@@ -51,7 +66,7 @@ from pathlib import Path
 import numpy as np
 
 from ._version import __version__
-from .branching import GaitProblem, _segment_distance, images, switch, switch_direction, symmetry_of_label
+from .branching import GaitProblem, _segment_distance, images, swap, switch, switch_direction, symmetry_of_label
 from .continuation import Branch, ContinuationOptions, SpecialPoint, continuation
 from .gaits import FAMILIES, classify
 from .morphology import balanced_kr, is_balanced
@@ -108,6 +123,26 @@ class Junction:
 
 
 @dataclass
+class StabilityChange:
+    """A multiplier crossing the unit circle on a family (located on its branch).
+
+    ``kind``: ``"+1"`` (a real multiplier through +1, as at a branch point
+    or a fold), ``"-1"`` (period doubling) or ``"complex"`` (a complex pair,
+    torus); ``label``: the family on the side of the point before it along
+    the branch; ``z``: the gait there; ``mu``: the crossing multiplier.
+    """
+
+    label: str
+    kind: str
+    z: np.ndarray
+    mu: complex
+
+    @property
+    def dx(self) -> float:
+        return float(self.z[0])
+
+
+@dataclass
 class Atlas:
     """All gait families and their junctions (see the module docstring for the file format).
 
@@ -129,6 +164,9 @@ class Atlas:
     multipliers : dict
         ``label -> ndarray (n, 12) complex``: Floquet multipliers of every
         point (:func:`quadgait.stability.floquet`), sorted by modulus.
+    stability : list of StabilityChange
+        Where a multiplier crosses the unit circle, located on the branches
+        (also in the branches' special points, kind ``"stability"``).
     """
 
     families: dict
@@ -140,6 +178,7 @@ class Atlas:
     branches: list = field(default_factory=list)
     seconds: float = 0.0
     multipliers: dict = field(default_factory=dict)
+    stability: list = field(default_factory=list)
 
     def stable(self, label: str) -> np.ndarray:
         """Stability flag (bool, one per point) of a family, from its Floquet multipliers."""
@@ -342,14 +381,39 @@ def build_atlas(params=None, max_speed: float = 10.0, options=None, jobs: int = 
     bar.close()
     junctions = _distinct(junctions)
 
-    families, segments = _split_families(branches)
-    atlas = Atlas(families, segments, hop_points, junctions, p, build_id(), branches)
-    _check_points(atlas)
     from .stability import floquet
 
-    atlas.multipliers = {lab: np.array([floquet(z, p) for z in pts]) for lab, pts in families.items()}
+    mults = [np.array([floquet(z, p) for z in br.points]) for br in branches]
+    families, segments, multipliers = _split_families(branches, mults)
+    atlas = Atlas(families, segments, hop_points, junctions, p, build_id(), branches, multipliers=multipliers)
+    _check_points(atlas)
+    atlas.stability = _stability_changes(branches, mults, p)
     atlas.seconds = time.perf_counter() - t_start
     return atlas
+
+
+def _stability_changes(branches, mults, p) -> list:
+    """Locate the stability changes of every branch, add them to its special points, and list them."""
+    from .stability import stability_changes
+
+    found = []
+    for br, m in zip(branches, mults, strict=True):
+        symmetry = _branch_symmetry(br)
+        prob = GaitProblem(p, symmetry)
+        for c in stability_changes(br.points, m, params=p, symmetry=symmetry):
+            label = br.labels[c["index"]]
+            info = {"change": c["kind"], "mu": c["mu"], "dx": c["dx"], "located": c["located"], "label": label}
+            br.special_points.append(SpecialPoint("stability", c["index"], prob.reduce(c["z"]), c["z"], info))
+            found.append(StabilityChange(label, c["kind"], c["z"].copy(), complex(c["mu"])))
+        br.special_points.sort(key=lambda sp: (sp.index, sp.kind == "end"))
+    return found
+
+
+def _branch_symmetry(br: Branch) -> str:
+    """The symmetry group of the subspace in which a branch was continued."""
+    z = br.points[len(br.points) // 2]
+    fixed = [pair for pair in ("H", "F") if np.allclose(swap(z, pair), z, rtol=0, atol=1e-12)]
+    return {("H", "F"): "both", ("H",): "hind", ("F",): "front"}.get(tuple(fixed), "none")
 
 
 def _from_hopping(p, opts, bar):
@@ -496,10 +560,12 @@ def _name_of(z, junctions) -> str:
     return ""
 
 
-def _split_families(branches):
+def _split_families(branches, per_point=None):
+    """Points (and, if given, one aligned array per branch) split into labelled families in branch order."""
     families: dict = {}
     segments: dict = {}
-    for br in branches:
+    extra: dict = {}
+    for b, br in enumerate(branches):
         labels = br.labels
         start = 0
         for i in range(1, len(labels) + 1):
@@ -509,11 +575,15 @@ def _split_families(branches):
                 prev = families.get(lab, np.zeros((0, 22)))
                 segments.setdefault(lab, []).append((len(prev), len(prev) + len(pts)))
                 families[lab] = np.vstack([prev, pts])
+                if per_point is not None:
+                    extra.setdefault(lab, []).append(per_point[b][start:i])
                 start = i
     segments = {k: np.array(v, dtype=np.int64).reshape(-1, 2) for k, v in segments.items()}
     order = {lab: i for i, lab in enumerate(FAMILIES)}
     families = dict(sorted(families.items(), key=lambda kv: order.get(kv[0], 99)))
-    return families, segments
+    if per_point is None:
+        return families, segments
+    return families, segments, {lab: np.concatenate(extra[lab]) for lab in families}
 
 
 def _check_points(atlas: Atlas, limit: float = 1e-9):
@@ -572,6 +642,10 @@ def save_atlas(atlas: Atlas, path) -> Path:
     data["junction_names"] = np.array([j.name for j in atlas.junctions], dtype=str)
     data["junction_kinds"] = np.array([j.kind for j in atlas.junctions], dtype=str)
     data["junction_z"] = atlas.junction_z
+    data["stability_labels"] = np.array([c.label for c in atlas.stability], dtype=str)
+    data["stability_kinds"] = np.array([c.kind for c in atlas.stability], dtype=str)
+    data["stability_z"] = np.array([c.z for c in atlas.stability], dtype=float).reshape(-1, 22)
+    data["stability_mu"] = np.array([c.mu for c in atlas.stability], dtype=complex)
     data["params"] = np.array([getattr(atlas.params, f.name) for f in fields(Params)], dtype=float)
     data[_VERSION_KEY] = np.array(atlas.version)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -616,7 +690,8 @@ def load_atlas(path, params=None, version: str | None = None) -> Atlas:
     required = ("hopping", "junction_labels", "junction_names", "junction_kinds", "junction_z", "params", _VERSION_KEY)
     for k in required:
         need(k in data, f"missing key {k!r}")
-    allowed = set(required) | set(FAMILIES) | {f"segments_{lab}" for lab in FAMILIES}
+    stab_keys = ("stability_labels", "stability_kinds", "stability_z", "stability_mu")
+    allowed = set(required) | set(FAMILIES) | {f"segments_{lab}" for lab in FAMILIES} | set(stab_keys)
     allowed |= {f"{lab}_multipliers" for lab in FAMILIES}
     unknown = sorted(set(data) - allowed)
     need(not unknown, f"unknown keys {unknown}")
@@ -668,7 +743,18 @@ def load_atlas(path, params=None, version: str | None = None) -> Atlas:
     junctions = [
         Junction(str(a), str(b), str(k), z.copy(), str(n)) for (a, b), k, z, n in zip(jl, jk, jz, jn, strict=True)
     ]
-    return Atlas(fam, seg, hz, junctions, file_params, file_version, multipliers=mult)
+    stability = []
+    if any(k in data for k in stab_keys):
+        need(all(k in data for k in stab_keys), f"needs all of {list(stab_keys)} or none")
+        sl, sk, sz, smu = (data[k] for k in stab_keys)
+        ns = len(sz)
+        need(sz.ndim == 2 and sz.shape[1] == 22 and np.isfinite(sz).all(), "stability_z must be a finite (m, 22) array")
+        need(sl.shape == (ns,) and sk.shape == (ns,) and smu.shape == (ns,), "stability arrays disagree in length")
+        need(smu.dtype.kind == "c" and np.isfinite(smu).all(), "stability_mu must be finite complex")
+        need(set(sk.tolist()) <= {"+1", "-1", "complex"}, f"unknown stability kinds {sorted(set(sk.tolist()))}")
+        rows = zip(sl, sk, sz, smu, strict=True)
+        stability = [StabilityChange(str(a), str(b), z.copy(), complex(m)) for a, b, z, m in rows]
+    return Atlas(fam, seg, hz, junctions, file_params, file_version, multipliers=mult, stability=stability)
 
 
 def cache_path(params=None) -> Path:
@@ -706,6 +792,7 @@ __all__ = [
     "PAPER_JUNCTIONS",
     "Atlas",
     "Junction",
+    "StabilityChange",
     "build_atlas",
     "cache_path",
     "cached_atlas",

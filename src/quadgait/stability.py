@@ -104,7 +104,28 @@ def return_map(state, z_ref, params=None, tol: float = 1e-12, max_iter: int = 20
     return end[list(SECTION)]
 
 
-def stability_changes(points, multipliers, tol: float = 1e-9) -> list:
+def replay_map(state, z_ref, params=None) -> np.ndarray:
+    """The apex-to-apex return map computed by the event-driven replay (:func:`quadgait.replay`).
+
+    ``state`` holds the 12 section coordinates (:data:`SECTION`); ``z_ref``
+    supplies which legs are on the ground at the apex. One stride is
+    replayed with the ``"one-touchdown"`` rule, every event found by root
+    finding; the result is the section state at the next apex. This is the
+    map whose linearisation :func:`floquet` computes; the tests compare the
+    two by central differences.
+    """
+    from .dynamics import ZIDX
+    from .replay import replay
+
+    z = check_z(z_ref).copy()
+    z[list(SECTION)] = state
+    z[2] = 0.0
+    traj = replay(z, params, strides=1, rule="one-touchdown")
+    end = traj.state[-1][list(ZIDX)]
+    return end[list(SECTION)]
+
+
+def stability_changes(points, multipliers, tol: float = 1e-9, params=None, symmetry: str | None = None) -> list:
     """Where multipliers cross the unit circle between consecutive points of a branch.
 
     Parameters
@@ -113,6 +134,14 @@ def stability_changes(points, multipliers, tol: float = 1e-9) -> list:
         Gaits in branch order.
     multipliers : ndarray (n, 12)
         Their multipliers (:func:`floquet`).
+    tol : float
+        A multiplier counts as outside the unit circle when ``|mu| > 1 + tol``.
+    params : Params, optional
+        The body (needed to locate the changes).
+    symmetry : str, optional
+        The branch's symmetry group (:data:`quadgait.branching.SYMMETRIES`).
+        When given, every change is located on the branch
+        (:func:`locate_change`); otherwise it is interpolated linearly.
 
     Returns
     -------
@@ -120,9 +149,10 @@ def stability_changes(points, multipliers, tol: float = 1e-9) -> list:
         One entry per crossing: ``"kind"`` (``"+1"``: a real multiplier
         through +1, ``"-1"``: through -1, period doubling; ``"complex"``: a
         complex pair, torus), ``"index"`` (the point before the crossing),
-        ``"dx"`` (apex speed, linearly interpolated where the crossing
-        multiplier's modulus is 1) and ``"z"`` (the interpolated gait, a
-        first estimate to correct).
+        ``"dx"`` (apex speed where the crossing multiplier's modulus is 1),
+        ``"z"`` (the gait there), ``"mu"`` (that multiplier) and
+        ``"located"`` (``True`` if corrected onto the branch, with
+        ``"width"`` the final bracket in arclength).
     """
     out = []
     for k in range(len(points) - 1):
@@ -131,11 +161,19 @@ def stability_changes(points, multipliers, tol: float = 1e-9) -> list:
         outside_b = np.abs(b) > 1 + tol
         if outside_a.sum() == outside_b.sum():
             continue
-        # the multiplier of b closest to the unit circle, matched to its counterpart in a
-        j = int(np.argmin(np.abs(np.abs(b) - 1)))
-        mb = b[j]
-        ma = a[int(np.argmin(np.abs(a - mb)))]
-        if abs(mb.imag) > 1e-8:
+        # match each multiplier of b to the nearest unmatched one of a; the crossing one changes sides
+        free = list(range(len(a)))
+        flips = []
+        for j in np.argsort(np.abs(np.abs(b) - 1)):
+            i = min(free, key=lambda i: abs(a[i] - b[j]))
+            free.remove(i)
+            if outside_a[i] != outside_b[j]:
+                flips.append((abs(abs(b[j]) - 1), i, j))
+        if not flips:
+            continue
+        _, i, j = min(flips)
+        ma, mb = a[i], b[j]
+        if abs(mb.imag) > 1e-8 or abs(ma.imag) > 1e-8:
             kind = "complex"
         else:
             kind = "+1" if mb.real > 0 else "-1"
@@ -143,16 +181,85 @@ def stability_changes(points, multipliers, tol: float = 1e-9) -> list:
         s = fa / (fa - fb) if fa != fb else 0.5
         s = float(np.clip(s, 0.0, 1.0))
         z = (1 - s) * points[k] + s * points[k + 1]
-        out.append({"kind": kind, "index": k, "dx": float(z[0]), "z": z})
+        change = {"kind": kind, "index": k, "dx": float(z[0]), "z": z, "mu": complex(mb), "located": False}
+        if symmetry is not None:
+            change = locate_change(change, points[k], points[k + 1], ma, params, symmetry)
+        out.append(change)
     return out
+
+
+def locate_change(change: dict, z_a, z_b, mu_a, params=None, symmetry: str = "both", tol: float = 1e-9) -> dict:
+    """Locate a stability change between the gaits ``z_a`` and ``z_b`` of one branch.
+
+    Points between them are ``(1 - s) z_a + s z_b`` corrected onto the
+    branch (inside ``Fix(G)`` of ``symmetry``) in the hyperplane orthogonal
+    to the chord. The multiplier that crosses is followed from ``mu_a`` (the
+    nearest one at each new point) and ``s`` is narrowed by a safeguarded
+    secant (Illinois) search on ``|mu| - 1`` until the bracket is below
+    ``tol`` in ``s``. Returns ``change`` updated with the located ``"z"``,
+    ``"dx"``, ``"mu"``, ``"located": True`` and ``"width"``; if a point cannot
+    be corrected, ``change`` is returned as it was.
+    """
+    from .branching import GaitProblem
+    from .solve import correct
+
+    p = as_params(params)
+    prob = GaitProblem(p, symmetry)
+    ua, ub = prob.reduce(z_a), prob.reduce(z_b)
+    chord = ub - ua
+    length = float(np.linalg.norm(chord))
+    t = chord / length
+
+    def at(s, prev):
+        c = correct(prob.evaluate, ua + s * chord, t, 1e-10, 8, prob.project)
+        if not c.converged:
+            return None
+        z = prob.embed(c.u)
+        m = nontrivial(floquet(z, p))
+        mu = m[int(np.argmin(np.abs(m - prev)))]
+        return z, mu, abs(mu) - 1.0
+
+    lo, hi = 0.0, 1.0
+    f_lo = abs(mu_a) - 1.0
+    first = at(1.0, change["mu"])
+    if first is None:
+        return change
+    f_hi = first[2]
+    if np.sign(f_lo) == np.sign(f_hi):
+        return change
+    best, prev, side = first, change["mu"], 0
+    for _ in range(80):
+        s = hi - f_hi * (hi - lo) / (f_hi - f_lo) if f_hi != f_lo else 0.5 * (lo + hi)
+        if not lo < s < hi or min(s - lo, hi - s) < 0.02 * (hi - lo):
+            s = 0.5 * (lo + hi)
+        r = at(s, prev)
+        if r is None:
+            return change
+        best, prev = r, r[1]
+        if np.sign(r[2]) == np.sign(f_lo):
+            lo, f_lo = s, r[2]
+            if side == -1:
+                f_hi *= 0.5
+            side = -1
+        else:
+            hi, f_hi = s, r[2]
+            if side == 1:
+                f_lo *= 0.5
+            side = 1
+        if hi - lo <= tol or abs(r[2]) < 1e-12:
+            break
+    z, mu, _ = best
+    return {**change, "z": z, "dx": float(z[0]), "mu": complex(mu), "located": True, "width": (hi - lo) * length}
 
 
 __all__ = [
     "SECTION",
     "floquet",
     "is_stable",
+    "locate_change",
     "nontrivial",
     "return_map",
     "return_map_jacobian",
+    "replay_map",
     "stability_changes",
 ]
