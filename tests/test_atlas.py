@@ -172,9 +172,10 @@ def test_plot_branches(atlas):
 
     fig, ax = plt.subplots()
     arts = qp.plot_branches(atlas, ax)
-    colours = {line.get_color() for line in ax.get_lines() if line.get_linestyle() in ("-", "--")}
+    colours = {line.get_color() for line in ax.get_lines() if line.get_linestyle() in ("-", ":")}
     assert set(qp.FAMILY_COLORS.values()) <= colours
-    assert ax.get_legend() is not None and len(ax.get_legend().get_texts()) == 9
+    # nine families, then the two stability styles
+    assert ax.get_legend() is not None and len(ax.get_legend().get_texts()) == 9 + 2
     assert arts
     plt.close(fig)
 

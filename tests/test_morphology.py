@@ -88,3 +88,28 @@ def test_unbalanced_body_atlas():
 def test_sweep_bodies():
     bodies = sweep_bodies((0.4, 0.5), (0.5, 1.0))
     assert [(b.lb, b.kr) for b in bodies] == [(0.4, 1.0), (0.5, 1.0), (0.5, 0.5)]
+
+
+def test_junction_path_is_cached_and_validated(tmp_path, monkeypatch):
+    from quadgait.morphology import junction_path, junction_test
+
+    monkeypatch.setenv("QUADGAIT_CACHE", str(tmp_path))
+    assert junction_test("BG", "HG") == ("both", "hind")
+    assert junction_test("BE", "FE") == ("both", "front")
+    assert junction_test("FG", "GG") == ("hind", "hind")
+    assert junction_test("PF", "BG") == ("both", "hind")
+    first = junction_path("B", "J", (1.9, 2.2))
+    assert np.all(np.diff(first["dx"]) > 0)  # B moves up with J
+    files = sorted(tmp_path.glob("junction_B_*.npz"))
+    assert len(files) == 1
+    again = junction_path("B", "J", (1.9, 2.2))
+    np.testing.assert_array_equal(again["z"], first["z"])
+    files[0].write_bytes(b"not a zip file")  # a corrupt cache file is recomputed, not trusted
+    third = junction_path("B", "J", (1.9, 2.2))
+    np.testing.assert_allclose(third["dx"], first["dx"], atol=1e-9)
+    # junction A does not move with J (pronking does not pitch). It is a multiple point, where the
+    # junction equations are singular, so its path is only good to about 1e-5 in speed.
+    a = junction_path("A", "J", (1.9, 2.2))
+    assert np.ptp(a["dx"]) < 1e-4 and a["residual"].max() < 1e-9
+    with pytest.raises(ValueError, match="no junction 'Q'"):
+        junction_path("Q", "J", (1.9, 2.2))

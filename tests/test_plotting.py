@@ -49,3 +49,35 @@ def test_stance_feet_are_on_the_ground(traj):
 def test_animation_html_is_offline(traj):
     html = qp.animation_html(qp.animate_stride(traj, frames=4))
     assert "https://" not in html.split("<img")[0] and "maxcdn" not in html and 'class="fa ' not in html
+
+
+def test_stability_runs():
+    assert qp.stability_runs([True, True, False, False, False, True]) == [(0, 2, True), (2, 5, False), (5, 6, True)]
+    assert qp.stability_runs([False]) == [(0, 1, False)]
+
+
+def test_branch_diagrams_draw_stable_solid_and_unstable_dotted():
+    atlas = qg.cached_atlas()
+    fig, ax = plt.subplots()
+    lines = qp.plot_family(atlas, "PF", ax)
+
+    def style_at(dx):
+        return next(ln.get_linestyle() for ln in lines if min(ln.get_xdata()) <= dx <= max(ln.get_xdata()))
+
+    # slow pronking is stable, fast pronking is not
+    assert style_at(0.3) == "-" and style_at(2.0) == ":" and style_at(8.0) == ":"
+    solid = [ln for ln in lines if ln.get_linestyle() == "-"]
+    stable = atlas.families["PF"][atlas.stable("PF"), 0]
+    assert len(solid) == 1 and min(solid[0].get_xdata()) < stable.min() and max(solid[0].get_xdata()) > stable.max()
+    lines = qp.plot_family(atlas, "BG", ax)
+    assert {ln.get_linestyle() for ln in lines} == {":"}  # no bounding gait is stable
+    # the family's own values can be drawn instead of apex quantities
+    pts = atlas.families["BE"]
+    lines = qp.plot_family(atlas, "BE", ax, values=(pts[:, 0], np.arange(len(pts))))
+    assert sum(len(ln.get_xdata()) for ln in lines) >= len(pts)
+    with pytest.raises(ValueError, match="one per point"):
+        qp.plot_family(atlas, "BE", ax, values=(pts[:, 0], [1.0]))
+    arts = qp.plot_branches(atlas, ax)
+    legend = arts[-1]
+    assert [t.get_text() for t in legend.get_texts()][-2:] == ["stable", "unstable"]
+    plt.close(fig)

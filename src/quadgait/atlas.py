@@ -57,7 +57,6 @@ multipliers of every point (:mod:`quadgait.stability`); ``stability_labels``,
 
 from __future__ import annotations
 
-import os
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field, fields, replace
@@ -65,6 +64,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ._files import atomic_savez, cache_dir, load_npz
 from ._version import __version__
 from .branching import GaitProblem, _segment_distance, images, swap, switch, switch_direction, symmetry_of_label
 from .continuation import Branch, ContinuationOptions, SpecialPoint, continuation
@@ -648,16 +648,7 @@ def save_atlas(atlas: Atlas, path) -> Path:
     data["stability_mu"] = np.array([c.mu for c in atlas.stability], dtype=complex)
     data["params"] = np.array([getattr(atlas.params, f.name) for f in fields(Params)], dtype=float)
     data[_VERSION_KEY] = np.array(atlas.version)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.npz")
-    try:
-        with open(tmp, "wb") as fh:
-            np.savez(fh, **data)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return path
+    return atomic_savez(path, data)
 
 
 def load_atlas(path, params=None, version: str | None = None) -> Atlas:
@@ -675,13 +666,7 @@ def load_atlas(path, params=None, version: str | None = None) -> Atlas:
         an unknown key, or parameters/version other than those asked for.
     """
     path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"{path}: no atlas file there")
-    try:
-        with open(path, "rb") as fh, np.load(fh, allow_pickle=False) as f:
-            data = {k: f[k] for k in f.files}
-    except Exception as exc:  # zipfile.BadZipFile, EOFError, ValueError (pickled), OSError
-        raise ValueError(f"{path}: not a readable atlas file ({type(exc).__name__}: {exc})") from None
+    data = load_npz(path, "atlas file")
 
     def need(cond, msg):
         if not cond:
@@ -763,10 +748,13 @@ def cache_path(params=None) -> Path:
     The folder is ``$QUADGAIT_CACHE`` if set, else ``~/.cache/quadgait``;
     the file name encodes the parameters.
     """
+    return cache_dir() / f"atlas_{params_tag(params)}.npz"
+
+
+def params_tag(params=None) -> str:
+    """The parameters written into a cache file name (``k10_omega220_J2_...``)."""
     p = as_params(params)
-    root = Path(os.environ.get("QUADGAIT_CACHE") or Path.home() / ".cache" / "quadgait")
-    tag = "_".join(f"{f.name}{getattr(p, f.name):.12g}" for f in fields(Params))
-    return root / f"atlas_{tag}.npz"
+    return "_".join(f"{f.name}{getattr(p, f.name):.12g}" for f in fields(Params))
 
 
 def cached_atlas(params=None, path=None, rebuild: bool = False, progress: bool = False) -> Atlas:

@@ -189,13 +189,15 @@ class JunctionProblem(_InParameter):
             return f"apex speed {dx:.3f} left {self.speed_range}"
         return None
 
-    def _tau_gradient(self, u):
+    def _tau_gradient(self, u, tau0=None):
+        """Forward differences of the test function (only the Newton matrix uses them)."""
         u = np.asarray(u, dtype=float)
+        tau0 = self._tau(u) if tau0 is None else tau0
         grad = np.empty(len(u))
         for i in range(len(u)):
             e = np.zeros(len(u))
             e[i] = self.h
-            grad[i] = (self._tau(u + e) - self._tau(u - e)) / (2 * self.h)
+            grad[i] = (self._tau(u + e) - tau0) / self.h
         return grad
 
     def evaluate(self, u):
@@ -205,7 +207,7 @@ class JunctionProblem(_InParameter):
             return np.full(n, np.nan), np.full((n, n), np.nan)
         F, Ju, dF, J = g
         tau = float(np.linalg.det(self.C.T @ J @ self.C)) / self.scale
-        return np.append(F, tau), np.vstack([np.hstack([Ju, dF[:, None]]), self._tau_gradient(u)])
+        return np.append(F, tau), np.vstack([np.hstack([Ju, dF[:, None]]), self._tau_gradient(u, tau)])
 
 
 def _range_options(a: float, b: float, **kw) -> ContinuationOptions:
@@ -290,7 +292,7 @@ def continue_junction(z, params, name: str, bounds, symmetry: str = "both", test
             continue
         direction = np.zeros(len(u0))
         direction[-1] = sense
-        pieces.append(continuation(prob, u0, direction, options or _range_options(lo, hi, step_max=0.05)))
+        pieces.append(continuation(prob, u0, direction, options or _range_options(lo, hi, step_max=0.1)))
     # one curve in order: the first piece reversed, then the second without its (shared) start
     coords = pieces[0].coords[::-1]
     pts = pieces[0].points[::-1]
@@ -305,6 +307,77 @@ def continue_junction(z, params, name: str, bounds, symmetry: str = "both", test
         "residual": res,
         "reached": (float(coords[:, -1].min()), float(coords[:, -1].max())),
     }
+
+
+def junction_test(parent: str, child: str) -> tuple:
+    """``(symmetry, test)`` with which a junction between families ``parent`` and ``child`` is followed.
+
+    The test function is that of the pair exchange the child family breaks
+    (``"hind"`` for ``H*`` off a bounding family or a gallop off ``F*``,
+    ``"front"`` for ``F*`` off bounding or a gallop off ``H*``). Junction A
+    (pronking to bounding) is the multiple point where the hind test
+    vanishes too, so it is followed with that one.
+    """
+    from .branching import SYMMETRIES, symmetry_of_label
+
+    ps, cs = symmetry_of_label(parent), symmetry_of_label(child)
+    lost = set(SYMMETRIES[ps]) - set(SYMMETRIES[cs])
+    if lost == {"H"}:
+        return ps, "hind"
+    if lost == {"F"}:
+        return ps, "front"
+    if parent == "PF":
+        return ps, "hind"
+    raise ValueError(f"no pair-exchange test follows the junction {parent}-{child}")
+
+
+_PATH_KEYS = ("value", "dx", "z", "residual", "reached", "version")
+
+
+def junction_path(name: str, parameter: str, bounds, params=None, cache: bool = True) -> dict:
+    """The path of the atlas junction ``name`` (``"A"`` to ``"G"``) against a body parameter, cached.
+
+    The junction is taken from :func:`quadgait.cached_atlas` of ``params``
+    and followed with :func:`continue_junction` over ``bounds``. The result
+    (same keys as :func:`continue_junction`) is kept in the cache folder
+    next to the atlases, validated on load and rebuilt when the code that
+    made it has changed (:func:`quadgait.atlas.build_id`).
+    """
+    from ._files import atomic_savez, cache_dir, load_npz
+    from .atlas import build_id, cached_atlas, params_tag
+
+    p = as_params(params)
+    _check_name(parameter)
+    lo, hi = (float(b) for b in bounds)
+    atlas = cached_atlas(p)
+    found = sorted((j for j in atlas.junctions if j.name == name), key=lambda j: j.kind != "switch")
+    if not found:
+        names = sorted({j.name for j in atlas.junctions if j.name})
+        raise ValueError(f"no junction {name!r} in the atlas of {p}; it has {', '.join(names)}")
+    j = found[0]
+    path = cache_dir() / f"junction_{name}_{parameter}{lo:.6g}-{hi:.6g}_{params_tag(p)}.npz"
+    version = build_id()
+    if cache and path.exists():
+        try:
+            data = load_npz(path, "junction path")
+            n = len(data["value"])
+            ok = set(data) == set(_PATH_KEYS) and str(data["version"]) == version
+            ok = ok and data["z"].shape == (n, 22) and data["dx"].shape == (n,) and data["residual"].shape == (n,)
+            ok = ok and all(np.isfinite(data[k]).all() for k in ("value", "dx", "z", "residual"))
+            ok = ok and float(data["residual"].max()) <= 1e-9
+            if ok:
+                out = {k: data[k] for k in ("value", "dx", "z", "residual")}
+                out["reached"] = tuple(float(v) for v in data["reached"])
+                return out
+        except (ValueError, KeyError):
+            pass  # corrupt or stale: recompute
+    symmetry, test = junction_test(j.parent, j.child)
+    out = continue_junction(j.z, p, parameter, (lo, hi), symmetry=symmetry, test=test)
+    if cache:
+        data = {k: np.asarray(out[k]) for k in ("value", "dx", "z", "residual", "reached")}
+        data["version"] = np.array(version)
+        atomic_savez(path, data)
+    return out
 
 
 #: The default morphology sweep: COM position at kr = 1, and stiffness ratio at lb = 0.5.
@@ -381,4 +454,6 @@ __all__ = [
     "continue_junction",
     "continue_parameter",
     "is_balanced",
+    "junction_path",
+    "junction_test",
 ]

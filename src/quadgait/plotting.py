@@ -1,9 +1,11 @@
 """Figures and animations. Every function draws on a given Axes (or makes one) and returns its artists.
 
 One colour per gait family (:data:`FAMILY_COLORS`), the same in every figure
-of the book; gathered-suspension families are drawn solid, extended ones
-dashed, pronking solid. :func:`use_style` sets the book's matplotlib style.
-Only this module imports matplotlib.
+of the book, and one line style for stability (:data:`STABILITY_STYLES`):
+stable gaits solid, unstable gaits dotted (from the Floquet multipliers the
+atlas stores). Every branch diagram goes through :func:`plot_family`.
+:func:`use_style` sets the book's matplotlib style. Only this module imports
+matplotlib.
 """
 
 from __future__ import annotations
@@ -31,8 +33,8 @@ FAMILY_COLORS = {
     "GG": "#7b4fa3",  # purple
     "GE": "#d46fb8",  # pink
 }
-#: Line style per family: gathered solid, extended dashed.
-FAMILY_STYLES = {lab: ("--" if lab.endswith("E") else "-") for lab in FAMILIES}
+#: Line style by stability: stable parts of a family solid, unstable parts dotted.
+STABILITY_STYLES = {True: "-", False: ":"}
 #: Colours of the four legs in time-series plots (LH, LF, RH, RF).
 LEG_COLORS = {"LH": "#444444", "LF": "#c44e52", "RH": "#8c8c8c", "RF": "#f0a0a0"}
 
@@ -64,10 +66,78 @@ def _ax(ax):
     return plt.gca() if ax is None else ax
 
 
-def family_legend(ax, labels=FAMILIES, **kw):
-    """A legend with one entry per family label (colour and line style)."""
-    handles = [Line2D([], [], color=FAMILY_COLORS[lab], ls=FAMILY_STYLES[lab], label=lab) for lab in labels]
+def family_legend(ax, labels=FAMILIES, stability=True, **kw):
+    """A legend with one colour entry per family label and (if ``stability``) the two line styles."""
+    handles = [Line2D([], [], color=FAMILY_COLORS[lab], label=lab) for lab in labels]
+    if stability:
+        handles += [
+            Line2D([], [], color="0.35", ls=STABILITY_STYLES[True], label="stable"),
+            Line2D([], [], color="0.35", ls=STABILITY_STYLES[False], label="unstable"),
+        ]
     return ax.legend(handles=handles, **kw)
+
+
+def stability_runs(stable) -> list:
+    """Split point indices into runs of equal stability: ``[(start, stop, stable), ...]`` with ``stop`` exclusive."""
+    stable = np.asarray(stable, dtype=bool)
+    runs, start = [], 0
+    for i in range(1, len(stable) + 1):
+        if i == len(stable) or stable[i] != stable[start]:
+            runs.append((start, i, bool(stable[start])))
+            start = i
+    return runs
+
+
+def plot_family(atlas, label, ax=None, x="dx", y="dphi", values=None, stability=True, **kw):
+    """Draw one family of ``atlas`` in its colour, stable parts solid and unstable parts dotted.
+
+    Parameters
+    ----------
+    atlas : Atlas
+    label : str
+        Family label.
+    x, y : str
+        Apex quantities on the axes (``"dx"``, ``"dphi"``, ``"y"``, ``"T"``),
+        unless ``values`` is given.
+    values : (array, array), optional
+        Values to plot instead, one pair per point of the family (for
+        example the fore lead against speed).
+    stability : bool
+        Split the line by stability (needs ``atlas.multipliers``); if False
+        or unavailable, the family is drawn solid.
+
+    Each branch piece (``atlas.segments``) is drawn separately; where the
+    stability changes between two points, the line changes style halfway
+    between them.
+
+    Returns
+    -------
+    list of Line2D
+    """
+    ax = _ax(ax)
+    pts = atlas.families[label]
+    if values is None:
+        xs, ys = pts[:, _INDEX[x]], pts[:, _INDEX[y]]
+    else:
+        xs, ys = (np.asarray(v, dtype=float) for v in values)
+        if xs.shape != (len(pts),) or ys.shape != (len(pts),):
+            raise ValueError(f"values must be two arrays of {len(pts)} entries (one per point of {label})")
+    flags = atlas.stable(label) if stability and label in atlas.multipliers else np.ones(len(pts), dtype=bool)
+    kw.setdefault("color", FAMILY_COLORS[label])
+    arts = []
+    for a, b in atlas.segments[label]:
+        for i, j, st in stability_runs(flags[a:b]):
+            i, j = a + i, a + j
+            px, py = list(xs[i:j]), list(ys[i:j])
+            if i > a:  # start halfway from the previous point
+                px.insert(0, 0.5 * (xs[i - 1] + xs[i]))
+                py.insert(0, 0.5 * (ys[i - 1] + ys[i]))
+            if j < b:  # end halfway to the next point
+                px.append(0.5 * (xs[j - 1] + xs[j]))
+                py.append(0.5 * (ys[j - 1] + ys[j]))
+            (line,) = ax.plot(px, py, ls=STABILITY_STYLES[st], **kw)
+            arts.append(line)
+    return arts
 
 
 AXIS_LABELS = {
@@ -82,8 +152,9 @@ _INDEX = {"dx": 0, "y": 1, "dphi": 4, "T": 21}
 def plot_branches(atlas, ax=None, x="dx", y="dphi", families=None, junctions=True, legend=True, **kw):
     """Draw the atlas's families in the plane of two apex quantities (``"dx"``, ``"dphi"``, ``"y"``, ``"T"``).
 
-    Each branch piece (``atlas.segments``) is one line in its family's colour
-    and style; junctions are black dots labelled with their letter.
+    Each family in its colour, stable parts solid and unstable parts dotted
+    (:func:`plot_family`); junctions are black dots labelled with their
+    letter.
 
     Returns
     -------
@@ -95,10 +166,7 @@ def plot_branches(atlas, ax=None, x="dx", y="dphi", families=None, junctions=Tru
     for lab in families or FAMILIES:
         if lab not in atlas.families:
             continue
-        pts = atlas.families[lab]
-        for a, b in atlas.segments[lab]:
-            (line,) = ax.plot(pts[a:b, ix], pts[a:b, iy], color=FAMILY_COLORS[lab], ls=FAMILY_STYLES[lab], **kw)
-            arts.append(line)
+        arts += plot_family(atlas, lab, ax, x=x, y=y, **kw)
     if junctions:
         seen = set()
         for j in atlas.junctions:
@@ -348,7 +416,7 @@ __all__ = [
     "AXIS_LABELS",
     "animation_html",
     "FAMILY_COLORS",
-    "FAMILY_STYLES",
+    "STABILITY_STYLES",
     "LEG_COLORS",
     "animate_stride",
     "draw_model_diagram",
@@ -357,7 +425,9 @@ __all__ = [
     "feet",
     "joints",
     "keyframes",
+    "stability_runs",
     "plot_branches",
+    "plot_family",
     "plot_footfalls",
     "plot_legs",
     "use_style",

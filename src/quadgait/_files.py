@@ -1,0 +1,43 @@
+"""Files: atomic ``.npz`` writes, safe loads (no pickle) and the cache folder."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+
+def cache_dir() -> Path:
+    """``$QUADGAIT_CACHE`` if set, else ``~/.cache/quadgait``."""
+    return Path(os.environ.get("QUADGAIT_CACHE") or Path.home() / ".cache" / "quadgait")
+
+
+def atomic_savez(path, data: dict) -> Path:
+    """Write ``data`` to ``path`` (``.npz``): a temporary file in the same folder, then a rename.
+
+    An interrupted write leaves the previous file (or none), never a partial one.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.npz")
+    try:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **data)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path
+
+
+def load_npz(path, what: str = "file") -> dict:
+    """All arrays of an ``.npz`` file, loaded without pickle; a ``ValueError`` names the file and the problem."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"{path}: no {what} there")
+    try:
+        with open(path, "rb") as fh, np.load(fh, allow_pickle=False) as f:
+            return {k: f[k] for k in f.files}
+    except Exception as exc:  # zipfile.BadZipFile, EOFError, ValueError (pickled), OSError
+        raise ValueError(f"{path}: not a readable {what} ({type(exc).__name__}: {exc})") from None
