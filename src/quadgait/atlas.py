@@ -262,7 +262,9 @@ def _run_switch(task):
     return switch(sw, params, opts, sign=sign, targets=targets)
 
 
-def build_atlas(params=None, max_speed: float = 10.0, options=None, jobs: int = 1, progress: bool = False) -> Atlas:
+def build_atlas(
+    params=None, max_speed: float = 10.0, options=None, jobs: int = 1, progress: bool = False, _stability: bool = True
+) -> Atlas:
     """Build the atlas of gait families from hopping in place (module docstring).
 
     Parameters
@@ -381,6 +383,9 @@ def build_atlas(params=None, max_speed: float = 10.0, options=None, jobs: int = 
     bar.close()
     junctions = _distinct(junctions)
 
+    if not _stability:  # a reference body, used only for its branches
+        families, segments = _split_families(branches)
+        return Atlas(families, segments, hop_points, junctions, p, build_id(), branches)
     from .stability import floquet
 
     mults = [np.array([floquet(z, p) for z in br.points]) for br in branches]
@@ -454,7 +459,7 @@ def _from_balanced_body(p, max_speed, opts, bar):
     """
     from .morphology import continue_parameter
 
-    ref = build_atlas(replace(p, kr=balanced_kr(p.lb)), max_speed, opts)
+    ref = build_atlas(replace(p, kr=balanced_kr(p.lb)), max_speed, opts, _stability=False)
     found: list[Branch] = []
     for lab in ("PF", "BG", "BE"):
         pts = ref.families.get(lab)

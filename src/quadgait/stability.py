@@ -188,7 +188,7 @@ def stability_changes(points, multipliers, tol: float = 1e-9, params=None, symme
     return out
 
 
-def locate_change(change: dict, z_a, z_b, mu_a, params=None, symmetry: str = "both", tol: float = 1e-9) -> dict:
+def locate_change(change: dict, z_a, z_b, mu_a, params=None, symmetry: str = "both", tol: float = 1e-6) -> dict:
     """Locate a stability change between the gaits ``z_a`` and ``z_b`` of one branch.
 
     Points between them are ``(1 - s) z_a + s z_b`` corrected onto the
@@ -228,7 +228,7 @@ def locate_change(change: dict, z_a, z_b, mu_a, params=None, symmetry: str = "bo
     if np.sign(f_lo) == np.sign(f_hi):
         return change
     best, prev, side = first, change["mu"], 0
-    for _ in range(80):
+    for _ in range(60):
         s = hi - f_hi * (hi - lo) / (f_hi - f_lo) if f_hi != f_lo else 0.5 * (lo + hi)
         if not lo < s < hi or min(s - lo, hi - s) < 0.02 * (hi - lo):
             s = 0.5 * (lo + hi)
@@ -246,7 +246,7 @@ def locate_change(change: dict, z_a, z_b, mu_a, params=None, symmetry: str = "bo
             if side == 1:
                 f_lo *= 0.5
             side = 1
-        if hi - lo <= tol or abs(r[2]) < 1e-12:
+        if hi - lo <= tol or abs(r[2]) < 1e-9:
             break
     z, mu, _ = best
     return {**change, "z": z, "dx": float(z[0]), "mu": complex(mu), "located": True, "width": (hi - lo) * length}
