@@ -380,6 +380,17 @@ def junction_path(name: str, parameter: str, bounds, params=None, cache: bool = 
     return out
 
 
+def path_distance(path: dict, value: float, dx: float) -> float:
+    """Distance from the point ``(value, dx)`` to a junction path (a polyline in the plane of parameter and speed)."""
+    from .branching import _segment_distance
+
+    pts = np.column_stack([path["value"], path["dx"]])
+    p = np.array([value, dx], dtype=float)
+    if len(pts) == 1:
+        return float(np.linalg.norm(p - pts[0]))
+    return min(_segment_distance(p, a, b) for a, b in zip(pts[:-1], pts[1:], strict=True))
+
+
 #: The default morphology sweep: COM position at kr = 1, and stiffness ratio at lb = 0.5.
 SWEEP_LB = (0.35, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65)
 SWEEP_KR = (0.5, 0.75, 1.0, 1.5, 2.0)
@@ -456,4 +467,5 @@ __all__ = [
     "is_balanced",
     "junction_path",
     "junction_test",
+    "path_distance",
 ]

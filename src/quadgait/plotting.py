@@ -187,6 +187,44 @@ def plot_branches(atlas, ax=None, x="dx", y="dphi", families=None, junctions=Tru
     return arts
 
 
+def plot_family_ranges(atlases, parameter, ax=None, families=FAMILIES, width=None):
+    """Which families exist on each body of a sweep, and at which apex speeds.
+
+    For every atlas (one body each) and every family found there, each
+    branch piece is drawn as a vertical bar over its apex-speed range, at
+    the body's value of ``parameter`` (``"lb"``, ``"kr"``, ...) shifted
+    slightly per family; stable gaits are overdrawn as black dots.
+
+    Returns
+    -------
+    list of matplotlib artists
+    """
+    ax = _ax(ax)
+    values = sorted({float(getattr(a.params, parameter)) for a in atlases})
+    if width is None:
+        width = 0.8 * (min(np.diff(values)) if len(values) > 1 else 1.0)
+    arts = []
+    for a in atlases:
+        v = float(getattr(a.params, parameter))
+        for k, lab in enumerate(families):
+            if lab not in a.families:
+                continue
+            pts = a.families[lab]
+            x = v + (k - (len(families) - 1) / 2) * width / len(families)
+            for i, j in a.segments[lab]:
+                if j - i < 2:
+                    continue
+                lo, hi = pts[i:j, 0].min(), pts[i:j, 0].max()
+                arts.append(ax.plot([x, x], [lo, hi], color=FAMILY_COLORS[lab], lw=2.2, solid_capstyle="butt")[0])
+            if a.multipliers:
+                st = a.stable(lab)
+                if st.any():
+                    arts.append(ax.plot(np.full(st.sum(), x), pts[st, 0], "o", color="k", ms=2.5, zorder=5)[0])
+    ax.set_xticks(values)
+    ax.set_ylabel(AXIS_LABELS["dx"])
+    return arts
+
+
 # --------------------------------------------------------------------------- the quadruped
 
 
@@ -428,6 +466,7 @@ __all__ = [
     "stability_runs",
     "plot_branches",
     "plot_family",
+    "plot_family_ranges",
     "plot_footfalls",
     "plot_legs",
     "use_style",
