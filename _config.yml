@@ -46,4 +46,6 @@ sphinx:
   config:
     bibtex_reference_style: author_year
     nb_execution_raise_on_error: true
+    # Markdown printed by a cell (the tables) is parsed as MyST, which has tables; plain CommonMark has none.
+    nb_render_markdown_format: myst
     html_show_copyright: true

@@ -63,3 +63,13 @@ def test_derivation_chapter_renders_math_in_chromium():
     assert "<html" in dom, f"Chromium returned no page: {out.stderr[-500:]}"
     n = dom.count("<mjx-container")
     assert n > 20, f"only {n} MathJax-rendered formulas in the derivation chapter"
+
+
+def test_printed_tables_render_as_tables():
+    # cells print Markdown tables (junctions, stable ranges, the sweep); they must become HTML tables
+    _need_book()
+    for name, at_least in (("09_atlas", 2), ("12_stability_morphology", 5)):
+        text = (HTML / "notebooks" / f"{name}.html").read_text(errors="replace")
+        assert text.count("<table") >= at_least, f"{name}: {text.count('<table')} tables"
+        outside_code = re.sub(r"<pre>.*?</pre>", "", text, flags=re.S)
+        assert "|---|" not in outside_code, f"{name}: a Markdown table was printed as text"
