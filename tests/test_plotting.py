@@ -81,3 +81,13 @@ def test_branch_diagrams_draw_stable_solid_and_unstable_dotted():
     legend = arts[-1]
     assert [t.get_text() for t in legend.get_texts()][-2:] == ["stable", "unstable"]
     plt.close(fig)
+
+
+def test_animate_strides_side_by_side(traj):
+    anim = qp.animate_strides([traj, traj], titles=["a", "b"], frames=3)
+    html = qp.animation_html(anim)
+    assert "<img" in html or "frames" in html
+    with pytest.raises(ValueError, match="one entry per trajectory"):
+        qp.animate_strides([traj, traj], titles=["a"])
+    with pytest.raises(ValueError, match="at least one"):
+        qp.animate_strides([])

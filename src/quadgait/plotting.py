@@ -390,28 +390,56 @@ def plot_legs(traj, ax=None, quantity="angle"):
 
 
 def animate_stride(traj, params=None, frames=60, interval=50, figsize=(6.4, 2.8)):
-    """An animation of one stride (use ``.to_jshtml()`` in a notebook); the camera follows the torso.
+    """An animation of one stride (use :func:`animation_html` in a notebook); the camera follows the torso.
 
     Feet are drawn where the model puts them, also when a swinging foot
     passes below the ground (see the book's chapter on reproducibility).
     """
-    p = as_params(params)
-    fig, ax = plt.subplots(figsize=figsize)
-    times = np.linspace(0.0, traj.T, frames, endpoint=False)
+    return animate_strides([traj], params=params, frames=frames, interval=interval, figsize=figsize)
+
+
+def animate_strides(trajs, titles=None, params=None, frames=60, interval=50, figsize=None):
+    """Several trajectories animated side by side on a common clock, each with its own camera.
+
+    The clock runs from 0 to the shortest trajectory's duration. With one
+    trajectory this is :func:`animate_stride` (its clock shown as ``t/T``).
+    ``params`` is one :class:`quadgait.Params` for all, or one per trajectory.
+    """
+    trajs = list(trajs)
+    n = len(trajs)
+    if n == 0:
+        raise ValueError("animate_strides needs at least one trajectory")
+    if titles is not None and len(titles) != n:
+        raise ValueError(f"titles must have one entry per trajectory ({n}), got {len(titles)}")
+    ps = list(params) if isinstance(params, (list, tuple)) else [params] * n
+    ps = [as_params(q) for q in ps]
+    fig, axs = plt.subplots(1, n, figsize=figsize or (6.4 if n == 1 else 4.2 * n, 2.8), squeeze=False)
+    axs = axs[0]
+    duration = min(tr.T for tr in trajs)
+    times = np.linspace(0.0, duration, frames, endpoint=False)
 
     def draw(k):
-        ax.clear()
-        i = int(np.searchsorted(traj.t, times[k], side="right") - 1)
-        st = traj.state[i]
-        draw_quadruped(ax, st, traj.leg_lengths[i], traj.contacts[i], p)
-        ax.set_xlim(st[0] - 1.6, st[0] + 1.6)
-        ax.set_ylim(-0.3, 1.5)
-        ax.set_aspect("equal")
-        ax.set_xlabel(r"$x$ [$l_0$]")
-        ax.set_ylabel(r"$y$ [$l_0$]")
-        ax.text(0.02, 0.92, f"t/T = {times[k] / traj.T:.2f}", transform=ax.transAxes)
-        return ax.get_children()
+        arts = []
+        for m, (ax, tr, p) in enumerate(zip(axs, trajs, ps, strict=True)):
+            ax.clear()
+            i = int(np.searchsorted(tr.t, times[k], side="right") - 1)
+            st = tr.state[i]
+            draw_quadruped(ax, st, tr.leg_lengths[i], tr.contacts[i], p)
+            ax.set_xlim(st[0] - 1.6, st[0] + 1.6)
+            ax.set_ylim(-0.3, 1.5)
+            ax.set_aspect("equal")
+            ax.set_xlabel(r"$x$ [$l_0$]")
+            if m == 0:
+                ax.set_ylabel(r"$y$ [$l_0$]")
+            clock = f"t/T = {times[k] / tr.T:.2f}" if n == 1 else f"t = {times[k]:.2f}"
+            ax.text(0.02, 0.92, clock, transform=ax.transAxes)
+            if titles is not None:
+                ax.set_title(titles[m], fontsize=10)
+            arts += ax.get_children()
+        return arts
 
+    # fixed margins (the axes are redrawn every frame): room for the axis labels and titles
+    fig.subplots_adjust(left=0.1 if n == 1 else 0.07, right=0.98, bottom=0.2, top=0.86 if titles else 0.95, wspace=0.2)
     anim = animation.FuncAnimation(fig, draw, frames=frames, interval=interval, blit=False)
     plt.close(fig)
     return anim
@@ -457,6 +485,7 @@ __all__ = [
     "STABILITY_STYLES",
     "LEG_COLORS",
     "animate_stride",
+    "animate_strides",
     "draw_model_diagram",
     "draw_quadruped",
     "family_legend",
