@@ -32,6 +32,7 @@ test-fast: $(STAMP)
 bench: $(STAMP)
 	$(PY) benchmarks/bench_stride.py --write
 	$(PY) benchmarks/bench_atlas.py --write
+	$(PY) benchmarks/bench_stability.py --write
 
 codegen: $(STAMP)
 	$(PY) -m quadgait.codegen
