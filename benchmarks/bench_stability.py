@@ -23,17 +23,7 @@ import numpy as np
 
 import quadgait as qg
 from quadgait import morphology
-from quadgait.stability import SECTION, replay_map
-
-
-def replay_jacobian(z, h=1e-5):
-    s0 = z[list(SECTION)]
-    cols = []
-    for j in range(len(s0)):
-        e = np.zeros(len(s0))
-        e[j] = h
-        cols.append((replay_map(s0 + e, z) - replay_map(s0 - e, z)) / (2 * h))
-    return np.array(cols).T
+from quadgait.stability import replay_map_jacobian
 
 
 def main():
@@ -49,7 +39,7 @@ def main():
     worst = 0.0
     for z in sample:
         M = qg.stability.return_map_jacobian(z)
-        worst = max(worst, np.abs(M - replay_jacobian(z)).max() / np.abs(M).max())
+        worst = max(worst, np.abs(M - replay_map_jacobian(z)).max() / np.abs(M).max())
     t_scipy = (time.perf_counter() - t0) / len(sample)
     per_exact = t_exact / len(points)
     lines = ["| task | points | seconds | ms per point | ratio |", "|---|---:|---:|---:|---:|"]

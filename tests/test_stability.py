@@ -4,7 +4,15 @@ import numpy as np
 import pytest
 
 import quadgait as qg
-from quadgait.stability import SECTION, floquet, is_stable, nontrivial, return_map, return_map_jacobian
+from quadgait.stability import (
+    SECTION,
+    difference_jacobian,
+    floquet,
+    is_stable,
+    nontrivial,
+    return_map,
+    return_map_jacobian,
+)
 
 
 @pytest.fixture(scope="module")
@@ -19,30 +27,20 @@ def test_jacobian_matches_central_differences_of_the_map(gaits, label):
     M = return_map_jacobian(z)
     s0 = z[list(SECTION)]
     np.testing.assert_allclose(return_map(s0, z), s0, atol=1e-9)  # a gait is a fixed point
-    h = 1e-6
-    Mn = np.empty_like(M)
-    for j in range(len(s0)):
-        e = np.zeros(len(s0))
-        e[j] = h
-        Mn[:, j] = (return_map(s0 + e, z) - return_map(s0 - e, z)) / (2 * h)
+    Mn = difference_jacobian(lambda s: return_map(s, z), s0, h=1e-6)
     assert np.abs(M - Mn).max() < 1e-5 * max(1.0, np.abs(M).max())
 
 
 @pytest.mark.parametrize("label", ["PF", "BG", "HE", "GG"])
 def test_floquet_matches_central_differences_of_the_replay(gaits, label):
     # the multipliers come from the exact Jacobian; the replay finds every event by root finding
-    from quadgait.stability import replay_map
+    from quadgait.stability import replay_map, replay_map_jacobian
 
     z = gaits[label]
     M = return_map_jacobian(z)
     s0 = z[list(SECTION)]
     np.testing.assert_allclose(replay_map(s0, z), s0, atol=1e-8)
-    h = 1e-5
-    Mn = np.empty_like(M)
-    for j in range(len(s0)):
-        e = np.zeros(len(s0))
-        e[j] = h
-        Mn[:, j] = (replay_map(s0 + e, z) - replay_map(s0 - e, z)) / (2 * h)
+    Mn = replay_map_jacobian(z, h=1e-5)
     assert np.abs(M - Mn).max() < 1e-5 * max(1.0, np.abs(M).max())
     mu, mu_n = np.sort_complex(np.linalg.eigvals(M)), np.sort_complex(np.linalg.eigvals(Mn))
     assert np.abs(np.abs(mu) - np.abs(mu_n)).max() < 1e-4 * np.abs(mu).max()

@@ -10,9 +10,11 @@ Public API (conventions in MODEL.md):
 - :func:`continuation`, :class:`ContinuationOptions`, :class:`Branch` - the continuation engine;
 - :func:`build_atlas`, :func:`load_atlas`, :func:`cached_atlas` - all gait families and their junctions;
 - :func:`footfall`, :func:`clearance`, :func:`early_crossings` - footfall patterns and where the swinging feet go;
-- :func:`replay` - the event-driven simulation; :func:`floquet` - the multipliers of a gait.
+- :func:`replay` - the event-driven simulation; :func:`floquet` - the multipliers of a gait;
+- :mod:`quadgait.morphology` - other bodies: continuation in a body parameter, junction paths, the sweep.
 """
 
+from . import morphology
 from ._version import __version__
 from .atlas import Atlas, build_atlas, cached_atlas, load_atlas, save_atlas
 from .clearance import clearance, early_crossings
@@ -38,6 +40,7 @@ __all__ = [
     "cached_atlas",
     "continuation",
     "load_atlas",
+    "morphology",
     "save_atlas",
     "FAMILIES",
     "LEGS",

@@ -231,8 +231,9 @@ class Atlas:
                 lines.append(f"{lab:<7}{0:>7}{'-':>9}{'-':>9}")
         lines.append("")
         lines.append(f"{'junction':<9}{'kind':<8}{'families':<12}{'dx':>9}{'dphi':>9}{'paper dx':>10}")
+        default = self.params == Params()  # the paper's speeds are for the default body only
         for j in self.junctions:
-            paper = f"{PAPER_JUNCTIONS[j.name][2]:.1f}" if j.name in PAPER_JUNCTIONS else ""
+            paper = f"{PAPER_JUNCTIONS[j.name][2]:.1f}" if default and j.name in PAPER_JUNCTIONS else ""
             fam = f"{j.parent}-{j.child}"
             lines.append(f"{j.name or '-':<9}{j.kind:<8}{fam:<12}{j.z[0]:>9.4f}{j.z[4]:>9.4f}{paper:>10}")
         return "\n".join(lines)

@@ -114,6 +114,20 @@ class _InParameter(Problem):
             return None
         return self.B.T @ R, self.B.T @ J @ self.B, self.B.T @ dR, J
 
+    def _extra(self, u, J):
+        """The added equation: its value and its gradient in ``(u, p)`` (``J`` is the full Jacobian)."""
+        raise NotImplementedError
+
+    def evaluate(self, u):
+        """The restricted gait equations bordered by the added equation (NaN where ``Z`` is invalid)."""
+        n = len(u)
+        g = self._gait(u)
+        if g is None:
+            return np.full(n, np.nan), np.full((n, n), np.nan)
+        F, Ju, dF, J = g
+        value, row = self._extra(u, J)
+        return np.append(F, value), np.vstack([np.hstack([Ju, dF[:, None]]), row])
+
 
 class ParameterProblem(_InParameter):
     """A gait continued in the body parameter ``name`` at fixed apex speed ``dx0``.
@@ -129,15 +143,10 @@ class ParameterProblem(_InParameter):
         super().__init__(params, name, symmetry, h)
         self.dx0 = float(dx0)
 
-    def evaluate(self, u):
-        n = len(u)
-        g = self._gait(u)
-        if g is None:
-            return np.full(n, np.nan), np.full((n, n), np.nan)
-        F, Ju, dF, _ = g
-        row = np.zeros(n)
+    def _extra(self, u, J):
+        row = np.zeros(len(u))
         row[0] = 1.0
-        return np.append(F, u[0] - self.dx0), np.vstack([np.hstack([Ju, dF[:, None]]), row])
+        return u[0] - self.dx0, row
 
 
 class JunctionProblem(_InParameter):
@@ -200,14 +209,9 @@ class JunctionProblem(_InParameter):
             grad[i] = (self._tau(u + e) - tau0) / self.h
         return grad
 
-    def evaluate(self, u):
-        n = len(u)
-        g = self._gait(u)
-        if g is None:
-            return np.full(n, np.nan), np.full((n, n), np.nan)
-        F, Ju, dF, J = g
+    def _extra(self, u, J):
         tau = float(np.linalg.det(self.C.T @ J @ self.C)) / self.scale
-        return np.append(F, tau), np.vstack([np.hstack([Ju, dF[:, None]]), self._tau_gradient(u, tau)])
+        return tau, self._tau_gradient(u, tau)
 
 
 def _range_options(a: float, b: float, **kw) -> ContinuationOptions:

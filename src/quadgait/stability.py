@@ -125,6 +125,23 @@ def replay_map(state, z_ref, params=None) -> np.ndarray:
     return end[list(SECTION)]
 
 
+def difference_jacobian(f, s0, h: float = 1e-5) -> np.ndarray:
+    """Central differences ``(f(s0 + h e_j) - f(s0 - h e_j)) / 2h`` of a map of the section, column by column."""
+    s0 = np.asarray(s0, dtype=float)
+    cols = []
+    for j in range(len(s0)):
+        e = np.zeros(len(s0))
+        e[j] = h
+        cols.append((np.asarray(f(s0 + e)) - np.asarray(f(s0 - e))) / (2 * h))
+    return np.array(cols).T
+
+
+def replay_map_jacobian(z, params=None, h: float = 1e-5) -> np.ndarray:
+    """The return-map Jacobian by central differences of :func:`replay_map` (slow: a check of :func:`floquet`)."""
+    z = check_z(z)
+    return difference_jacobian(lambda s: replay_map(s, z, params), z[list(SECTION)], h)
+
+
 def stability_changes(points, multipliers, tol: float = 1e-9, params=None, symmetry: str | None = None) -> list:
     """Where multipliers cross the unit circle between consecutive points of a branch.
 
@@ -261,5 +278,7 @@ __all__ = [
     "return_map",
     "return_map_jacobian",
     "replay_map",
+    "replay_map_jacobian",
+    "difference_jacobian",
     "stability_changes",
 ]
