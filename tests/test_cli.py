@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 
+import quadgait as qg
 from quadgait.cli import main
 
 
@@ -51,7 +52,7 @@ def test_atlas_command(tmp_path, capsys, monkeypatch):
     assert main(["atlas", "--out", str(tmp_path / "atlas.txt")]) == 2
 
     # Ctrl-C while building: no file, a clear message
-    def interrupted(**kw):
+    def interrupted(*args, **kw):
         raise KeyboardInterrupt
 
     monkeypatch.setattr("quadgait.atlas.build_atlas", interrupted)
@@ -59,3 +60,12 @@ def test_atlas_command(tmp_path, capsys, monkeypatch):
     assert main(["atlas", "--out", str(fresh), "--quiet"]) == 130
     assert not fresh.exists() and not list(tmp_path.glob("*.tmp*"))
     assert "interrupted" in capsys.readouterr().err
+
+
+def test_atlas_of_another_body(tmp_path, capsys):
+    out = tmp_path / "lopsided.npz"
+    assert main(["atlas", "--out", str(out), "--kr", "0.75", "--quiet"]) == 0
+    a = qg.load_atlas(out)
+    assert a.params == qg.Params(kr=0.75) and "PF" not in a.families
+    assert main(["atlas", "--out", str(out), "--lb", "1.5", "--quiet"]) == 2
+    assert "lb must satisfy 0 < lb < 1" in capsys.readouterr().err

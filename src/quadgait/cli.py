@@ -98,6 +98,13 @@ def main(argv=None) -> int:
     p_atlas.add_argument("--max-speed", type=_positive_float, default=10.0, help="largest apex speed (default 10)")
     p_atlas.add_argument("--jobs", type=_positive_int, default=1, help="parallel processes (default 1)")
     p_atlas.add_argument("--quiet", action="store_true", help="no progress bars")
+    for name, meaning in (
+        ("lb", "COM position: the hip is lb*L behind the COM, 0 < lb < 1"),
+        ("kr", "hind/front leg stiffness ratio, > 0"),
+        ("J", "torso pitch inertia, > 0"),
+    ):
+        default = getattr(Params(), name)
+        p_atlas.add_argument(f"--{name}", type=_finite_float, default=default, help=f"{meaning} (default {default:g})")
     args = parser.parse_args(argv)
     try:
         if args.command == "info":
@@ -120,7 +127,8 @@ def main(argv=None) -> int:
 
             if Path(args.out).suffix != ".npz":
                 raise ValueError(f"--out {args.out}: the file name must end in .npz")
-            atlas = build_atlas(max_speed=args.max_speed, jobs=args.jobs, progress=not args.quiet)
+            body = Params(lb=args.lb, kr=args.kr, J=args.J)  # a ValueError names a bad value and its range
+            atlas = build_atlas(body, max_speed=args.max_speed, jobs=args.jobs, progress=not args.quiet)
             save_atlas(atlas, args.out)
             print(atlas.summary())
             ms = 1e3 * atlas.seconds / atlas.n_points()
