@@ -66,7 +66,16 @@ import numpy as np
 
 from ._files import atomic_savez, cache_dir, load_npz
 from ._version import __version__
-from .branching import GaitProblem, _segment_distance, images, swap, switch, switch_direction, symmetry_of_label
+from .branching import (
+    GaitProblem,
+    _segment_distance,
+    canonical,
+    images,
+    swap,
+    switch,
+    switch_direction,
+    symmetry_of_label,
+)
 from .continuation import Branch, ContinuationOptions, SpecialPoint, continuation
 from .gaits import FAMILIES, classify
 from .morphology import balanced_kr, is_balanced
@@ -477,7 +486,7 @@ def _from_balanced_body(p, max_speed, opts, bar):
 
 def _on_branch(z, br: Branch, radius: float = 0.05) -> bool:
     """Whether ``z`` (or an image under the pair exchanges) lies within ``radius`` of the polyline of ``br``."""
-    pts = br.points
+    pts = [canonical(q) for q in br.points]
     for w in images(z):
         if len(pts) == 1 and np.linalg.norm(w - pts[0]) < radius:
             return True

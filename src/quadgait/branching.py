@@ -157,6 +157,8 @@ class GaitProblem(Problem):
         self.test_names = ("sym", *self.blocks)
         self._cache = (None, None)
         self._seen_own = False
+        self._first = None
+        self._far = 0.0
 
     # -- coordinates
     def embed(self, u):
@@ -204,18 +206,26 @@ class GaitProblem(Problem):
         return classify(self.embed(u))
 
     def stop(self, u, label, labels):
-        """End a branch that reaches a known junction or comes back to a more symmetric family.
+        """End a branch that reaches a known junction, closes on itself, or comes back to a more symmetric family.
 
         A known junction (:attr:`targets`) counts as reached when the segment
         from the previous point to this one passes within :attr:`join_radius`
-        of it or of one of its images under the pair exchanges.
+        of it or of one of its images under the pair exchanges. A branch that
+        has gone more than ten join radii from its first point and comes back
+        within one join radius of it is a closed curve, complete.
         """
-        z = self.embed(u)
+        z = canonical(self.embed(u))
         prev, self._prev = self._prev, z
+        if self._first is None:
+            self._first = z
+        self._far = max(self._far, float(np.linalg.norm(z - self._first)))
         if prev is not None:
             for k, target in enumerate(self.targets):
                 if _segment_distance(target, prev, z) < self.join_radius:
                     return f"reached junction {k // 4}"
+            # a closed branch (an isola) is complete once it comes back to where it started
+            if self._far > 10 * self.join_radius and _segment_distance(self._first, prev, z) < self.join_radius:
+                return "closed loop"
         if self.symmetry == "both":
             first = next((lab for lab in labels if lab != "PF"), None)
             if first is not None and label == "PF":
@@ -236,9 +246,21 @@ def _segment_distance(p, a, b) -> float:
     return float(np.linalg.norm(p - (a + s * ab)))
 
 
+def canonical(z) -> np.ndarray:
+    """``z`` with its event times wrapped into ``[0, T)``: one representative of the same gait.
+
+    Event times only count modulo ``T``, so continuation can carry a gait's
+    touchdowns and lift-offs to other representatives; comparisons of gaits
+    use this form.
+    """
+    w = np.array(z, dtype=float)
+    w[13:21] = np.mod(w[13:21], w[21])
+    return w
+
+
 def images(z) -> list:
-    """``z`` and its images under the hind, front and both-pair exchanges (4 arrays)."""
-    z = np.asarray(z, dtype=float)
+    """``z`` and its images under the hind, front and both-pair exchanges (4 arrays, in canonical form)."""
+    z = canonical(z)
     return [z, swap(z, "H"), swap(z, "F"), swap(z, "LR")]
 
 
@@ -325,6 +347,7 @@ __all__ = [
     "Branch",
     "GaitProblem",
     "Switch",
+    "canonical",
     "crossing_direction",
     "fixed_basis",
     "images",

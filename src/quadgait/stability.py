@@ -46,6 +46,11 @@ def return_map_jacobian(z, params=None) -> np.ndarray:
     """
     z = check_z(z)
     _, J = residual_and_jacobian(z, as_params(params))
+    return _map_jacobian(J)
+
+
+def _map_jacobian(J) -> np.ndarray:
+    """The return-map Jacobian on the section from the full Jacobian (22, 22) of the gait equations."""
     A = J[:13][:, _S0] + np.eye(13)
     B = J[:13][:, _TAU]
     C = J[13:][:, _S0]
@@ -61,7 +66,11 @@ def floquet(z, params=None) -> np.ndarray:
     One multiplier is 1 up to rounding (the family direction); the gait is
     stable if all others lie inside the unit circle (:func:`is_stable`).
     """
-    mult = np.linalg.eigvals(return_map_jacobian(z, params))
+    return _multipliers(return_map_jacobian(z, params))
+
+
+def _multipliers(M) -> np.ndarray:
+    mult = np.linalg.eigvals(M)
     return mult[np.argsort(-np.abs(mult), kind="stable")]
 
 
@@ -232,7 +241,8 @@ def locate_change(change: dict, z_a, z_b, mu_a, params=None, symmetry: str = "bo
         if not c.converged:
             return None
         z = prob.embed(c.u)
-        m = nontrivial(floquet(z, p))
+        _, J = prob.full(c.u)  # evaluated (and kept) by the corrector's last step
+        m = nontrivial(_multipliers(_map_jacobian(J)))
         mu = m[int(np.argmin(np.abs(m - prev)))]
         return z, mu, abs(mu) - 1.0
 
