@@ -101,3 +101,18 @@ def test_options_are_checked(kw, match):
 def test_start_must_converge():
     with pytest.raises(RuntimeError, match="starting point"):
         continuation(Circle(), [0.0, 0.0], [0.0, 1.0], ContinuationOptions(max_iterations=2))
+
+
+def test_a_problem_can_be_continued_twice():
+    import quadgait as qg
+
+    # the gait problem remembers the branch it is on (for its stop rules); a new continuation starts afresh
+    from quadgait.branching import GaitProblem
+
+    prob = GaitProblem(symmetry="both")
+    u0 = prob.reduce(qg.find_pronking(1.0))
+    t0 = prob.forward_tangent(u0)
+    short = qg.continuation(prob, u0, t0, qg.ContinuationOptions(step_max=0.1, speed_max=2.0))
+    again = qg.continuation(prob, u0, t0, qg.ContinuationOptions(step_max=0.1, speed_max=2.0))
+    assert again.special_points[-1].info["reason"] == short.special_points[-1].info["reason"] == "speed bound"
+    np.testing.assert_array_equal(again.points, short.points)

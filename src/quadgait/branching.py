@@ -146,7 +146,6 @@ class GaitProblem(Problem):
         # known junctions (and their images under the pair exchanges) at which the branch ends
         self.targets = [w for z in targets for w in images(z)]
         self.join_radius = join_radius
-        self._prev = None
         basis = symmetry_basis()
         g = SYMMETRIES[symmetry]
         self.blocks = {}
@@ -156,6 +155,11 @@ class GaitProblem(Problem):
             self.blocks["front"] = basis["fdiff"]
         self.test_names = ("sym", *self.blocks)
         self._cache = (None, None)
+        self.reset()
+
+    def reset(self):
+        """Start a new branch: forget the previous point, the first point and the families seen."""
+        self._prev = None
         self._seen_own = False
         self._first = None
         self._far = 0.0

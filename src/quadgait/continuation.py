@@ -157,6 +157,9 @@ class Problem:
         """Return a reason to end the branch after accepting ``u``, or ``None``."""
         return None
 
+    def reset(self) -> None:
+        """Forget what :meth:`stop` remembered of a previous branch (called when a continuation starts)."""
+
 
 @dataclass
 class SpecialPoint:
@@ -317,6 +320,7 @@ def continuation(problem: Problem, u0, direction, options: ContinuationOptions |
         If ``u0`` cannot be corrected onto the curve.
     """
     opts = options or ContinuationOptions()
+    problem.reset()
     c = correct(problem.evaluate, np.asarray(u0, float), None, opts.tol, opts.max_iterations, problem.project)
     if not c.converged:
         raise RuntimeError(
