@@ -167,10 +167,13 @@ class SpecialPoint:
 
     Attributes
     ----------
-    kind : {"bp", "fold", "end"}
+    kind : {"bp", "fold", "end", "stability"}
+        ``"stability"`` points are added by :func:`quadgait.build_atlas`
+        (a Floquet multiplier crossing the unit circle; ``info["change"]``
+        is ``"+1"``, ``"-1"`` or ``"complex"``).
     index : int
-        Index of the branch point just before it (``"bp"``, ``"fold"``) or
-        of the last point (``"end"``).
+        Index of the branch point just before it (``"bp"``, ``"fold"``,
+        ``"stability"``) or of the last point (``"end"``).
     u : ndarray
         The point in the problem's coordinates (located to ``bp_tol`` for a branch point).
     z : ndarray
