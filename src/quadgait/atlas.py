@@ -68,10 +68,9 @@ from ._files import atomic_savez, cache_dir, load_npz
 from ._version import __version__
 from .branching import (
     GaitProblem,
-    _segment_distance,
     canonical,
     images,
-    swap,
+    polyline_distance,
     switch,
     switch_direction,
     symmetry_of_label,
@@ -314,6 +313,7 @@ def build_atlas(
                 f"no gait of the balanced body (kr = {balanced_kr(p.lb):.6g}) could be continued to kr = {p.kr:g}"
             )
     branches = list(primaries)
+    symmetries = ["both"] * len(primaries)  # the subspace each branch was continued in
     junctions: list[Junction] = []
     multiple: list[np.ndarray] = []
     reached: list[np.ndarray] = []
@@ -388,6 +388,7 @@ def build_atlas(
                 junctions.append(Junction(host, last, "end", target.copy(), name_end))
             ends.append((s.z, target))
             branches.append(nb)
+            symmetries.append(sw.symmetry)
             next_level.append((nb, sw.symmetry))
         level = next_level
     bar.close()
@@ -402,18 +403,17 @@ def build_atlas(
     families, segments, multipliers = _split_families(branches, mults)
     atlas = Atlas(families, segments, hop_points, junctions, p, build_id(), branches, multipliers=multipliers)
     _check_points(atlas)
-    atlas.stability = _stability_changes(branches, mults, p)
+    atlas.stability = _stability_changes(branches, symmetries, mults, p)
     atlas.seconds = time.perf_counter() - t_start
     return atlas
 
 
-def _stability_changes(branches, mults, p) -> list:
+def _stability_changes(branches, symmetries, mults, p) -> list:
     """Locate the stability changes of every branch, add them to its special points, and list them."""
     from .stability import stability_changes
 
     found = []
-    for br, m in zip(branches, mults, strict=True):
-        symmetry = _branch_symmetry(br)
+    for br, symmetry, m in zip(branches, symmetries, mults, strict=True):
         prob = GaitProblem(p, symmetry)
         for c in stability_changes(br.points, m, params=p, symmetry=symmetry):
             label = br.labels[c["index"]]
@@ -422,13 +422,6 @@ def _stability_changes(branches, mults, p) -> list:
             found.append(StabilityChange(label, c["kind"], c["z"].copy(), complex(c["mu"])))
         br.special_points.sort(key=lambda sp: (sp.index, sp.kind == "end"))
     return found
-
-
-def _branch_symmetry(br: Branch) -> str:
-    """The symmetry group of the subspace in which a branch was continued."""
-    z = br.points[len(br.points) // 2]
-    fixed = [pair for pair in ("H", "F") if np.allclose(swap(z, pair), z, rtol=0, atol=1e-12)]
-    return {("H", "F"): "both", ("H",): "hind", ("F",): "front"}.get(tuple(fixed), "none")
 
 
 def _from_hopping(p, opts, bar):
@@ -486,14 +479,8 @@ def _from_balanced_body(p, max_speed, opts, bar):
 
 def _on_branch(z, br: Branch, radius: float = 0.05) -> bool:
     """Whether ``z`` (or an image under the pair exchanges) lies within ``radius`` of the polyline of ``br``."""
-    pts = [canonical(q) for q in br.points]
-    for w in images(z):
-        if len(pts) == 1 and np.linalg.norm(w - pts[0]) < radius:
-            return True
-        for a, b in zip(pts[:-1], pts[1:], strict=True):
-            if _segment_distance(w, a, b) < radius:
-                return True
-    return False
+    pts = canonical(br.points)
+    return any(polyline_distance(w, pts) < radius for w in images(z))
 
 
 def _both_ways(p, z, opts, bar) -> Branch:
@@ -501,9 +488,9 @@ def _both_ways(p, z, opts, bar) -> Branch:
     prob = GaitProblem(p, "both")
     u = prob.reduce(z)
     t = prob.forward_tangent(u)
-    down = continuation(GaitProblem(p, "both"), u, -t, opts, progress=bar.tick(classify(z)))
+    down = continuation(prob, u, -t, opts, progress=bar.tick(classify(z)))
     bar.done()
-    up = continuation(GaitProblem(p, "both"), u, t, opts, progress=bar.tick(classify(z)))
+    up = continuation(prob, u, t, opts, progress=bar.tick(classify(z)))  # a continuation starts afresh (reset)
     bar.done()
     return _join(down, up)
 

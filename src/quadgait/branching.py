@@ -250,15 +250,26 @@ def _segment_distance(p, a, b) -> float:
     return float(np.linalg.norm(p - (a + s * ab)))
 
 
-def canonical(z) -> np.ndarray:
-    """``z`` with its event times wrapped into ``[0, T)``: one representative of the same gait.
+def polyline_distance(p, pts) -> float:
+    """Distance from ``p`` to the polyline through the rows of ``pts`` (to the point itself if there is one row)."""
+    pts = np.asarray(pts, dtype=float)
+    if len(pts) == 1:
+        return float(np.linalg.norm(p - pts[0]))
+    a = pts[:-1]
+    ab = pts[1:] - a
+    s = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0.0, 1.0)
+    return float(np.min(np.linalg.norm(p - (a + s[:, None] * ab), axis=1)))
 
-    Event times only count modulo ``T``, so continuation can carry a gait's
-    touchdowns and lift-offs to other representatives; comparisons of gaits
-    use this form.
+
+def canonical(z) -> np.ndarray:
+    """``z`` (or each row of an ``(n, 22)`` array) with its event times wrapped into ``[0, T)``.
+
+    One representative of the same gait: event times only count modulo
+    ``T``, so continuation can carry a gait's touchdowns and lift-offs to
+    other representatives; comparisons of gaits use this form.
     """
     w = np.array(z, dtype=float)
-    w[13:21] = np.mod(w[13:21], w[21])
+    w[..., 13:21] = np.mod(w[..., 13:21], w[..., 21:22])
     return w
 
 
@@ -353,6 +364,7 @@ __all__ = [
     "Switch",
     "canonical",
     "crossing_direction",
+    "polyline_distance",
     "fixed_basis",
     "images",
     "swap",

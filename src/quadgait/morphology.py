@@ -22,10 +22,10 @@ Two problems for the continuation engine (:mod:`quadgait.continuation`):
   are the path of a junction through the plane (apex speed, ``p``): a
   two-parameter continuation of the junction (:func:`continue_junction`).
 
-Derivatives in ``p`` (and of the test function in ``u``) are central
-differences of the exact residual and Jacobian; the corrector still
-converges to ``max |R| <= 1e-10`` because only its Newton matrix is
-approximate.
+Derivatives in ``p`` are central differences of the exact residual, those
+of the test function in ``u`` forward differences of the exact Jacobian;
+the corrector still converges to ``max |R| <= 1e-10`` because only its
+Newton matrix is approximate.
 """
 
 from __future__ import annotations
@@ -100,18 +100,28 @@ class _InParameter(Problem):
     def label(self, u):
         return classify(self.embed(u))
 
-    def _gait(self, u):
-        """Restricted residual, Jacobian in ``u`` and derivative in ``p`` (NaN where invalid)."""
-        v, lam = np.asarray(u[:-1], float), float(u[-1])
+    def _full(self, u, derivative=True):
+        """Residual, full Jacobian and (if asked) derivative in ``p`` of the gait ``(u, p)``; ``None`` if invalid."""
+        lam = float(u[-1])
         lo, hi = PARAMETERS[self.name]
         if not lo <= lam <= hi:
             return None
-        z = self.B @ v
+        z = self.embed(u)
         try:
             R, J = residual_and_jacobian(z, self.at(lam))
+            if not derivative:
+                return R, J, None
             dR = (residual(z, self.at(lam + self.h)) - residual(z, self.at(lam - self.h))) / (2 * self.h)
         except ValueError:
             return None
+        return R, J, dR
+
+    def _gait(self, u):
+        """Restricted residual, Jacobian in ``u``, derivative in ``p`` and full Jacobian (``None`` if invalid)."""
+        g = self._full(u)
+        if g is None:
+            return None
+        R, J, dR = g
         return self.B.T @ R, self.B.T @ J @ self.B, self.B.T @ dR, J
 
     def _extra(self, u, J):
@@ -170,16 +180,13 @@ class JunctionProblem(_InParameter):
         #: The junction's path ends where its apex speed leaves this interval.
         self.speed_range = (0.0, 10.5)
 
-    def _tau(self, u):
-        lam = float(u[-1])
-        lo, hi = PARAMETERS[self.name]
-        if not lo <= lam <= hi:
-            return np.nan
-        try:
-            _, J = residual_and_jacobian(self.embed(u), self.at(lam))
-        except ValueError:
-            return np.nan
+    def _test(self, J) -> float:
+        """The scaled test function from the full Jacobian ``J``."""
         return float(np.linalg.det(self.C.T @ J @ self.C)) / self.scale
+
+    def _tau(self, u):
+        g = self._full(u, derivative=False)
+        return np.nan if g is None else self._test(g[1])
 
     def set_scale(self, u):
         """Scale the test row at ``u`` (call once before continuing).
@@ -210,7 +217,7 @@ class JunctionProblem(_InParameter):
         return grad
 
     def _extra(self, u, J):
-        tau = float(np.linalg.det(self.C.T @ J @ self.C)) / self.scale
+        tau = self._test(J)
         return tau, self._tau_gradient(u, tau)
 
 
@@ -296,7 +303,7 @@ def continue_junction(z, params, name: str, bounds, symmetry: str = "both", test
             continue
         direction = np.zeros(len(u0))
         direction[-1] = sense
-        pieces.append(continuation(prob, u0, direction, options or _range_options(lo, hi, step_max=0.1)))
+        pieces.append(continuation(prob, u0, direction, options or _range_options(lo, hi)))
     # one curve in order: the first piece reversed, then the second without its (shared) start
     coords = pieces[0].coords[::-1]
     pts = pieces[0].points[::-1]
@@ -386,13 +393,9 @@ def junction_path(name: str, parameter: str, bounds, params=None, cache: bool = 
 
 def path_distance(path: dict, value: float, dx: float) -> float:
     """Distance from the point ``(value, dx)`` to a junction path (a polyline in the plane of parameter and speed)."""
-    from .branching import _segment_distance
+    from .branching import polyline_distance
 
-    pts = np.column_stack([path["value"], path["dx"]])
-    p = np.array([value, dx], dtype=float)
-    if len(pts) == 1:
-        return float(np.linalg.norm(p - pts[0]))
-    return min(_segment_distance(p, a, b) for a, b in zip(pts[:-1], pts[1:], strict=True))
+    return polyline_distance(np.array([value, dx], dtype=float), np.column_stack([path["value"], path["dx"]]))
 
 
 #: The default morphology sweep: COM position at kr = 1, and stiffness ratio at lb = 0.5.
@@ -403,13 +406,7 @@ SWEEP_KR = (0.5, 0.75, 1.0, 1.5, 2.0)
 def sweep_bodies(lbs=SWEEP_LB, krs=SWEEP_KR, base=None) -> list:
     """The bodies of a morphology sweep: ``lb`` varied at the base's ``kr``, then ``kr`` at its ``lb`` (no repeats)."""
     b = as_params(base)
-    out = [_with(b, "lb", v) for v in lbs] + [_with(b, "kr", v) for v in krs]
-    seen, bodies = set(), []
-    for p in out:
-        if p not in seen:
-            seen.add(p)
-            bodies.append(p)
-    return bodies
+    return list(dict.fromkeys([_with(b, "lb", v) for v in lbs] + [_with(b, "kr", v) for v in krs]))
 
 
 def _cached(p):
@@ -428,17 +425,11 @@ def morphology_sweep(bodies=None, jobs: int = 1, progress: bool = False) -> list
     bodies = sweep_bodies() if bodies is None else [as_params(b) for b in bodies]
     if not isinstance(jobs, int) or isinstance(jobs, bool) or jobs < 1:
         raise ValueError(f"jobs must be a positive integer, got {jobs!r}")
-    if jobs == 1:
-        it = map(_cached, bodies)
-        if progress:
-            from tqdm.auto import tqdm
-
-            it = tqdm(it, total=len(bodies), desc="bodies", unit="atlas")
-        return list(it)
     from concurrent.futures import ProcessPoolExecutor
+    from contextlib import nullcontext
 
-    with ProcessPoolExecutor(max_workers=jobs) as ex:
-        it = ex.map(_cached, bodies)
+    with ProcessPoolExecutor(max_workers=jobs) if jobs > 1 else nullcontext() as ex:
+        it = ex.map(_cached, bodies) if ex is not None else map(_cached, bodies)
         if progress:
             from tqdm.auto import tqdm
 
