@@ -13,22 +13,27 @@ def cache_dir() -> Path:
     return Path(os.environ.get("QUADGAIT_CACHE") or Path.home() / ".cache" / "quadgait")
 
 
-def atomic_savez(path, data: dict) -> Path:
-    """Write ``data`` to ``path`` (``.npz``): a temporary file in the same folder, then a rename.
+def atomic_write(path, write) -> Path:
+    """Write a file with ``write(fh)`` (``fh`` open in binary mode): a temporary file in the same folder, then a rename.
 
-    An interrupted write leaves the previous file (or none), never a partial one.
+    An interrupted or failed write leaves the previous file (or none), never a partial one.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.npz")
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp{path.suffix}")
     try:
         with open(tmp, "wb") as fh:
-            np.savez(fh, **data)
+            write(fh)
         os.replace(tmp, path)
     finally:
         if tmp.exists():
             tmp.unlink()
     return path
+
+
+def atomic_savez(path, data: dict) -> Path:
+    """Write the arrays ``data`` to ``path`` (``.npz``) atomically (:func:`atomic_write`)."""
+    return atomic_write(path, lambda fh: np.savez(fh, **data))
 
 
 def load_npz(path, what: str = "file") -> dict:

@@ -2,13 +2,13 @@
 
 Generator: python -m quadgait.codegen (src/quadgait/codegen.py)
 SymPy version: 1.14.0
-Derivation hash (sha256 of derive.py, codegen.py, params.py): 72390373e09a6b52a25024c6867890c2b51701e71cf73f1632eebc5506fbffc0
+Derivation hash (sha256 of derive.py, codegen.py, params.py): 36462ff2b298d6000006d0ca0e5542adbc65740babcf3843b9fbcb0557803037
 """
 
 import math
 
 SYMPY_VERSION = '1.14.0'
-DERIVATION_HASH = '72390373e09a6b52a25024c6867890c2b51701e71cf73f1632eebc5506fbffc0'
+DERIVATION_HASH = '36462ff2b298d6000006d0ca0e5542adbc65740babcf3843b9fbcb0557803037'
 
 
 def stance_force(y, sphi, cphi, sth, cth, d, k_leg, l0):

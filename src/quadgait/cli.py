@@ -18,12 +18,12 @@ Commands
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
 import numpy as np
 
+from ._files import atomic_write
 from ._version import __version__
 from .params import Params
 from .stride import Z_NAMES, check_z, residual
@@ -73,9 +73,7 @@ def _save_z(path: str, z: np.ndarray) -> None:
     p = Path(path)
     if p.suffix != ".npy":
         raise ValueError(f"--out {path}: the file name must end in .npy")
-    tmp = p.with_name(p.name + ".tmp.npy")
-    np.save(tmp, z, allow_pickle=False)
-    os.replace(tmp, p)
+    atomic_write(p, lambda fh: np.save(fh, z, allow_pickle=False))
 
 
 def _print_z(z: np.ndarray) -> None:

@@ -15,7 +15,6 @@ The generated functions describe ONE leg whose joint is at the signed offset
 from __future__ import annotations
 
 import hashlib
-import os
 import sys
 from pathlib import Path
 
@@ -23,6 +22,7 @@ import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
 from . import derive as D
+from ._files import atomic_write
 
 TARGET = Path(__file__).with_name("_generated.py")
 
@@ -190,10 +190,7 @@ def generate() -> str:
 def write(path: Path = TARGET) -> Path:
     """Generate and write atomically (temporary file, then rename)."""
     text = generate()
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-    return path
+    return atomic_write(path, lambda fh: fh.write(text.encode()))
 
 
 def main(argv=None) -> int:
