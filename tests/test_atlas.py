@@ -6,13 +6,20 @@ import numpy as np
 import pytest
 
 import quadgait as qg
-from quadgait.atlas import PAPER_JUNCTIONS, cached_atlas, load_atlas, save_atlas
-from quadgait.branching import GaitProblem, switch, switch_direction
+from quadgait.atlasfile import ATLAS_FORMAT, cached_atlas, load_atlas, save_atlas
+from quadgait.branching import switch, switch_direction
+from quadgait.problems import GaitProblem
 
-
-@pytest.fixture(scope="session")
-def atlas():
-    return qg.build_atlas()
+#: The seed paper's map of junctions (its Figs 3-5 and text): families, and the apex speed it states.
+PAPER = {
+    "A": ({"PF"}, {"BG", "BE"}, 4.4),
+    "B": ({"BG"}, {"HG"}, 4.6),
+    "C": ({"BE"}, {"HE"}, 6.1),
+    "D": ({"BG"}, {"FG"}, 5.7),
+    "E": ({"BE"}, {"FE"}, 4.8),
+    "F": ({"FG"}, {"GG"}, 6.0),
+    "G": ({"HE"}, {"GE"}, 6.2),
+}
 
 
 def test_pronking_from_hopping_reaches_speed_10(atlas):
@@ -59,20 +66,30 @@ def test_all_nine_families_and_every_point_converged(atlas):
 
 
 def test_junction_table_matches_the_papers_map(atlas):
-    names = {j.name: j for j in atlas.junctions if j.name}
-    assert set(names) == set(PAPER_JUNCTIONS)
-    for name, (parent, child, speed) in PAPER_JUNCTIONS.items():
-        j = names[name]
+    assert {j.name for j in atlas.junctions} == set(PAPER)  # every junction has the paper's letter
+    for name, (parents, children, speed) in PAPER.items():
+        j = atlas.junction(name)  # the switch onto the new family (G is where GE ends on HE)
+        assert j.parent in parents and j.child in children, (name, j.parent, j.child)
         assert abs(j.z[0] - speed) < 0.15, (name, j.z[0], speed)
-        assert {j.parent, j.child} & set(f"{parent}/{child}".split("/")), (name, j.parent, j.child)
+    switches = {(j.parent, j.child) for j in atlas.junctions if j.kind == "switch"}
+    assert switches == {
+        ("PF", "BG"),
+        ("PF", "BE"),
+        ("BG", "HG"),
+        ("BG", "FG"),
+        ("BE", "FE"),
+        ("BE", "HE"),
+        ("FG", "GG"),
+    }
     for j in atlas.junctions:
         assert np.abs(qg.residual(j.z)).max() <= 1e-9
     # the half-bounds run from a bounding branch back to the multiple point on pronking
-    a = names["A"].z
+    a = atlas.junction("A").z
     ends = {j.child for j in atlas.junctions if j.kind == "end" and np.linalg.norm(j.z - a) < 1e-6}
     assert ends == {"HG", "HE", "FG", "FE"}
 
 
+@pytest.mark.slow
 def test_atlas_is_deterministic(atlas):
     again = qg.build_atlas(jobs=2)
     assert atlas.families.keys() == again.families.keys()
@@ -83,6 +100,8 @@ def test_atlas_is_deterministic(atlas):
 
 def test_save_load_roundtrip(atlas, tmp_path):
     path = save_atlas(atlas, tmp_path / "a.npz")
+    with np.load(path) as f:
+        assert int(f["format"]) == ATLAS_FORMAT
     back = load_atlas(path, params=qg.Params(), version=atlas.version)
     assert atlas.version.startswith(qg.__version__ + "+")
     for lab in atlas.families:
@@ -123,6 +142,8 @@ def test_load_rejects_bad_files(atlas, tmp_path):
         "junctions": (lambda d: d.__setitem__("junction_names", d["junction_names"][:-1]), "disagree"),
         "params": (lambda d: d.__setitem__("params", np.array([10, 20, 2, 1.5, 1, 1, 1.0])), "invalid parameters"),
         "multipliers": (lambda d: d.pop("BG_multipliers"), "missing key 'BG_multipliers'"),
+        "future format": (lambda d: d.__setitem__("format", np.array(ATLAS_FORMAT + 1)), "format 3 is not one"),
+        "bad format": (lambda d: d.__setitem__("format", np.array("two")), "'format' must be an integer"),
     }
     for name, (change, match) in cases.items():
         bad = tmp_path / f"{name}.npz"
@@ -133,6 +154,10 @@ def test_load_rejects_bad_files(atlas, tmp_path):
         load_atlas(good, params=qg.Params(k=12))
     with pytest.raises(ValueError, match="written by"):
         load_atlas(good, version="0.0.0")
+    # a file of version 0.1 (no format key) is format 1, which has the same layout
+    old = tmp_path / "old.npz"
+    _rewrite(good, old, lambda d: d.pop("format"))
+    assert load_atlas(old).n_points() == atlas.n_points()
     # a pickled object array is refused (allow_pickle stays off)
     pickled = tmp_path / "pickled.npz"
     with zipfile.ZipFile(good) as zin, zipfile.ZipFile(pickled, "w") as zout:
@@ -149,17 +174,25 @@ def test_cached_atlas_rebuilds_a_corrupt_cache(tmp_path, monkeypatch, atlas):
     assert cached_atlas(path=path).n_points() == atlas.n_points()  # loaded, not rebuilt
     path.write_bytes(b"garbage")
     calls = []
-    monkeypatch.setattr("quadgait.atlas.build_atlas", lambda p, progress=False: calls.append(p) or atlas)
+    monkeypatch.setattr(
+        "quadgait.atlasfile.build_atlas", lambda p, progress=False, reference=None: calls.append(p) or atlas
+    )
     assert cached_atlas(path=path).n_points() == atlas.n_points()
     assert calls, "a corrupt cache must be rebuilt"
     assert load_atlas(path).n_points() == atlas.n_points()  # and rewritten
 
 
-def test_build_atlas_checks_arguments():
+def test_build_atlas_checks_arguments(atlas):
     with pytest.raises(ValueError, match="max_speed"):
         qg.build_atlas(max_speed=-1)
     with pytest.raises(ValueError, match="jobs"):
         qg.build_atlas(jobs=0)
+    with pytest.raises(ValueError, match="not both"):
+        qg.build_atlas(max_speed=5.0, options=qg.ContinuationOptions())
+    with pytest.raises(ValueError, match="options must be"):
+        qg.build_atlas(options={"p_max": 5})
+    with pytest.raises(ValueError, match="balanced body with lb = 0.4"):
+        qg.build_atlas(qg.Params(lb=0.4), reference=atlas)
 
 
 def test_plot_branches(atlas):
@@ -171,7 +204,7 @@ def test_plot_branches(atlas):
     from quadgait import plotting as qp
 
     fig, ax = plt.subplots()
-    arts = qp.plot_branches(atlas, ax)
+    arts = qp.plot_branches(atlas, ax=ax)
     colours = {line.get_color() for line in ax.get_lines() if line.get_linestyle() in ("-", ":")}
     assert set(qp.FAMILY_COLORS.values()) <= colours
     # nine families, then the two stability styles

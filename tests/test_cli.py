@@ -55,17 +55,35 @@ def test_atlas_command(tmp_path, capsys, monkeypatch):
     def interrupted(*args, **kw):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr("quadgait.atlas.build_atlas", interrupted)
+    monkeypatch.setattr("quadgait.cli.build_atlas", interrupted)
     fresh = tmp_path / "fresh.npz"
     assert main(["atlas", "--out", str(fresh), "--quiet"]) == 130
     assert not fresh.exists() and not list(tmp_path.glob("*.tmp*"))
     assert "interrupted" in capsys.readouterr().err
 
 
-def test_atlas_of_another_body(tmp_path, capsys):
+def test_atlas_of_another_body(tmp_path, capsys, monkeypatch, unbalanced):
+    # the build itself is tested once (test_morphology, with the run's cached atlas of this body);
+    # here: the body the options ask for reaches the builder, and its atlas is written and summarised
+    asked = []
+    monkeypatch.setattr("quadgait.cli.build_atlas", lambda p, **kw: asked.append((p, kw)) or unbalanced)
     out = tmp_path / "lopsided.npz"
-    assert main(["atlas", "--out", str(out), "--kr", "0.75", "--quiet"]) == 0
+    assert main(["atlas", "--out", str(out), "--kr", "0.75", "--J", "2", "--quiet"]) == 0
+    assert asked == [(qg.Params(kr=0.75), {"max_speed": 10.0, "jobs": 1, "progress": False})]
     a = qg.load_atlas(out)
     assert a.params == qg.Params(kr=0.75) and "PF" not in a.families
+    assert "BG" in capsys.readouterr().out
     assert main(["atlas", "--out", str(out), "--lb", "1.5", "--quiet"]) == 2
     assert "lb must satisfy 0 < lb < 1" in capsys.readouterr().err
+
+
+def test_parser_documents_every_command():
+    from quadgait.cli import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.dest == "command")
+    assert set(sub.choices) == {"info", "pronking", "residual", "atlas"}
+    for name, p in sub.choices.items():
+        assert p.description, name
+        for action in p._actions:
+            assert action.help, (name, action.dest)

@@ -14,6 +14,7 @@ from quadgait import derive as D
 RNG = np.random.default_rng(42)
 
 
+@pytest.mark.slow
 def test_committed_file_is_regenerated_exactly():
     if sp.__version__ != gen.SYMPY_VERSION:
         pytest.skip(
@@ -35,10 +36,16 @@ def _trig_values(phi, alpha):
     }
 
 
-@pytest.mark.parametrize("spec", codegen.specs(), ids=lambda s: s[0])
-def test_generated_functions_match_lambdify(spec):
+def test_spec_names_are_the_generated_functions():
+    assert tuple(s[0] for s in codegen.specs()) == codegen.SPEC_NAMES
+    for name in codegen.SPEC_NAMES:
+        assert callable(getattr(gen, name))
+
+
+@pytest.mark.parametrize("name", codegen.SPEC_NAMES)
+def test_generated_functions_match_lambdify(name):
     """Each generated function (and its *_d variant) equals a fresh lambdify of the derivation."""
-    name, args, outputs, wrt, _ = spec
+    _, args, outputs, wrt, _ = next(s for s in codegen.specs() if s[0] == name)
     phi, alpha = codegen._S["phi"], codegen._S["alpha"]
     variants = [(getattr(gen, name), list(outputs))]
     if wrt:

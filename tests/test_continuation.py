@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 
 from quadgait.branching import crossing_direction
-from quadgait.continuation import ContinuationOptions, Problem, continuation
-from quadgait.solve import correct
+from quadgait.engine import ContinuationOptions, Kind, Problem, continuation, join_branches, prepend_point
+from quadgait.errors import ContinuationError
+from quadgait.solve import correct, secant_search
 
 
 class Circle(Problem):
@@ -29,7 +30,7 @@ class Pitchfork(Problem):
 
 
 def test_circle_points_folds_and_step_growth():
-    opts = ContinuationOptions(step=0.01, step_max=0.2, max_points=60, speed_min=-2, speed_max=2)
+    opts = ContinuationOptions(step=0.01, step_max=0.2, max_points=60, p_min=-2, p_max=2)
     br = continuation(Circle(), [1.0, 0.0], [0.0, 1.0], opts)
     assert np.abs(np.hypot(br.points[:, 0], br.points[:, 1]) - 1).max() < 1e-10
     steps = np.linalg.norm(np.diff(br.points, axis=0), axis=1)
@@ -48,15 +49,15 @@ def test_orientation_follows_direction():
     assert up.points[-1, 1] > 0 > down.points[-1, 1]
 
 
-def test_speed_bound_lands_on_the_bound():
-    opts = ContinuationOptions(step=0.05, max_points=500, speed_min=-0.5, speed_max=2)
+def test_parameter_bound_lands_on_the_bound():
+    opts = ContinuationOptions(step=0.05, max_points=500, p_min=-0.5, p_max=2)
     br = continuation(Circle(), [1.0, 0.0], [0.0, 1.0], opts)
-    assert br.special_points[-1].info["reason"] == "speed bound"
+    assert br.special_points[-1].info["reason"] == br.end_reason == "parameter bound"
     assert br.points[-1, 0] == pytest.approx(-0.5, abs=1e-12)
 
 
 def test_pitchfork_detection_location_and_switching():
-    opts = ContinuationOptions(step=0.05, step_max=0.1, speed_min=-1, speed_max=1, max_points=200)
+    opts = ContinuationOptions(step=0.05, step_max=0.1, p_min=-1, p_max=1, max_points=200)
     trivial = continuation(Pitchfork(), [-1.0, 0.0], [1.0, 0.0], opts)
     (bp,) = trivial.of_kind("bp")
     assert abs(bp.u[0]) <= 1e-6 and abs(bp.u[1]) <= 1e-12
@@ -89,7 +90,7 @@ def test_corrector_reports_failure():
         ({"shrink": 1.5}, "shrink"),
         ({"tol": 1e-8}, "never accept more"),
         ({"max_points": 1}, "max_points"),
-        ({"speed_min": 3, "speed_max": 1}, "speed_min < speed_max"),
+        ({"p_min": 3, "p_max": 1}, "p_min < p_max"),
         ({"max_iterations": 2.5}, "max_iterations"),
     ],
 )
@@ -99,20 +100,98 @@ def test_options_are_checked(kw, match):
 
 
 def test_start_must_converge():
-    with pytest.raises(RuntimeError, match="starting point"):
+    with pytest.raises(ContinuationError, match="starting point"):
         continuation(Circle(), [0.0, 0.0], [0.0, 1.0], ContinuationOptions(max_iterations=2))
 
 
-def test_a_problem_can_be_continued_twice():
-    import quadgait as qg
+def test_a_stop_rule_sees_the_run_and_the_problem_stays_stateless():
+    seen = []
 
-    # the gait problem remembers the branch it is on (for its stop rules); a new continuation starts afresh
-    from quadgait.branching import GaitProblem
+    def stop(points, labels):
+        seen.append(len(points))
+        return "far enough" if points[-1][1] > 0.5 else None
+
+    prob = Circle()
+    before = dict(vars(prob))
+    first = continuation(prob, [1.0, 0.0], [0.0, 1.0], ContinuationOptions(step=0.1), stop=stop)
+    again = continuation(prob, [1.0, 0.0], [0.0, 1.0], ContinuationOptions(step=0.1), stop=stop)
+    assert first.end_reason == again.end_reason == "far enough"
+    np.testing.assert_array_equal(first.points, again.points)
+    assert first.points[-1, 1] > 0.5 >= first.points[-2, 1]
+    assert seen[0] == 2 and seen[: len(first.points) - 1] == list(range(2, len(first.points) + 1))
+    assert vars(prob) == before  # nothing of the run was kept in the problem
+
+
+def test_a_gait_problem_can_be_continued_twice():
+    import quadgait as qg
+    from quadgait.branching import gait_stop
+    from quadgait.problems import GaitProblem
 
     prob = GaitProblem(symmetry="both")
+    assert not hasattr(prob, "reset")
     u0 = prob.reduce(qg.find_pronking(1.0))
     t0 = prob.forward_tangent(u0)
-    short = qg.continuation(prob, u0, t0, qg.ContinuationOptions(step_max=0.1, speed_max=2.0))
-    again = qg.continuation(prob, u0, t0, qg.ContinuationOptions(step_max=0.1, speed_max=2.0))
-    assert again.special_points[-1].info["reason"] == short.special_points[-1].info["reason"] == "speed bound"
+    rule = gait_stop("both")
+    short = qg.continuation(prob, u0, t0, qg.ContinuationOptions(step_max=0.1, p_max=2.0), stop=rule)
+    again = qg.continuation(prob, u0, t0, qg.ContinuationOptions(step_max=0.1, p_max=2.0), stop=rule)
+    assert again.end_reason == short.end_reason == "parameter bound"
     np.testing.assert_array_equal(again.points, short.points)
+    assert short.points[-1, 0] == pytest.approx(2.0, abs=1e-12)
+
+
+def test_special_point_kinds_are_typed():
+    br = continuation(Circle(), [1.0, 0.0], [0.0, 1.0], ContinuationOptions(step=0.1, max_points=80, p_min=-2))
+    kinds = {s.kind for s in br.special_points}
+    assert kinds == {Kind.FOLD, Kind.END} and all(isinstance(k, Kind) for k in kinds)
+    assert Kind.FOLD == "fold" and br.of_kind("fold") == br.of_kind(Kind.FOLD)
+
+
+def test_secant_search_finds_a_root_from_either_side():
+    calls = []
+
+    def f(s):
+        calls.append(s)
+        return np.cos(s) - s, s  # root at 0.7390851332151607 (the Dottie number)
+
+    b = secant_search(f, 0.0, 1.0, 1.0, np.cos(1.0) - 1.0, lambda b, v: b.hi - b.lo < 1e-12 or abs(v) < 1e-15)
+    assert b.converged and not b.failed
+    assert abs(b.last - 0.7390851332151607) < 1e-12
+    assert b.lo <= 0.7390851332151607 <= b.hi and b.hi - b.lo < 1e-12
+    # a failed evaluation stops the search and says so
+    b = secant_search(lambda s: None, 0.0, 1.0, 1.0, -1.0, lambda b, v: False)
+    assert b.failed and not b.converged and b.last is None
+    # the midpoint retry: the first try fails, the midpoint is taken
+    tries = []
+    b = secant_search(
+        lambda s: tries.append(s) or (None if len(tries) == 1 else (s - 0.3, s)),
+        0.0,
+        1.0,
+        -0.3,
+        0.7,
+        lambda b, v: abs(v) < 1e-12,
+        retry_midpoint=True,
+    )
+    assert tries[1] == 0.5 and b.converged and abs(b.last - 0.3) < 1e-12
+
+
+def test_join_and_prepend():
+    opts = ContinuationOptions(step=0.1, max_points=6)
+    up = continuation(Circle(), [1.0, 0.0], [0.0, 1.0], opts)
+    down = continuation(Circle(), [1.0, 0.0], [0.0, -1.0], opts)
+    both = join_branches(down, up)
+    assert len(both.points) == len(up.points) + len(down.points) - 1
+    assert np.all(np.diff(both.points[:, 1]) > 0)  # from y < 0 through (1, 0) to y > 0
+    # tangents point along the joined branch
+    steps = np.diff(both.points, axis=0)
+    assert np.all(np.einsum("ij,ij->i", both.tangents[:-1], steps) > 0)
+    assert both.special_points[0].kind == Kind.END and both.special_points[-1].kind == Kind.END
+    assert [s.index for s in both.special_points] == [0, len(both.points) - 1]
+    # one piece: reversed
+    rev = join_branches(up)
+    np.testing.assert_array_equal(rev.points, up.points[::-1])
+    # a point put before the start
+    u = np.array([np.cos(-0.05), np.sin(-0.05)])
+    longer = prepend_point(up, Circle(), u)
+    np.testing.assert_array_equal(longer.points[0], u)
+    assert longer.tangents[0] @ up.tangents[0] > 0.9
+    assert [s.index for s in longer.special_points] == [s.index + 1 for s in up.special_points]

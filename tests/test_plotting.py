@@ -25,25 +25,62 @@ def test_each_family_has_its_own_colour():
 def test_drawing_functions_return_artists(traj):
     fig, axs = plt.subplots(2, 3)
     for f, ax in (
-        (lambda ax: qp.plot_footfalls(traj, ax), axs[0, 0]),
-        (lambda ax: qp.plot_legs(traj, ax, "angle"), axs[0, 1]),
-        (lambda ax: qp.plot_legs(traj, ax, "force"), axs[0, 2]),
-        (lambda ax: qp.keyframes(ax, traj, spacing=2.0), axs[1, 0]),
-        (lambda ax: qp.draw_model_diagram(ax), axs[1, 1]),
+        (lambda ax: qp.plot_footfalls(traj, ax=ax), axs[0, 0]),
+        (lambda ax: qp.plot_legs(traj, ax=ax, quantity="angle"), axs[0, 1]),
+        (lambda ax: qp.plot_legs(traj, ax=ax, quantity="force"), axs[0, 2]),
+        (lambda ax: qp.keyframes(traj, ax=ax, spacing=2.0), axs[1, 0]),
+        (lambda ax: qp.draw_model_diagram(ax=ax), axs[1, 1]),
     ):
         arts = f(ax)
         assert arts and all(a.axes is ax or a.figure is fig for a in arts if hasattr(a, "axes"))
     assert axs[0, 1].get_ylabel().startswith("leg angle")
     with pytest.raises(ValueError, match="quantity"):
-        qp.plot_legs(traj, axs[1, 2], "speed")
+        qp.plot_legs(traj, ax=axs[1, 2], quantity="speed")
     plt.close(fig)
 
 
-def test_stance_feet_are_on_the_ground(traj):
+def test_plotting_functions_take_ax_none_and_draw_on_the_current_axes(traj):
+    import inspect
+
+    for name in qp.__all__:
+        f = getattr(qp, name)
+        if callable(f) and (name.startswith(("plot_", "draw_")) or name in ("keyframes", "family_legend")):
+            assert inspect.signature(f).parameters["ax"].default is None, name
+    fig, ax = plt.subplots()
+    arts = qp.keyframes(traj)
+    assert arts and all(a.axes is ax for a in arts if hasattr(a, "axes") and a.axes is not None)
+    plt.close(fig)
+
+
+def test_stance_feet_are_on_the_ground_and_the_feet_agree(traj):
+    from quadgait.kinematics import feet, joints
+
     i = np.flatnonzero(traj.contacts.all(axis=1))[0]
-    ft = qp.feet(traj.state[i], traj.leg_lengths[i])
+    ft = feet(traj.state[i], lengths=traj.leg_lengths[i])
     np.testing.assert_allclose(ft[:, 1], 0, atol=1e-9)
     np.testing.assert_allclose(ft, traj.foot[i], atol=1e-12)
+    # by hand: the hip is lb*L behind the COM along the torso, a foot l below its joint along the leg
+    s = traj.state[i]
+    x, y, phi = s[0], s[1], s[2]
+    hip = np.array([x - 0.5 * np.cos(phi), y - 0.5 * np.sin(phi)])
+    np.testing.assert_allclose(joints(s)[0], hip, atol=1e-15)
+    th = phi + s[3]
+    np.testing.assert_allclose(ft[0], hip + traj.leg_lengths[i, 0] * np.array([np.sin(th), -np.cos(th)]), atol=1e-14)
+    # many states at once give the same as one at a time
+    many = feet(traj.state[:5], lengths=traj.leg_lengths[:5])
+    np.testing.assert_allclose(many[3], feet(traj.state[3], lengths=traj.leg_lengths[3]), atol=0)
+
+
+def test_gait_sheet(atlas):
+    arts = qp.gait_sheet(atlas.point("BG", dx=6.0))
+    fig = plt.gcf()
+    top, bottom = fig.axes
+    assert arts and top.get_xlabel().startswith("keyframes") and bottom.get_xlabel().startswith("time in the stride")
+    # a bounding stride: the apex and four event times (each pair lands and lifts together): 5 drawings
+    torsos = [ln for ln in top.get_lines() if ln.get_linewidth() == 5]
+    assert len(torsos) == 5
+    assert [t.get_text() for t in bottom.get_yticklabels()] == ["RF", "LF", "RH", "LH"]
+    plt.close(fig)
 
 
 def test_animation_html_is_offline(traj):
@@ -56,10 +93,9 @@ def test_stability_runs():
     assert qp.stability_runs([False]) == [(0, 1, False)]
 
 
-def test_branch_diagrams_draw_stable_solid_and_unstable_dotted():
-    atlas = qg.cached_atlas()
+def test_branch_diagrams_draw_stable_solid_and_unstable_dotted(atlas):
     fig, ax = plt.subplots()
-    lines = qp.plot_family(atlas, "PF", ax)
+    lines = qp.plot_family(atlas, "PF", ax=ax)
 
     def style_at(dx):
         return next(ln.get_linestyle() for ln in lines if min(ln.get_xdata()) <= dx <= max(ln.get_xdata()))
@@ -69,15 +105,15 @@ def test_branch_diagrams_draw_stable_solid_and_unstable_dotted():
     solid = [ln for ln in lines if ln.get_linestyle() == "-"]
     stable = atlas.families["PF"][atlas.stable("PF"), 0]
     assert len(solid) == 1 and min(solid[0].get_xdata()) < stable.min() and max(solid[0].get_xdata()) > stable.max()
-    lines = qp.plot_family(atlas, "BG", ax)
+    lines = qp.plot_family(atlas, "BG", ax=ax)
     assert {ln.get_linestyle() for ln in lines} == {":"}  # no bounding gait is stable
     # the family's own values can be drawn instead of apex quantities
     pts = atlas.families["BE"]
-    lines = qp.plot_family(atlas, "BE", ax, values=(pts[:, 0], np.arange(len(pts))))
+    lines = qp.plot_family(atlas, "BE", ax=ax, values=(pts[:, 0], np.arange(len(pts))))
     assert sum(len(ln.get_xdata()) for ln in lines) >= len(pts)
     with pytest.raises(ValueError, match="one per point"):
-        qp.plot_family(atlas, "BE", ax, values=(pts[:, 0], [1.0]))
-    arts = qp.plot_branches(atlas, ax)
+        qp.plot_family(atlas, "BE", ax=ax, values=(pts[:, 0], [1.0]))
+    arts = qp.plot_branches(atlas, ax=ax)
     legend = arts[-1]
     assert [t.get_text() for t in legend.get_texts()][-2:] == ["stable", "unstable"]
     plt.close(fig)
@@ -86,7 +122,7 @@ def test_branch_diagrams_draw_stable_solid_and_unstable_dotted():
 def test_animate_strides_side_by_side(traj):
     anim = qp.animate_strides([traj, traj], titles=["a", "b"], frames=3)
     html = qp.animation_html(anim)
-    assert "<img" in html or "frames" in html
+    assert html.count("data:image/png;base64,") == 3  # one embedded picture per frame
     with pytest.raises(ValueError, match="one entry per trajectory"):
         qp.animate_strides([traj, traj], titles=["a"])
     with pytest.raises(ValueError, match="at least one"):

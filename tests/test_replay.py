@@ -4,12 +4,7 @@ import numpy as np
 import pytest
 
 import quadgait as qg
-from quadgait.dynamics import ZIDX
-
-
-@pytest.fixture(scope="module")
-def atlas():
-    return qg.cached_atlas()
+from quadgait.layout import ZIDX
 
 
 def test_one_touchdown_reproduces_every_atlas_point(atlas):

@@ -16,8 +16,7 @@ from quadgait.stability import (
 
 
 @pytest.fixture(scope="module")
-def gaits():
-    atlas = qg.cached_atlas()
+def gaits(atlas):
     return {lab: atlas.point(lab) for lab in ("PF", "BG", "HE", "GG")}
 
 
@@ -26,8 +25,8 @@ def test_jacobian_matches_central_differences_of_the_map(gaits, label):
     z = gaits[label]
     M = return_map_jacobian(z)
     s0 = z[list(SECTION)]
-    np.testing.assert_allclose(return_map(s0, z), s0, atol=1e-9)  # a gait is a fixed point
-    Mn = difference_jacobian(lambda s: return_map(s, z), s0, h=1e-6)
+    np.testing.assert_allclose(return_map(z), s0, atol=1e-9)  # a gait is a fixed point
+    Mn = difference_jacobian(lambda s: return_map(z, state=s), s0, h=1e-6)
     assert np.abs(M - Mn).max() < 1e-5 * max(1.0, np.abs(M).max())
 
 
@@ -39,15 +38,14 @@ def test_floquet_matches_central_differences_of_the_replay(gaits, label):
     z = gaits[label]
     M = return_map_jacobian(z)
     s0 = z[list(SECTION)]
-    np.testing.assert_allclose(replay_map(s0, z), s0, atol=1e-8)
+    np.testing.assert_allclose(replay_map(z, state=s0), s0, atol=1e-8)
     Mn = replay_map_jacobian(z, h=1e-5)
     assert np.abs(M - Mn).max() < 1e-5 * max(1.0, np.abs(M).max())
     mu, mu_n = np.sort_complex(np.linalg.eigvals(M)), np.sort_complex(np.linalg.eigvals(Mn))
     assert np.abs(np.abs(mu) - np.abs(mu_n)).max() < 1e-4 * np.abs(mu).max()
 
 
-def test_trivial_multiplier_on_every_family():
-    atlas = qg.cached_atlas()
+def test_trivial_multiplier_on_every_family(atlas):
     for lab, pts in atlas.families.items():
         for z in pts[:: max(1, len(pts) // 5)]:
             m = floquet(z)
@@ -61,25 +59,26 @@ def test_stability_flag():
     assert not is_stable(np.array([1.0, 0.5, -1.0]))
 
 
-def test_stability_changes_along_the_atlas():
+def test_stability_changes_along_the_atlas(atlas):
     from quadgait.stability import stability_changes
 
-    atlas = qg.cached_atlas()
-    pf = stability_changes(atlas.families["PF"], atlas.multipliers["PF"])
-    lost = [c for c in pf if 0.3 < c["dx"] < 1.0]
+    pf = stability_changes(atlas.families["PF"], multipliers=atlas.multipliers["PF"])
+    lost = [c for c in pf if 0.3 < c.dx < 1.0]
     # slow pronking loses stability by period doubling: a real multiplier leaves through -1
-    assert len(lost) == 1 and lost[0]["kind"] == "-1" and not lost[0]["located"]
+    assert len(lost) == 1 and lost[0].kind == "-1" and lost[0].located is False and lost[0].label == "PF"
     assert atlas.stable("PF")[1] and not atlas.stable("PF")[-1]
     located = [c for c in atlas.stability if c.label == "PF" and 0.3 < c.dx < 1.0]
     assert len(located) == 1 and located[0].kind == "-1"
     assert abs(located[0].mu + 1) < 1e-6  # located where the multiplier is -1
     assert abs(qg.residual(located[0].z)).max() < 1e-9
-    assert lost[0]["index"] < np.searchsorted(atlas.families["PF"][:, 0], located[0].dx) <= lost[0]["index"] + 1
+    assert lost[0].index < np.searchsorted(atlas.families["PF"][:, 0], located[0].dx) <= lost[0].index + 1
+    # computed from the points alone (multipliers and labels found again) the same change is found
+    again = stability_changes(atlas.families["PF"][:20])
+    assert [(c.kind, c.index) for c in again] == [(c.kind, c.index) for c in pf if c.index < 19]
 
 
-def test_plus_one_crossings_are_the_junctions():
+def test_plus_one_crossings_are_the_junctions(atlas):
     # a multiplier passes through +1 where a family branches off: located, it lands on the junctions
-    atlas = qg.cached_atlas()
     junctions = {j.name: j.z[0] for j in atlas.junctions if j.name and j.kind == "switch"}
     plus_one = np.array([c.dx for c in atlas.stability if c.kind == "+1"])
     for name in "BCDEF":
@@ -88,6 +87,7 @@ def test_plus_one_crossings_are_the_junctions():
     assert all(abs(c.mu - 1) < 1e-6 for c in near)
 
 
+@pytest.mark.slow
 def test_stability_changes_are_special_points():
     atlas = qg.build_atlas(max_speed=5.0)
     kinds = {s.info["change"] for br in atlas.branches for s in br.special_points if s.kind == "stability"}
@@ -97,3 +97,22 @@ def test_stability_changes_are_special_points():
     for br in atlas.branches:
         idx = [s.index for s in br.special_points]
         assert idx == sorted(idx) and br.special_points[-1].kind == "end"
+
+
+def test_nudged_stable_and_unstable_gaits(atlas):
+    from quadgait.stability import apex_deviations, nudged_replay
+
+    slow, bound = atlas.point("PF", dx=0.3), atlas.point("BG", dx=6.0)
+    mu_slow = np.abs(nontrivial(floquet(slow))).max()
+    mu_bound = np.abs(nontrivial(floquet(bound))).max()
+    assert mu_slow < 1 < mu_bound
+    d_slow = apex_deviations(slow, eps=1e-3, strides=6)
+    d_bound = apex_deviations(bound, eps=1e-6, strides=6)
+    assert d_slow.shape == d_bound.shape == (6,)
+    assert d_slow[-1] < d_slow[0] and d_bound[-1] > 50 * d_bound[0]
+    # an unstable gait's deviation grows by about its largest multiplier per stride
+    rate = (d_bound[-1] / d_bound[2]) ** (1 / 3)
+    assert abs(rate - mu_bound) < 0.1 * mu_bound
+    tr = nudged_replay(slow, eps=0.05, strides=2)
+    assert tr.T == pytest.approx(2 * slow[21], rel=0.05)
+    assert tr.state[0, 9] == pytest.approx(slow[4] + 0.05)  # the nudge is to the apex pitch rate

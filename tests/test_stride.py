@@ -86,7 +86,8 @@ def _segments(tr):
 
 def _stance_consistent(z, params):
     """Give every leg that is on the ground at t = 0 the rate at which its foot is at rest."""
-    from quadgait.dynamics import ZIDX, touchdown
+    from quadgait.dynamics import touchdown
+    from quadgait.layout import ZIDX
 
     T = z[21]
     s = np.zeros(14)
@@ -125,12 +126,16 @@ def test_energy_conserved_over_solution_strides(hop, pronking):
 def test_energy_function_matches_definition(params):
     s = np.zeros(14)
     s[[1, 7, 8, 9]] = [0.9, 1.0, -0.5, 0.2]
-    e_air = qg.energy(s, [0, 0, 0, 0], params)
+    e_air = qg.energy(s, params)
     assert e_air == pytest.approx(0.5 * (1.0 + 0.25) + 0.5 * 2 * 0.04 + 0.9, rel=1e-14)
-    e_one = qg.energy(s, [1, 0, 0, 0], params)
+    e_one = qg.energy(s, params, contacts=[1, 0, 0, 0])
     assert e_one == pytest.approx(e_air + 0.5 * 10 * 0.1**2, rel=1e-12)  # vertical leg compressed by 0.1
+    assert qg.energy(s, [1, 0, 0, 0], params) == e_one  # the order of version 0.1 still works
+    assert qg.energy(s, qg.Params(J=4.0)) == pytest.approx(e_air + 0.5 * 2 * 0.04, rel=1e-14)
     with pytest.raises(ValueError, match="14 entries"):
-        qg.energy(np.zeros(13), [0, 0, 0, 0])
+        qg.energy(np.zeros(13))
+    with pytest.raises(ValueError, match="4 flags"):
+        qg.energy(s, params, contacts=[1, 0])
 
 
 # ----------------------------------------------------------------- symmetry and backends

@@ -2,60 +2,101 @@
 
 Public API (conventions in MODEL.md):
 
-- :class:`Params` - model parameters;
-- :func:`residual`, :func:`jacobian` - the periodic-orbit problem at ``Z``;
+- :class:`Params` - model parameters; :func:`is_balanced`, :func:`balanced_kr` - fore-aft balance;
+- :func:`residual`, :func:`jacobian`, :func:`residual_and_jacobian` - the periodic-orbit problem at ``Z``;
 - :func:`simulate` - one stride as a :class:`Trajectory`;
-- :func:`energy`, :func:`classify` - energy of a state, gait label of a ``Z``;
+- :func:`energy`, :func:`classify`, :func:`footfall` - energy of a state, gait label and footfall of a ``Z``;
 - :func:`hopping_in_place`, :func:`find_pronking` - first solutions;
 - :func:`continuation`, :class:`ContinuationOptions`, :class:`Branch` - the continuation engine;
-- :func:`build_atlas`, :func:`load_atlas`, :func:`cached_atlas` - all gait families and their junctions;
-- :func:`footfall`, :func:`clearance`, :func:`early_crossings` - footfall patterns and where the swinging feet go;
+  :class:`ContinuationError` - what every numerical failure raises;
+- :func:`build_atlas`, :func:`save_atlas`, :func:`load_atlas`, :func:`cached_atlas`, :class:`Atlas` -
+  all gait families and their junctions;
+- :func:`clearance`, :func:`early_crossings` - where the swinging feet go;
 - :func:`replay` - the event-driven simulation; :func:`floquet` - the multipliers of a gait;
-- :mod:`quadgait.morphology` - other bodies: continuation in a body parameter, junction paths, the sweep.
+- :mod:`quadgait.bodies`, :mod:`quadgait.morphology` - other bodies.
+
+How the package is built
+------------------------
+Layers, lowest first. A module imports only from the layers above it in
+this list (``tests/test_layers.py`` reads every import and checks it):
+
+0. ``_version``, ``errors``, ``_checks``, ``_files``, ``_progress``, ``_dop853``, ``layout``
+1. ``params``
+2. ``derive``, ``_generated``, ``kinematics``
+3. ``codegen``, ``dynamics``
+4. ``scipy_backend``
+5. ``stride``
+6. ``trajectory``
+7. ``gaits``, ``seeds``, ``eventdriven``, ``ground``
+8. ``solve``
+9. ``engine``, ``symmetry``
+10. ``problems``
+11. ``branching``, ``bodies``
+12. ``stability``
+13. ``atlas``
+14. ``builder``
+15. ``atlasfile``
+16. ``morphology``
+17. ``drawing``
+18. ``plotting``
+19. ``assignments``, ``cli``
+20. ``__main__``
+
+Modules on one line do not import each other. The package's top (this
+file) re-exports the public names.
 """
 
-from . import morphology
+from . import bodies, morphology
 from ._version import __version__
-from .atlas import Atlas, build_atlas, cached_atlas, load_atlas, save_atlas
-from .clearance import clearance, early_crossings
-from .continuation import Branch, ContinuationOptions, continuation
-from .dynamics import STATE_NAMES, energy
+from .atlas import Atlas
+from .atlasfile import cached_atlas, load_atlas, save_atlas
+from .builder import build_atlas
+from .dynamics import energy
+from .engine import Branch, ContinuationOptions, continuation
+from .errors import ContinuationError
+from .eventdriven import replay
 from .gaits import FAMILIES, classify, footfall
-from .params import LEGS, Params
-from .replay import replay
+from .ground import clearance, early_crossings
+from .layout import STATE_NAMES, Z_NAMES
+from .params import LEGS, Params, balanced_kr, is_balanced
 from .seeds import find_pronking, hopping_in_place, hopping_period
 from .stability import floquet
-from .stride import Z_NAMES, Trajectory, jacobian, residual, residual_and_jacobian, simulate
+from .stride import jacobian, residual, residual_and_jacobian
+from .trajectory import Trajectory, simulate
 
 __all__ = [
-    "__version__",
-    "Atlas",
-    "Branch",
-    "ContinuationOptions",
-    "build_atlas",
-    "clearance",
-    "early_crossings",
-    "floquet",
-    "footfall",
-    "cached_atlas",
-    "continuation",
-    "load_atlas",
-    "morphology",
-    "save_atlas",
     "FAMILIES",
     "LEGS",
     "STATE_NAMES",
     "Z_NAMES",
+    "Atlas",
+    "Branch",
+    "ContinuationError",
+    "ContinuationOptions",
     "Params",
     "Trajectory",
+    "__version__",
+    "balanced_kr",
+    "bodies",
+    "build_atlas",
+    "cached_atlas",
     "classify",
+    "clearance",
+    "continuation",
+    "early_crossings",
     "energy",
     "find_pronking",
+    "floquet",
+    "footfall",
     "hopping_in_place",
     "hopping_period",
+    "is_balanced",
     "jacobian",
+    "load_atlas",
+    "morphology",
     "replay",
     "residual",
     "residual_and_jacobian",
+    "save_atlas",
     "simulate",
 ]

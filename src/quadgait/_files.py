@@ -1,7 +1,9 @@
-"""Files: atomic ``.npz`` writes, safe loads (no pickle) and the cache folder."""
+"""Files: atomic ``.npz`` writes, safe loads (no pickle), the cache folder and a lock between processes."""
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import os
 from pathlib import Path
 
@@ -46,3 +48,20 @@ def load_npz(path, what: str = "file") -> dict:
             return {k: f[k] for k in f.files}
     except Exception as exc:  # zipfile.BadZipFile, EOFError, ValueError (pickled), OSError
         raise ValueError(f"{path}: not a readable {what} ({type(exc).__name__}: {exc})") from None
+
+
+@contextlib.contextmanager
+def exclusive(path):
+    """Hold an exclusive lock on ``path`` (a lock file ``.<name>.lock`` next to it) between processes.
+
+    Used around "load, else build and save" so that processes asking for the
+    same cached file at once build it once; the others wait, then load it.
+    """
+    lock = Path(path).with_name(f".{Path(path).name}.lock")
+    lock.parent.mkdir(parents=True, exist_ok=True)
+    with open(lock, "a") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)

@@ -2,13 +2,13 @@
 
 Generator: python -m quadgait.codegen (src/quadgait/codegen.py)
 SymPy version: 1.14.0
-Derivation hash (sha256 of derive.py, codegen.py, params.py): 36462ff2b298d6000006d0ca0e5542adbc65740babcf3843b9fbcb0557803037
+Derivation hash (sha256 of derive.py, codegen.py, params.py): 68b409b3da954ae9babdceebe5a92e83db788472144bcb98ca9a7e80235fa831
 """
 
 import math
 
 SYMPY_VERSION = '1.14.0'
-DERIVATION_HASH = '36462ff2b298d6000006d0ca0e5542adbc65740babcf3843b9fbcb0557803037'
+DERIVATION_HASH = '68b409b3da954ae9babdceebe5a92e83db788472144bcb98ca9a7e80235fa831'
 
 
 def stance_force(y, sphi, cphi, sth, cth, d, k_leg, l0):

@@ -15,9 +15,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from .atlasfile import cached_atlas
+from .branching import first_pronking_branch_point
+from .errors import ContinuationError
 from .gaits import classify, footfall
-from .params import Params
+from .ground import clearance
+from .layout import DPHI, DX, DY, PERIOD, TOUCHDOWN, Y
+from .params import Params, balanced_kr
+from .problems import GaitProblem
 from .seeds import find_pronking, hopping_in_place, hopping_period
+from .solve import correct
 
 
 def _close(name, got, want, rtol, hint=""):
@@ -56,7 +63,7 @@ def check_stance_time(t_stance, apex_height: float = 1.3) -> str:
 def check_pronking_energy(E, dx: float = 2.0) -> str:
     """Assignment 2: the total energy of the pronking gait at apex speed ``dx``."""
     z = find_pronking(dx)
-    want = 0.5 * (z[0] ** 2 + z[2] ** 2) + 0.5 * Params().J * z[4] ** 2 + z[1]
+    want = 0.5 * (z[DX] ** 2 + z[DY] ** 2) + 0.5 * Params().J * z[DPHI] ** 2 + z[Y]
     _close("E", E, want, 1e-8, "Hint: at the apex all legs are in the air, so no spring stores energy.")
     return f"correct: E = {float(E):.8f}"
 
@@ -77,75 +84,52 @@ def check_classifier(classify_fn) -> str:
         (0.1, 0.15, 0.03, -0.1),
     ):
         z = base.copy()
-        z[15] += shift_lf
-        z[19] += shift_rf
-        z[17] += shift_rh
-        z[4] = dphi
+        z[TOUCHDOWN[1]] += shift_lf
+        z[TOUCHDOWN[3]] += shift_rf
+        z[TOUCHDOWN[2]] += shift_rh
+        z[DPHI] = dphi
         cases.append(z)
     # touchdowns equal modulo T count as simultaneous
     wrapped = base.copy()
-    wrapped[17] += base[21]
+    wrapped[TOUCHDOWN[2]] += base[PERIOD]
     cases.append(wrapped)
     for z in cases:
         want = classify(z)
         got = classify_fn(z)
         if got != want:
-            td = np.round(np.mod(z[[13, 15, 17, 19]], z[21]), 4)
+            td = np.round(np.mod(z[TOUCHDOWN], z[PERIOD]), 4)
             raise AssertionError(
-                f"touchdowns (LH, LF, RH, RF) = {td}, dphi = {z[4]:+.2f}: expected {want!r}, got {got!r}"
+                f"touchdowns (LH, LF, RH, RF) = {td}, dphi = {z[DPHI]:+.2f}: expected {want!r}, got {got!r}"
             )
     return f"correct on all {len(cases)} footfall patterns"
 
 
 def check_duty_factor(duty, label: str = "BG", dx: float = 6.0, atlas=None) -> str:
     """Assignment 4: the duty factor of the hind legs of a family's gait closest to apex speed ``dx``."""
-    from .atlas import cached_atlas
-
-    atlas = atlas or cached_atlas()
-    pts = atlas.families[label]
-    z = pts[np.argmin(abs(pts[:, 0] - dx))]
+    z = (atlas or cached_atlas()).point(label, dx)
     want = footfall(z)["duty"][0]
     _close("duty", duty, want, 1e-6, "Hint: (lift-off - touchdown) modulo T, divided by T.")
-    return f"correct: duty factor {float(duty):.6f} for {label} at dx = {z[0]:.4f}"
+    return f"correct: duty factor {float(duty):.6f} for {label} at dx = {z[DX]:.4f}"
 
 
 def check_fold_speed(speed, atlas=None) -> str:
     """Assignment 5: the apex speed of the fold of the HG family (where it turns back in speed)."""
-    from .atlas import cached_atlas
-
-    atlas = atlas or cached_atlas()
-    hg = atlas.families["HG"]
-    want = hg[:, 0].min()
+    hg = (atlas or cached_atlas()).families["HG"]
+    want = hg[:, DX].min()
     _close("fold speed", speed, want, 2e-2, "Hint: the fold is where the apex speed along the family is smallest.")
     return f"correct: the HG fold is near dx = {want:.3f}"
 
 
-def junction_a(J: float = 2.0) -> float:
-    """Apex speed of the first branch point on pronking for torso inertia ``J`` (reference of assignment 6)."""
-    from .branching import GaitProblem
-    from .continuation import ContinuationOptions, continuation
-
-    p = Params(J=J)
-    prob = GaitProblem(p, "both")
-    u0 = prob.reduce(find_pronking(3.0, params=p))
-    opts = ContinuationOptions(speed_max=8.0, stop_at_bp=True)
-    branch = continuation(prob, u0, prob.forward_tangent(u0), opts)
-    bps = branch.of_kind("bp")
-    if not bps:
-        raise RuntimeError(f"no branch point on pronking up to apex speed 8 for J = {J}")
-    return float(bps[0].z[0])
-
-
 def check_junction_a(speed, J: float = 2.0) -> str:
     """Assignment 6: the apex speed of the first junction on pronking for torso inertia ``J``."""
-    want = junction_a(J)
+    want = first_pronking_branch_point(Params(J=J), start=3.0, p_max=8.0)
     _close("junction A", speed, want, 1e-5, "Hint: locate the first sign change of a test function along pronking.")
     return f"correct: junction A at dx = {want:.5f} for J = {J:g}"
 
 
 def check_balanced_kr(kr, lb: float = 0.45) -> str:
     """Assignment 9: the stiffness ratio for which hopping in place exists with the COM at ``lb``."""
-    want = (1.0 - lb) / lb
+    want = balanced_kr(lb)
     _close(
         "kr",
         kr,
@@ -158,8 +142,6 @@ def check_balanced_kr(kr, lb: float = 0.45) -> str:
 
 def check_clearance(height, dx: float = 8.0) -> str:
     """Assignment 7: the lowest height of a swinging foot on pronking at apex speed ``dx``."""
-    from .clearance import clearance
-
     want = clearance(find_pronking(dx))
     _close(
         "clearance", height, want, 2e-3, "Hint: exclude the feet on the ground; a negative value is below the ground."
@@ -180,19 +162,16 @@ def check_secant_points(n_points, d: float = 0.1, start: float = 1.0, stop: floa
 
 def reference_secant_points(d: float = 0.1, start: float = 1.0, stop: float = 10.0) -> int:
     """Points of the fixed-step secant continuation of pronking (the reference for assignment 8)."""
-    from .branching import GaitProblem
-    from .solve import correct
-
     prob = GaitProblem(symmetry="both")
     u0 = prob.reduce(find_pronking(start))
     t = prob.forward_tangent(u0)
     u_prev, u = u0, correct(prob.evaluate, u0 + d * t, t).u
     count = 2
-    while prob.speed(u) < stop:
+    while prob.parameter(u) < stop:
         secant = (u - u_prev) / np.linalg.norm(u - u_prev)
         c = correct(prob.evaluate, u + d * secant, secant)
         if not c.converged:
-            raise RuntimeError("the fixed secant step failed")
+            raise ContinuationError("the fixed secant step failed")
         u_prev, u = u, c.u
         count += 1
     return count
@@ -209,6 +188,5 @@ __all__ = [
     "check_pronking_energy",
     "check_secant_points",
     "check_stance_time",
-    "junction_a",
     "reference_secant_points",
 ]

@@ -25,8 +25,12 @@ import numpy as np
 
 from ._files import atomic_write
 from ._version import __version__
+from .atlasfile import save_atlas
+from .builder import build_atlas
+from .layout import Z_NAMES, check_z
 from .params import Params
-from .stride import Z_NAMES, check_z, residual
+from .seeds import find_pronking
+from .stride import residual
 
 
 def _finite_float(text: str) -> float:
@@ -81,17 +85,24 @@ def _print_z(z: np.ndarray) -> None:
         print(f"  {name:>6} = {v: .12f}")
 
 
-def main(argv=None) -> int:
+def build_parser() -> argparse.ArgumentParser:
+    """The command line's parser (the book's CLI reference is generated from it)."""
     parser = argparse.ArgumentParser(prog="quadgait", description=__doc__.split("\n")[0])
     parser.add_argument("--version", action="version", version=f"quadgait {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
-    sub.add_parser("info", help="version, parameters and the layout of Z")
-    p_pronk = sub.add_parser("pronking", help="find a pronking gait at a given apex speed")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="command")
+    sub.add_parser("info", help="version, parameters and the layout of Z", description="Version, parameters and Z.")
+    p_pronk = sub.add_parser(
+        "pronking", help="find a pronking gait at a given apex speed", description="Find a pronking gait."
+    )
     p_pronk.add_argument("--dx", type=_finite_float, default=1.0, help="apex forward speed (default 1)")
-    p_pronk.add_argument("--out", help="save Z to this .npy file")
-    p_res = sub.add_parser("residual", help="residual of a saved Z")
+    p_pronk.add_argument("--out", help="save Z to this .npy file (written atomically)")
+    p_res = sub.add_parser("residual", help="residual of a saved Z", description="Residual of a saved Z.")
     p_res.add_argument("file", help=".npy file holding Z (22 numbers)")
-    p_atlas = sub.add_parser("atlas", help="build the atlas of all gait families")
+    p_atlas = sub.add_parser(
+        "atlas",
+        help="build the atlas of all gait families",
+        description="Build the atlas of all gait families, print its summary and write it atomically.",
+    )
     p_atlas.add_argument("--out", required=True, help="output file (.npz)")
     p_atlas.add_argument("--max-speed", type=_positive_float, default=10.0, help="largest apex speed (default 10)")
     p_atlas.add_argument("--jobs", type=_positive_int, default=1, help="parallel processes (default 1)")
@@ -103,41 +114,53 @@ def main(argv=None) -> int:
     ):
         default = getattr(Params(), name)
         p_atlas.add_argument(f"--{name}", type=_finite_float, default=default, help=f"{meaning} (default {default:g})")
-    args = parser.parse_args(argv)
+    return parser
+
+
+def _info(args) -> None:
+    print(f"quadgait {__version__}")
+    print(f"default parameters: {Params()}")
+    print("Z layout: " + ", ".join(f"{i}:{n}" for i, n in enumerate(Z_NAMES)))
+
+
+def _pronking(args) -> None:
+    if args.out and Path(args.out).suffix != ".npy":
+        raise ValueError(f"--out {args.out}: the file name must end in .npy")
+    z = find_pronking(args.dx)
+    print(f"pronking at dx = {args.dx:g}: max |R| = {np.abs(residual(z)).max():.2e}")
+    _print_z(z)
+    if args.out:
+        _save_z(args.out, z)
+        print(f"saved to {args.out}")
+
+
+def _atlas(args) -> None:
+    if Path(args.out).suffix != ".npz":
+        raise ValueError(f"--out {args.out}: the file name must end in .npz")
+    body = Params(lb=args.lb, kr=args.kr, J=args.J)  # a ValueError names a bad value and its range
+    atlas = build_atlas(body, max_speed=args.max_speed, jobs=args.jobs, progress=not args.quiet)
+    save_atlas(atlas, args.out)
+    print(atlas.summary())
+    ms = 1e3 * atlas.seconds / atlas.n_points()
+    print(f"\nbuilt in {atlas.seconds:.2f} s ({ms:.1f} ms per point); wrote {args.out}")
+
+
+def _residual(args) -> None:
+    r = residual(_load_z(args.file))
+    print(f"max |R| = {np.abs(r).max():.3e}")
+    for i, v in enumerate(r):
+        print(f"  R[{i:2d}] = {v: .3e}")
+
+
+_COMMANDS = {"info": _info, "pronking": _pronking, "atlas": _atlas, "residual": _residual}
+
+
+def main(argv=None) -> int:
+    """Run the command line with ``argv`` (default ``sys.argv[1:]``); returns the exit code."""
+    args = build_parser().parse_args(argv)
     try:
-        if args.command == "info":
-            print(f"quadgait {__version__}")
-            print(f"default parameters: {Params()}")
-            print("Z layout: " + ", ".join(f"{i}:{n}" for i, n in enumerate(Z_NAMES)))
-        elif args.command == "pronking":
-            from .seeds import find_pronking
-
-            if args.out and Path(args.out).suffix != ".npy":
-                raise ValueError(f"--out {args.out}: the file name must end in .npy")
-            z = find_pronking(args.dx)
-            print(f"pronking at dx = {args.dx:g}: max |R| = {np.abs(residual(z)).max():.2e}")
-            _print_z(z)
-            if args.out:
-                _save_z(args.out, z)
-                print(f"saved to {args.out}")
-        elif args.command == "atlas":
-            from .atlas import build_atlas, save_atlas
-
-            if Path(args.out).suffix != ".npz":
-                raise ValueError(f"--out {args.out}: the file name must end in .npz")
-            body = Params(lb=args.lb, kr=args.kr, J=args.J)  # a ValueError names a bad value and its range
-            atlas = build_atlas(body, max_speed=args.max_speed, jobs=args.jobs, progress=not args.quiet)
-            save_atlas(atlas, args.out)
-            print(atlas.summary())
-            ms = 1e3 * atlas.seconds / atlas.n_points()
-            print(f"\nbuilt in {atlas.seconds:.2f} s ({ms:.1f} ms per point); wrote {args.out}")
-        elif args.command == "residual":
-            z = _load_z(args.file)
-            r = residual(z)
-            print(f"max |R| = {np.abs(r).max():.3e}")
-            for i, v in enumerate(r):
-                print(f"  R[{i:2d}] = {v: .3e}")
-    except (ValueError, RuntimeError) as exc:
+        _COMMANDS[args.command](args)
+    except (ValueError, RuntimeError) as exc:  # RuntimeError includes ContinuationError
         print(f"quadgait {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

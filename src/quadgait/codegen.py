@@ -14,6 +14,7 @@ The generated functions describe ONE leg whose joint is at the signed offset
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import sys
 from pathlib import Path
@@ -59,8 +60,15 @@ def trig_substitutions() -> dict:
     }
 
 
-def specs():
-    """The generated functions: ``(name, args, outputs, wrt, doc)``.
+#: Names of the generated functions, in the order of :func:`specs` (each with a ``*_d`` variant but the last).
+SPEC_NAMES = ("stance_force", "swing_acc", "stance_acc", "touchdown_rate", "foot_height", "torso_energy")
+
+
+@functools.cache
+def specs() -> tuple:
+    """The generated functions: ``(name, args, outputs, wrt, doc)``, in the order of :data:`SPEC_NAMES`.
+
+    Computed once per process (the SymPy derivation takes a while).
 
     ``outputs`` are in terms of the angles; ``wrt`` lists the variables with
     respect to which the ``*_d`` variant differentiates every output (empty:
@@ -116,7 +124,7 @@ def specs():
             "Kinetic plus gravitational energy of the torso.",
         ),
     ]
-    return out
+    return tuple(out)
 
 
 def _function_source(name, args, outputs, doc, printer):

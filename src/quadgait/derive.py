@@ -11,12 +11,18 @@ torso axis (``d = -lb*L`` for the hip, ``d = (1-lb)*L`` for the shoulder); a
 leg's angle ``alpha`` is measured from the torso's downward normal, so its
 foot is at ``joint + l*(sin(phi+alpha), -cos(phi+alpha))``.
 
+The slow steps (the ones that solve or simplify) are computed once per
+process and kept (SymPy expressions are immutable), so the chapter and the
+code generator share them.
+
 Functions of time (``x(t)``, ...) are used while differentiating;
 :func:`plain` replaces them and their derivatives by the plain symbols
 ``x, dx, ddx, ...`` used in the generated code.
 """
 
 from __future__ import annotations
+
+import functools
 
 import sympy as sp
 
@@ -94,6 +100,7 @@ def massless_limit(eq: sp.Expr) -> sp.Expr:
     return sp.limit(sp.expand(eq / (m * l0**2)), m, 0)
 
 
+@functools.cache
 def swing_leg_acceleration(angle=alpha, offset=d) -> sp.Expr:
     """Angular acceleration of a swinging leg in the ``m -> 0`` limit (eq. `swing`).
 
@@ -107,6 +114,7 @@ def swing_leg_acceleration(angle=alpha, offset=d) -> sp.Expr:
     return sp.simplify(sp.solve(eq, angle.diff(t, 2))[0])
 
 
+@functools.cache
 def torso_flight_equations() -> list:
     """The torso's Euler-Lagrange equations in the ``m -> 0`` limit: ballistic flight."""
     lag = lagrangian()
@@ -124,12 +132,14 @@ def stance_constraint(offset=d, angle=alpha) -> sp.Expr:
     return jx + jy * sp.tan(phi + angle)
 
 
+@functools.cache
 def stance_rate(offset=d, angle=alpha) -> sp.Expr:
     """Leg angular rate that keeps a stance foot fixed: solves d/dt of :func:`stance_constraint` = 0."""
     c = stance_constraint(offset, angle).diff(t)
     return sp.simplify(sp.solve(c, angle.diff(t))[0])
 
 
+@functools.cache
 def stance_acceleration(offset=d, angle=alpha) -> sp.Expr:
     """Leg angular acceleration of a stance leg: solves d^2/dt^2 of :func:`stance_constraint` = 0.
 

@@ -8,9 +8,9 @@ State layout (internal, 14 entries): positions then velocities,
 
 ``s = [x, y, phi, a_LH, a_LF, a_RH, a_RF, dx, dy, dphi, da_LH, da_LF, da_RH, da_RF]``
 
-(see :data:`STATE_NAMES`), and the contact configuration is a length-4 array
-of flags in leg order LH, LF, RH, RF (1 = foot on the ground). The packed
-parameter array ``P`` is :meth:`quadgait.Params.to_array`.
+(see :data:`quadgait.layout.STATE_NAMES`), and the contact configuration is
+a length-4 array of flags in leg order LH, LF, RH, RF (1 = foot on the
+ground). The packed parameter array ``P`` is :meth:`quadgait.Params.to_array`.
 """
 
 from __future__ import annotations
@@ -21,14 +21,7 @@ import numpy as np
 from numba import njit
 
 from . import _generated as _g
-from .params import Params, as_params
-
-STATE_NAMES = (
-    "x", "y", "phi", "a_LH", "a_LF", "a_RH", "a_RF",
-    "dx", "dy", "dphi", "da_LH", "da_LF", "da_RH", "da_RF",
-)  # fmt: skip
-#: Where ``Z[0:13]`` (MODEL.md layout) sits in the internal state: ``s[ZIDX[i]] = Z[i]``.
-ZIDX = np.array([7, 1, 8, 2, 9, 3, 10, 4, 11, 5, 12, 6, 13], dtype=np.int64)
+from .params import Params, as_params, packed
 
 # Packed parameter layout (Params.to_array).
 _K, _D, _OM2, _J, _L0 = 0, 4, 8, 9, 10
@@ -244,28 +237,37 @@ def energy_kernel(s, stance, P):
     return e
 
 
-def energy(state, contacts, params=None):
+def energy(state, params=None, contacts=None):
     """Total energy ``E = (dx^2 + dy^2)/2 + J dphi^2/2 + y + sum k_leg (l0 - l)^2 / 2``.
 
     Parameters
     ----------
     state : array_like, shape (14,) or (n, 14)
-        Full state(s) in the layout of :data:`STATE_NAMES`.
-    contacts : array_like of bool, shape (4,) or (n, 4)
-        Which legs (LH, LF, RH, RF) are on the ground; only those store
-        elastic energy (a swinging leg stores none in the ``m -> 0`` limit).
+        Full state(s) in the layout of :data:`quadgait.layout.STATE_NAMES`.
     params : Params, optional
+    contacts : array_like of bool, shape (4,) or (n, 4), optional
+        Which legs (LH, LF, RH, RF) are on the ground (default: none); only
+        those store elastic energy (a swinging leg stores none in the
+        ``m -> 0`` limit).
 
     Returns
     -------
     float or ndarray, shape (n,)
+
+    Notes
+    -----
+    The order ``energy(state, contacts, params)`` of version 0.1 is still
+    accepted: a second argument that is not a :class:`~quadgait.Params` is
+    taken as the contacts.
     """
-    P = as_params(params).to_array()
+    if params is not None and not isinstance(params, Params):
+        params, contacts = contacts, params  # the 0.1 order (state, contacts, params)
+    P = packed(as_params(params))
     s = np.asarray(state, dtype=float)
-    c = np.asarray(contacts)
     if s.shape[-1] != 14:
         raise ValueError(f"state must have 14 entries (layout STATE_NAMES), got shape {s.shape}")
-    if c.shape[-1] != 4:
+    c = np.zeros(4, dtype=np.int64) if contacts is None else np.asarray(contacts)
+    if c.ndim == 0 or c.shape[-1] != 4:
         raise ValueError(f"contacts must have 4 flags (LH, LF, RH, RF), got shape {c.shape}")
     if s.ndim == 1:
         return float(energy_kernel(s, c.astype(np.int64), P))
@@ -273,4 +275,4 @@ def energy(state, contacts, params=None):
     return np.array([energy_kernel(si, ci, P) for si, ci in zip(s, c, strict=True)])
 
 
-__all__ = ["STATE_NAMES", "ZIDX", "energy", "Params"]
+__all__ = ["accelerations", "energy", "energy_kernel", "leg_height", "leg_length_force", "rhs", "touchdown"]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .stride import check_z
+from .layout import DPHI, DX, LIFTOFF, PERIOD, TOUCHDOWN, check_z
 
 #: The nine gait families of the model.
 FAMILIES = ("PF", "BG", "BE", "FG", "FE", "HG", "HE", "GG", "GE")
@@ -45,8 +45,8 @@ def classify(z, tol: float = TD_TOL) -> str:
     z = check_z(z)
     if not tol > 0:
         raise ValueError(f"tol must be > 0, got {tol!r}")
-    T = z[21]
-    td = z[[13, 15, 17, 19]]  # LH, LF, RH, RF
+    T = z[PERIOD]
+    td = z[TOUCHDOWN]  # LH, LF, RH, RF
     hind = _circular_gap(td[0], td[2], T) <= tol
     front = _circular_gap(td[1], td[3], T) <= tol
     if hind and front:
@@ -59,7 +59,7 @@ def classify(z, tol: float = TD_TOL) -> str:
         base = "H"
     else:
         base = "G"
-    return base + ("G" if z[4] > 0 else "E")
+    return base + ("G" if z[DPHI] > 0 else "E")
 
 
 def check_label(label: str) -> str:
@@ -87,9 +87,9 @@ def footfall(z) -> dict:
             Touchdown lag within the hind and the front pair, in ``[0, 0.5]``.
     """
     z = check_z(z)
-    T = z[21]
-    td = np.mod(z[[13, 15, 17, 19]], T)
-    lo = np.mod(z[[14, 16, 18, 20]], T)
+    T = z[PERIOD]
+    td = np.mod(z[TOUCHDOWN], T)
+    lo = np.mod(z[LIFTOFF], T)
     duty = np.mod(lo - td, T) / T
     phase = np.mod(td - td[0], T) / T
 
@@ -113,4 +113,19 @@ def footfall(z) -> dict:
     }
 
 
-__all__ = ["FAMILIES", "TD_TOL", "check_label", "classify", "footfall"]
+def describe(z) -> str:
+    """One line about a gait: label, apex speed, period, apex pitch rate and the four duty factors.
+
+    >>> import quadgait
+    >>> describe(quadgait.hopping_in_place())
+    'PF at apex speed 0.000: period 1.839, apex pitch rate +0.0000, duty factors [0.312 0.312 0.312 0.312]'
+    """
+    z = check_z(z)
+    duty = np.round(footfall(z)["duty"], 3)
+    return (
+        f"{classify(z)} at apex speed {z[DX]:.3f}: period {z[PERIOD]:.3f}, "
+        f"apex pitch rate {z[DPHI]:+.4f}, duty factors {duty}"
+    )
+
+
+__all__ = ["FAMILIES", "TD_TOL", "check_label", "classify", "describe", "footfall"]

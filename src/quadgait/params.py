@@ -7,6 +7,7 @@ rest leg length ``l0`` set the units (time in ``sqrt(l0/g)``, speed in
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, fields
 
@@ -115,3 +116,47 @@ def as_params(params) -> Params:
     if isinstance(params, Params):
         return params
     raise ValueError(f"params must be a quadgait.Params or None, got {type(params).__name__}")
+
+
+@functools.lru_cache(maxsize=64)
+def packed(params: Params) -> np.ndarray:
+    """:meth:`Params.to_array` of ``params``, computed once per body and read-only (for the kernels)."""
+    arr = params.to_array()
+    arr.setflags(write=False)
+    return arr
+
+
+def balanced_kr(lb: float) -> float:
+    """The stiffness ratio that balances a body with COM position ``lb``: ``kr = (1 - lb) / lb``.
+
+    >>> balanced_kr(0.5)
+    1.0
+    """
+    if not 0.0 < lb < 1.0:
+        raise ValueError(f"lb must satisfy 0 < lb < 1, got {lb!r}")
+    return (1.0 - lb) / lb
+
+
+def is_balanced(params=None, tol: float = 1e-12) -> bool:
+    """Whether equal compressions of all four legs give the torso no pitch torque.
+
+    The hind legs push ``lb*L`` behind the COM with stiffness ``2k kr/(1+kr)``,
+    the front legs ``(1-lb)*L`` ahead with ``2k/(1+kr)``; the torques cancel
+    when ``lb * kr = 1 - lb`` (to ``tol``). Only a balanced body can hop in
+    place without pitching, and only there does the pronking family exist.
+
+    >>> is_balanced(Params()), is_balanced(Params(kr=0.75))
+    (True, False)
+    """
+    p = as_params(params)
+    return abs(p.lb * p.kr - (1.0 - p.lb)) <= tol
+
+
+#: Body parameters that continuation may change (fields of :class:`Params`), with the range allowed for each.
+BODY_PARAMETERS = {
+    "lb": (0.05, 0.95),
+    "kr": (0.05, 20.0),
+    "J": (0.05, 50.0),
+    "k": (1.0, 200.0),
+    "omega2": (1.0, 400.0),
+}

@@ -14,7 +14,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from . import _generated as g
-from .dynamics import ZIDX
+from .layout import APEX, EVENTS, PERIOD, ZIDX, apex_state, stance_at_start
 from .params import Params
 
 RTOL = 1e-12
@@ -22,7 +22,7 @@ ATOL = 1e-12
 
 
 def flow(s, stance, p: Params):
-    """Time derivative of the state (layout ``dynamics.STATE_NAMES``) in a contact configuration."""
+    """Time derivative of the state (layout :data:`quadgait.layout.STATE_NAMES`) in a contact configuration."""
     k, d = p.leg_stiffness(), p.joint_offsets()
     y, phi, alpha = s[1], s[2], s[3:7]
     dx, dy, dphi, dalpha = s[7], s[8], s[9], s[10:14]
@@ -45,12 +45,11 @@ def flow(s, stance, p: Params):
 
 def residual_scipy(z: np.ndarray, p: Params) -> np.ndarray:
     """MODEL.md's 22 equations, integrating with SciPy (``z`` already validated)."""
-    T = z[21]
-    tau = np.mod(z[13:21], T)
+    T = z[PERIOD]
+    tau = np.mod(z[EVENTS], T)
     d = p.joint_offsets()
-    stance = [bool(tau[2 * i] > tau[2 * i + 1]) for i in range(4)]
-    s = np.zeros(14)
-    s[ZIDX] = z[:13]
+    stance = [bool(v) for v in stance_at_start(tau)]
+    s = apex_state(z)
     R = np.zeros(22)
     t = 0.0
     for e in list(np.argsort(tau, kind="stable")) + [None]:
@@ -72,12 +71,12 @@ def residual_scipy(z: np.ndarray, p: Params) -> np.ndarray:
             break
         leg = e // 2
         trig = (np.sin(s[2]), np.cos(s[2]), np.sin(s[2] + s[3 + leg]), np.cos(s[2] + s[3 + leg]))
-        R[13 + e] = g.foot_height(s[1], *trig, d[leg], p.l0)
+        R[EVENTS.start + e] = g.foot_height(s[1], *trig, d[leg], p.l0)
         if e % 2 == 0:  # touchdown: the foot stops, the leg rate jumps
             s[10 + leg] = g.touchdown_rate(s[7], s[1], s[8], *trig, s[9], d[leg])
             stance[leg] = True
         else:
             stance[leg] = False
-    R[:13] = s[ZIDX] - z[:13]
-    R[21] = s[8]
+    R[APEX] = s[ZIDX] - z[APEX]
+    R[PERIOD] = s[8]  # dy(T): the apex condition
     return R

@@ -6,8 +6,10 @@ import math
 
 import numpy as np
 
-from .params import as_params
-from .stride import check_z, jacobian, residual
+from .errors import ContinuationError
+from .layout import DX, LIFTOFF, PERIOD, TOUCHDOWN, Y, check_z
+from .params import as_params, is_balanced
+from .stride import jacobian, residual
 
 
 def hopping_period(apex_height: float = 1.2, params=None) -> tuple[float, float, float]:
@@ -41,18 +43,17 @@ def hopping_in_place(apex_height: float = 1.2, params=None) -> np.ndarray:
     place is not a solution and ``ValueError`` is raised.
     """
     p = as_params(params)
-    kh, kf = p.leg_stiffness()[:2]
-    if abs(p.lb * kh - (1.0 - p.lb) * kf) > 1e-12 * max(kh, kf):
+    if not is_balanced(p):
         raise ValueError(
             "hopping in place needs balanced pitch torques, lb*k_hind == (1-lb)*k_front "
             f"(lb*kr == 1-lb); got lb={p.lb}, kr={p.kr}"
         )
     t_fall, t_stance, T = hopping_period(apex_height, p)
     z = np.zeros(22)
-    z[1] = apex_height
-    z[13:21:2] = t_fall
-    z[14:21:2] = t_fall + t_stance
-    z[21] = T
+    z[Y] = apex_height
+    z[TOUCHDOWN] = t_fall
+    z[LIFTOFF] = t_fall + t_stance
+    z[PERIOD] = T
     return z
 
 
@@ -67,31 +68,31 @@ def find_pronking(dx: float = 1.0, params=None, z0=None, steps: int = 4) -> np.n
 
     Raises
     ------
-    RuntimeError
+    ContinuationError
         If the corrector does not reach ``max |R| <= 1e-10``.
     """
-    from scipy.optimize import least_squares
+    from scipy.optimize import least_squares  # imported here: SciPy's optimizers cost start-up time
 
     p = as_params(params)
     z = hopping_in_place(params=p) if z0 is None else check_z(z0).copy()
-    start = z[0]
+    start = z[DX]
     for target in np.linspace(start, dx, steps + 1)[1:]:
 
         def fun(u, target=target):
-            return np.append(residual(u, p), u[0] - target)
+            return np.append(residual(u, p), u[DX] - target)
 
         def jac(u):
             J = np.zeros((23, 22))
             J[:22] = jacobian(u, p)
-            J[22, 0] = 1.0
+            J[22, DX] = 1.0
             return J
 
-        z[0] = target
+        z[DX] = target
         sol = least_squares(fun, z, jac=jac, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15)
         z = sol.x
     r = np.abs(residual(z, p)).max()
     if not r <= 1e-10:
-        raise RuntimeError(f"pronking corrector did not converge at dx={dx}: max|R| = {r:.2e}")
+        raise ContinuationError(f"pronking corrector did not converge at dx={dx}: max|R| = {r:.2e}")
     return z
 
 

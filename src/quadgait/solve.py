@@ -128,4 +128,97 @@ def null_vector(J: np.ndarray) -> np.ndarray:
     return vt[-1].copy()
 
 
-__all__ = ["ACCEPT_MAX", "TOL", "Correction", "correct", "null_vector"]
+@dataclass
+class Bracket:
+    """State and result of :func:`secant_search`.
+
+    Attributes
+    ----------
+    lo, hi : float
+        The bracket of the sign change.
+    lo_point, hi_point : object
+        What the evaluation returned at ``lo`` and ``hi`` (``None`` if that
+        end was never evaluated).
+    last : object
+        What the last successful evaluation returned.
+    converged : bool
+        The stopping rule was met.
+    failed : bool
+        An evaluation failed (the search stopped there).
+    """
+
+    lo: float
+    hi: float
+    lo_point: object = None
+    hi_point: object = None
+    last: object = None
+    converged: bool = False
+    failed: bool = False
+
+
+def secant_search(f, lo, hi, f_lo, f_hi, done, guard=0.05, lo_point=None, retry_midpoint=False, max_iter=60):
+    """Safeguarded secant (Illinois) search for the sign change of a scalar function on ``[lo, hi]``.
+
+    The next point is the secant root of the bracket; it falls back to the
+    midpoint when that root is outside the bracket or closer than ``guard``
+    times its width to one end. After two steps on the same side, the value
+    kept at the other end is halved (the Illinois rule), so the bracket
+    shrinks from both sides.
+
+    Parameters
+    ----------
+    f : callable
+        ``f(s) -> (value, point)``, or ``None`` where it cannot be
+        evaluated; ``point`` is whatever the caller wants back (a corrected
+        gait, for example).
+    lo, hi : float
+        The bracket.
+    f_lo, f_hi : float
+        Values at its ends, of opposite signs.
+    done : callable
+        ``done(bracket, value) -> bool``, checked after each evaluation.
+    guard : float
+        Safeguard fraction (see above).
+    lo_point : object, optional
+        The point already known at ``lo``.
+    retry_midpoint : bool
+        After a failed evaluation, try the midpoint once before giving up.
+    max_iter : int
+        Evaluations allowed.
+
+    Returns
+    -------
+    Bracket
+    """
+    b = Bracket(lo, hi, lo_point=lo_point)
+    side = 0
+    for _ in range(max_iter):
+        s = b.hi - f_hi * (b.hi - b.lo) / (f_hi - f_lo) if f_hi != f_lo else 0.5 * (b.lo + b.hi)
+        if not b.lo < s < b.hi or min(s - b.lo, b.hi - s) < guard * (b.hi - b.lo):
+            s = 0.5 * (b.lo + b.hi)
+        r = f(s)
+        if r is None and retry_midpoint:
+            s = 0.5 * (b.lo + b.hi)
+            r = f(s)
+        if r is None:
+            b.failed = True
+            return b
+        value, point = r
+        b.last = point
+        if np.sign(value) == np.sign(f_lo):
+            b.lo, f_lo, b.lo_point = s, value, point
+            if side == -1:
+                f_hi *= 0.5
+            side = -1
+        else:
+            b.hi, f_hi, b.hi_point = s, value, point
+            if side == 1:
+                f_lo *= 0.5
+            side = 1
+        if done(b, value):
+            b.converged = True
+            return b
+    return b
+
+
+__all__ = ["ACCEPT_MAX", "TOL", "Bracket", "Correction", "correct", "null_vector", "secant_search"]

@@ -27,15 +27,25 @@ decays).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
+from .engine import Kind, SpecialPoint
+from .eventdriven import replay
+from .gaits import classify
+from .layout import APEX, DPHI, DX, PERIOD, PHI, ZIDX, Y, check_z
 from .params import as_params
-from .stride import check_z, residual, residual_and_jacobian
+from .problems import GaitProblem
+from .solve import correct, secant_search
+from .stride import residual, residual_and_jacobian
 
 #: Apex-state entries of ``Z`` on the section (``dy``, entry 2, is fixed at 0 there).
 SECTION = (0, 1, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12)
-_S0 = list(range(13))
-_TAU = list(range(13, 22))
+_S0 = list(range(APEX.stop))
+_TAU = list(range(APEX.stop, PERIOD + 1))
+#: Kinds of stability change: a real multiplier through +1 or -1, or a complex pair.
+CHANGE_KINDS = ("+1", "-1", "complex")
 
 
 def return_map_jacobian(z, params=None) -> np.ndarray:
@@ -46,15 +56,15 @@ def return_map_jacobian(z, params=None) -> np.ndarray:
     """
     z = check_z(z)
     _, J = residual_and_jacobian(z, as_params(params))
-    return _map_jacobian(J)
+    return map_jacobian(J)
 
 
-def _map_jacobian(J) -> np.ndarray:
+def map_jacobian(J) -> np.ndarray:
     """The return-map Jacobian on the section from the full Jacobian (22, 22) of the gait equations."""
-    A = J[:13][:, _S0] + np.eye(13)
-    B = J[:13][:, _TAU]
-    C = J[13:][:, _S0]
-    D = J[13:][:, _TAU]
+    A = J[APEX][:, _S0] + np.eye(APEX.stop)
+    B = J[APEX][:, _TAU]
+    C = J[APEX.stop :][:, _S0]
+    D = J[APEX.stop :][:, _TAU]
     M = A - B @ np.linalg.solve(D, C)
     idx = list(SECTION)
     return M[np.ix_(idx, idx)]
@@ -66,10 +76,11 @@ def floquet(z, params=None) -> np.ndarray:
     One multiplier is 1 up to rounding (the family direction); the gait is
     stable if all others lie inside the unit circle (:func:`is_stable`).
     """
-    return _multipliers(return_map_jacobian(z, params))
+    return multipliers(return_map_jacobian(z, params))
 
 
-def _multipliers(M) -> np.ndarray:
+def multipliers(M) -> np.ndarray:
+    """Eigenvalues of a return-map Jacobian, sorted by decreasing modulus."""
     mult = np.linalg.eigvals(M)
     return mult[np.argsort(-np.abs(mult), kind="stable")]
 
@@ -85,53 +96,53 @@ def is_stable(multipliers, tol: float = 1e-9) -> bool:
     return bool(np.all(np.abs(nontrivial(multipliers)) < 1.0 - tol))
 
 
-def return_map(state, z_ref, params=None, tol: float = 1e-12, max_iter: int = 20):
-    """The apex-to-apex return map near the gait ``z_ref``, with the events found from the motion.
+def _on_section(z, state):
+    """``z`` with its section coordinates replaced by ``state`` (the gait's own if ``None``) and ``dy = 0``."""
+    z = check_z(z).copy()
+    if state is not None:
+        z[list(SECTION)] = state
+    z[2] = 0.0
+    return z
 
-    ``state`` holds the 12 section coordinates (:data:`SECTION`). The event
-    times and the time of the next apex are found by Newton's method on the
-    event conditions ``R[13:22]`` (foot at the ground at each touchdown and
-    lift-off, ``dy = 0`` at the end), starting from those of ``z_ref``; the
-    returned state is the apex state at that time. Meant for small
-    perturbations of a gait (it keeps the gait's order of events), for
-    example to check :func:`return_map_jacobian` by differences.
+
+def return_map(z, params=None, state=None, tol: float = 1e-12, max_iter: int = 20):
+    """The apex-to-apex return map near the gait ``z``, with the events found from the motion.
+
+    ``state`` holds the 12 section coordinates (:data:`SECTION`; default:
+    the gait's own). The event times and the time of the next apex are
+    found by Newton's method on the event conditions ``R[13:22]`` (foot at
+    the ground at each touchdown and lift-off, ``dy = 0`` at the end),
+    starting from those of ``z``; the returned state is the apex state at
+    that time. Meant for small perturbations of a gait (it keeps the gait's
+    order of events), for example to check :func:`return_map_jacobian` by
+    differences.
     """
     p = as_params(params)
-    z = check_z(z_ref).copy()
-    z[list(SECTION)] = state
-    z[2] = 0.0
+    z = _on_section(z, state)
     for _ in range(max_iter):
         R, J = residual_and_jacobian(z, p)
-        E = R[13:]
+        E = R[APEX.stop :]
         if np.abs(E).max() <= tol:
             break
-        z[_TAU] -= np.linalg.solve(J[13:][:, _TAU], E)
+        z[_TAU] -= np.linalg.solve(J[APEX.stop :][:, _TAU], E)
     else:
         raise RuntimeError(f"return_map: event conditions not met (max |E| = {np.abs(E).max():.1e})")
-    R = residual(z, p)
-    end = R[:13] + z[:13]  # the state at the next apex
+    end = residual(z, p)[APEX] + z[APEX]  # the state at the next apex
     return end[list(SECTION)]
 
 
-def replay_map(state, z_ref, params=None) -> np.ndarray:
+def replay_map(z, params=None, state=None) -> np.ndarray:
     """The apex-to-apex return map computed by the event-driven replay (:func:`quadgait.replay`).
 
-    ``state`` holds the 12 section coordinates (:data:`SECTION`); ``z_ref``
-    supplies which legs are on the ground at the apex. One stride is
-    replayed with the ``"one-touchdown"`` rule, every event found by root
-    finding; the result is the section state at the next apex. This is the
-    map whose linearisation :func:`floquet` computes; the tests compare the
-    two by central differences.
+    ``state`` holds the 12 section coordinates (:data:`SECTION`; default:
+    the gait's own); ``z`` supplies which legs are on the ground at the
+    apex. One stride is replayed with the ``"one-touchdown"`` rule, every
+    event found by root finding; the result is the section state at the
+    next apex. This is the map whose linearisation :func:`floquet` computes;
+    the tests compare the two by central differences.
     """
-    from .dynamics import ZIDX
-    from .replay import replay
-
-    z = check_z(z_ref).copy()
-    z[list(SECTION)] = state
-    z[2] = 0.0
-    traj = replay(z, params, strides=1, rule="one-touchdown")
-    end = traj.state[-1][list(ZIDX)]
-    return end[list(SECTION)]
+    traj = replay(_on_section(z, state), params, strides=1, rule="one-touchdown")
+    return traj.state[-1][ZIDX][list(SECTION)]
 
 
 def difference_jacobian(f, s0, h: float = 1e-5) -> np.ndarray:
@@ -148,89 +159,131 @@ def difference_jacobian(f, s0, h: float = 1e-5) -> np.ndarray:
 def replay_map_jacobian(z, params=None, h: float = 1e-5) -> np.ndarray:
     """The return-map Jacobian by central differences of :func:`replay_map` (slow: a check of :func:`floquet`)."""
     z = check_z(z)
-    return difference_jacobian(lambda s: replay_map(s, z, params), z[list(SECTION)], h)
+    return difference_jacobian(lambda s: replay_map(z, params, s), z[list(SECTION)], h)
 
 
-def stability_changes(points, multipliers, tol: float = 1e-9, params=None, symmetry: str | None = None) -> list:
+@dataclass
+class StabilityChange:
+    """A multiplier crossing the unit circle between two points of a branch.
+
+    Attributes
+    ----------
+    label : str
+        The family on the side of the point before it along the branch.
+    kind : str
+        ``"+1"`` (a real multiplier through +1, as at a branch point or a
+        fold), ``"-1"`` (period doubling) or ``"complex"`` (a complex pair,
+        torus): :data:`CHANGE_KINDS`.
+    z : ndarray (22,)
+        The gait where the crossing multiplier's modulus is 1.
+    mu : complex
+        That multiplier.
+    index : int
+        Index of the branch point before the change (-1 if not known, as for
+        a change read from a file).
+    located : bool or None
+        ``True`` if ``z`` was corrected onto the branch (:func:`locate_change`),
+        ``False`` if it is interpolated between two points, ``None`` if not known.
+    width : float
+        The final bracket of the location, in arclength (``nan`` if not located).
+    """
+
+    label: str
+    kind: str
+    z: np.ndarray
+    mu: complex
+    index: int = -1
+    located: bool | None = None
+    width: float = float("nan")
+
+    @property
+    def dx(self) -> float:
+        """Apex speed of the change."""
+        return float(self.z[DX])
+
+
+def _crossing(a, b, tol):
+    """The multipliers ``(ma, mb)`` of ``a`` and ``b`` that cross the unit circle, matched by nearness, or ``None``."""
+    outside_a = np.abs(a) > 1 + tol
+    outside_b = np.abs(b) > 1 + tol
+    if outside_a.sum() == outside_b.sum():
+        return None
+    # match each multiplier of b to the nearest unmatched one of a; the crossing one changes sides
+    free = list(range(len(a)))
+    flips = []
+    for j in np.argsort(np.abs(np.abs(b) - 1)):
+        i = min(free, key=lambda i: abs(a[i] - b[j]))
+        free.remove(i)
+        if outside_a[i] != outside_b[j]:
+            flips.append((abs(abs(b[j]) - 1), i, j))
+    if not flips:
+        return None
+    _, i, j = min(flips)
+    return a[i], b[j]
+
+
+def stability_changes(points, params=None, multipliers=None, symmetry: str | None = None, labels=None, tol=1e-9):
     """Where multipliers cross the unit circle between consecutive points of a branch.
 
     Parameters
     ----------
     points : ndarray (n, 22)
         Gaits in branch order.
-    multipliers : ndarray (n, 12)
-        Their multipliers (:func:`floquet`).
-    tol : float
-        A multiplier counts as outside the unit circle when ``|mu| > 1 + tol``.
     params : Params, optional
-        The body (needed to locate the changes).
+        The body.
+    multipliers : ndarray (n, 12), optional
+        Their multipliers (computed with :func:`floquet` if omitted).
     symmetry : str, optional
-        The branch's symmetry group (:data:`quadgait.branching.SYMMETRIES`).
+        The branch's symmetry group (:data:`quadgait.symmetry.SYMMETRIES`).
         When given, every change is located on the branch
         (:func:`locate_change`); otherwise it is interpolated linearly.
+    labels : list of str, optional
+        The family of each point (classified if omitted).
+    tol : float
+        A multiplier counts as outside the unit circle when ``|mu| > 1 + tol``.
 
     Returns
     -------
-    list of dict
-        One entry per crossing: ``"kind"`` (``"+1"``: a real multiplier
-        through +1, ``"-1"``: through -1, period doubling; ``"complex"``: a
-        complex pair, torus), ``"index"`` (the point before the crossing),
-        ``"dx"`` (apex speed where the crossing multiplier's modulus is 1),
-        ``"z"`` (the gait there), ``"mu"`` (that multiplier) and
-        ``"located"`` (``True`` if corrected onto the branch, with
-        ``"width"`` the final bracket in arclength).
+    list of StabilityChange
     """
+    p = as_params(params)
+    points = np.asarray(points, dtype=float)
+    if multipliers is None:
+        multipliers = np.array([floquet(z, p) for z in points])
     out = []
     for k in range(len(points) - 1):
-        a, b = nontrivial(multipliers[k]), nontrivial(multipliers[k + 1])
-        outside_a = np.abs(a) > 1 + tol
-        outside_b = np.abs(b) > 1 + tol
-        if outside_a.sum() == outside_b.sum():
+        found = _crossing(nontrivial(multipliers[k]), nontrivial(multipliers[k + 1]), tol)
+        if found is None:
             continue
-        # match each multiplier of b to the nearest unmatched one of a; the crossing one changes sides
-        free = list(range(len(a)))
-        flips = []
-        for j in np.argsort(np.abs(np.abs(b) - 1)):
-            i = min(free, key=lambda i: abs(a[i] - b[j]))
-            free.remove(i)
-            if outside_a[i] != outside_b[j]:
-                flips.append((abs(abs(b[j]) - 1), i, j))
-        if not flips:
-            continue
-        _, i, j = min(flips)
-        ma, mb = a[i], b[j]
+        ma, mb = found
         if abs(mb.imag) > 1e-8 or abs(ma.imag) > 1e-8:
             kind = "complex"
         else:
             kind = "+1" if mb.real > 0 else "-1"
         fa, fb = abs(ma) - 1, abs(mb) - 1
-        s = fa / (fa - fb) if fa != fb else 0.5
-        s = float(np.clip(s, 0.0, 1.0))
+        s = float(np.clip(fa / (fa - fb) if fa != fb else 0.5, 0.0, 1.0))
         z = (1 - s) * points[k] + s * points[k + 1]
-        change = {"kind": kind, "index": k, "dx": float(z[0]), "z": z, "mu": complex(mb), "located": False}
+        label = labels[k] if labels is not None else classify(points[k])
+        change = StabilityChange(label, kind, z, complex(mb), index=k, located=False)
         if symmetry is not None:
-            change = locate_change(change, points[k], points[k + 1], ma, params, symmetry)
+            change = locate_change(change, p, points[k], points[k + 1], ma, symmetry)
         out.append(change)
     return out
 
 
-def locate_change(change: dict, z_a, z_b, mu_a, params=None, symmetry: str = "both", tol: float = 1e-6) -> dict:
+def locate_change(change: StabilityChange, params, z_a, z_b, mu_a, symmetry: str = "both", tol: float = 1e-6):
     """Locate a stability change between the gaits ``z_a`` and ``z_b`` of one branch.
 
     Points between them are ``(1 - s) z_a + s z_b`` corrected onto the
     branch (inside ``Fix(G)`` of ``symmetry``) in the hyperplane orthogonal
     to the chord. The multiplier that crosses is followed from ``mu_a`` (the
-    nearest one at each new point) and ``s`` is narrowed by a safeguarded
-    secant (Illinois) search on ``|mu| - 1`` until the bracket is below
-    ``tol`` in ``s``. Returns ``change`` updated with the located ``"z"``,
-    ``"dx"``, ``"mu"``, ``"located": True`` and ``"width"``; if a point cannot
-    be corrected, ``change`` is returned as it was.
+    nearest one at each new point) and ``s`` is narrowed by the safeguarded
+    secant search (:func:`quadgait.solve.secant_search`) on ``|mu| - 1``
+    until the bracket is below ``tol`` in ``s``. Returns the change with the
+    located ``z`` and ``mu``, ``located=True`` and ``width``; if a point
+    cannot be corrected, ``change`` is returned as it was.
     """
-    from .branching import GaitProblem
-    from .solve import correct
-
-    p = as_params(params)
-    prob = GaitProblem(p, symmetry)
+    prob = GaitProblem(as_params(params), symmetry)
     ua, ub = prob.reduce(z_a), prob.reduce(z_b)
     chord = ub - ua
     length = float(np.linalg.norm(chord))
@@ -240,55 +293,96 @@ def locate_change(change: dict, z_a, z_b, mu_a, params=None, symmetry: str = "bo
         c = correct(prob.evaluate, ua + s * chord, t, 1e-10, 8, prob.project)
         if not c.converged:
             return None
-        z = prob.embed(c.u)
         _, J = prob.full(c.u)  # evaluated (and kept) by the corrector's last step
-        m = nontrivial(_multipliers(_map_jacobian(J)))
+        m = nontrivial(multipliers(map_jacobian(J)))
         mu = m[int(np.argmin(np.abs(m - prev)))]
-        return z, mu, abs(mu) - 1.0
+        return prob.embed(c.u), mu, abs(mu) - 1.0
 
-    lo, hi = 0.0, 1.0
-    f_lo = abs(mu_a) - 1.0
-    first = at(1.0, change["mu"])
-    if first is None:
+    first = at(1.0, change.mu)
+    if first is None or np.sign(abs(mu_a) - 1.0) == np.sign(first[2]):
         return change
-    f_hi = first[2]
-    if np.sign(f_lo) == np.sign(f_hi):
-        return change
-    best, prev, side = first, change["mu"], 0
-    for _ in range(60):
-        s = hi - f_hi * (hi - lo) / (f_hi - f_lo) if f_hi != f_lo else 0.5 * (lo + hi)
-        if not lo < s < hi or min(s - lo, hi - s) < 0.02 * (hi - lo):
-            s = 0.5 * (lo + hi)
-        r = at(s, prev)
+    prev = [change.mu]
+
+    def f(s):
+        r = at(s, prev[0])
         if r is None:
-            return change
-        best, prev = r, r[1]
-        if np.sign(r[2]) == np.sign(f_lo):
-            lo, f_lo = s, r[2]
-            if side == -1:
-                f_hi *= 0.5
-            side = -1
-        else:
-            hi, f_hi = s, r[2]
-            if side == 1:
-                f_lo *= 0.5
-            side = 1
-        if hi - lo <= tol or abs(r[2]) < 1e-9:
-            break
-    z, mu, _ = best
-    return {**change, "z": z, "dx": float(z[0]), "mu": complex(mu), "located": True, "width": (hi - lo) * length}
+            return None
+        prev[0] = r[1]
+        return r[2], r
+
+    b = secant_search(f, 0.0, 1.0, abs(mu_a) - 1.0, first[2], lambda b, v: b.hi - b.lo <= tol or abs(v) < 1e-9, 0.02)
+    if b.failed:
+        return change
+    z, mu, _ = b.last if b.last is not None else first
+    return StabilityChange(change.label, change.kind, z, complex(mu), change.index, True, (b.hi - b.lo) * length)
+
+
+def mark_changes(branch, params, symmetry: str, multipliers) -> list:
+    """Locate the stability changes of a gait branch and add them to its special points (kind ``"stability"``).
+
+    ``multipliers`` are those of the branch's points. Returns the changes
+    (:class:`StabilityChange`), in branch order.
+    """
+    p = as_params(params)
+    prob = GaitProblem(p, symmetry)
+    found = stability_changes(branch.points, p, multipliers, symmetry=symmetry, labels=branch.labels)
+    for c in found:
+        info = {"change": c.kind, "mu": c.mu, "dx": c.dx, "located": c.located, "label": c.label}
+        branch.special_points.append(SpecialPoint(Kind.STABILITY, c.index, prob.reduce(c.z), c.z, info))
+    branch.special_points.sort(key=lambda sp: (sp.index, sp.kind == Kind.END))
+    return found
+
+
+def nudged_replay(z, params=None, eps: float = 1e-3, strides: int = 4):
+    """:func:`quadgait.replay` of ``strides`` strides from the gait ``z``, its apex pitch rate nudged by ``eps``."""
+    w = check_z(z).copy()
+    w[DPHI] += eps
+    return replay(w, params, strides=strides)
+
+
+def apex_deviations(z, params=None, eps: float = 1e-6, strides: int = 8) -> np.ndarray:
+    """How far the apex state drifts from the gait ``z``, stride by stride, after a nudge of ``eps`` to its pitch rate.
+
+    Each stride is replayed from the apex state the previous one ended in
+    (:func:`quadgait.replay`); the deviation after each is the largest
+    difference of ``dx, y, phi, dphi`` from the gait's. A stable gait's
+    deviations shrink like its largest non-trivial multiplier's powers, an
+    unstable gait's grow.
+
+    Returns
+    -------
+    ndarray (strides,)
+    """
+    z = check_z(z)
+    watched = [DX, Y, PHI, DPHI]
+    cur = z.copy()
+    cur[DPHI] += eps
+    out = []
+    for _ in range(strides):
+        nxt = cur.copy()
+        nxt[APEX] = replay(cur, params).state[-1][ZIDX]
+        out.append(np.abs(nxt[watched] - z[watched]).max())
+        cur = nxt
+    return np.array(out)
 
 
 __all__ = [
+    "CHANGE_KINDS",
     "SECTION",
+    "StabilityChange",
+    "apex_deviations",
+    "difference_jacobian",
     "floquet",
     "is_stable",
     "locate_change",
+    "map_jacobian",
+    "mark_changes",
+    "multipliers",
     "nontrivial",
-    "return_map",
-    "return_map_jacobian",
+    "nudged_replay",
     "replay_map",
     "replay_map_jacobian",
-    "difference_jacobian",
+    "return_map",
+    "return_map_jacobian",
     "stability_changes",
 ]

@@ -1,4 +1,4 @@
-"""One stride from the apex: the periodic-orbit residual, its exact Jacobian, and simulation.
+"""One stride from the apex: the periodic-orbit residual and its exact Jacobian.
 
 The unknown vector ``Z`` (22 entries) and the 22 equations follow MODEL.md:
 
@@ -39,40 +39,25 @@ integrated with the same steps), including the event times and ``T``.
 
 from __future__ import annotations
 
-import functools
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
-from . import _dop853
-from .dynamics import (
-    ZIDX,
-    accelerations_d,
-    leg_height,
-    leg_height_d,
-    leg_length_force,
-    rhs,
-    touchdown,
-    touchdown_d,
-)
-from .params import LEGS, as_params
+from . import _dop853, layout
+from .dynamics import accelerations_d, leg_height, leg_height_d, rhs, touchdown, touchdown_d
+from .layout import ZIDX, check_z
+from .params import as_params, packed
 
 #: Fraction of the fastest time scale resolved by one step (see module docstring).
 C_STEP = 0.35
 #: Step rule ``(C_STEP, weight of |dx0|/min(y0, l0) in stance, weight of |dx0| in flight)``.
 STEP_RULE = np.array([C_STEP, 4.0, 0.4])
-#: Names of the 22 entries of ``Z`` (MODEL.md layout).
-Z_NAMES = (
-    "dx", "y", "dy", "phi", "dphi",
-    "a_LH", "da_LH", "a_LF", "da_LF", "a_RH", "da_RH", "a_RF", "da_RF",
-    "td_LH", "lo_LH", "td_LF", "lo_LF", "td_RH", "lo_RH", "td_RF", "lo_RF", "T",
-)  # fmt: skip
-
 _A = np.ascontiguousarray(_dop853.A)
 _B = np.ascontiguousarray(_dop853.B)
 _NS = _dop853.N_STAGES
+#: :func:`quadgait.layout.stance_at_start`, compiled for the kernels.
+_stance_at_start = njit(cache=True, error_model="numpy")(layout.stance_at_start)
 
 
 # --------------------------------------------------------------------------- planning
@@ -99,11 +84,7 @@ def _plan(z):
         tau[e] = te
         nwrap[e] = w
     order = np.argsort(tau, kind="mergesort")
-    stance0 = np.zeros(4, dtype=np.int64)
-    for i in range(4):
-        if tau[2 * i] > tau[2 * i + 1]:
-            stance0[i] = 1
-    return tau, nwrap, order, stance0
+    return tau, nwrap, order, _stance_at_start(tau)
 
 
 @njit(cache=True, error_model="numpy")
@@ -325,103 +306,7 @@ def _stride(z, P, want_jac, cstep):
     return R, Jac
 
 
-@njit(cache=True, error_model="numpy")
-def _record(z, P, min_steps, cstep):
-    """States at every step node of a stride (both sides of each event), contacts and times."""
-    T = z[21]
-    tau, nwrap, order, stance = _plan(z)
-    counts = np.zeros(9, dtype=np.int64)
-    st = stance.copy()
-    t = 0.0
-    for q in range(9):
-        t_next = T if q == 8 else tau[order[q]]
-        dt = t_next - t
-        n = _nsteps(dt, st, z, P, cstep)
-        nmin = int(math.ceil(min_steps * dt / T)) if dt > 0.0 else 0
-        counts[q] = max(n, nmin)
-        t = t_next
-        if q < 8:
-            e = order[q]
-            st[e // 2] = 1 if e % 2 == 0 else 0
-    npts = 1 + counts.sum() + 8
-    ts = np.empty(npts)
-    ss = np.empty((npts, 14))
-    cs = np.empty((npts, 4), dtype=np.int64)
-    ev = np.empty((8, 14))
-    s = np.zeros(14)
-    for i in range(13):
-        s[ZIDX[i]] = z[i]
-    K = np.empty((_NS, 14))
-    tmp = np.empty(14)
-    k = 0
-    ts[k] = 0.0
-    ss[k] = s
-    cs[k] = stance
-    k += 1
-    t = 0.0
-    for q in range(9):
-        t_next = T if q == 8 else tau[order[q]]
-        n = counts[q]
-        if n > 0:
-            h = (t_next - t) / n
-            for j in range(n):
-                _step(s, h, stance, P, K, tmp)
-                ts[k] = t_next if j == n - 1 else t + (j + 1) * h
-                ss[k] = s
-                cs[k] = stance
-                k += 1
-        t = t_next
-        if q == 8:
-            break
-        e = order[q]
-        leg = e // 2
-        ev[e] = s
-        if e % 2 == 0:
-            touchdown(s, leg, P)
-            stance[leg] = 1
-        else:
-            stance[leg] = 0
-        ts[k] = t
-        ss[k] = s
-        cs[k] = stance
-        k += 1
-    return ts[:k], ss[:k], cs[:k], ev, tau
-
-
 # --------------------------------------------------------------------------- public API
-
-
-@functools.lru_cache(maxsize=64)
-def _packed(params):
-    arr = params.to_array()
-    arr.setflags(write=False)
-    return arr
-
-
-def check_z(z) -> np.ndarray:
-    """Validate an unknown vector and return it as a float array of shape (22,).
-
-    Raises
-    ------
-    ValueError
-        If ``z`` does not have 22 entries, contains NaN or inf, or its period
-        ``T = z[21]`` is not positive.
-    """
-    try:
-        arr = np.asarray(z, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"Z must be an array of 22 real numbers (layout in MODEL.md): {exc}") from None
-    if arr.shape != (22,):
-        raise ValueError(
-            f"Z must have shape (22,) (dx, y, dy, phi, dphi, 4 legs x (a, da), 8 event times, T); got shape {arr.shape}"
-        )
-    bad = ~np.isfinite(arr)
-    if bad.any():
-        names = ", ".join(Z_NAMES[i] for i in np.flatnonzero(bad))
-        raise ValueError(f"Z must be finite; NaN or inf in: {names}")
-    if arr[21] <= 0.0:
-        raise ValueError(f"the stride period T = Z[21] must be > 0, got {arr[21]!r}")
-    return np.ascontiguousarray(arr)
 
 
 def residual(z, params=None, backend: str = "numba") -> np.ndarray:
@@ -430,7 +315,7 @@ def residual(z, params=None, backend: str = "numba") -> np.ndarray:
     Parameters
     ----------
     z : array_like, shape (22,)
-        Unknowns in MODEL.md's layout (:data:`Z_NAMES`); event times outside
+        Unknowns in MODEL.md's layout (:data:`quadgait.layout.Z_NAMES`); event times outside
         ``[0, T)`` are wrapped modulo ``T``.
     params : Params, optional
         Model parameters (defaults if omitted).
@@ -455,9 +340,9 @@ def residual(z, params=None, backend: str = "numba") -> np.ndarray:
     z = check_z(z)
     p = as_params(params)
     if backend == "numba":
-        return _stride(z, _packed(p), False, STEP_RULE)[0]
+        return _stride(z, packed(p), False, STEP_RULE)[0]
     if backend == "scipy":
-        from .scipy_backend import residual_scipy
+        from .scipy_backend import residual_scipy  # imported here: SciPy's solve_ivp costs start-up time
 
         return residual_scipy(z, p)
     raise ValueError(f"backend must be 'numba' or 'scipy', got {backend!r}")
@@ -466,7 +351,7 @@ def residual(z, params=None, backend: str = "numba") -> np.ndarray:
 def residual_and_jacobian(z, params=None):
     """Residual (22,) and exact Jacobian (22, 22) from one integration; see :func:`jacobian`."""
     z = check_z(z)
-    R, J = _stride(z, _packed(as_params(params)), True, STEP_RULE)
+    R, J = _stride(z, packed(as_params(params)), True, STEP_RULE)
     return R, J
 
 
@@ -482,102 +367,4 @@ def jacobian(z, params=None) -> np.ndarray:
     return residual_and_jacobian(z, params)[1]
 
 
-@dataclass(frozen=True)
-class Trajectory:
-    """One simulated stride.
-
-    Attributes
-    ----------
-    t : ndarray, shape (n,)
-        Times; each event appears twice (just before and just after).
-    state : ndarray, shape (n, 14)
-        Full state, layout :data:`quadgait.dynamics.STATE_NAMES`.
-    contacts : ndarray of bool, shape (n, 4)
-        Legs on the ground (LH, LF, RH, RF) after each sample.
-    event_times : ndarray, shape (8,)
-        Event times wrapped into ``[0, T)``, order of ``Z[13:21]``.
-    event_states : ndarray, shape (8, 14)
-        State at each event, before any reset.
-    leg_lengths : ndarray, shape (n, 4)
-        Leg lengths (``l0`` in the air, joint height over ``cos(phi+alpha)`` on the ground).
-    grf : ndarray, shape (n, 4, 2)
-        Ground reaction force ``(Fx, Fy)`` on each foot (zero in the air).
-    foot : ndarray, shape (n, 4, 2)
-        Foot positions ``(x, y)``, where the model puts them (a swinging foot may be below ground).
-    energy : ndarray, shape (n,)
-        Total energy (eq. `energy`).
-    T : float
-        Stride period.
-    """
-
-    t: np.ndarray
-    state: np.ndarray
-    contacts: np.ndarray
-    event_times: np.ndarray
-    event_states: np.ndarray
-    leg_lengths: np.ndarray
-    grf: np.ndarray
-    foot: np.ndarray
-    energy: np.ndarray
-    T: float
-
-
-def simulate(z, params=None, samples: int = 400) -> Trajectory:
-    """Simulate one stride from the apex state in ``Z`` with the event times in ``Z``.
-
-    Parameters
-    ----------
-    z : array_like, shape (22,)
-    params : Params, optional
-    samples : int
-        Minimum number of points over the stride (more where the step rule
-        asks for more); the integration is the same scheme as :func:`residual`.
-    """
-    z = check_z(z)
-    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1:
-        raise ValueError(f"samples must be a positive integer, got {samples!r}")
-    p = as_params(params)
-    P = _packed(p)
-    t, s, c, ev, tau = _record(z, P, int(samples), STEP_RULE)
-    return trajectory(t, s, c, tau, ev, float(z[21]), p)
-
-
-def trajectory(t, state, contacts, event_times, event_states, T, params) -> Trajectory:
-    """Assemble a :class:`Trajectory` from sampled states: leg lengths, ground forces, feet and energy."""
-    from .dynamics import energy_kernel
-
-    p = as_params(params)
-    P = _packed(p)
-    c = np.asarray(contacts).astype(np.int64)
-    n = len(t)
-    lengths = np.full((n, 4), p.l0)
-    grf = np.zeros((n, 4, 2))
-    foot = np.empty((n, 4, 2))
-    en = np.empty(n)
-    for k in range(n):
-        sk = state[k]
-        for i in range(4):
-            if c[k, i]:
-                ln, fx, fy = leg_length_force(sk, i, P)
-                lengths[k, i] = ln
-                grf[k, i] = (fx, fy)
-            d = P[4 + i]
-            th = sk[2] + sk[3 + i]
-            jx = sk[0] + d * math.cos(sk[2])
-            jy = sk[1] + d * math.sin(sk[2])
-            foot[k, i] = (jx + lengths[k, i] * math.sin(th), jy - lengths[k, i] * math.cos(th))
-        en[k] = energy_kernel(sk, c[k], P)
-    return Trajectory(t, state, c.astype(bool), event_times, event_states, lengths, grf, foot, en, float(T))
-
-
-__all__ = [
-    "LEGS",
-    "Z_NAMES",
-    "Trajectory",
-    "check_z",
-    "jacobian",
-    "residual",
-    "residual_and_jacobian",
-    "simulate",
-    "trajectory",
-]
+__all__ = ["C_STEP", "STEP_RULE", "jacobian", "residual", "residual_and_jacobian"]

@@ -10,8 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .params import as_params
-from .stride import simulate
+from .trajectory import simulate
 
 
 def clearance(z, params=None, samples: int = 800) -> float:
@@ -20,7 +19,7 @@ def clearance(z, params=None, samples: int = 800) -> float:
     Stance feet are excluded; the touchdown and lift-off instants, where a
     foot is at height 0 by the event conditions, are included.
     """
-    tr = simulate(z, as_params(params), samples=samples)
+    tr = simulate(z, params, samples=samples)
     heights = np.where(tr.contacts, np.inf, tr.foot[..., 1])
     return float(np.min(heights))
 
@@ -37,7 +36,7 @@ def early_crossings(z, params=None, samples: int = 800) -> np.ndarray:
     -------
     ndarray (4,), leg order LH, LF, RH, RF
     """
-    tr = simulate(z, as_params(params), samples=samples)
+    tr = simulate(z, params, samples=samples)
     out = np.full(4, np.nan)
     for i in range(4):
         td = tr.event_times[2 * i]

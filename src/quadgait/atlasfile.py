@@ -1,0 +1,264 @@
+"""Atlas and junction-path files: the ``.npz`` schema, saving, validated loading, and the cache.
+
+Atlas file (``.npz``, no pickle)
+--------------------------------
+- ``format``: the file format version (:data:`ATLAS_FORMAT`; files written
+  before it existed, by version 0.1, have none and count as format 1);
+- ``<label>`` ``(n, 22)``: the points of each family found, in branch order
+  (labels of :data:`quadgait.gaits.FAMILIES`);
+- ``segments_<label>`` ``(k, 2)``: the ``[start, stop)`` rows of each branch piece;
+- ``<label>_multipliers`` ``(n, 12)`` complex: the Floquet multipliers of every
+  point (:mod:`quadgait.stability`);
+- ``hopping`` ``(n, 22)``: the hopping-in-place points;
+- ``junction_labels`` ``(m, 2)`` strings (parent, child); ``junction_names``
+  ``(m,)`` (the paper's letters A to G where they apply); ``junction_kinds``
+  ``(m,)`` (``"switch"``: a new family branches off; ``"end"``: a family
+  ends on a known junction); ``junction_z`` ``(m, 22)``;
+- ``stability_labels``, ``stability_kinds`` (``"+1"``, ``"-1"``,
+  ``"complex"``), ``stability_z`` ``(k, 22)`` and ``stability_mu`` ``(k,)``:
+  the located stability changes;
+- ``params``: the seven parameters in :class:`quadgait.Params` order;
+- ``version``: the package version and a hash of the code that built it
+  (:func:`quadgait.atlas.build_id`).
+
+Junction-path file: ``format`` (:data:`PATH_FORMAT`), ``parameter``,
+``value``, ``dx``, ``z``, ``residual``, ``reached`` and ``version``
+(:class:`quadgait.bodies.JunctionPath`).
+
+Files are written atomically (a temporary file, then a rename) and checked
+on load: a missing, truncated, corrupt or pickled file, a wrong shape, NaN
+or inf, an unknown key or format is a ``ValueError`` that names the file and
+the problem. The cache (:func:`cached_atlas`) rebuilds what does not load.
+"""
+
+from __future__ import annotations
+
+from dataclasses import fields, replace
+from pathlib import Path
+
+import numpy as np
+
+from ._files import atomic_savez, cache_dir, exclusive, load_npz
+from .atlas import Atlas, Junction, build_id
+from .bodies import JunctionPath
+from .builder import build_atlas
+from .gaits import FAMILIES
+from .params import Params, as_params, balanced_kr, is_balanced
+from .stability import CHANGE_KINDS, StabilityChange
+
+#: Format version written into every atlas file.
+ATLAS_FORMAT = 2
+#: Format version written into every junction-path file.
+PATH_FORMAT = 1
+_REQUIRED = ("hopping", "junction_labels", "junction_names", "junction_kinds", "junction_z", "params", "version")
+_STABILITY = ("stability_labels", "stability_kinds", "stability_z", "stability_mu")
+_PATH_KEYS = ("format", "parameter", "value", "dx", "z", "residual", "reached", "version")
+
+
+class _Checker:
+    """``need(condition, message)`` raising ``ValueError`` with the file's name."""
+
+    def __init__(self, path):
+        self.path = path
+
+    def __call__(self, cond, msg):
+        if not cond:
+            raise ValueError(f"{self.path}: {msg}")
+
+
+def _format(data, need, current: int, what: str) -> int:
+    """The file's format version (1 if it has none), refused if it is not one this code reads."""
+    if "format" not in data:
+        return 1
+    f = data["format"]
+    need(f.shape == () and f.dtype.kind in "iu", f"'format' must be an integer, got {f.dtype} {f.shape}")
+    need(1 <= int(f) <= current, f"{what} format {int(f)} is not one this quadgait reads (1 to {current})")
+    return int(f)
+
+
+def save_atlas(atlas: Atlas, path) -> Path:
+    """Write ``atlas`` to ``path`` (``.npz``) atomically: a temporary file, then a rename."""
+    path = Path(path)
+    if path.suffix != ".npz":
+        raise ValueError(f"atlas file name must end in .npz, got {path}")
+    data = {"format": np.array(ATLAS_FORMAT)}
+    for lab, pts in atlas.families.items():
+        data[lab] = np.asarray(pts, dtype=float)
+        data[f"segments_{lab}"] = atlas.segments[lab]
+        data[f"{lab}_multipliers"] = np.asarray(atlas.multipliers[lab], dtype=complex)
+    data["hopping"] = np.asarray(atlas.hopping, dtype=float)
+    data["junction_labels"] = atlas.junction_labels
+    data["junction_names"] = np.array([j.name for j in atlas.junctions], dtype=str)
+    data["junction_kinds"] = np.array([j.kind for j in atlas.junctions], dtype=str)
+    data["junction_z"] = atlas.junction_z
+    data["stability_labels"] = np.array([c.label for c in atlas.stability], dtype=str)
+    data["stability_kinds"] = np.array([c.kind for c in atlas.stability], dtype=str)
+    data["stability_z"] = np.array([c.z for c in atlas.stability], dtype=float).reshape(-1, 22)
+    data["stability_mu"] = np.array([c.mu for c in atlas.stability], dtype=complex)
+    data["params"] = np.array([getattr(atlas.params, f.name) for f in fields(Params)], dtype=float)
+    data["version"] = np.array(atlas.version)
+    return atomic_savez(path, data)
+
+
+def _families(data, need):
+    """The families, their segments and multipliers of an atlas file."""
+    fam, seg, mult = {}, {}, {}
+    for lab in FAMILIES:
+        if lab not in data:
+            continue
+        a = data[lab]
+        ok = a.dtype.kind == "f" and a.ndim == 2 and a.shape[1] == 22
+        need(ok, f"{lab} must be a float array (n, 22), got {a.dtype} {a.shape}")
+        need(np.isfinite(a).all(), f"{lab} contains NaN or inf")
+        s = data.get(f"segments_{lab}")
+        need(s is not None, f"missing key 'segments_{lab}'")
+        ok = s.ndim == 2 and s.shape[1] == 2 and (s.size == 0 or (s.min() >= 0 and s.max() <= len(a)))
+        need(ok, f"bad segments_{lab}")
+        mu = data.get(f"{lab}_multipliers")
+        need(mu is not None, f"missing key '{lab}_multipliers'")
+        ok = mu.dtype.kind == "c" and mu.shape == (len(a), 12) and np.isfinite(mu).all()
+        need(ok, f"{lab}_multipliers must be a finite complex array ({len(a)}, 12)")
+        fam[lab], seg[lab], mult[lab] = a, s.astype(np.int64), mu
+    need(fam, "no gait family in the file")
+    return fam, seg, mult
+
+
+def _junctions(data, need) -> list:
+    jl, jz, jn, jk = (data[k] for k in ("junction_labels", "junction_z", "junction_names", "junction_kinds"))
+    m = len(jz)
+    need(jl.shape == (m, 2) and jn.shape == (m,) and jk.shape == (m,), "junction arrays disagree in length")
+    need(jz.ndim == 2 and jz.shape[1] == 22 and np.isfinite(jz).all(), "junction_z must be a finite (m, 22) array")
+    rows = zip(jl, jk, jz, jn, strict=True)
+    return [Junction(str(a), str(b), str(k), z.copy(), str(n)) for (a, b), k, z, n in rows]
+
+
+def _stability(data, need) -> list:
+    if not any(k in data for k in _STABILITY):
+        return []
+    need(all(k in data for k in _STABILITY), f"needs all of {list(_STABILITY)} or none")
+    sl, sk, sz, smu = (data[k] for k in _STABILITY)
+    ns = len(sz)
+    need(sz.ndim == 2 and sz.shape[1] == 22 and np.isfinite(sz).all(), "stability_z must be a finite (m, 22) array")
+    need(sl.shape == (ns,) and sk.shape == (ns,) and smu.shape == (ns,), "stability arrays disagree in length")
+    need(smu.dtype.kind == "c" and np.isfinite(smu).all(), "stability_mu must be finite complex")
+    need(set(sk.tolist()) <= set(CHANGE_KINDS), f"unknown stability kinds {sorted(set(sk.tolist()))}")
+    return [StabilityChange(str(a), str(b), z.copy(), complex(m)) for a, b, z, m in zip(sl, sk, sz, smu, strict=True)]
+
+
+def _file_params(data, need, path) -> Params:
+    pv = data["params"]
+    need(pv.shape == (len(fields(Params)),) and np.isfinite(pv).all(), "params must hold the 7 model parameters")
+    try:
+        return Params(*[float(v) for v in pv])
+    except ValueError as exc:
+        raise ValueError(f"{path}: invalid parameters ({exc})") from None
+
+
+def load_atlas(path, params=None, version: str | None = None) -> Atlas:
+    """Read and validate an atlas file written by :func:`save_atlas` (module docstring).
+
+    Raises
+    ------
+    ValueError
+        For a missing, truncated or corrupt file, a wrong shape, NaN or inf,
+        an unknown key or format, or parameters/version other than those
+        asked for.
+    """
+    path = Path(path)
+    data = load_npz(path, "atlas file")
+    need = _Checker(path)
+    for k in _REQUIRED:
+        need(k in data, f"missing key {k!r}")
+    allowed = {"format", *_REQUIRED, *FAMILIES, *_STABILITY}
+    allowed |= {f"segments_{lab}" for lab in FAMILIES} | {f"{lab}_multipliers" for lab in FAMILIES}
+    unknown = sorted(set(data) - allowed)
+    need(not unknown, f"unknown keys {unknown}")
+    _format(data, need, ATLAS_FORMAT, "atlas")
+    fam, seg, mult = _families(data, need)
+    hz = data["hopping"]
+    need(hz.ndim == 2 and hz.shape[1] == 22 and np.isfinite(hz).all(), "hopping must be a finite (n, 22) array")
+    junctions = _junctions(data, need)
+    file_params = _file_params(data, need, path)
+    if params is not None and as_params(params) != file_params:
+        raise ValueError(f"{path}: built for {file_params}, not {as_params(params)}")
+    file_version = str(data["version"])
+    if version is not None and file_version != version:
+        raise ValueError(f"{path}: written by quadgait {file_version}, not {version}")
+    return Atlas(fam, seg, hz, junctions, file_params, file_version, multipliers=mult, stability=_stability(data, need))
+
+
+def params_tag(params=None) -> str:
+    """The parameters written into a cache file name (``k10_omega220_J2_...``)."""
+    p = as_params(params)
+    return "_".join(f"{f.name}{getattr(p, f.name):.12g}" for f in fields(Params))
+
+
+def cache_path(params=None) -> Path:
+    """Where :func:`cached_atlas` keeps the atlas for ``params``.
+
+    The folder is ``$QUADGAIT_CACHE`` if set, else ``~/.cache/quadgait``;
+    the file name encodes the parameters.
+    """
+    return cache_dir() / f"atlas_{params_tag(params)}.npz"
+
+
+def cached_atlas(params=None, path=None, rebuild: bool = False, progress: bool = False) -> Atlas:
+    """The atlas for ``params`` from the cache, built (and saved) when missing, stale or corrupt.
+
+    A cached file is used only if it loads, validates, and was built with
+    the same parameters by the same code (:func:`quadgait.atlas.build_id`:
+    the package version and a hash of the modules that build the atlas).
+    For a body that is not balanced, the balanced body's atlas it starts
+    from comes from the cache too. Processes that ask for the same atlas at
+    once build it once: the others wait for it (a lock file next to it).
+    """
+    p = as_params(params)
+    path = Path(path) if path is not None else cache_path(p)
+    with exclusive(path):
+        if not rebuild and path.exists():
+            try:
+                return load_atlas(path, params=p, version=build_id())
+            except ValueError:
+                pass  # stale or corrupt: rebuild below
+        reference = None if is_balanced(p) else cached_atlas(replace(p, kr=balanced_kr(p.lb)))
+        atlas = build_atlas(p, progress=progress, reference=reference)
+        save_atlas(atlas, path)
+    return atlas
+
+
+def save_junction_path(path, jp: JunctionPath) -> Path:
+    """Write a junction path atomically (format :data:`PATH_FORMAT`, and the :func:`~quadgait.atlas.build_id`)."""
+    data = {"format": np.array(PATH_FORMAT), "parameter": np.array(jp.parameter), "version": np.array(build_id())}
+    for k in ("value", "dx", "z", "residual", "reached"):
+        data[k] = np.asarray(getattr(jp, k), dtype=float)
+    return atomic_savez(path, data)
+
+
+def load_junction_path(path, version: str | None = None) -> JunctionPath:
+    """Read and validate a junction-path file (``ValueError`` for a corrupt, stale or unsolved one)."""
+    path = Path(path)
+    data = load_npz(path, "junction path")
+    need = _Checker(path)
+    need(set(data) == set(_PATH_KEYS), f"keys {sorted(data)} are not those of a junction path {sorted(_PATH_KEYS)}")
+    _format(data, need, PATH_FORMAT, "junction path")
+    need(version is None or str(data["version"]) == version, f"written by quadgait {data['version']}, not {version}")
+    n = len(data["value"])
+    need(data["z"].shape == (n, 22) and data["dx"].shape == (n,) and data["residual"].shape == (n,), "bad shapes")
+    need(data["reached"].shape == (2,), "reached must hold two numbers")
+    need(all(np.isfinite(data[k]).all() for k in ("value", "dx", "z", "residual", "reached")), "NaN or inf")
+    need(float(data["residual"].max(initial=0.0)) <= 1e-9, "holds a point with max|R| above 1e-9")
+    reached = tuple(float(v) for v in data["reached"])
+    return JunctionPath(str(data["parameter"]), data["value"], data["dx"], data["z"], data["residual"], reached)
+
+
+__all__ = [
+    "ATLAS_FORMAT",
+    "PATH_FORMAT",
+    "cache_path",
+    "cached_atlas",
+    "load_atlas",
+    "load_junction_path",
+    "params_tag",
+    "save_atlas",
+    "save_junction_path",
+]

@@ -1,0 +1,465 @@
+"""The gait atlas: every family from hopping in place, found automatically.
+
+:func:`build_atlas` does, with no input but the parameters:
+
+1. **Hopping in place** (closed form, :func:`quadgait.hopping_in_place` at
+   apex height 1.2) is continued to lower apex heights inside the fully
+   symmetric subspace until the first branch point; there forward pronking
+   branches off.
+2. **Pronking** (``PF``) is continued in the sense of increasing apex speed
+   up to ``max_speed``, recording its branch points.
+3. **Switching and recursion**, level by level: at every simple branch point
+   of a branch of the previous level the new branch is followed
+   (:func:`quadgait.branching.switch`). At the multiple point on pronking
+   only the symmetric (bounding) direction is taken, in both senses
+   (``BG`` and ``BE``); see :mod:`quadgait.branching`. A symmetry-breaking
+   switch is followed in one sense: the other is its image under the pair
+   exchange that the switch breaks (for a half-bound, the left/right
+   mirror), the same family.
+4. A new branch ends when it reaches a junction already known (for example
+   the half-bounds, which run from a bounding branch back to the multiple
+   point on pronking), comes back to a more symmetric family, leaves the
+   speed range or uses up its point budget (:func:`quadgait.branching.gait_stop`).
+   A switch at a junction that an earlier branch has reached, or whose
+   branch reproduces an earlier one, is not repeated.
+5. Every point is **classified** (:func:`quadgait.classify`) and the branches
+   are split into the nine labelled families.
+
+On a body that is not fore-aft balanced (``lb * kr != 1 - lb``,
+:func:`quadgait.params.is_balanced`) there is no hopping in place and no
+pronking: steps 1 and 2 are replaced by the symmetric branches carried over
+from the balanced body with the same ``lb`` (continuation in ``kr`` at
+fixed apex speed, :func:`quadgait.bodies.continue_parameter`), each
+continued from ``dx = 0`` to ``max_speed``; steps 3 to 5 are the same.
+
+6. Every point gets its **Floquet multipliers**; where one crosses the unit
+   circle between two points of a branch, the change is located on the
+   branch (:func:`quadgait.stability.mark_changes`) and added to the
+   branch's special points (kind ``"stability"``) and to
+   :attr:`Atlas.stability`.
+
+Every stored point was accepted by the corrector at ``max |R| <= 1e-10`` and
+is checked again (``<= 1e-9``) when the atlas is assembled. The file format
+is in :mod:`quadgait.atlasfile`.
+"""
+
+from __future__ import annotations
+
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ._checks import positive_float, positive_int
+from ._progress import BranchProgress
+from .atlas import Atlas, Junction, build_id, junction_name
+from .bodies import continue_parameter
+from .branching import Switch, gait_stop, switch, switch_direction
+from .engine import Branch, ContinuationOptions, SpecialPoint, continuation, join_branches, prepend_point
+from .errors import ContinuationError
+from .gaits import FAMILIES, classify
+from .layout import DX, Y
+from .params import as_params, balanced_kr, is_balanced
+from .problems import GaitProblem
+from .seeds import hopping_in_place
+from .stability import floquet, mark_changes
+from .stride import residual
+from .symmetry import images, is_near, near_polyline, symmetry_of_label
+
+#: Tolerance (in ``Z``) under which two junctions are the same point.
+SAME_POINT = 1e-4
+#: Branch points located less precisely than this (near the multiple point) are not switched.
+LOCATED = 1e-5
+#: Where along each symmetric family of the balanced body (fractions of its points) seeds are taken.
+SEED_FRACTIONS = (0.1, 0.3, 0.5, 0.7, 0.9)
+
+
+def default_options(max_speed: float = 10.0) -> ContinuationOptions:
+    """Continuation options used by the atlas (``p``, the apex speed, up to ``max_speed``)."""
+    return ContinuationOptions(step=0.05, step_max=0.25, max_points=500, p_max=max_speed)
+
+
+@dataclass
+class _Traced:
+    """A continued branch and the symmetry subspace it was continued in."""
+
+    branch: Branch
+    symmetry: str
+
+
+@dataclass
+class _Candidate:
+    """A branch point of a traced branch at which to switch."""
+
+    parent: _Traced
+    point: SpecialPoint
+
+    @property
+    def parent_label(self) -> str:
+        labels = self.parent.branch.labels
+        return labels[min(self.point.index, len(labels) - 1)]
+
+
+@dataclass
+class _Task:
+    """One branch to follow: a switch, its sense and the known junctions where the new branch ends."""
+
+    switch: Switch
+    sign: int
+    targets: list
+    candidate: _Candidate
+
+
+def _run_switch(args, progress=None):
+    """Follow one switch (picklable arguments, for the process pool); ``None`` if it finds no branch."""
+    sw, params, opts, sign, targets = args
+    try:
+        return switch(sw, params, opts, sign=sign, targets=targets, progress=progress)
+    except ContinuationError:
+        return None
+
+
+def _first_own_label(branch: Branch, symmetry: str) -> str:
+    for lab in branch.labels:
+        if symmetry_of_label(lab) == symmetry and lab != "PF":
+            return lab
+    return branch.labels[-1]
+
+
+def _closest(z, candidates):
+    best = min(candidates, key=lambda c: min(np.linalg.norm(w - c) for w in images(z)))
+    return np.asarray(best, dtype=float)
+
+
+class AtlasBuilder:
+    """The atlas of one body, built level by level (module docstring); :meth:`build` runs it.
+
+    Attributes
+    ----------
+    params : Params
+    options : ContinuationOptions
+    jobs : int
+        Processes for the branches of one level.
+    traced : list
+        Every branch followed so far, with its symmetry.
+    junctions : list of Junction
+    multiple : list of ndarray
+        Multiple points found (where test functions of different kinds vanish together).
+    reached : list of ndarray
+        Known junctions that a branch has ended on.
+    ends : list
+        ``(start junction, end junction or None)`` of every switched branch.
+    """
+
+    def __init__(self, params, options: ContinuationOptions, jobs: int = 1, progress: bool = False, reference=None):
+        self.params = as_params(params)
+        self.options = options
+        self.jobs = jobs
+        self.bar = BranchProgress(progress)
+        self.reference = reference
+        self.traced: list[_Traced] = []
+        self.junctions: list[Junction] = []
+        self.multiple: list[np.ndarray] = []
+        self.reached: list[np.ndarray] = []
+        self.ends: list = []
+        self.hopping = np.zeros((0, 22))
+        self.n_primaries = 0
+        self.level_candidates: list[_Candidate] = []
+
+    # -- the first branches
+    def from_hopping(self) -> list:
+        """Steps 1 and 2 on a balanced body: hopping in place down to its first branch point, then pronking."""
+        p = self.params
+        sym = GaitProblem(p, "both")
+        up = np.zeros(sym.B.shape[1])
+        up[Y] = 1.0
+        hop_opts = ContinuationOptions(step=0.02, step_max=0.05, max_points=200, stop_at_bp=True)
+        hop = continuation(sym, sym.reduce(hopping_in_place(1.2, p)), -up, hop_opts, stop=gait_stop("both"))
+        bps = hop.of_kind("bp")
+        if not bps:
+            raise ContinuationError("no branch point on hopping in place between apex height 1.2 and 1: no pronking")
+        bp0 = bps[0]
+        sw0 = switch_direction(sym, bp0.z, sym.embed(hop.tangents[bp0.index]), bp0.info["test"])
+        try:
+            pf = switch(sw0, p, self.options, sign=1 if sw0.direction[DX] > 0 else -1, progress=self.bar.tick("PF"))
+        except ContinuationError as exc:
+            raise ContinuationError(f"could not switch from hopping in place onto pronking ({exc})") from None
+        self.bar.done()
+        self.hopping = hop.points.copy()
+        return [prepend_point(pf, sym, bp0.u)]  # pronking starts where it leaves hopping in place, at dx = 0
+
+    def from_balanced_body(self) -> list:
+        """The symmetric branches of an unbalanced body, carried over from the balanced body with the same ``lb``.
+
+        Points of the balanced body's pronking and bounding families
+        (:data:`SEED_FRACTIONS`) are continued in ``kr`` at fixed apex speed
+        to the target body; each one that arrives and is not on a branch
+        found already is continued in apex speed both ways, from ``dx = 0``
+        to ``max_speed``.
+        """
+        p = self.params
+        ref = self.reference
+        if ref is None:
+            ref = AtlasBuilder(replace(p, kr=balanced_kr(p.lb)), self.options).build(stability=False)
+        found: list[Branch] = []
+        for lab in ("PF", "BG", "BE"):
+            pts = ref.families.get(lab)
+            if pts is None:
+                continue
+            for frac in SEED_FRACTIONS:
+                z0 = pts[int(round(frac * (len(pts) - 1)))]
+                try:
+                    z = continue_parameter(z0, ref.params, "kr", p.kr, "both").z
+                except ContinuationError:
+                    continue  # this gait does not reach the target body at its speed
+                if any(near_polyline(z, br.points) for br in found):
+                    continue
+                found.append(self.both_ways(z))
+        if not found:
+            raise ContinuationError(
+                f"no gait of the balanced body (kr = {balanced_kr(p.lb):.6g}) could be continued to kr = {p.kr:g}"
+            )
+        return found
+
+    def both_ways(self, z) -> Branch:
+        """The branch of symmetric gaits through ``z``, continued down and up in apex speed, as one branch."""
+        prob = GaitProblem(self.params, "both")
+        u = prob.reduce(z)
+        t = prob.forward_tangent(u)
+        halves = []
+        for sense in (-t, t):
+            halves.append(
+                continuation(prob, u, sense, self.options, stop=gait_stop("both"), progress=self.bar.tick(classify(z)))
+            )
+            self.bar.done()
+        return join_branches(*halves)
+
+    # -- one level
+    def candidates(self, level) -> list:
+        """The branch points of this level's branches at which to switch (the module docstring's rules)."""
+        primaries = self.traced[: self.n_primaries]
+        cands: list[_Candidate] = []
+        for tr in level:
+            bpl = tr.branch.of_kind("bp")
+            for s in bpl:
+                others = [o for o in bpl if o is not s and np.linalg.norm(o.z - s.z) < 1e-3]
+                is_multiple = any(o.info["test"] != s.info["test"] for o in others)
+                if is_multiple and not is_near(s.z, self.multiple, 1e-3):
+                    self.multiple.append(s.z)
+                if is_multiple and s.info["test"] != "sym":
+                    continue  # the multiple point: only the symmetric direction is taken
+                if not is_multiple and is_near(s.z, self.multiple, 1e-2):
+                    continue  # a poorly located echo of the multiple point
+                if s.info["du"] > LOCATED:
+                    continue  # not a cleanly located simple branch point
+                if s.info["test"] == "sym" and not any(tr is q for q in primaries):
+                    continue  # a symmetric crossing off pronking is a return to a parent family
+                if is_near(s.z, self.reached, 1e-3) or is_near(s.z, [j.z for j in self.junctions], SAME_POINT):
+                    continue  # reached already, or found twice
+                if is_near(s.z, [c.point.z for c in cands], SAME_POINT):
+                    continue
+                cands.append(_Candidate(tr, s))
+        return cands
+
+    def tasks(self, cands) -> list:
+        """The switches to follow from the candidates (symmetric ones in both senses)."""
+        stops = [j.z for j in self.junctions] + self.multiple + [c.point.z for c in cands]
+        tasks = []
+        for c in cands:
+            prob = GaitProblem(self.params, c.parent.symmetry)
+            s = c.point
+            sw = switch_direction(prob, s.z, prob.embed(c.parent.branch.tangents[s.index]), s.info["test"])
+            targets = [z for z in stops if not is_near(z, [s.z], 1e-3)]
+            for sign in (1, -1) if s.info["test"] == "sym" else (1,):
+                tasks.append(_Task(sw, sign, targets, c))
+        return tasks
+
+    def follow(self, tasks) -> list:
+        """The new branch of every task (``None`` where a switch finds none), in parallel when ``jobs > 1``."""
+        args = [(t.switch, self.params, self.options, t.sign, t.targets) for t in tasks]
+        if self.jobs > 1 and len(tasks) > 1:
+            with ProcessPoolExecutor(max_workers=self.jobs) as ex:
+                return list(ex.map(_run_switch, args))
+        results = []
+        for task, a in zip(tasks, args, strict=True):
+            results.append(_run_switch(a, progress=self.bar.tick(task.candidate.parent_label)))
+            self.bar.done()
+        return results
+
+    def record(self, task: _Task, nb: Branch | None):
+        """Keep a new branch and its junctions, unless it retraces one found already; returns it traced or ``None``."""
+        if nb is None or len(nb.points) < 2:
+            return None
+        s, sw = task.candidate.point, task.switch
+        reason = nb.end_reason
+        target = _closest(nb.points[-1], task.targets) if reason.startswith("reached junction") else None
+        # the same branch again, from its other end (or mirrored): keep the first
+        if target is not None and any(
+            e is not None and is_near(target, [st], 1e-3) and is_near(s.z, [e], 1e-3) for st, e in self.ends
+        ):
+            return None
+        if any(near_polyline(nb.points[min(2, len(nb.points) - 1)], t.branch.points) for t in self.traced):
+            return None  # it retraces a branch found already (reached through another of its junctions)
+        parent = task.candidate.parent_label
+        child = _first_own_label(nb, sw.symmetry)
+        self.junctions.append(Junction(parent, child, "switch", s.z.copy(), junction_name(parent, child)))
+        if target is not None:
+            self.reached.append(target)
+            last = nb.labels[-2] if len(nb.labels) > 1 else nb.labels[-1]
+            host = self._host_label(target)
+            # an end is named by the host's first letter only: "BG" ending on "H*" is not junction B
+            name = self._name_of(target) or junction_name(host[0], last)
+            self.junctions.append(Junction(host, last, "end", target.copy(), name))
+        self.ends.append((s.z, target))
+        traced = _Traced(nb, sw.symmetry)
+        self.traced.append(traced)
+        return traced
+
+    def _host_label(self, z) -> str:
+        """The family on which the junction ``z`` lies (pronking for the multiple point)."""
+        for j in self.junctions:
+            if j.kind == "switch" and is_near(z, [j.z], SAME_POINT):
+                return j.parent
+        for c in self.level_candidates:
+            if is_near(z, [c.point.z], SAME_POINT):
+                return c.parent_label
+        return "PF"
+
+    def _name_of(self, z) -> str:
+        for j in self.junctions:
+            if j.name and is_near(z, [j.z], SAME_POINT):
+                return j.name
+        return ""
+
+    # -- the whole atlas
+    def build(self, stability: bool = True) -> Atlas:
+        """Build the atlas: the first branches, then switching level by level, then (if ``stability``) multipliers."""
+        t_start = time.perf_counter()
+        if is_balanced(self.params):
+            primaries = self.from_hopping()
+        else:
+            self.options = replace(self.options, p_min=max(self.options.p_min, 0.0))  # forward gaits only
+            primaries = self.from_balanced_body()
+        self.traced = [_Traced(br, "both") for br in primaries]
+        self.n_primaries = len(primaries)
+        level = list(self.traced)
+        while level:
+            self.level_candidates = self.candidates(level)
+            if not self.level_candidates:
+                break
+            tasks = self.tasks(self.level_candidates)
+            results = self.follow(tasks)
+            level = [t for t in (self.record(task, nb) for task, nb in zip(tasks, results, strict=True)) if t]
+        self.bar.done()
+        atlas = self._assemble(stability)
+        atlas.seconds = time.perf_counter() - t_start
+        return atlas
+
+    def _assemble(self, stability: bool) -> Atlas:
+        p = self.params
+        branches = [t.branch for t in self.traced]
+        junctions = _distinct(self.junctions)
+        if not stability:  # a reference body, used only for its branches
+            families, segments, _ = _split_families(branches)
+            return Atlas(families, segments, self.hopping, junctions, p, build_id(), branches)
+        mults = [np.array([floquet(z, p) for z in br.points]) for br in branches]
+        families, segments, multipliers = _split_families(branches, mults)
+        atlas = Atlas(families, segments, self.hopping, junctions, p, build_id(), branches, multipliers=multipliers)
+        _check_points(atlas)
+        changes = [mark_changes(t.branch, p, t.symmetry, m) for t, m in zip(self.traced, mults, strict=True)]
+        atlas.stability = [replace(c, z=c.z.copy()) for found in changes for c in found]
+        return atlas
+
+
+def _distinct(junctions):
+    """The junctions without repeats (same families and kind, same point up to the pair exchanges)."""
+    out = []
+    for j in junctions:
+        if not any(
+            (o.parent, o.child, o.kind) == (j.parent, j.child, j.kind) and is_near(j.z, [o.z], SAME_POINT) for o in out
+        ):
+            out.append(j)
+    return out
+
+
+def _split_families(branches, per_point=None):
+    """Points (and, if given, one aligned array per branch) split into labelled families in branch order."""
+    families: dict = {}
+    segments: dict = {}
+    extra: dict = {}
+    for b, br in enumerate(branches):
+        labels = br.labels
+        start = 0
+        for i in range(1, len(labels) + 1):
+            if i == len(labels) or labels[i] != labels[start]:
+                lab = labels[start]
+                pts = br.points[start:i]
+                prev = families.get(lab, np.zeros((0, 22)))
+                segments.setdefault(lab, []).append((len(prev), len(prev) + len(pts)))
+                families[lab] = np.vstack([prev, pts])
+                if per_point is not None:
+                    extra.setdefault(lab, []).append(per_point[b][start:i])
+                start = i
+    segments = {k: np.array(v, dtype=np.int64).reshape(-1, 2) for k, v in segments.items()}
+    order = {lab: i for i, lab in enumerate(FAMILIES)}
+    families = dict(sorted(families.items(), key=lambda kv: order.get(kv[0], 99)))
+    per_family = {lab: np.concatenate(extra[lab]) for lab in families} if per_point is not None else None
+    return families, segments, per_family
+
+
+def _check_points(atlas: Atlas, limit: float = 1e-9):
+    """Measure every stored point's residual; refuse an atlas with a point above ``limit``."""
+    for lab, pts in atlas.families.items():
+        for k, z in enumerate(pts):
+            r = np.abs(residual(z, atlas.params)).max()
+            if not r <= limit:
+                raise RuntimeError(f"atlas point {lab}[{k}] has max|R| = {r:.2e} > {limit:g}; not stored")
+
+
+def build_atlas(
+    params=None,
+    max_speed: float | None = None,
+    options: ContinuationOptions | None = None,
+    jobs: int = 1,
+    progress: bool = False,
+    reference: Atlas | None = None,
+) -> Atlas:
+    """Build the atlas of gait families from hopping in place (module docstring).
+
+    Parameters
+    ----------
+    params : Params, optional
+    max_speed : float, optional
+        Upper bound of the apex speed (default 10). Give either this or
+        ``options``, not both.
+    options : ContinuationOptions, optional
+        Defaults to :func:`default_options` (``options.p_max`` is the largest apex speed).
+    jobs : int
+        Branches of one level are followed in parallel processes when > 1;
+        the result is identical to ``jobs = 1``.
+    progress : bool
+        Show a tqdm bar per branch.
+    reference : Atlas, optional
+        For a body that is not balanced: the atlas of the balanced body with
+        the same ``lb`` (:func:`quadgait.params.balanced_kr`), whose gaits
+        seed this one; built if not given (:func:`quadgait.cached_atlas`
+        passes the cached one).
+
+    Returns
+    -------
+    Atlas
+    """
+    p = as_params(params)
+    if options is not None and max_speed is not None:
+        raise ValueError("give max_speed or options, not both (the largest apex speed is options.p_max)")
+    if options is not None and not isinstance(options, ContinuationOptions):
+        raise ValueError(f"options must be a ContinuationOptions, got {type(options).__name__}")
+    opts = options or default_options(10.0 if max_speed is None else positive_float("max_speed", max_speed))
+    jobs = positive_int("jobs", jobs)
+    if reference is not None and reference.params != replace(p, kr=balanced_kr(p.lb)):
+        raise ValueError(f"reference must be the atlas of the balanced body with lb = {p.lb:g}, got {reference.params}")
+    return AtlasBuilder(p, opts, jobs, progress, reference).build()
+
+
+__all__ = ["LOCATED", "SAME_POINT", "SEED_FRACTIONS", "AtlasBuilder", "build_atlas", "default_options"]

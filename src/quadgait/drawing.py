@@ -1,0 +1,233 @@
+"""The quadruped drawn: one state, keyframes of a stride, the model diagram, and animations.
+
+Stance feet are black and the left legs transparent, as in the paper; a
+swinging foot is drawn where the model puts it, also below the ground (the
+book's chapter on reproducibility explains why). Every drawing function
+takes ``ax=None`` (the current Axes) and returns its artists;
+:mod:`quadgait.plotting` re-exports them.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib import animation
+
+from .kinematics import feet, joints
+from .params import IS_HIND, as_params
+
+
+def _ax(ax):
+    return plt.gca() if ax is None else ax
+
+
+def draw_quadruped(
+    state, params=None, lengths=None, contacts=None, ax=None, color="#333333", alpha=1.0, ground=True
+) -> list:
+    """Draw the quadruped in one state: torso, four legs, feet (stance feet black, left legs transparent).
+
+    Parameters
+    ----------
+    state : array (14,)
+        Layout :data:`quadgait.layout.STATE_NAMES`.
+    params : Params, optional
+    lengths : array (4,), optional
+        Leg lengths (rest length ``l0`` if omitted).
+    contacts : array of bool (4,), optional
+        Legs on the ground; their feet are drawn black.
+    ax : Axes, optional
+        Where to draw (default: the current Axes).
+
+    Returns
+    -------
+    list of matplotlib artists
+    """
+    ax = _ax(ax)
+    p = as_params(params)
+    lengths = np.full(4, p.l0) if lengths is None else np.asarray(lengths)
+    contacts = np.zeros(4, bool) if contacts is None else np.asarray(contacts, bool)
+    hip, shoulder = joints(state, p)
+    ft = feet(state, p, lengths)
+    arts = []
+    # right legs first (behind), then torso, then left legs (transparent, in front), as in the paper
+    order = [2, 3, 0, 1]
+    for i in order[:2]:
+        arts += _leg(ax, hip if IS_HIND[i] else shoulder, ft[i], contacts[i], color, alpha)
+    arts += ax.plot(
+        [hip[0], shoulder[0]], [hip[1], shoulder[1]], color=color, lw=5, alpha=alpha, solid_capstyle="round"
+    )
+    arts += ax.plot(state[0], state[1], "o", ms=5, mfc="white", mec=color, alpha=alpha)
+    for i in order[2:]:
+        arts += _leg(ax, hip if IS_HIND[i] else shoulder, ft[i], contacts[i], color, 0.35 * alpha)
+    if ground:
+        arts.append(ax.axhline(0.0, color="#8b6f47", lw=1.2, zorder=0))
+    return arts
+
+
+def _leg(ax, joint, foot, stance, color, alpha):
+    line = ax.plot([joint[0], foot[0]], [joint[1], foot[1]], color=color, lw=2, alpha=alpha)
+    dot = ax.plot(foot[0], foot[1], "o", ms=6, color="k" if stance else "white", mec=color, alpha=alpha)
+    return line + dot
+
+
+def draw_model_diagram(params=None, ax=None) -> list:
+    """An annotated drawing of the model with the symbols of the parameter table; returns its artists."""
+    ax = _ax(ax)
+    p = as_params(params)
+    s = np.zeros(14)
+    s[1], s[2] = 0.95, 0.12
+    s[3:7] = [0.35, -0.3, 0.2, -0.1]  # LH, LF, RH, RF
+    hip, shoulder = joints(s, p)
+    lengths = np.full(4, p.l0)
+    lengths[2] = hip[1] / math.cos(s[2] + s[5])  # the right hind foot is on the ground
+    arts = draw_quadruped(s, p, lengths, contacts=[False, False, True, False], ax=ax)
+    ft = feet(s, p, lengths)
+    kw = dict(fontsize=11, ha="center", textcoords="offset points")
+    com = (s[0], s[1])
+    arts.append(ax.annotate(r"$(x, y)$, $M$, $J$", com, xytext=(0, 16), **kw))
+    arts.append(ax.annotate(r"hip", hip, xytext=(-22, 4), **kw))
+    arts.append(ax.annotate(r"shoulder", shoulder, xytext=(36, -4), **kw))
+    arts.append(ax.annotate(r"$l_b L$", 0.5 * (hip + np.array(com)), xytext=(0, -18), **kw))
+    arts.append(ax.annotate(r"$(1-l_b) L$", 0.5 * (shoulder + np.array(com)), xytext=(0, -18), **kw))
+    arts.append(ax.annotate(r"pitch $\phi$", com, xytext=(70, 34), **kw))
+    arts.append(ax.annotate(r"torso length $L$", 0.5 * (hip + shoulder), xytext=(0, 44), **kw))
+    arts.append(ax.annotate(r"$l_{RH} < l_0$", 0.5 * (hip + ft[2]), xytext=(-30, 0), **kw))
+    arts.append(ax.annotate(r"$\alpha_{RF}$, $\omega^2$", 0.5 * (shoulder + ft[3]), xytext=(36, 8), **kw))
+    arts.append(ax.annotate(r"rest length $l_0$", 0.5 * (shoulder + ft[3]), xytext=(48, -12), **kw))
+    arts.append(ax.annotate("stance foot (black)", ft[2], xytext=(-40, -22), **kw))
+    arts.append(ax.annotate("swing foot", ft[3], xytext=(34, -22), **kw))
+    note = "\n".join(
+        [
+            r"hind legs: $k_{\rm hind} = 2k\,k_r/(1+k_r)$",
+            r"front legs: $k_{\rm front} = 2k/(1+k_r)$",
+            "left legs drawn transparent",
+        ]
+    )
+    arts.append(ax.text(1.03, 0.98, note, fontsize=10, va="top", transform=ax.transAxes))
+    # the torso's downward normal, from which the leg angle is measured
+    n = np.array([math.sin(s[2]), -math.cos(s[2])])
+    arts += ax.plot(*np.c_[shoulder, shoulder + 0.45 * n], color="0.5", ls=":", lw=1)
+    ax.set_aspect("equal")
+    ax.set_xlim(-1.3, 1.3)
+    ax.set_ylim(-0.25, 1.45)
+    ax.set_xlabel(r"$x$ [$l_0$]")
+    ax.set_ylabel(r"$y$ [$l_0$]")
+    return arts
+
+
+def keyframes(traj, params=None, ax=None, times=None, spacing=None, color="#333333") -> list:
+    """Draw the quadruped at several instants of a stride side by side (default: the apex and every event).
+
+    ``spacing`` puts the drawings that far apart along ``x`` (default: where
+    the torso is). Returns the artists.
+    """
+    ax = _ax(ax)
+    p = as_params(params)
+    if times is None:
+        times = np.unique(np.r_[0.0, np.sort(traj.event_times)])
+    arts = []
+    for k, t in enumerate(times):
+        i = int(np.searchsorted(traj.t, t, side="right") - 1)
+        st = traj.state[i].copy()
+        # at an event the sample appears twice: a foot on the ground on either side counts as stance
+        on = traj.contacts[i] | (traj.contacts[i - 1] if i > 0 and traj.t[i - 1] == traj.t[i] else False)
+        if spacing is not None:
+            st[0] = k * spacing
+        arts += draw_quadruped(st, p, traj.leg_lengths[i], on, ax=ax, color=color, ground=k == 0)
+    ax.set_aspect("equal")
+    ax.set_xlabel(r"$x$ [$l_0$]")
+    ax.set_ylabel(r"$y$ [$l_0$]")
+    return arts
+
+
+def animate_stride(traj, params=None, frames=60, interval=50, figsize=(6.4, 2.8)):
+    """An animation of one stride (use :func:`animation_html` in a notebook); the camera follows the torso.
+
+    Feet are drawn where the model puts them, also when a swinging foot
+    passes below the ground (see the book's chapter on reproducibility).
+    """
+    return animate_strides([traj], params=params, frames=frames, interval=interval, figsize=figsize)
+
+
+def animate_strides(trajs, params=None, titles=None, frames=60, interval=50, figsize=None):
+    """Several trajectories animated side by side on a common clock, each with its own camera.
+
+    The clock runs from 0 to the shortest trajectory's duration. With one
+    trajectory this is :func:`animate_stride` (its clock shown as ``t/T``).
+    ``params`` is one :class:`quadgait.Params` for all, or one per trajectory.
+    """
+    trajs = list(trajs)
+    n = len(trajs)
+    if n == 0:
+        raise ValueError("animate_strides needs at least one trajectory")
+    if titles is not None and len(titles) != n:
+        raise ValueError(f"titles must have one entry per trajectory ({n}), got {len(titles)}")
+    ps = list(params) if isinstance(params, (list, tuple)) else [params] * n
+    ps = [as_params(q) for q in ps]
+    fig, axs = plt.subplots(1, n, figsize=figsize or (6.4 if n == 1 else 4.2 * n, 2.8), squeeze=False)
+    axs = axs[0]
+    duration = min(tr.T for tr in trajs)
+    times = np.linspace(0.0, duration, frames, endpoint=False)
+
+    def draw(k):
+        arts = []
+        for m, (ax, tr, p) in enumerate(zip(axs, trajs, ps, strict=True)):
+            ax.clear()
+            i = int(np.searchsorted(tr.t, times[k], side="right") - 1)
+            st = tr.state[i]
+            draw_quadruped(st, p, tr.leg_lengths[i], tr.contacts[i], ax=ax)
+            ax.set_xlim(st[0] - 1.6, st[0] + 1.6)
+            ax.set_ylim(-0.3, 1.5)
+            ax.set_aspect("equal")
+            ax.set_xlabel(r"$x$ [$l_0$]")
+            if m == 0:
+                ax.set_ylabel(r"$y$ [$l_0$]")
+            clock = f"t/T = {times[k] / tr.T:.2f}" if n == 1 else f"t = {times[k]:.2f}"
+            ax.text(0.02, 0.92, clock, transform=ax.transAxes)
+            if titles is not None:
+                ax.set_title(titles[m], fontsize=10)
+            arts += ax.get_children()
+        return arts
+
+    # fixed margins (the axes are redrawn every frame): room for the axis labels and titles
+    fig.subplots_adjust(left=0.1 if n == 1 else 0.07, right=0.98, bottom=0.2, top=0.86 if titles else 0.95, wspace=0.2)
+    anim = animation.FuncAnimation(fig, draw, frames=frames, interval=interval, blit=False)
+    plt.close(fig)
+    return anim
+
+
+_ICONS = {
+    "fast-backward": "&#x23EE;",
+    "step-backward": "&#x23F4;&#x23F4;",
+    "pause": "&#x23F8;",
+    "play": "&#x25B6;",
+    "step-forward": "&#x23F5;&#x23F5;",
+    "fast-forward": "&#x23ED;",
+    "minus": "&#x2212;",
+    "plus": "+",
+}
+
+
+def animation_html(anim) -> str:
+    """``anim.to_jshtml()`` made self-contained: no icon font from a CDN, Unicode symbols on the buttons.
+
+    matplotlib's player links Font Awesome from the internet for its button
+    icons; the book must work offline, so the link is dropped and each icon
+    replaced by a symbol.
+    """
+    html = anim.to_jshtml()
+    html = re.sub(r"<link[^>]*font-awesome[^>]*>", "", html)
+
+    def icon(m):
+        names = m.group(1).split()
+        if "fa-flip-horizontal" in names:  # "play backwards"
+            return "&#x25C0;"
+        return _ICONS.get(names[0].removeprefix("fa-"), names[0])
+
+    return re.sub(r'<i class="fa ([a-z -]+)">\s*</i>', icon, html)
+
+
+__all__ = ["animate_stride", "animate_strides", "animation_html", "draw_model_diagram", "draw_quadruped", "keyframes"]

@@ -1,0 +1,492 @@
+"""Pseudo-arclength continuation with step control, fold and branch-point detection.
+
+The engine knows nothing of the quadruped: it continues the zero set of any
+:class:`Problem` (``m`` equations in ``n`` unknowns whose solutions form a
+curve) along which a scalar **parameter** ``p`` (:meth:`Problem.parameter`)
+is watched and bounded. It is tested on small problems with known answers.
+The gait problem (:class:`quadgait.problems.GaitProblem`, whose ``p`` is the
+apex speed) and the problems in a body parameter are in
+:mod:`quadgait.problems`.
+
+One step (the paper's Fig. 2, with its fixed secant step made adaptive):
+
+1. **predict** along the unit tangent, ``u_pred = u + ds * t``;
+2. **correct** with :func:`quadgait.solve.correct` in the hyperplane through
+   ``u_pred`` orthogonal to ``t`` (pseudo-arclength);
+3. the new **tangent** is the null vector of the new Jacobian, oriented so
+   that it does not turn back: ``t_new . (u_new - u) > 0``, the paper's
+   eq. (8c);
+4. **step control**: on failure halve ``ds`` and retry (down to
+   ``step_min``); after a quick convergence (at most ``fast_iterations``
+   Newton steps) grow it by ``grow`` (up to ``step_max``).
+
+Folds (``p`` turns back) need no special handling: the arclength
+parametrisation passes them, and they are recorded as special points of kind
+:attr:`Kind.FOLD`. Branch points show themselves as sign changes of the
+problem's test functions between two consecutive points; they are located by
+a safeguarded secant search along the branch to ``|du| <= bp_tol``
+(:func:`quadgait.solve.secant_search`) and recorded with kind
+:attr:`Kind.BP`. A branch ends (kind :attr:`Kind.END`) when ``p`` leaves
+``[p_min, p_max]``, at the point budget, when the step falls below
+``step_min``, or when the run's stop rule says so.
+
+A problem is its equations and nothing else. What one run must remember
+(the branch so far, where to stop) lives in the run: the stop rule passed to
+:func:`continuation` sees the points and labels accepted so far.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ContinuationError
+from .solve import ACCEPT_MAX, correct, null_vector, secant_search
+
+
+@dataclass(frozen=True)
+class ContinuationOptions:
+    """Options of :func:`continuation`, all with defaults.
+
+    Parameters
+    ----------
+    step : float
+        First arclength step (default 0.05).
+    step_min, step_max : float
+        Bounds of the adaptive step (defaults 1e-5 and 0.25).
+    grow, shrink : float
+        Step factor after a quick convergence (> 1, default 1.5) and after a
+        failure (in (0, 1), default 0.5).
+    fast_iterations : int
+        A correction in at most this many Newton steps counts as quick (default 3).
+    max_iterations : int
+        Newton steps per correction (default 8).
+    tol : float
+        Convergence threshold on ``max |R|`` (default 1e-10; at most 1e-9).
+    max_points : int
+        Point budget of one branch (default 400).
+    p_min, p_max : float
+        The branch ends when the problem's parameter ``p`` leaves this
+        interval (defaults -0.5 and 10.5; for the gait problem ``p`` is the
+        apex speed ``dx``).
+    detect_bp : bool
+        Watch the test functions for sign changes (default True).
+    stop_at_bp : bool
+        End the branch at the first branch point (default False: record it
+        and go on).
+    bp_tol : float
+        Branch points are located to ``|du| <= bp_tol`` (default 1e-6).
+    skip_start : int
+        Sign changes within the first ``skip_start`` steps are ignored
+        (default 1): a branch that starts at a branch point starts where its
+        test functions vanish.
+    """
+
+    step: float = 0.05
+    step_min: float = 1e-5
+    step_max: float = 0.25
+    grow: float = 1.5
+    shrink: float = 0.5
+    fast_iterations: int = 3
+    max_iterations: int = 8
+    tol: float = 1e-10
+    max_points: int = 400
+    p_min: float = -0.5
+    p_max: float = 10.5
+    detect_bp: bool = True
+    stop_at_bp: bool = False
+    bp_tol: float = 1e-6
+    skip_start: int = 1
+
+    def __post_init__(self):
+        def need(cond, msg):
+            if not cond:
+                raise ValueError(f"ContinuationOptions: {msg}")
+
+        for name in ("step", "step_min", "step_max", "grow", "shrink", "tol", "bp_tol", "p_min", "p_max"):
+            v = getattr(self, name)
+            ok = isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)
+            need(ok, f"{name} must be a finite number, got {v!r}")
+        need(0 < self.step_min <= self.step <= self.step_max, "need 0 < step_min <= step <= step_max")
+        need(self.grow > 1, f"grow must be > 1, got {self.grow}")
+        need(0 < self.shrink < 1, f"shrink must be in (0, 1), got {self.shrink}")
+        need(0 < self.tol <= ACCEPT_MAX, f"tol must be in (0, {ACCEPT_MAX}] (never accept more), got {self.tol}")
+        need(self.bp_tol > 0, "bp_tol must be > 0")
+        for name in ("fast_iterations", "max_iterations", "max_points", "skip_start"):
+            v = getattr(self, name)
+            need(isinstance(v, int) and not isinstance(v, bool) and v >= 0, f"{name} must be an integer >= 0")
+        need(self.max_iterations >= 1, "max_iterations must be >= 1")
+        need(self.max_points >= 2, "max_points must be >= 2")
+        need(self.p_min < self.p_max, "need p_min < p_max")
+
+
+class Problem:
+    """What :func:`continuation` needs from a problem; subclass and override.
+
+    ``evaluate(u) -> (F, J)`` is required; the rest have neutral defaults. A
+    problem holds its equations only: nothing about the branch being
+    followed (that is the run's, see :func:`continuation`).
+    """
+
+    #: Names of the test functions (one per entry of :meth:`test_functions`).
+    test_names: tuple = ()
+
+    def evaluate(self, u):
+        """Residual (m,) and Jacobian (m, n) at ``u``."""
+        raise NotImplementedError
+
+    def tangent(self, u, J):
+        """Unit tangent of the solution curve at ``u`` (any orientation)."""
+        return null_vector(J)
+
+    def test_functions(self, u, J, t):
+        """Values whose sign changes mark branch points (shape ``(len(test_names),)``)."""
+        return np.zeros(0)
+
+    def parameter(self, u) -> float:
+        """The parameter ``p``, bounded by ``p_min``/``p_max`` and watched for folds (default: the first coordinate)."""
+        return float(u[0])
+
+    def parameter_gradient(self, u):
+        """Gradient of :meth:`parameter` (unit vector along the first coordinate by default)."""
+        g = np.zeros(len(u))
+        g[0] = 1.0
+        return g
+
+    def project(self, u):
+        """Applied to every Newton iterate (identity by default)."""
+        return u
+
+    def embed(self, u):
+        """The point as stored in :attr:`Branch.points` (identity by default)."""
+        return np.asarray(u, dtype=float)
+
+    def label(self, u) -> str:
+        """A label per point (empty by default)."""
+        return ""
+
+
+class Kind(enum.StrEnum):
+    """Kinds of special points (they compare equal to their strings: ``Kind.BP == "bp"``)."""
+
+    #: A branch point: a test function changes sign (``info``: ``"test"``, ``"du"``).
+    BP = "bp"
+    #: A fold: the parameter turns back.
+    FOLD = "fold"
+    #: The end of the branch (``info``: ``"reason"``).
+    END = "end"
+    #: A Floquet multiplier crossing the unit circle (added by :mod:`quadgait.stability`).
+    STABILITY = "stability"
+
+
+@dataclass
+class SpecialPoint:
+    """A special point of a branch.
+
+    Attributes
+    ----------
+    kind : Kind
+        :attr:`Kind.STABILITY` points are added by
+        :func:`quadgait.stability.mark_changes` (a Floquet multiplier crossing
+        the unit circle; ``info["change"]`` is ``"+1"``, ``"-1"`` or ``"complex"``).
+    index : int
+        Index of the branch point just before it (bp, fold, stability) or of
+        the last point (end).
+    u : ndarray
+        The point in the problem's coordinates (located to ``bp_tol`` for a branch point).
+    z : ndarray
+        The same point as stored (:meth:`Problem.embed`).
+    info : dict
+        ``"test"`` (name of the test function) and ``"du"`` (bracket width)
+        for a branch point; ``"reason"`` for an end.
+    """
+
+    kind: Kind
+    index: int
+    u: np.ndarray
+    z: np.ndarray
+    info: dict = field(default_factory=dict)
+
+    def shifted(self, index: int) -> SpecialPoint:
+        """The same special point at another index (when branches are joined)."""
+        return SpecialPoint(self.kind, index, self.u, self.z, self.info)
+
+
+@dataclass
+class Branch:
+    """A continued branch: points in order, with labels and special points.
+
+    Attributes
+    ----------
+    points : ndarray, shape (n, dim)
+        Points as stored (:meth:`Problem.embed`; ``Z`` vectors for gaits).
+    coords : ndarray, shape (n, k)
+        The same points in the problem's coordinates.
+    tangents : ndarray, shape (n, k)
+        Unit tangents, oriented along the branch.
+    labels : list of str
+        Label per point (:meth:`Problem.label`).
+    residuals : ndarray, shape (n,)
+        ``max |F|`` measured at each stored point.
+    tests : ndarray, shape (n, len(test_names))
+        Test-function values.
+    special_points : list of SpecialPoint
+    """
+
+    points: np.ndarray
+    coords: np.ndarray
+    tangents: np.ndarray
+    labels: list
+    residuals: np.ndarray
+    tests: np.ndarray
+    special_points: list
+
+    def of_kind(self, kind: str) -> list:
+        """Special points of one kind."""
+        return [s for s in self.special_points if s.kind == kind]
+
+    @property
+    def end_reason(self) -> str:
+        """Why the branch ended (the ``"reason"`` of its end point)."""
+        return self.of_kind(Kind.END)[-1].info.get("reason") or ""
+
+
+def orient(t, reference):
+    """``t`` or ``-t``, whichever has a non-negative dot product with ``reference``."""
+    return t if t @ reference >= 0 else -t
+
+
+def locate_branch_point(problem, u_a, t_a, s_b, which, tau_a, tau_b, opts: ContinuationOptions):
+    """Locate a sign change of test function ``which`` between ``u_a`` and the point at step ``s_b``.
+
+    Points between are found by correcting ``u_a + s t_a`` in the hyperplane
+    orthogonal to ``t_a``; ``s`` is narrowed by the safeguarded secant search
+    (:func:`quadgait.solve.secant_search`) until the two corrected points
+    that bracket the change are at most ``opts.bp_tol`` apart.
+
+    Returns
+    -------
+    (u, width) : the located point and the final bracket width in ``u``.
+    """
+
+    def at(s):
+        c = correct(problem.evaluate, u_a + s * t_a, t_a, opts.tol, opts.max_iterations, problem.project)
+        if not c.converged:
+            return None
+        t = orient(problem.tangent(c.u, c.J), t_a)
+        return problem.test_functions(c.u, c.J, t)[which], c.u
+
+    def done(b, _value):
+        return b.hi_point is not None and np.linalg.norm(b.hi_point - b.lo_point) <= opts.bp_tol
+
+    b = secant_search(at, 0.0, s_b, tau_a, tau_b, done, guard=0.05, lo_point=u_a, retry_midpoint=True)
+    if b.converged:
+        return 0.5 * (b.lo_point + b.hi_point), float(np.linalg.norm(b.hi_point - b.lo_point))
+    width = float(np.linalg.norm(b.hi_point - b.lo_point)) if b.hi_point is not None else float("inf")
+    return (b.last if b.last is not None else u_a), width
+
+
+def _land_on_bound(problem, u, u_out, opts):
+    """Correct a last point exactly onto the bound of ``p`` crossed between ``u`` and ``u_out``.
+
+    ``p`` is assumed linear (a coordinate, as for the gait problem), so the
+    hyperplane ``p = bound`` is the correction plane. Returns
+    ``(Correction, tangent)`` or ``None`` if it does not converge.
+    """
+    s0, s1 = problem.parameter(u), problem.parameter(u_out)
+    bound = opts.p_max if s1 > opts.p_max else opts.p_min
+    if s1 == s0:
+        return None
+    u_pred = u + (bound - s0) / (s1 - s0) * (u_out - u)
+    grad = problem.parameter_gradient(u_pred)
+    c = correct(problem.evaluate, u_pred, grad, opts.tol, opts.max_iterations, problem.project)
+    if not c.converged:
+        return None
+    return c, orient(problem.tangent(c.u, c.J), c.u - u)
+
+
+class _Run:
+    """What one continuation run remembers: the points so far, their data, the special points."""
+
+    def __init__(self, problem, opts, c, t):
+        self.problem, self.opts = problem, opts
+        self.coords, self.points, self.tangents, self.labels, self.res, self.tests = [], [], [], [], [], []
+        self.special = []
+        self.last_dp = None
+        self.accept(c, t, problem.test_functions(c.u, c.J, t))
+
+    @property
+    def u(self):
+        return self.coords[-1]
+
+    def accept(self, c, t, tau):
+        self.coords.append(c.u)
+        self.points.append(self.problem.embed(c.u))
+        self.tangents.append(t)
+        self.labels.append(self.problem.label(c.u))
+        self.res.append(c.residual)
+        self.tests.append(tau)
+
+    def add(self, kind, index, u, info=None):
+        self.special.append(SpecialPoint(kind, index, u, self.problem.embed(u), info or {}))
+
+    def watch(self, c, t_new, tau_new, ds, steps):
+        """Branch points and folds between the last point and the corrected ``c`` (not yet accepted)."""
+        prob, opts, u, i_prev = self.problem, self.opts, self.u, len(self.coords) - 1
+        if opts.detect_bp and steps > opts.skip_start:
+            for k in np.flatnonzero(np.sign(tau_new) != np.sign(self.tests[-1])):
+                u_bp, width = locate_branch_point(
+                    prob, u, self.tangents[-1], ds, int(k), self.tests[-1][k], tau_new[k], opts
+                )
+                self.add(Kind.BP, i_prev, u_bp, {"test": prob.test_names[k], "du": width})
+        # folds: p turns back (steps that leave p unchanged, to rounding, do not count)
+        dp = prob.parameter(c.u) - prob.parameter(u)
+        if abs(dp) > 1e-8 * ds:
+            if self.last_dp is not None and np.sign(dp) != np.sign(self.last_dp):
+                self.add(Kind.FOLD, i_prev, u.copy())
+            self.last_dp = dp
+
+    def finish(self, reason) -> Branch:
+        self.add(Kind.END, len(self.coords) - 1, self.u.copy(), {"reason": reason})
+        n = len(self.coords)
+        return Branch(
+            points=np.array(self.points),
+            coords=np.array(self.coords),
+            tangents=np.array(self.tangents),
+            labels=self.labels,
+            residuals=np.array(self.res),
+            tests=np.array(self.tests).reshape(n, -1),
+            special_points=self.special,
+        )
+
+
+def continuation(
+    problem: Problem, u0, direction, options: ContinuationOptions | None = None, stop=None, progress=None
+) -> Branch:
+    """Continue the solution curve of ``problem`` from ``u0``.
+
+    Parameters
+    ----------
+    problem : Problem
+    u0 : array_like
+        A point on (or near: it is corrected first) the curve.
+    direction : array_like
+        The branch is followed in the sense of the tangent that has a
+        positive dot product with ``direction``.
+    options : ContinuationOptions, optional
+    stop : callable, optional
+        The run's stop rule, ``stop(points, labels) -> str or None``, called
+        after each accepted point (not the first) with the stored points
+        (:meth:`Problem.embed`) and labels so far; a string ends the branch
+        there, with that reason.
+    progress : callable, optional
+        Called as ``progress(branch_length, p)`` after each accepted point.
+
+    Returns
+    -------
+    Branch
+
+    Raises
+    ------
+    ContinuationError
+        If ``u0`` cannot be corrected onto the curve.
+    """
+    opts = options or ContinuationOptions()
+    c = correct(problem.evaluate, np.asarray(u0, float), None, opts.tol, opts.max_iterations, problem.project)
+    if not c.converged:
+        raise ContinuationError(
+            f"continuation: the starting point does not converge ({c.reason}, max|R| = {c.residual:.2e} "
+            f"after {c.iterations} iterations)"
+        )
+    run = _Run(problem, opts, c, orient(problem.tangent(c.u, c.J), np.asarray(direction, float)))
+    ds, steps = opts.step, 0
+    while True:
+        if len(run.coords) >= opts.max_points:
+            return run.finish("max_points")
+        u, t = run.u, run.tangents[-1]
+        c = correct(problem.evaluate, u + ds * t, t, opts.tol, opts.max_iterations, problem.project)
+        if not c.converged or (c.u - u) @ t <= 0:
+            ds *= opts.shrink
+            if ds < opts.step_min:
+                return run.finish(f"step below step_min ({c.reason})")
+            continue
+        t_new = orient(problem.tangent(c.u, c.J), c.u - u)
+        tau_new = problem.test_functions(c.u, c.J, t_new)
+        steps += 1
+        run.watch(c, t_new, tau_new, ds, steps)
+        if not opts.p_min <= problem.parameter(c.u) <= opts.p_max:
+            last = _land_on_bound(problem, u, c.u, opts)
+            if last is not None:
+                run.accept(last[0], last[1], problem.test_functions(last[0].u, last[0].J, last[1]))
+            return run.finish("parameter bound")
+        run.accept(c, t_new, tau_new)
+        if progress is not None:
+            progress(len(run.coords), problem.parameter(c.u))
+        if opts.stop_at_bp and run.special and any(s.kind == Kind.BP for s in run.special):
+            return run.finish("branch point")
+        reason = stop(run.points, run.labels) if stop is not None else None
+        if reason:
+            return run.finish(reason)
+        if c.iterations <= opts.fast_iterations:
+            ds = min(ds * opts.grow, opts.step_max)
+
+
+def join_branches(first: Branch, second: Branch | None = None) -> Branch:
+    """One branch from ``first`` reversed followed by ``second``; both start at the same point.
+
+    Used for a curve continued both ways from one point. Tangents of the
+    reversed part are flipped so that all point along the joined branch;
+    special points keep their places (the end of ``first`` becomes the
+    start, with its reason); with ``second = None`` the result is ``first``
+    reversed.
+    """
+    n = len(first.points)
+    start = first.of_kind(Kind.END)[0]
+    rev = [s.shifted(n - 2 - s.index) for s in first.special_points if s.kind != Kind.END]
+    head = [SpecialPoint(Kind.END, 0, first.coords[-1].copy(), first.points[-1].copy(), start.info), *rev[::-1]]
+    parts = [(first, slice(None, None, -1), -1.0)]
+    if second is not None:
+        parts.append((second, slice(1, None), 1.0))
+        tail = [s.shifted(s.index + n - 1) for s in second.special_points]
+    else:
+        tail = []
+    return Branch(
+        points=np.vstack([b.points[k] for b, k, _ in parts]),
+        coords=np.vstack([b.coords[k] for b, k, _ in parts]),
+        tangents=np.vstack([sign * b.tangents[k] for b, k, sign in parts]),
+        labels=[lab for b, k, _ in parts for lab in b.labels[k]],
+        residuals=np.concatenate([b.residuals[k] for b, k, _ in parts]),
+        tests=np.vstack([b.tests[k] for b, k, _ in parts]),
+        special_points=head + tail,
+    )
+
+
+def prepend_point(branch: Branch, problem: Problem, u) -> Branch:
+    """``branch`` with the point ``u`` (on the same curve, just before its start) put first."""
+    F, J = problem.evaluate(u)
+    t = orient(problem.tangent(u, J), branch.tangents[0])
+    return Branch(
+        points=np.vstack([problem.embed(u), branch.points]),
+        coords=np.vstack([u, branch.coords]),
+        tangents=np.vstack([t, branch.tangents]),
+        labels=[problem.label(u), *branch.labels],
+        residuals=np.append(np.abs(F).max(), branch.residuals),
+        tests=np.vstack([problem.test_functions(u, J, t), branch.tests]),
+        special_points=[s.shifted(s.index + 1) for s in branch.special_points],
+    )
+
+
+__all__ = [
+    "Branch",
+    "ContinuationOptions",
+    "Kind",
+    "Problem",
+    "SpecialPoint",
+    "continuation",
+    "join_branches",
+    "locate_branch_point",
+    "orient",
+    "prepend_point",
+]

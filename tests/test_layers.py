@@ -1,0 +1,147 @@
+"""The package is built in layers (its docstring lists them): every import points down, none in a cycle.
+
+Also checked here, as habits of the code base: modules of at most 500 lines
+(but the generated one), functions of at most 80 lines (but the compiled
+kernels), and a comment on every import inside a function saying that it is
+there to save start-up time.
+"""
+
+import ast
+import re
+from pathlib import Path
+
+import pytest
+
+import quadgait
+
+SRC = Path(quadgait.__file__).parent
+MODULES = sorted(p.stem for p in SRC.glob("*.py"))
+MAX_MODULE_LINES = 500
+MAX_FUNCTION_LINES = 80
+
+
+def _layers() -> dict:
+    """``module -> layer number`` from the package docstring's numbered list."""
+    block = quadgait.__doc__.split("How the package is built")[1]
+    out = {}
+    for number, names in re.findall(r"^(\d+)\. (.+)$", block, flags=re.M):
+        for name in re.findall(r"``(\w+)``", names):
+            out[name] = int(number)
+    return out
+
+
+LAYERS = _layers()
+
+
+def _tree(name):
+    return ast.parse((SRC / f"{name}.py").read_text(), filename=f"{name}.py")
+
+
+def _imports(name):
+    """``(imported module, line, inside a function)`` for every import of a package module in ``name``."""
+    tree = _tree(name)
+    in_function = set()
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            for sub in ast.walk(node):
+                if isinstance(sub, (ast.Import, ast.ImportFrom)):
+                    in_function.add(id(sub))
+    out = []
+    for node in ast.walk(tree):
+        targets = []
+        if isinstance(node, ast.ImportFrom):
+            if node.level == 1:  # from . import x / from .x import y
+                targets = [node.module.split(".")[0]] if node.module else [a.name for a in node.names]
+            elif node.module and node.module.split(".")[0] == "quadgait":
+                parts = node.module.split(".")
+                targets = [parts[1]] if len(parts) > 1 else [a.name for a in node.names]
+        elif isinstance(node, ast.Import):
+            targets = [a.name.split(".")[1] for a in node.names if a.name.startswith("quadgait.")]
+        for t in targets:
+            if t in MODULES:
+                out.append((t, node.lineno, id(node) in in_function))
+    return out
+
+
+def test_every_module_has_a_layer():
+    assert set(LAYERS) == set(MODULES) - {"__init__"}, "list every module once in the package docstring's layers"
+
+
+@pytest.mark.parametrize("name", [m for m in MODULES if m != "__init__"])
+def test_imports_point_down(name):
+    for target, line, _ in _imports(name):
+        assert LAYERS[target] < LAYERS[name], (
+            f"{name}.py:{line} imports {target} (layer {LAYERS[target]}), not below {name} (layer {LAYERS[name]})"
+        )
+
+
+def test_the_import_graph_has_no_cycle():
+    graph = {m: {t for t, _, _ in _imports(m)} for m in MODULES if m != "__init__"}
+    state = {}
+
+    def visit(m, path):
+        state[m] = "open"
+        for t in graph[m]:
+            assert state.get(t) != "open", "import cycle: " + " -> ".join([*path, m, t])
+            if t not in state:
+                visit(t, [*path, m])
+        state[m] = "done"
+
+    for m in graph:
+        if m not in state:
+            visit(m, [])
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_imports_inside_functions_say_why(name):
+    lines = (SRC / f"{name}.py").read_text().splitlines()
+    tree = _tree(name)
+    for node in ast.walk(tree):
+        if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            continue
+        for sub in ast.walk(node):
+            if isinstance(sub, (ast.Import, ast.ImportFrom)):
+                here = lines[sub.lineno - 1] + " " + lines[sub.lineno - 2]
+                assert "start-up" in here, f"{name}.py:{sub.lineno}: a function-level import needs a comment on why"
+
+
+@pytest.mark.parametrize("name", [m for m in MODULES if m != "_generated"])
+def test_modules_are_short(name):
+    n = len((SRC / f"{name}.py").read_text().splitlines())
+    assert n <= MAX_MODULE_LINES, f"{name}.py has {n} lines (at most {MAX_MODULE_LINES})"
+
+
+def _is_kernel(node) -> bool:
+    return any("njit" in ast.unparse(d) or "_jit" in ast.unparse(d) for d in node.decorator_list)
+
+
+@pytest.mark.parametrize("name", [m for m in MODULES if m != "_generated"])
+def test_functions_are_short(name):
+    for node in ast.walk(_tree(name)):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and not _is_kernel(node):
+            n = node.end_lineno - node.lineno + 1
+            assert n <= MAX_FUNCTION_LINES, f"{name}.py:{node.lineno} {node.name} has {n} lines"
+
+
+def test_modules_are_not_shadowed_by_functions():
+    # `import quadgait.engine as e` must give the module; the package top re-exports functions under other names
+    for name in MODULES:
+        if name.startswith("__"):
+            continue
+        value = getattr(quadgait, name, None)
+        assert value is None or isinstance(value, type(quadgait)), f"quadgait.{name} is not the module {name}"
+
+
+def test_only_the_derivation_imports_sympy_and_only_the_figures_matplotlib():
+    for name in MODULES:
+        text = (SRC / f"{name}.py").read_text()
+        if name not in ("derive", "codegen"):
+            assert not re.search(r"^\s*(import|from) sympy", text, re.M), name
+        if name not in ("drawing", "plotting"):
+            assert not re.search(r"^\s*(import|from) matplotlib", text, re.M), name
+
+
+def test_the_layers_can_fail():
+    # a made-up import upwards is caught by the same rule
+    assert LAYERS["params"] < LAYERS["stride"]
+    assert not LAYERS["atlas"] < LAYERS["stability"]
