@@ -21,13 +21,14 @@ $(STAMP): requirements.txt pyproject.toml
 book: $(STAMP)
 	$(VENV)/bin/jupyter-book build . -W -n --keep-going
 
-# Every test: unit tests, doctests of the package, and every notebook under nbmake.
+# Every test: unit tests, doctests of the package, and every notebook under nbmake, on $(JOBS) processes
+# (they share the run's own atlas cache: see conftest.py). Nothing is skipped; `slow` marks the longer ones.
 test: $(STAMP)
-	$(PY) -m pytest tests src/quadgait --nbmake notebooks
+	$(PY) -m pytest -n $(JOBS) --dist worksteal tests src/quadgait --nbmake notebooks
 
-# Unit tests only, without the notebooks.
+# Unit tests only, without the notebooks and the tests marked slow.
 test-fast: $(STAMP)
-	$(PY) -m pytest tests src/quadgait
+	$(PY) -m pytest -n $(JOBS) --dist worksteal -m "not slow" tests src/quadgait
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_stride.py --write

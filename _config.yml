@@ -13,6 +13,9 @@ exclude_patterns:
   - tests
   - src
   - README.md
+  - CHANGELOG.md
+  - LICENSE-BOOK.md
+  - book/_ext
 
 execute:
   # Always re-execute: a cache would not notice changes in src/.
@@ -40,10 +43,23 @@ html:
   use_download_button: true
 
 sphinx:
+  local_extensions:
+    quadgait_refs: book/_ext  # short public names (quadgait.simulate) resolve to where they are documented
   extra_extensions:
     - sphinx-mathjax-offline  # MathJax 3 shipped with the book: no CDN, renders offline
     - sphinx_exercise
+    - sphinx.ext.autodoc  # the API reference, from the docstrings
+    - sphinx.ext.napoleon  # numpydoc sections
+    - sphinxarg.ext  # the command-line reference, from the argparse parser
   config:
+    autodoc_typehints: none  # the docstrings say what the types are
+    autodoc_member_order: bysource
+    napoleon_numpy_docstring: true
+    napoleon_google_docstring: false
+    napoleon_use_param: false  # parameter types as text, not cross-references to NumPy's docs (offline build)
+    napoleon_use_rtype: false
+    napoleon_use_ivar: true  # "Attributes" as fields: no second description of a dataclass field
+    add_module_names: false
     bibtex_reference_style: author_year
     nb_execution_raise_on_error: true
     # Markdown printed by a cell (the tables) is parsed as MyST, which has tables; plain CommonMark has none.

@@ -20,6 +20,42 @@ parts:
   - caption: "Part 3: beyond the paper"
     chapters:
       - file: notebooks/12_stability_morphology
+  - caption: "Reference"
+    chapters:
+      - file: book/package
+      - file: book/api/index
+        sections:
+          - file: book/api/quadgait
+          - file: book/api/errors
+          - file: book/api/layout
+          - file: book/api/params
+          - file: book/api/derive
+          - file: book/api/kinematics
+          - file: book/api/codegen
+          - file: book/api/dynamics
+          - file: book/api/scipy_backend
+          - file: book/api/stride
+          - file: book/api/trajectory
+          - file: book/api/gaits
+          - file: book/api/seeds
+          - file: book/api/eventdriven
+          - file: book/api/ground
+          - file: book/api/solve
+          - file: book/api/engine
+          - file: book/api/symmetry
+          - file: book/api/problems
+          - file: book/api/branching
+          - file: book/api/bodies
+          - file: book/api/stability
+          - file: book/api/atlas
+          - file: book/api/builder
+          - file: book/api/atlasfile
+          - file: book/api/morphology
+          - file: book/api/drawing
+          - file: book/api/plotting
+          - file: book/api/assignments
+          - file: book/api/cli
+      - file: book/cli
   - caption: Back matter
     chapters:
       - file: book/references

@@ -62,6 +62,7 @@ def test_atlas_command(tmp_path, capsys, monkeypatch):
     assert "interrupted" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_atlas_of_another_body(tmp_path, capsys, monkeypatch, unbalanced):
     # the build itself is tested once (test_morphology, with the run's cached atlas of this body);
     # here: the body the options ask for reaches the builder, and its atlas is written and summarised

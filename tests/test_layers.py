@@ -145,3 +145,19 @@ def test_the_layers_can_fail():
     # a made-up import upwards is caught by the same rule
     assert LAYERS["params"] < LAYERS["stride"]
     assert not LAYERS["atlas"] < LAYERS["stability"]
+
+
+def test_every_public_module_has_an_api_page_and_a_line_in_the_module_map():
+    book = Path(__file__).parents[1] / "book"
+    toc = (Path(__file__).parents[1] / "_toc.yml").read_text()
+    module_map = (book / "package.md").read_text()
+    for name in MODULES:
+        if name.startswith("__"):
+            continue
+        if name.startswith("_"):
+            assert f"`{name}`" in module_map, f"book/package.md: no line for {name}"
+            continue
+        page = book / "api" / f"{name}.md"
+        assert page.exists() and f"automodule:: quadgait.{name}" in page.read_text(), f"no API page for {name}"
+        assert f"book/api/{name}" in toc, f"_toc.yml: the API page of {name} is not in the book"
+        assert f"{{mod}}`quadgait.{name}`" in module_map, f"book/package.md: no line for {name}"

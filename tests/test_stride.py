@@ -174,6 +174,7 @@ def test_backends_agree_across_the_speed_range(pronking):
         assert np.abs(qg.residual(z) - qg.residual(z, backend="scipy")).max() < 1e-10, z[0]
 
 
+@pytest.mark.slow
 def test_step_rule_is_converged_across_the_speed_range(pronking):
     """Ten times smaller steps change the residual by less than 1e-11, from hopping to apex speed 10.5."""
     from quadgait import stride

@@ -2,13 +2,13 @@
 
 Generator: python -m quadgait.codegen (src/quadgait/codegen.py)
 SymPy version: 1.14.0
-Derivation hash (sha256 of derive.py, codegen.py, params.py): 68b409b3da954ae9babdceebe5a92e83db788472144bcb98ca9a7e80235fa831
+Derivation hash (sha256 of derive.py, codegen.py, params.py): 3ed8c4cec45e5f8b272db97d43ea7e7e4cd73c2596915d1ac3da35ad8e288932
 """
 
 import math
 
 SYMPY_VERSION = '1.14.0'
-DERIVATION_HASH = '68b409b3da954ae9babdceebe5a92e83db788472144bcb98ca9a7e80235fa831'
+DERIVATION_HASH = '3ed8c4cec45e5f8b272db97d43ea7e7e4cd73c2596915d1ac3da35ad8e288932'
 
 
 def stance_force(y, sphi, cphi, sth, cth, d, k_leg, l0):

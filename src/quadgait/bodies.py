@@ -158,7 +158,7 @@ def continue_junction(z, params, name: str, bounds, symmetry: str = "both", test
     """Follow a junction of the gait families in the plane (apex speed, ``name``), both ways from ``params``.
 
     ``z`` is a junction (a zero of test function ``test`` on a branch of
-    symmetry ``symmetry``, as stored in :attr:`quadgait.Atlas.junctions`).
+    symmetry ``symmetry``, as stored in ``Atlas.junctions``).
     The junction is continued with :class:`quadgait.problems.JunctionProblem`
     from the body's own value of ``name`` down to ``bounds[0]`` and up to
     ``bounds[1]``.

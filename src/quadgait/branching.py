@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .engine import Branch, ContinuationOptions, continuation
+from .engine import ContinuationOptions, continuation
 from .errors import ContinuationError
 from .layout import DX, canonical
 from .problems import GaitProblem
@@ -137,6 +137,7 @@ def switch(
     Returns
     -------
     Branch
+        The new branch, from next to the branch point to where it ends.
 
     Raises
     ------
@@ -182,7 +183,6 @@ def first_pronking_branch_point(params=None, start: float = 1.0, p_max: float = 
 
 
 __all__ = [
-    "Branch",
     "Switch",
     "crossing_direction",
     "first_pronking_branch_point",

@@ -36,7 +36,7 @@ continued from ``dx = 0`` to ``max_speed``; steps 3 to 5 are the same.
    circle between two points of a branch, the change is located on the
    branch (:func:`quadgait.stability.mark_changes`) and added to the
    branch's special points (kind ``"stability"``) and to
-   :attr:`Atlas.stability`.
+   ``Atlas.stability``.
 
 Every stored point was accepted by the corrector at ``max |R| <= 1e-10`` and
 is checked again (``<= 1e-9``) when the atlas is assembled. The file format
@@ -434,7 +434,7 @@ def build_atlas(
         Upper bound of the apex speed (default 10). Give either this or
         ``options``, not both.
     options : ContinuationOptions, optional
-        Defaults to :func:`default_options` (``options.p_max`` is the largest apex speed).
+        Defaults to :func:`quadgait.builder.default_options` (``options.p_max`` is the largest apex speed).
     jobs : int
         Branches of one level are followed in parallel processes when > 1;
         the result is identical to ``jobs = 1``.

@@ -1,6 +1,6 @@
 """Compiled right-hand sides, touchdown reset and energy of the hybrid dynamics.
 
-The leg formulas come from :mod:`quadgait._generated` (derived in
+The leg formulas come from ``quadgait._generated`` (derived in
 :mod:`quadgait.derive`); this module assembles them for the four legs and
 compiles them with numba.
 
@@ -85,9 +85,7 @@ def accelerations(s, stance, P, out):
         return
     sphi, cphi = math.sin(s[2]), math.cos(s[2])
     sth, cth = _legs_trig(s)
-    fx = 0.0
-    fy = 0.0
-    tau = 0.0
+    fx = fy = tau = 0.0
     for i in range(4):
         if stance[i]:
             _, _, a, b, c = stance_force(s[1], sphi, cphi, sth[i], cth[i], P[_D + i], P[_K + i], P[_L0])
@@ -129,9 +127,7 @@ def accelerations_d(s, stance, P, out, A):
     A[:, :] = 0.0
     sphi, cphi = math.sin(s[2]), math.cos(s[2])
     sth, cth = _legs_trig(s)
-    fx = 0.0
-    fy = 0.0
-    tau = 0.0
+    fx = fy = tau = 0.0
     for i in range(4):
         if stance[i]:
             r = stance_force_d(s[1], sphi, cphi, sth[i], cth[i], P[_D + i], P[_K + i], P[_L0])

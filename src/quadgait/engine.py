@@ -160,7 +160,7 @@ class Problem:
         return u
 
     def embed(self, u):
-        """The point as stored in :attr:`Branch.points` (identity by default)."""
+        """The point as stored in ``Branch.points`` (identity by default)."""
         return np.asarray(u, dtype=float)
 
     def label(self, u) -> str:
@@ -171,11 +171,11 @@ class Problem:
 class Kind(enum.StrEnum):
     """Kinds of special points (they compare equal to their strings: ``Kind.BP == "bp"``)."""
 
-    #: A branch point: a test function changes sign (``info``: ``"test"``, ``"du"``).
+    #: A branch point, where a test function changes sign (``info`` has ``"test"`` and ``"du"``).
     BP = "bp"
-    #: A fold: the parameter turns back.
+    #: A fold, where the parameter turns back.
     FOLD = "fold"
-    #: The end of the branch (``info``: ``"reason"``).
+    #: The end of the branch (``info`` has ``"reason"``).
     END = "end"
     #: A Floquet multiplier crossing the unit circle (added by :mod:`quadgait.stability`).
     STABILITY = "stability"
@@ -197,7 +197,7 @@ class SpecialPoint:
     u : ndarray
         The point in the problem's coordinates (located to ``bp_tol`` for a branch point).
     z : ndarray
-        The same point as stored (:meth:`Problem.embed`).
+        The same point as stored (:meth:`quadgait.engine.Problem.embed`).
     info : dict
         ``"test"`` (name of the test function) and ``"du"`` (bracket width)
         for a branch point; ``"reason"`` for an end.
@@ -221,13 +221,13 @@ class Branch:
     Attributes
     ----------
     points : ndarray, shape (n, dim)
-        Points as stored (:meth:`Problem.embed`; ``Z`` vectors for gaits).
+        Points as stored (:meth:`quadgait.engine.Problem.embed`; ``Z`` vectors for gaits).
     coords : ndarray, shape (n, k)
         The same points in the problem's coordinates.
     tangents : ndarray, shape (n, k)
         Unit tangents, oriented along the branch.
     labels : list of str
-        Label per point (:meth:`Problem.label`).
+        Label per point (:meth:`quadgait.engine.Problem.label`).
     residuals : ndarray, shape (n,)
         ``max |F|`` measured at each stored point.
     tests : ndarray, shape (n, len(test_names))
@@ -379,7 +379,7 @@ def continuation(
     stop : callable, optional
         The run's stop rule, ``stop(points, labels) -> str or None``, called
         after each accepted point (not the first) with the stored points
-        (:meth:`Problem.embed`) and labels so far; a string ends the branch
+        (:meth:`quadgait.engine.Problem.embed`) and labels so far; a string ends the branch
         there, with that reason.
     progress : callable, optional
         Called as ``progress(branch_length, p)`` after each accepted point.

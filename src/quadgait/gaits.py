@@ -22,7 +22,7 @@ def classify(z, tol: float = TD_TOL) -> str:
     """Gait label of a solution ``Z`` from its touchdown times.
 
     Two touchdowns are simultaneous when their times, taken modulo ``T``,
-    differ by at most ``tol`` (default :data:`TD_TOL` = 1e-6 time units,
+    differ by at most ``tol`` (default :data:`quadgait.gaits.TD_TOL` = 1e-6 time units,
     well above the ~1e-10 spread that a converged symmetric solution shows,
     and well below the splitting of a gait one continuation step away from
     its branch point). Then, by MODEL.md's table:

@@ -51,7 +51,7 @@ TORSO = slice(0, 5)
 APEX = slice(0, 13)
 #: The eight event times, touchdown then lift-off of each leg in LEGS order.
 EVENTS = slice(13, 21)
-#: Per leg (LH, LF, RH, RF): its angle, rate, touchdown and lift-off entry of ``Z``.
+#: Per leg (LH, LF, RH, RF), its angle, rate, touchdown and lift-off entry of ``Z``.
 ANGLE = _fixed([5, 7, 9, 11])
 RATE = _fixed([6, 8, 10, 12])
 TOUCHDOWN = _fixed([13, 15, 17, 19])

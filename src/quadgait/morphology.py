@@ -17,10 +17,11 @@ from ._progress import iterate
 from .atlas import build_id
 from .atlasfile import cached_atlas, load_junction_path, params_tag, save_junction_path
 from .bodies import JunctionPath, continue_junction, junction_test
+from .layout import DX
 from .params import as_params
 from .problems import check_parameter, with_value
 
-#: The default morphology sweep: COM position at kr = 1, and stiffness ratio at lb = 0.5.
+#: The default morphology sweep, COM position at kr = 1 and stiffness ratio at lb = 0.5.
 SWEEP_LB = (0.35, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65)
 SWEEP_KR = (0.5, 0.75, 1.0, 1.5, 2.0)
 
@@ -79,7 +80,7 @@ def family_ranges(atlas, min_points: int = 2) -> dict:
     for lab, pts in atlas.families.items():
         if len(pts) >= min_points:
             st = int(atlas.stable(lab).sum()) if atlas.multipliers else 0
-            out[lab] = (float(pts[:, 0].min()), float(pts[:, 0].max()), st, len(pts))
+            out[lab] = (float(pts[:, DX].min()), float(pts[:, DX].max()), st, len(pts))
     return out
 
 

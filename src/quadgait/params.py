@@ -13,9 +13,9 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-#: Leg order used everywhere in the package: left hind, left front, right hind, right front.
+#: Leg order used everywhere in the package (left hind, left front, right hind, right front).
 LEGS = ("LH", "LF", "RH", "RF")
-#: ``True`` for the hind legs (joint at the hip), in :data:`LEGS` order.
+#: ``True`` for the hind legs (joint at the hip), in :data:`quadgait.params.LEGS` order.
 IS_HIND = (True, False, True, False)
 
 
@@ -83,7 +83,7 @@ class Params:
             raise ValueError(f"Params.lb must satisfy 0 < lb < 1, got {self.lb!r}")
 
     def leg_stiffness(self) -> tuple[float, float, float, float]:
-        """Stiffness of each leg in :data:`LEGS` order (hind ``2k kr/(1+kr)``, front ``2k/(1+kr)``)."""
+        """Stiffness of each leg in :data:`quadgait.params.LEGS` order (hind ``2k kr/(1+kr)``, front ``2k/(1+kr)``)."""
         kh = 2.0 * self.k * self.kr / (1.0 + self.kr)
         kf = 2.0 * self.k / (1.0 + self.kr)
         return tuple(kh if h else kf for h in IS_HIND)
@@ -92,7 +92,7 @@ class Params:
         """Signed joint position along the torso axis, from the COM, per leg.
 
         ``-lb*L`` for the hind legs (hip) and ``(1-lb)*L`` for the front legs
-        (shoulder), in :data:`LEGS` order.
+        (shoulder), in :data:`quadgait.params.LEGS` order.
         """
         return tuple(-self.lb * self.L if h else (1.0 - self.lb) * self.L for h in IS_HIND)
 

@@ -34,7 +34,7 @@ FAMILY_COLORS = {
     "GG": "#7b4fa3",  # purple
     "GE": "#d46fb8",  # pink
 }
-#: Line style by stability: stable parts of a family solid, unstable parts dotted.
+#: Line style by stability (stable parts of a family solid, unstable parts dotted).
 STABILITY_STYLES = {True: "-", False: ":"}
 #: Colours of the four legs in time-series plots (LH, LF, RH, RF).
 LEG_COLORS = {"LH": "#444444", "LF": "#c44e52", "RH": "#8c8c8c", "RF": "#f0a0a0"}

@@ -34,17 +34,17 @@ import numpy as np
 from .engine import Kind, SpecialPoint
 from .eventdriven import replay
 from .gaits import classify
-from .layout import APEX, DPHI, DX, PERIOD, PHI, ZIDX, Y, check_z
+from .layout import APEX, DPHI, DX, DY, PERIOD, PHI, ZIDX, Y, check_z
 from .params import as_params
 from .problems import GaitProblem
 from .solve import correct, secant_search
 from .stride import residual, residual_and_jacobian
 
-#: Apex-state entries of ``Z`` on the section (``dy``, entry 2, is fixed at 0 there).
-SECTION = (0, 1, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12)
+#: Apex-state entries of ``Z`` on the section (all but ``dy``, which is 0 there).
+SECTION = tuple(i for i in range(APEX.stop) if i != DY)
 _S0 = list(range(APEX.stop))
 _TAU = list(range(APEX.stop, PERIOD + 1))
-#: Kinds of stability change: a real multiplier through +1 or -1, or a complex pair.
+#: Kinds of stability change (a real multiplier through +1 or -1, or a complex pair).
 CHANGE_KINDS = ("+1", "-1", "complex")
 
 
@@ -74,7 +74,7 @@ def floquet(z, params=None) -> np.ndarray:
     """Floquet multipliers of the gait ``z`` (complex, shape (12,), sorted by decreasing modulus).
 
     One multiplier is 1 up to rounding (the family direction); the gait is
-    stable if all others lie inside the unit circle (:func:`is_stable`).
+    stable if all others lie inside the unit circle (:func:`quadgait.stability.is_stable`).
     """
     return multipliers(return_map_jacobian(z, params))
 
@@ -101,7 +101,7 @@ def _on_section(z, state):
     z = check_z(z).copy()
     if state is not None:
         z[list(SECTION)] = state
-    z[2] = 0.0
+    z[DY] = 0.0
     return z
 
 

@@ -46,7 +46,7 @@ from numba import njit
 
 from . import _dop853, layout
 from .dynamics import accelerations_d, leg_height, leg_height_d, rhs, touchdown, touchdown_d
-from .layout import ZIDX, check_z
+from .layout import DPHI, DX, EVENTS, PERIOD, S_DY, ZIDX, Y, check_z
 from .params import as_params, packed
 
 #: Fraction of the fastest time scale resolved by one step (see module docstring).
@@ -56,6 +56,8 @@ STEP_RULE = np.array([C_STEP, 4.0, 0.4])
 _A = np.ascontiguousarray(_dop853.A)
 _B = np.ascontiguousarray(_dop853.B)
 _NS = _dop853.N_STAGES
+#: First event entry of ``Z`` and ``R`` (a plain int, so that numba compiles it as a constant).
+_E0 = EVENTS.start
 #: :func:`quadgait.layout.stance_at_start`, compiled for the kernels.
 _stance_at_start = njit(cache=True, error_model="numpy")(layout.stance_at_start)
 
@@ -69,11 +71,11 @@ def _plan(z):
 
     Event ``e`` (0..7) is leg ``e // 2``'s touchdown (even ``e``) or lift-off (odd).
     """
-    T = z[21]
+    T = z[PERIOD]
     tau = np.empty(8)
     nwrap = np.empty(8)
     for e in range(8):
-        raw = z[13 + e]
+        raw = z[_E0 + e]
         w = math.floor(raw / T)
         te = raw - w * T
         if te >= T:  # rounding: raw just below a multiple of T
@@ -95,16 +97,16 @@ def _nsteps(dt, stance, z, P, rule):
     """
     if dt <= 0.0:
         return 0
-    rate = math.sqrt(P[8]) + abs(z[4]) + 1.0
+    rate = math.sqrt(P[8]) + abs(z[DPHI]) + 1.0
     ks = 0.0
     dmax = max(abs(P[4]), abs(P[5]))
     for i in range(4):
         if stance[i]:
             ks += P[i]
     if ks == 0.0:
-        rate += rule[2] * abs(z[0])
+        rate += rule[2] * abs(z[DX])
     else:
-        rate += rule[1] * abs(z[0]) / min(abs(z[1]), P[10]) + math.sqrt(ks * (1.0 + dmax * dmax / P[9]))
+        rate += rule[1] * abs(z[DX]) / min(abs(z[Y]), P[10]) + math.sqrt(ks * (1.0 + dmax * dmax / P[9]))
     return max(1, int(math.ceil(dt * rate / rule[0])))
 
 
@@ -201,7 +203,7 @@ def _left_multiply(M, S, work):
 @njit(cache=True, error_model="numpy")
 def _stride(z, P, want_jac, cstep):
     """Residual (22,) and, if ``want_jac``, its Jacobian (22, 22) of one stride."""
-    T = z[21]
+    T = z[PERIOD]
     tau, nwrap, order, stance = _plan(z)
     s = np.zeros(14)
     for i in range(13):
@@ -254,14 +256,14 @@ def _stride(z, P, want_jac, cstep):
             break
         e = order[q]
         leg = e // 2
-        R[13 + e] = leg_height(s, leg, P)
+        R[_E0 + e] = leg_height(s, leg, P)
         if want_jac:
             gh = leg_height_d(s, leg, P)
             rhs(s, stance, P, fm)
             for c in range(22):
-                Jac[13 + e, c] = gh[1] * S[1, c] + gh[2] * S[2, c] + gh[3] * S[3 + leg, c]
+                Jac[_E0 + e, c] = gh[1] * S[1, c] + gh[2] * S[2, c] + gh[3] * S[3 + leg, c]
             # moving the event time moves the evaluation point along the pre-event flow
-            Jac[13 + e, 13 + e] += gh[1] * fm[1] + gh[2] * fm[2] + gh[3] * fm[3 + leg]
+            Jac[_E0 + e, _E0 + e] += gh[1] * fm[1] + gh[2] * fm[2] + gh[3] * fm[3 + leg]
         if e % 2 == 0:  # touchdown
             if want_jac:
                 touchdown_d(s, leg, P, G)
@@ -275,7 +277,7 @@ def _stride(z, P, want_jac, cstep):
                         acc += G[r, c] * fm[c]
                     col[r] = acc
                 for r in range(14):
-                    S[r, 13 + e] += col[r]
+                    S[r, _E0 + e] += col[r]
             else:
                 touchdown(s, leg, P)
                 stance[leg] = 1
@@ -284,25 +286,25 @@ def _stride(z, P, want_jac, cstep):
             if want_jac:
                 rhs(s, stance, P, fp)
                 for r in range(14):
-                    S[r, 13 + e] += fm[r] - fp[r]
+                    S[r, _E0 + e] += fm[r] - fp[r]
     for i in range(13):
         R[i] = s[ZIDX[i]] - z[i]
-    R[21] = s[8]
+    R[PERIOD] = s[S_DY]
     if want_jac:
         rhs(s, stance, P, fp)
         for r in range(14):
-            S[r, 21] += fp[r]
+            S[r, PERIOD] += fp[r]
         for i in range(13):
             for c in range(22):
                 Jac[i, c] = S[ZIDX[i], c]
             Jac[i, i] -= 1.0
         for c in range(22):
-            Jac[21, c] = S[8, c]
+            Jac[PERIOD, c] = S[S_DY, c]
         # wrapped event times: tau = raw - nwrap*T, so d tau / d T = -nwrap
         for e in range(8):
             if nwrap[e] != 0.0:
                 for r in range(22):
-                    Jac[r, 21] -= nwrap[e] * Jac[r, 13 + e]
+                    Jac[r, PERIOD] -= nwrap[e] * Jac[r, _E0 + e]
     return R, Jac
 
 

@@ -30,7 +30,7 @@ from .layout import PERIOD, TORSO, canonical, leg_entries
 
 #: Legs by index (LEGS order).
 LH, LF, RH, RF = range(4)
-#: Symmetry groups by name: which pair exchanges fix the branch.
+#: Symmetry groups by name, each with the pair exchanges that fix its branches.
 SYMMETRIES = {"both": ("H", "F"), "hind": ("H",), "front": ("F",), "none": ()}
 
 

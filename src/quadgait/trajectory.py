@@ -24,7 +24,7 @@ from .stride import _NS, STEP_RULE, _nsteps, _plan, _step
 @njit(cache=True, error_model="numpy")
 def _record(z, P, min_steps, cstep):
     """States at every step node of a stride (both sides of each event), contacts and times."""
-    T = z[21]
+    T = z[PERIOD]
     tau, nwrap, order, stance = _plan(z)
     counts = np.zeros(9, dtype=np.int64)
     st = stance.copy()
@@ -133,7 +133,7 @@ def simulate(z, params=None, samples: int = 400) -> Trajectory:
     params : Params, optional
     samples : int
         Minimum number of points over the stride (more where the step rule
-        asks for more); the integration is the same scheme as :func:`residual`.
+        asks for more); the integration is the same scheme as :func:`quadgait.stride.residual`.
     """
     z = check_z(z)
     samples = positive_int("samples", samples)

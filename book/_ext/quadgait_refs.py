@@ -1,0 +1,55 @@
+"""Sphinx extension of the book: references to the package resolved the way readers write them.
+
+- ``quadgait.simulate`` (a name the package re-exports at its top) resolves
+  to where it is documented, ``quadgait.trajectory.simulate``; likewise
+  ``quadgait.Atlas.point``, and ``simulate`` in the package's own docstring. The chapters and docstrings can use the short
+  public names, and every object is documented once, on its module's page.
+- The types in numpydoc sections (``ndarray, shape (n, 22)``, ``int``) are
+  prose: the words that are not names of the package (lower-case words,
+  numbers, ``ndarray``, one-letter matrix names) are shown as text instead
+  of failing as references. Every other missing reference still fails the
+  build (``-n``).
+"""
+
+import importlib
+import re
+
+_PROSE = re.compile(r"^(?:[a-z_][a-z_0-9]*|\d+|ndarray|[A-Z])$")
+#: Data the package re-exports (data carry no ``__module__``): where each is documented.
+_DATA = {"FAMILIES": "quadgait.gaits", "Z_NAMES": "quadgait.layout", "STATE_NAMES": "quadgait.layout"}
+_DATA["LEGS"] = "quadgait.params"
+
+
+def _canonical(target: str):
+    """``quadgait.X[.rest]`` -> ``<module of X>.X[.rest]`` for a name the package re-exports."""
+    parts = target.split(".")
+    if len(parts) < 2 or parts[0] != "quadgait":
+        return None
+    package = importlib.import_module("quadgait")
+    obj = getattr(package, parts[1], None)
+    module = _DATA.get(parts[1]) or getattr(obj, "__module__", None)
+    if obj is None or module in (None, "quadgait") or isinstance(obj, type(package)):
+        return None
+    return ".".join([module, parts[1], *parts[2:]])
+
+
+def _missing(app, env, node, contnode):
+    if node.get("refdomain") != "py":
+        return None
+    target = node["reftarget"]
+    if "." not in target and node.get("py:module") == "quadgait":  # a short name in the package's own docstring
+        target = f"quadgait.{target}"
+    canonical = _canonical(target)
+    if canonical is not None:
+        domain = env.get_domain("py")
+        node = node.deepcopy()
+        node["reftarget"] = canonical
+        return domain.resolve_xref(env, node["refdoc"], app.builder, node["reftype"], canonical, node, contnode)
+    if node.get("reftype") in ("class", "obj") and _PROSE.match(target):
+        return contnode
+    return None
+
+
+def setup(app):
+    app.connect("missing-reference", _missing)
+    return {"parallel_read_safe": True, "parallel_write_safe": True}
