@@ -21,14 +21,18 @@ $(STAMP): requirements.txt pyproject.toml
 book: $(STAMP)
 	$(VENV)/bin/jupyter-book build . -W -n --keep-going
 
-# Every test: unit tests, doctests of the package, and every notebook under nbmake, on $(JOBS) processes
-# (they share the run's own atlas cache: see conftest.py). Nothing is skipped; `slow` marks the longer ones.
+# The two longest chapters start first, so that everything else fills the other process.
+NB_FIRST := notebooks/12_stability_morphology.ipynb notebooks/02_derivation.ipynb
+
+# Every test: unit tests, doctests of the package, and every notebook under nbmake, on $(JOBS) processes,
+# a file at a time (so that a file's tests share what they compute); they share the run's own atlas cache
+# (conftest.py). Nothing is skipped; `slow` marks the longer ones.
 test: $(STAMP)
-	$(PY) -m pytest -n $(JOBS) --dist worksteal tests src/quadgait --nbmake notebooks
+	$(PY) -m pytest -n $(JOBS) --dist loadfile --nbmake $(NB_FIRST) tests src/quadgait notebooks
 
 # Unit tests only, without the notebooks and the tests marked slow.
 test-fast: $(STAMP)
-	$(PY) -m pytest -n $(JOBS) --dist worksteal -m "not slow" tests src/quadgait
+	$(PY) -m pytest -n $(JOBS) --dist loadfile -m "not slow" tests src/quadgait
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_stride.py --write

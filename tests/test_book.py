@@ -73,3 +73,20 @@ def test_printed_tables_render_as_tables():
         assert text.count("<table") >= at_least, f"{name}: {text.count('<table')} tables"
         outside_code = re.sub(r"<pre>.*?</pre>", "", text, flags=re.S)
         assert "|---|" not in outside_code, f"{name}: a Markdown table was printed as text"
+
+
+def test_api_reference_and_cli_pages():
+    # one page per public module, generated from the docstrings, and the command line from its parser
+    _need_book()
+    api = HTML / "book" / "api"
+    for name in ("engine", "problems", "builder", "atlasfile", "stability", "bodies", "layout"):
+        text = (api / f"{name}.html").read_text(errors="replace")
+        assert f'id="quadgait.{name}' in text, f"{name}: no documented object"
+    engine = (api / "engine.html").read_text(errors="replace")
+    assert 'id="quadgait.engine.continuation"' in engine and "p_max" in engine
+    cli = (HTML / "book" / "cli.html").read_text(errors="replace")
+    for flag in ("--max-speed", "--jobs", "--out", "--dx", "pronking", "residual", "atlas"):
+        assert flag in cli, flag
+    # the chapters link to the functions they use, on the module page that documents them
+    stride = (HTML / "notebooks" / "03_stride.html").read_text(errors="replace")
+    assert 'href="../book/api/trajectory.html#quadgait.trajectory.simulate"' in stride

@@ -2,17 +2,21 @@
 
 Public API (conventions in MODEL.md):
 
-- :class:`Params` - model parameters; :func:`is_balanced`, :func:`balanced_kr` - fore-aft balance;
-- :func:`residual`, :func:`jacobian`, :func:`residual_and_jacobian` - the periodic-orbit problem at ``Z``;
-- :func:`simulate` - one stride as a :class:`Trajectory`;
-- :func:`energy`, :func:`classify`, :func:`footfall` - energy of a state, gait label and footfall of a ``Z``;
-- :func:`hopping_in_place`, :func:`find_pronking` - first solutions;
-- :func:`continuation`, :class:`ContinuationOptions`, :class:`Branch` - the continuation engine;
-  :class:`ContinuationError` - what every numerical failure raises;
-- :func:`build_atlas`, :func:`save_atlas`, :func:`load_atlas`, :func:`cached_atlas`, :class:`Atlas` -
-  all gait families and their junctions;
-- :func:`clearance`, :func:`early_crossings` - where the swinging feet go;
-- :func:`replay` - the event-driven simulation; :func:`floquet` - the multipliers of a gait;
+- :class:`~quadgait.Params` - model parameters; :func:`~quadgait.is_balanced`,
+  :func:`~quadgait.balanced_kr` - fore-aft balance;
+- :func:`~quadgait.residual`, :func:`~quadgait.jacobian`, :func:`~quadgait.residual_and_jacobian` -
+  the periodic-orbit problem at ``Z``;
+- :func:`~quadgait.simulate` - one stride as a :class:`~quadgait.Trajectory`;
+- :func:`~quadgait.energy`, :func:`~quadgait.classify`, :func:`~quadgait.footfall` - energy of a
+  state, gait label and footfall of a ``Z``;
+- :func:`~quadgait.hopping_in_place`, :func:`~quadgait.find_pronking` - first solutions;
+- :func:`~quadgait.continuation`, :class:`~quadgait.ContinuationOptions`, :class:`~quadgait.Branch` -
+  the continuation engine; :class:`~quadgait.ContinuationError` - what every numerical failure raises;
+- :func:`~quadgait.build_atlas`, :func:`~quadgait.save_atlas`, :func:`~quadgait.load_atlas`,
+  :func:`~quadgait.cached_atlas`, :class:`~quadgait.Atlas` - all gait families and their junctions;
+- :func:`~quadgait.clearance`, :func:`~quadgait.early_crossings` - where the swinging feet go;
+- :func:`~quadgait.replay` - the event-driven simulation; :func:`~quadgait.floquet` - the
+  multipliers of a gait;
 - :mod:`quadgait.bodies`, :mod:`quadgait.morphology` - other bodies.
 
 How the package is built
