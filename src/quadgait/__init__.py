@@ -25,13 +25,13 @@ Layers, lowest first. A module imports only from the layers above it in
 this list (``tests/test_layers.py`` reads every import and checks it):
 
 0. ``_version``, ``errors``, ``_checks``, ``_files``, ``_progress``, ``_dop853``, ``layout``
-1. ``params``
+1. ``params``, ``gaits``
 2. ``derive``, ``_generated``, ``kinematics``
 3. ``codegen``, ``dynamics``
 4. ``scipy_backend``
 5. ``stride``
 6. ``trajectory``
-7. ``gaits``, ``seeds``, ``eventdriven``, ``ground``
+7. ``seeds``, ``eventdriven``, ``ground``
 8. ``solve``
 9. ``engine``, ``symmetry``
 10. ``problems``

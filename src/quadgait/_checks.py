@@ -23,4 +23,13 @@ def positive_float(name: str, value) -> float:
     return float(value)
 
 
-__all__ = ["positive_float", "positive_int"]
+def finite_float(name: str, value) -> float:
+    """``value`` as a ``float`` if it is a finite real number, else ``ValueError`` naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{name} must be a finite number, got {value!r}")
+    if not math.isfinite(value):
+        raise ValueError(f"{name} must be a finite number, got {value!r}")
+    return float(value)
+
+
+__all__ = ["finite_float", "positive_float", "positive_int"]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import os
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -15,21 +16,64 @@ def cache_dir() -> Path:
     return Path(os.environ.get("QUADGAIT_CACHE") or Path.home() / ".cache" / "quadgait")
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+#: The process's file-creation mask, read once (reading it means setting it, which is not thread-safe).
+_UMASK = _umask()
+
+
+def check_writable(path) -> Path:
+    """``path`` as a ``Path`` if a file can be written there; else ``ValueError`` saying why (before any work starts).
+
+    Refused: a folder, an existing read-only file (it is not replaced), a path
+    under a file, a folder that cannot be written to.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{path}: is a folder, not a file")
+    # a file without write permission is kept, even for a user (root) whom the system would let replace it
+    if path.exists() and (not path.stat().st_mode & 0o222 or not os.access(path, os.W_OK)):
+        raise ValueError(f"{path}: the file is read-only; it is not replaced")
+    parent = path.parent
+    while not parent.exists():  # the first folder that exists must be writable (the others are made)
+        parent = parent.parent
+    if not parent.is_dir():
+        raise ValueError(f"{path}: {parent} is a file, not a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ValueError(f"{path}: the folder {parent} cannot be written to")
+    return path
+
+
 def atomic_write(path, write) -> Path:
     """Write a file with ``write(fh)`` (``fh`` open in binary mode): a temporary file in the same folder, then a rename.
 
-    An interrupted or failed write leaves the previous file (or none), never a partial one.
+    The temporary file is unique (several threads or processes may write the
+    same path at once; each reader sees one complete file), flushed to disk
+    before the rename. An interrupted or failed write leaves the previous
+    file (or none), never a partial one. A path that cannot be written is a
+    ``ValueError`` (:func:`check_writable`).
     """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp{path.suffix}")
+    path = check_writable(path)
     try:
-        with open(tmp, "wb") as fh:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot write there ({exc.strerror or exc})") from None
+    try:
+        with os.fdopen(fd, "wb") as fh:
             write(fh)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes the file private; give it the usual permissions
         os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
     return path
 
 
@@ -42,11 +86,19 @@ def load_npz(path, what: str = "file") -> dict:
     """All arrays of an ``.npz`` file, loaded without pickle; a ``ValueError`` names the file and the problem."""
     path = Path(path)
     if not path.is_file():
-        raise ValueError(f"{path}: no {what} there")
+        raise ValueError(f"{path}: no {what} there" + (" (a folder is)" if path.is_dir() else ""))
     try:
-        with open(path, "rb") as fh, np.load(fh, allow_pickle=False) as f:
-            return {k: f[k] for k in f.files}
-    except Exception as exc:  # zipfile.BadZipFile, EOFError, ValueError (pickled), OSError
+        with open(path, "rb") as fh:
+            if fh.read(4) != b"PK\x03\x04":  # np.load would take anything else for pickled data
+                raise ValueError(f"{path}: not a readable {what} (not an .npz file: no zip archive)")
+            fh.seek(0)
+            with np.load(fh, allow_pickle=False) as f:
+                return {k: f[k] for k in f.files}
+    except ValueError as exc:
+        if str(exc).startswith(str(path)):
+            raise
+        raise ValueError(f"{path}: not a readable {what} ({exc})") from None
+    except Exception as exc:  # zipfile.BadZipFile, EOFError, OSError, ...
         raise ValueError(f"{path}: not a readable {what} ({type(exc).__name__}: {exc})") from None
 
 

@@ -76,6 +76,8 @@ def check_z(z) -> np.ndarray:
         If ``z`` does not have 22 entries, contains NaN or inf, or its period
         ``T = Z[21]`` is not positive.
     """
+    if np.iscomplexobj(z):
+        raise ValueError("Z must be real numbers, got complex ones (their imaginary parts would be lost)")
     try:
         arr = np.asarray(z, dtype=np.float64)
     except (TypeError, ValueError) as exc:
@@ -147,6 +149,10 @@ __all__ = [
     "TORSO",
     "TOUCHDOWN",
     "Y",
+    "S_DPHI",
+    "S_DY",
+    "S_PHI",
+    "S_Y",
     "ZIDX",
     "Z_NAMES",
     "apex_state",

@@ -6,7 +6,9 @@ import math
 
 import numpy as np
 
+from ._checks import finite_float, positive_int
 from .errors import ContinuationError
+from .gaits import classify
 from .layout import DX, LIFTOFF, PERIOD, TOUCHDOWN, Y, check_z
 from .params import as_params, is_balanced
 from .stride import jacobian, residual
@@ -68,32 +70,50 @@ def find_pronking(dx: float = 1.0, params=None, z0=None, steps: int = 4) -> np.n
 
     Raises
     ------
+    ValueError
+        If ``dx`` is not a finite number or ``steps`` not a positive integer.
     ContinuationError
-        If the corrector does not reach ``max |R| <= 1e-10``.
+        If the corrector does not reach ``max |R| <= 1e-10``, leaves the
+        strides the model accepts on the way, or lands on a gait that is not
+        pronking (at high speeds the corrector can slide onto a bound).
     """
     from scipy.optimize import least_squares  # imported here: SciPy's optimizers cost start-up time
 
+    dx = finite_float("dx", dx)
+    steps = positive_int("steps", steps)
     p = as_params(params)
     z = hopping_in_place(params=p) if z0 is None else check_z(z0).copy()
-    start = z[DX]
-    for target in np.linspace(start, dx, steps + 1)[1:]:
-
-        def fun(u, target=target):
-            return np.append(residual(u, p), u[DX] - target)
-
-        def jac(u):
-            J = np.zeros((23, 22))
-            J[:22] = jacobian(u, p)
-            J[22, DX] = 1.0
-            return J
-
-        z[DX] = target
-        sol = least_squares(fun, z, jac=jac, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15)
-        z = sol.x
-    r = np.abs(residual(z, p)).max()
+    try:
+        for target in np.linspace(z[DX], dx, steps + 1)[1:]:
+            z[DX] = target
+            fun, jac = _speed_equations(p, target)
+            z = least_squares(fun, z, jac=jac, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15).x
+        r = np.abs(residual(z, p)).max()
+    except ValueError as exc:  # a Newton step reached a Z that is not a stride (T <= 0, y <= 0, ...)
+        raise ContinuationError(f"pronking corrector failed on the way to dx = {dx:g}: {exc}") from None
     if not r <= 1e-10:
-        raise ContinuationError(f"pronking corrector did not converge at dx={dx}: max|R| = {r:.2e}")
+        raise ContinuationError(f"pronking corrector did not converge at dx = {dx:g}: max|R| = {r:.2e}")
+    label = classify(z)
+    if label != "PF":
+        raise ContinuationError(
+            f"the corrector reached a {label} gait at dx = {dx:g}, not pronking (try more steps, or a z0 nearer dx)"
+        )
     return z
+
+
+def _speed_equations(p, target):
+    """``(fun, jac=...)`` for least_squares: the 22 equations and ``Z[0] = target``."""
+
+    def fun(u):
+        return np.append(residual(u, p), u[DX] - target)
+
+    def jac(u):
+        J = np.zeros((23, 22))
+        J[:22] = jacobian(u, p)
+        J[22, DX] = 1.0
+        return J
+
+    return fun, jac
 
 
 __all__ = ["find_pronking", "hopping_in_place", "hopping_period"]

@@ -51,6 +51,11 @@ from .params import as_params, packed
 
 #: Fraction of the fastest time scale resolved by one step (see module docstring).
 C_STEP = 0.35
+#: Most integration steps one stride may take. Gaits of the documented parameter ranges need a few hundred
+#: (at most a few thousand); a ``Z`` that would need more is refused before integrating (:func:`check_stride`).
+MAX_STEPS = 200_000
+#: Event times must lie within this many periods of ``t = 0`` (beyond, wrapping them loses digits).
+MAX_WRAPS = 1e4
 #: Step rule ``(C_STEP, weight of |dx0|/min(y0, l0) in stance, weight of |dx0| in flight)``.
 STEP_RULE = np.array([C_STEP, 4.0, 0.4])
 _A = np.ascontiguousarray(_dop853.A)
@@ -311,6 +316,48 @@ def _stride(z, P, want_jac, cstep):
 # --------------------------------------------------------------------------- public API
 
 
+def step_bound(z, params) -> float:
+    """An upper bound of the integration steps of the stride of ``Z`` (the step rule with all legs in stance)."""
+    p = as_params(params)
+    om, k, dmax = math.sqrt(p.omega2), sum(p.leg_stiffness()), max(abs(d) for d in p.joint_offsets())
+    base = om + abs(z[DPHI]) + 1.0
+    flight = base + STEP_RULE[2] * abs(z[DX])
+    stance = base + STEP_RULE[1] * abs(z[DX]) / min(abs(z[Y]), p.l0) + math.sqrt(k * (1.0 + dmax * dmax / p.J))
+    return z[PERIOD] * max(flight, stance) / C_STEP + 9.0
+
+
+def check_stride(z, params=None) -> np.ndarray:
+    """Validate ``Z`` for a stride (:func:`quadgait.layout.check_z`) and bound the work it asks for.
+
+    Raises
+    ------
+    ValueError
+        If ``Z`` is not 22 finite real numbers with ``T > 0``; if the apex
+        height ``y = Z[1]`` is not positive (the torso at or below the
+        ground); if an event time lies more than :data:`MAX_WRAPS` periods
+        from ``t = 0``; or if the stride would need more than
+        :data:`MAX_STEPS` integration steps (a period, speed or pitch rate
+        far outside any gait's).
+    """
+    z = check_z(z)
+    if not z[Y] > 0:
+        raise ValueError(f"the apex height y = Z[1] must be > 0 (the torso above the ground), got {z[Y]!r}")
+    far = np.abs(z[EVENTS]) > MAX_WRAPS * z[PERIOD]
+    if far.any():
+        raise ValueError(
+            f"event times must lie within {MAX_WRAPS:g} periods of t = 0; Z[{EVENTS.start + int(np.argmax(far))}] = "
+            f"{z[EVENTS][far][0]!r} with T = {z[PERIOD]!r}"
+        )
+    n = step_bound(z, params)
+    if not n <= MAX_STEPS:
+        raise ValueError(
+            f"this Z would take about {n:.3g} integration steps per stride (at most {MAX_STEPS} are allowed): "
+            f"T = {z[PERIOD]:.4g}, apex speed {z[DX]:.4g}, pitch rate {z[DPHI]:.4g}, height {z[Y]:.4g} are far "
+            "outside any gait's"
+        )
+    return z
+
+
 def residual(z, params=None, backend: str = "numba") -> np.ndarray:
     """The 22 periodic-orbit equations of MODEL.md at ``Z``.
 
@@ -338,9 +385,14 @@ def residual(z, params=None, backend: str = "numba") -> np.ndarray:
     >>> z = quadgait.hopping_in_place(apex_height=1.2)
     >>> bool(abs(quadgait.residual(z)).max() < 1e-9)
     True
+
+    Raises
+    ------
+    ValueError
+        For a ``Z`` that is not a stride (:func:`check_stride`), bad ``params`` or ``backend``.
     """
-    z = check_z(z)
     p = as_params(params)
+    z = check_stride(z, p)
     if backend == "numba":
         return _stride(z, packed(p), False, STEP_RULE)[0]
     if backend == "scipy":
@@ -352,8 +404,8 @@ def residual(z, params=None, backend: str = "numba") -> np.ndarray:
 
 def residual_and_jacobian(z, params=None):
     """Residual (22,) and exact Jacobian (22, 22) from one integration; see :func:`jacobian`."""
-    z = check_z(z)
-    R, J = _stride(z, packed(as_params(params)), True, STEP_RULE)
+    p = as_params(params)
+    R, J = _stride(check_stride(z, p), packed(p), True, STEP_RULE)
     return R, J
 
 
@@ -369,4 +421,14 @@ def jacobian(z, params=None) -> np.ndarray:
     return residual_and_jacobian(z, params)[1]
 
 
-__all__ = ["C_STEP", "STEP_RULE", "jacobian", "residual", "residual_and_jacobian"]
+__all__ = [
+    "C_STEP",
+    "MAX_STEPS",
+    "MAX_WRAPS",
+    "STEP_RULE",
+    "check_stride",
+    "jacobian",
+    "residual",
+    "residual_and_jacobian",
+    "step_bound",
+]

@@ -16,9 +16,12 @@ from numba import njit
 from ._checks import positive_int
 from .dynamics import energy_kernel, leg_length_force, touchdown
 from .kinematics import feet
-from .layout import PERIOD, ZIDX, check_z
+from .layout import PERIOD, ZIDX
 from .params import as_params, packed
-from .stride import _NS, STEP_RULE, _nsteps, _plan, _step
+from .stride import _NS, STEP_RULE, _nsteps, _plan, _step, check_stride
+
+#: Most samples :func:`simulate` records over one stride.
+MAX_SAMPLES = 1_000_000
 
 
 @njit(cache=True, error_model="numpy")
@@ -135,9 +138,11 @@ def simulate(z, params=None, samples: int = 400) -> Trajectory:
         Minimum number of points over the stride (more where the step rule
         asks for more); the integration is the same scheme as :func:`quadgait.stride.residual`.
     """
-    z = check_z(z)
-    samples = positive_int("samples", samples)
     p = as_params(params)
+    z = check_stride(z, p)
+    samples = positive_int("samples", samples)
+    if samples > MAX_SAMPLES:
+        raise ValueError(f"samples must be at most {MAX_SAMPLES}, got {samples}")
     P = packed(p)
     t, s, c, ev, tau = _record(z, P, samples, STEP_RULE)
     return assemble(t, s, c, tau, ev, float(z[PERIOD]), p)

@@ -1,0 +1,165 @@
+"""The package tried as an adversarial user would: concurrent writes, bad paths, bad values, interrupts.
+
+Each test here reproduces a way the package once failed (a corrupt file, a
+hang, a crash, a wrong answer under another name, an unclear error) and
+checks what it does now.
+"""
+
+import os
+import threading
+import zipfile
+
+import numpy as np
+import pytest
+
+import quadgait as qg
+from quadgait._files import atomic_savez, check_writable, load_npz
+
+# ----------------------------------------------------------------- files
+
+
+def test_threads_saving_one_path_leave_only_complete_files(tmp_path):
+    """Four threads write two different arrays to one path while a reader reads it: every read is complete."""
+    path = tmp_path / "shared.npz"
+    a, b = np.arange(200_000.0), -np.arange(200_000.0)
+    atomic_savez(path, {"x": a})
+    errors, seen = [], set()
+    stop = threading.Event()
+
+    def writer(data):
+        try:
+            for _ in range(15):
+                atomic_savez(path, {"x": data})
+        except Exception as exc:  # noqa: BLE001 - any failure of a save is what this test looks for
+            errors.append(exc)
+
+    def reader():
+        while not stop.is_set():
+            try:
+                x = load_npz(path)["x"]
+            except ValueError as exc:
+                errors.append(exc)
+                return
+            if np.array_equal(x, a):
+                seen.add("a")
+            elif np.array_equal(x, b):
+                seen.add("b")
+            else:
+                errors.append(AssertionError("a mixture of two saves"))
+
+    threads = [threading.Thread(target=writer, args=(d,)) for d in (a, b, a, b)]
+    r = threading.Thread(target=reader)
+    r.start()
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    stop.set()
+    r.join()
+    assert not errors, errors[:3]
+    assert seen and zipfile.is_zipfile(path)
+    assert not [p for p in tmp_path.iterdir() if p.name != "shared.npz"], "temporary files left behind"
+    assert (path.stat().st_mode & 0o777) == 0o666 & ~_umask()  # the usual permissions, not mkstemp's private ones
+
+
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def test_read_only_files_are_not_replaced(tmp_path):
+    target = tmp_path / "ro.npz"
+    atomic_savez(target, {"x": np.zeros(1)})
+    target.chmod(0o444)
+    with pytest.raises(ValueError, match="read-only; it is not replaced"):
+        atomic_savez(target, {"x": np.ones(1)})
+    np.testing.assert_array_equal(load_npz(target)["x"], np.zeros(1))
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root may write into any folder")
+def test_read_only_folders_are_refused(tmp_path):
+    folder = tmp_path / "locked"
+    folder.mkdir()
+    folder.chmod(0o555)
+    with pytest.raises(ValueError, match="cannot be written to"):
+        check_writable(folder / "a.npz")
+
+
+def test_bad_output_paths_are_refused_before_any_work(tmp_path):
+    (tmp_path / "afile").write_text("x")
+    (tmp_path / "afolder.npz").mkdir()
+    with pytest.raises(ValueError, match="is a folder"):
+        check_writable(tmp_path / "afolder.npz")
+    with pytest.raises(ValueError, match="is a file, not a folder"):
+        check_writable(tmp_path / "afile" / "under.npz")
+    assert check_writable(tmp_path / "new" / "deeper" / "x.npz").name == "x.npz"  # folders are made
+
+
+def test_random_bytes_are_not_called_pickled_data(tmp_path):
+    junk = tmp_path / "junk.npz"
+    junk.write_bytes(os.urandom(4096))
+    with pytest.raises(ValueError, match="not an .npz file"):
+        load_npz(junk, "atlas file")
+    with pytest.raises(ValueError, match="a folder is"):
+        load_npz(tmp_path, "atlas file")
+    assert qg  # the package imports (the fixtures below use it)
+
+
+# ----------------------------------------------------------------- strides that are not strides
+
+
+def _z(**entries):
+    z = qg.hopping_in_place(1.2).copy()
+    for k, v in entries.items():
+        z[qg.Z_NAMES.index(k)] = v
+    return z
+
+
+@pytest.mark.parametrize(
+    "z, match",
+    [
+        (_z(y=0.0), "apex height"),
+        (_z(y=-0.3), "apex height"),
+        (_z(T=1e20), "integration steps"),
+        (_z(T=1e5), "integration steps"),
+        (_z(dx=1e8), "integration steps"),
+        (_z(dphi=1e25), "integration steps"),
+        (_z(td_LH=1e300), "within 10000 periods"),
+        (_z().astype(complex) + 1e-3j, "complex"),
+    ],
+    ids=["y=0", "y<0", "T=1e20", "T=1e5", "dx=1e8", "dphi=1e25", "event=1e300", "complex"],
+)
+def test_strides_out_of_range_are_refused_at_once(z, match):
+    for f in (qg.residual, qg.jacobian, qg.simulate, qg.floquet):
+        with pytest.raises(ValueError, match=match):
+            f(z)
+
+
+def test_the_step_bound_is_far_above_every_gait(atlas):
+    from quadgait.stride import MAX_STEPS, step_bound
+
+    worst = max(step_bound(z, atlas.params) for pts in atlas.families.values() for z in pts)
+    assert worst < MAX_STEPS / 50  # a few hundred steps at most; the cap only stops what is not a gait
+
+
+def test_simulate_bounds_its_samples():
+    with pytest.raises(ValueError, match="at most 1000000"):
+        qg.simulate(qg.hopping_in_place(), samples=10**7)
+
+
+# ----------------------------------------------------------------- a function that promises a family
+
+
+def test_find_pronking_returns_pronking_or_raises():
+    with pytest.raises(qg.ContinuationError, match="reached a BG gait at dx = 12, not pronking"):
+        qg.find_pronking(12.0)
+    with pytest.raises(qg.ContinuationError, match="failed on the way to dx = 100"):
+        qg.find_pronking(100.0)
+    for steps in (0, -1, 2.5, True):
+        with pytest.raises(ValueError, match="steps must be a positive integer"):
+            qg.find_pronking(1.0, steps=steps)
+    for dx in (np.nan, np.inf, "fast", None):
+        with pytest.raises(ValueError, match="dx must be a finite number"):
+            qg.find_pronking(dx)
+    assert qg.classify(qg.find_pronking(1.0, steps=1)) == "PF"
