@@ -88,3 +88,42 @@ def test_parser_documents_every_command():
         assert p.description, name
         for action in p._actions:
             assert action.help, (name, action.dest)
+
+
+def test_output_paths_are_checked_before_the_work(tmp_path, capsys, monkeypatch):
+    built = []
+    monkeypatch.setattr("quadgait.cli.build_atlas", lambda *a, **kw: built.append(1))
+    ro = tmp_path / "ro.npz"
+    ro.write_bytes(b"keep me")
+    ro.chmod(0o444)
+    (tmp_path / "dir.npz").mkdir()
+    (tmp_path / "afile").write_text("x")
+    cases = [
+        (["atlas", "--out", str(ro), "--quiet"], "read-only; it is not replaced"),
+        (["atlas", "--out", str(tmp_path / "dir.npz"), "--quiet"], "is a folder"),
+        (["atlas", "--out", str(tmp_path / "afile" / "a.npz"), "--quiet"], "is a file, not a folder"),
+        (["pronking", "--out", str(tmp_path / "dir.npz.npy")], None),
+    ]
+    (tmp_path / "dir.npz.npy").mkdir()
+    cases[-1] = (cases[-1][0], "is a folder")
+    for argv, match in cases:
+        assert main(argv) == 2, argv
+        err = capsys.readouterr().err
+        assert match in err and err.count("\n") == 1, err  # one line, no traceback
+    assert not built and ro.read_bytes() == b"keep me"
+
+
+def test_jobs_and_inputs_are_checked(tmp_path, capsys):
+    for jobs in ("0", "33", "1" * 21, "two"):
+        with pytest.raises(SystemExit):
+            main(["atlas", "--out", str(tmp_path / "a.npz"), "--jobs", jobs])
+        assert "--jobs" in capsys.readouterr().err
+    empty = tmp_path / "empty.npy"
+    empty.write_bytes(b"")
+    assert main(["residual", str(empty)]) == 2
+    assert "not a readable .npy" in capsys.readouterr().err
+    cplx = tmp_path / "complex.npy"
+    np.save(cplx, qg.hopping_in_place().astype(complex))
+    assert main(["residual", str(cplx)]) == 2
+    assert "complex" in capsys.readouterr().err
+    assert main(["residual", str(tmp_path)]) == 2

@@ -32,7 +32,7 @@ def test_continue_parameter_carries_a_gait_to_another_body(atlas):
     assert np.abs(qg.residual(z, target)).max() < 1e-9
     assert np.abs(qg.residual(z, atlas.params)).max() > 1e-6  # it is a gait of the new body, not the old one
     assert path.branch.coords[-1, -1] == 3.0 and (path.name, path.value) == ("J", 3.0)
-    assert qg.classify(z) == "BG"
+    assert qg.classify(z, params=target) == "BG"
     assert continue_parameter(z0, atlas.params, "J", 2.0).branch is None  # already there
 
 
@@ -82,7 +82,7 @@ def test_unbalanced_body_atlas(unbalanced):
     for lab, pts in a.families.items():
         for z in pts[:: max(1, len(pts) // 8)]:
             assert np.abs(qg.residual(z, p)).max() < 1e-9, lab
-            assert qg.classify(z) == lab
+            assert qg.classify(z, params=p) == lab
             assert z[0] >= -1e-9
     assert not [j for j in a.junctions if j.name == "A"]  # the pitchfork on pronking has unfolded
 

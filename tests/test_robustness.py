@@ -163,3 +163,72 @@ def test_find_pronking_returns_pronking_or_raises():
         with pytest.raises(ValueError, match="dx must be a finite number"):
             qg.find_pronking(dx)
     assert qg.classify(qg.find_pronking(1.0, steps=1)) == "PF"
+
+
+# ----------------------------------------------------------------- bounded work, named arguments
+
+
+def test_replay_refuses_what_would_loop_or_run_away():
+    z = qg.hopping_in_place()
+    for bad in (np.nan, np.inf, 0.0, -1.0):
+        with pytest.raises(ValueError, match="t_max_factor must be a positive number"):
+            qg.replay(z, t_max_factor=bad)
+    with pytest.raises(ValueError, match="t_end must be a positive number"):
+        qg.replay(z, t_end=np.nan)
+    with pytest.raises(ValueError, match="strides must be at most 1000"):
+        qg.replay(z, strides=10**6)
+
+
+def test_secant_reference_checks_its_step():
+    import quadgait.assignments as qa
+
+    for d in (-0.1, 0.0, np.nan):
+        with pytest.raises(ValueError, match="d must be a positive number"):
+            qa.reference_secant_points(d)
+        with pytest.raises(ValueError, match="d must be a positive number"):
+            qa.check_secant_points(10, d=d)
+    with pytest.raises(ValueError, match="start must be below stop"):
+        qa.reference_secant_points(0.1, start=5.0, stop=2.0)
+
+
+def test_jobs_are_capped():
+    for bad in (0, 33, 10**21, 2.0, True):
+        with pytest.raises(ValueError, match="jobs must be"):
+            qg.build_atlas(jobs=bad)
+        with pytest.raises(ValueError, match="jobs must be"):
+            qg.morphology.morphology_sweep([], jobs=bad)
+
+
+@pytest.mark.parametrize(
+    "kw, match",
+    [({"k": 10**400}, "Params.k must be finite"), ({"J": -(10**400)}, "Params.J must be finite")],
+)
+def test_params_too_large_for_a_float(kw, match):
+    with pytest.raises(ValueError, match=match):
+        qg.Params(**kw)
+
+
+def test_energy_flags_and_states():
+    s = np.zeros(14)
+    s[1] = 1.2
+    for flags in ([2, 0, 0, 0], [-1, 0, 0, 0], [0.5, 0, 0, 0]):
+        with pytest.raises(ValueError, match="contacts must be flags"):
+            qg.energy(s, contacts=flags)
+    s[3] = np.nan
+    with pytest.raises(ValueError, match="state must be finite"):
+        qg.energy(s)
+
+
+def test_a_vector_that_is_not_a_gait_is_not_labelled_or_linearised():
+    z = qg.hopping_in_place().copy()
+    z[[15, 19]] += 0.1  # a bounding footfall pattern, but not a gait
+    z[4] = 0.2
+    with pytest.raises(ValueError, match="not a gait: max.R. = "):
+        qg.classify(z)
+    assert qg.classify(z, check=False) == "BG"
+    with pytest.raises(ValueError, match="not a gait"):
+        qg.floquet(z)
+    y0 = qg.hopping_in_place().copy()
+    y0[1] = 0.0
+    with pytest.raises(ValueError, match="apex height"):
+        qg.floquet(y0)

@@ -317,35 +317,38 @@ def test_bad_backend_params_samples(hop):
 
 def test_classify_patterns():
     z = qg.hopping_in_place(1.2)
-    assert qg.classify(z) == "PF"
+    assert qg.classify(z) == qg.classify(z, check=False) == "PF"  # a gait: checked by its residual
+    with pytest.raises(ValueError, match="not a gait: max.R. = "):
+        qg.classify(bounding_like(z, np.random.default_rng(0)))  # a footfall pattern, but no gait
+    assert qg.classify(qg.find_pronking(1.0, params=qg.Params(k=12.0)), params=qg.Params(k=12.0)) == "PF"
     b = z.copy()
     b[[15, 19]] += 0.1
     b[4] = 0.2
-    assert qg.classify(b) == "BG"
+    assert qg.classify(b, check=False) == "BG"
     b[4] = -0.2
-    assert qg.classify(b) == "BE"
+    assert qg.classify(b, check=False) == "BE"
     f = b.copy()
     f[19] += 0.05
-    assert qg.classify(f) == "FE"
+    assert qg.classify(f, check=False) == "FE"
     h = b.copy()
     h[17] += 0.05
-    assert qg.classify(h) == "HE"
+    assert qg.classify(h, check=False) == "HE"
     f[4] = 0.2
-    assert qg.classify(f) == "FG"
+    assert qg.classify(f, check=False) == "FG"
     h[4] = 0.2
-    assert qg.classify(h) == "HG"
+    assert qg.classify(h, check=False) == "HG"
     g = f.copy()
     g[17] += 0.03
     g[4] = 0.1
-    assert qg.classify(g) == "GG"
+    assert qg.classify(g, check=False) == "GG"
     g[4] = -0.1
-    assert qg.classify(g) == "GE"
+    assert qg.classify(g, check=False) == "GE"
     near = z.copy()
     near[15] += 0.5 * qg.gaits.TD_TOL  # below the tolerance: still together
-    assert qg.classify(near) == "PF"
+    assert qg.classify(near, check=False) == "PF"
     # touchdowns equal modulo T count as simultaneous
     w = z.copy()
     w[17] += z[21]
-    assert qg.classify(w) == "PF"
+    assert qg.classify(w, check=False) == "PF"
     with pytest.raises(ValueError, match="tol"):
-        qg.classify(z, tol=0)
+        qg.classify(z, tol=0, check=False)

@@ -25,26 +25,27 @@ Layers, lowest first. A module imports only from the layers above it in
 this list (``tests/test_layers.py`` reads every import and checks it):
 
 0. ``_version``, ``errors``, ``_checks``, ``_files``, ``_progress``, ``_dop853``, ``layout``
-1. ``params``, ``gaits``
+1. ``params``
 2. ``derive``, ``_generated``, ``kinematics``
 3. ``codegen``, ``dynamics``
 4. ``scipy_backend``
 5. ``stride``
 6. ``trajectory``
-7. ``seeds``, ``eventdriven``, ``ground``
-8. ``solve``
-9. ``engine``, ``symmetry``
-10. ``problems``
-11. ``branching``, ``bodies``
-12. ``stability``
-13. ``atlas``
-14. ``builder``
-15. ``atlasfile``
-16. ``morphology``
-17. ``drawing``
-18. ``plotting``
-19. ``assignments``, ``cli``
-20. ``__main__``
+7. ``gaits``, ``eventdriven``, ``ground``
+8. ``seeds``
+9. ``solve``
+10. ``engine``, ``symmetry``
+11. ``problems``
+12. ``branching``, ``bodies``
+13. ``stability``
+14. ``atlas``
+15. ``builder``
+16. ``atlasfile``
+17. ``morphology``
+18. ``drawing``
+19. ``plotting``
+20. ``assignments``, ``cli``
+21. ``__main__``
 
 Modules on one line do not import each other. The package's top (this
 file) re-exports the public names.

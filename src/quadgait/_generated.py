@@ -2,13 +2,13 @@
 
 Generator: python -m quadgait.codegen (src/quadgait/codegen.py)
 SymPy version: 1.14.0
-Derivation hash (sha256 of derive.py, codegen.py, params.py): 3ed8c4cec45e5f8b272db97d43ea7e7e4cd73c2596915d1ac3da35ad8e288932
+Derivation hash (sha256 of derive.py, codegen.py, params.py): d585b73131c27355a7b1ebbbbc06ae93a984004810f5eefd09e81bdb88f95dd5
 """
 
 import math
 
 SYMPY_VERSION = '1.14.0'
-DERIVATION_HASH = '3ed8c4cec45e5f8b272db97d43ea7e7e4cd73c2596915d1ac3da35ad8e288932'
+DERIVATION_HASH = 'd585b73131c27355a7b1ebbbbc06ae93a984004810f5eefd09e81bdb88f95dd5'
 
 
 def stance_force(y, sphi, cphi, sth, cth, d, k_leg, l0):

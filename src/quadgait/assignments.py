@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._checks import finite_float, positive_float
 from .atlasfile import cached_atlas
 from .branching import first_pronking_branch_point
 from .errors import ContinuationError
@@ -94,7 +95,7 @@ def check_classifier(classify_fn) -> str:
     wrapped[TOUCHDOWN[2]] += base[PERIOD]
     cases.append(wrapped)
     for z in cases:
-        want = classify(z)
+        want = classify(z, check=False)  # footfall patterns, not gaits
         got = classify_fn(z)
         if got != want:
             td = np.round(np.mod(z[TOUCHDOWN], z[PERIOD]), 4)
@@ -160,14 +161,29 @@ def check_secant_points(n_points, d: float = 0.1, start: float = 1.0, stop: floa
     return f"correct: {int(n_points)} points (reference {want})"
 
 
+#: The fixed secant step of assignment 8 gives up after this many points.
+MAX_SECANT_POINTS = 5000
+
+
 def reference_secant_points(d: float = 0.1, start: float = 1.0, stop: float = 10.0) -> int:
-    """Points of the fixed-step secant continuation of pronking (the reference for assignment 8)."""
+    """Points of the fixed-step secant continuation of pronking (the reference for assignment 8).
+
+    ``d`` must be a positive step and ``start < stop`` finite apex speeds; the
+    continuation gives up (``ContinuationError``) after
+    :data:`MAX_SECANT_POINTS` points.
+    """
+    d = positive_float("d", d)
+    start, stop = finite_float("start", start), finite_float("stop", stop)
+    if not start < stop:
+        raise ValueError(f"start must be below stop, got start = {start:g}, stop = {stop:g}")
     prob = GaitProblem(symmetry="both")
     u0 = prob.reduce(find_pronking(start))
     t = prob.forward_tangent(u0)
     u_prev, u = u0, correct(prob.evaluate, u0 + d * t, t).u
     count = 2
     while prob.parameter(u) < stop:
+        if count >= MAX_SECANT_POINTS:
+            raise ContinuationError(f"the fixed secant step d = {d:g} did not reach dx = {stop:g} in {count} points")
         secant = (u - u_prev) / np.linalg.norm(u - u_prev)
         c = correct(prob.evaluate, u + d * secant, secant)
         if not c.converged:

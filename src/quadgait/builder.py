@@ -51,7 +51,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ._checks import positive_float, positive_int
+from ._checks import jobs as check_jobs
+from ._checks import positive_float
 from ._progress import BranchProgress
 from .atlas import Atlas, Junction, build_id, junction_name
 from .bodies import continue_parameter
@@ -230,7 +231,14 @@ class AtlasBuilder:
         halves = []
         for sense in (-t, t):
             halves.append(
-                continuation(prob, u, sense, self.options, stop=gait_stop("both"), progress=self.bar.tick(classify(z)))
+                continuation(
+                    prob,
+                    u,
+                    sense,
+                    self.options,
+                    stop=gait_stop("both"),
+                    progress=self.bar.tick(classify(z, check=False)),
+                )
             )
             self.bar.done()
         return join_branches(*halves)
@@ -436,8 +444,8 @@ def build_atlas(
     options : ContinuationOptions, optional
         Defaults to :func:`quadgait.builder.default_options` (``options.p_max`` is the largest apex speed).
     jobs : int
-        Branches of one level are followed in parallel processes when > 1;
-        the result is identical to ``jobs = 1``.
+        Branches of one level are followed in parallel processes when > 1
+        (at most 32); the result is identical to ``jobs = 1``.
     progress : bool
         Show a tqdm bar per branch.
     reference : Atlas, optional
@@ -456,7 +464,7 @@ def build_atlas(
     if options is not None and not isinstance(options, ContinuationOptions):
         raise ValueError(f"options must be a ContinuationOptions, got {type(options).__name__}")
     opts = options or default_options(10.0 if max_speed is None else positive_float("max_speed", max_speed))
-    jobs = positive_int("jobs", jobs)
+    jobs = check_jobs(jobs)
     if reference is not None and reference.params != replace(p, kr=balanced_kr(p.lb)):
         raise ValueError(f"reference must be the atlas of the balanced body with lb = {p.lb:g}, got {reference.params}")
     return AtlasBuilder(p, opts, jobs, progress, reference).build()

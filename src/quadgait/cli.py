@@ -23,7 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ._files import atomic_write
+from ._checks import MAX_JOBS
+from ._files import atomic_write, check_writable
 from ._version import __version__
 from .atlasfile import save_atlas
 from .builder import build_atlas
@@ -50,13 +51,13 @@ def _positive_float(text: str) -> float:
     return v
 
 
-def _positive_int(text: str) -> int:
+def _jobs(text: str) -> int:
     try:
         v = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    if not 1 <= v <= MAX_JOBS:
+        raise argparse.ArgumentTypeError(f"expected a positive integer at most {MAX_JOBS}, got {text!r}")
     return v
 
 
@@ -64,12 +65,14 @@ def _load_z(path: str) -> np.ndarray:
     p = Path(path)
     if p.suffix != ".npy":
         raise ValueError(f"{path}: expected a .npy file holding Z (22 numbers)")
+    if p.is_dir():
+        raise ValueError(f"{path}: is a folder, not a .npy file")
     try:
         arr = np.load(p, allow_pickle=False)
     except FileNotFoundError:
         raise ValueError(f"{path}: no such file") from None
-    except (ValueError, OSError) as exc:
-        raise ValueError(f"{path}: not a readable .npy array ({exc})") from None
+    except (ValueError, OSError, EOFError) as exc:
+        raise ValueError(f"{path}: not a readable .npy array ({type(exc).__name__}: {exc})") from None
     return check_z(arr)
 
 
@@ -105,7 +108,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p_atlas.add_argument("--out", required=True, help="output file (.npz)")
     p_atlas.add_argument("--max-speed", type=_positive_float, default=10.0, help="largest apex speed (default 10)")
-    p_atlas.add_argument("--jobs", type=_positive_int, default=1, help="parallel processes (default 1)")
+    p_atlas.add_argument(
+        "--jobs", type=_jobs, default=1, help=f"parallel processes, 1 to {MAX_JOBS} (default 1)", metavar="N"
+    )
     p_atlas.add_argument("--quiet", action="store_true", help="no progress bars")
     for name, meaning in (
         ("lb", "COM position: the hip is lb*L behind the COM, 0 < lb < 1"),
@@ -124,8 +129,10 @@ def _info(args) -> None:
 
 
 def _pronking(args) -> None:
-    if args.out and Path(args.out).suffix != ".npy":
-        raise ValueError(f"--out {args.out}: the file name must end in .npy")
+    if args.out:
+        if Path(args.out).suffix != ".npy":
+            raise ValueError(f"--out {args.out}: the file name must end in .npy")
+        check_writable(args.out)  # before the work, not after it
     z = find_pronking(args.dx)
     print(f"pronking at dx = {args.dx:g}: max |R| = {np.abs(residual(z)).max():.2e}")
     _print_z(z)
@@ -137,6 +144,7 @@ def _pronking(args) -> None:
 def _atlas(args) -> None:
     if Path(args.out).suffix != ".npz":
         raise ValueError(f"--out {args.out}: the file name must end in .npz")
+    check_writable(args.out)  # before the build, not after it
     body = Params(lb=args.lb, kr=args.kr, J=args.J)  # a ValueError names a bad value and its range
     atlas = build_atlas(body, max_speed=args.max_speed, jobs=args.jobs, progress=not args.quiet)
     save_atlas(atlas, args.out)

@@ -265,6 +265,10 @@ def energy(state, params=None, contacts=None):
     c = np.zeros(4, dtype=np.int64) if contacts is None else np.asarray(contacts)
     if c.ndim == 0 or c.shape[-1] != 4:
         raise ValueError(f"contacts must have 4 flags (LH, LF, RH, RF), got shape {c.shape}")
+    if c.dtype.kind not in "biu" or not np.isin(c, (0, 1)).all():
+        raise ValueError(f"contacts must be flags, True/False or 1/0 (LH, LF, RH, RF); got {c.tolist()}")
+    if not np.isfinite(s).all():
+        raise ValueError("state must be finite (NaN or inf in it)")
     if s.ndim == 1:
         return float(energy_kernel(s, c.astype(np.int64), P))
     c = np.broadcast_to(c, s.shape[:-1] + (4,)).astype(np.int64)

@@ -35,13 +35,16 @@ import math
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ._checks import positive_int
+from ._checks import positive_float, positive_int
 from .dynamics import leg_height, leg_length_force, rhs, touchdown
-from .layout import EVENTS, PERIOD, S_DY, apex_state, check_z, stance_at_start
+from .layout import EVENTS, PERIOD, S_DY, apex_state, stance_at_start
 from .params import as_params, packed
+from .stride import check_stride
 from .trajectory import Trajectory, assemble
 
 RULES = ("one-touchdown", "any-crossing")
+#: Most strides one call of :func:`replay` simulates.
+MAX_STRIDES = 1000
 #: Events closer than this to the start of an integration segment belong to the event that started it.
 _START = 1e-9
 #: Tolerances of ``solve_ivp`` (DOP853) between events.
@@ -248,15 +251,22 @@ def replay(
     Raises
     ------
     ValueError
-        For a bad ``z``, ``strides`` or ``rule``.
+        For a bad ``z`` (:func:`quadgait.stride.check_stride`), ``strides``
+        (a positive integer, at most :data:`MAX_STRIDES`), ``rule``,
+        ``t_max_factor`` or ``t_end`` (positive numbers).
     RuntimeError
         If a stride does not end at an apex within ``t_max_factor * T``.
     """
-    z = check_z(z)
+    p = as_params(params)
+    z = check_stride(z, p)
     if rule not in RULES:
         raise ValueError(f"rule must be one of {RULES}, got {rule!r}")
     strides = positive_int("strides", strides)
-    p = as_params(params)
+    if strides > MAX_STRIDES:
+        raise ValueError(f"strides must be at most {MAX_STRIDES}, got {strides}")
+    t_max_factor = positive_float("t_max_factor", t_max_factor)
+    if t_end is not None:
+        t_end = positive_float("t_end", t_end)
     P = packed(p)
     T = z[PERIOD]
     stance = stance_at_start(np.mod(z[EVENTS], T))
@@ -273,4 +283,4 @@ def replay(
     return assemble(t_arr, np.array(rec.s), np.array(rec.c, dtype=bool), rec.ev_times, rec.ev_states, t_arr[-1], p)
 
 
-__all__ = ["RULES", "replay"]
+__all__ = ["MAX_STRIDES", "RULES", "replay"]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .layout import DPHI, DX, LIFTOFF, PERIOD, TOUCHDOWN, check_z
+from .stride import check_stride, residual
 
 #: The nine gait families of the model.
 FAMILIES = ("PF", "BG", "BE", "FG", "FE", "HG", "HE", "GG", "GE")
@@ -18,7 +19,22 @@ def _circular_gap(a: float, b: float, T: float) -> float:
     return min(d, T - d)
 
 
-def classify(z, tol: float = TD_TOL) -> str:
+#: A ``Z`` whose residual exceeds this is not a gait (:func:`classify` says so); gaits have max |R| <= 1e-9.
+NOT_A_GAIT = 1e-6
+
+
+def check_gait(z, params=None, what: str = "Z") -> np.ndarray:
+    """``z`` if it is a gait of ``params`` (max |R| at most :data:`NOT_A_GAIT`), else ``ValueError`` with its residual."""
+    z = check_stride(z, params)
+    r = float(np.abs(residual(z, params)).max())
+    if not r <= NOT_A_GAIT:
+        raise ValueError(
+            f"{what} is not a gait: max|R| = {r:.2e} (a gait has max|R| <= 1e-9; the limit here is {NOT_A_GAIT:g})"
+        )
+    return z
+
+
+def classify(z, tol: float = TD_TOL, params=None, check: bool = True) -> str:
     """Gait label of a solution ``Z`` from its touchdown times.
 
     Two touchdowns are simultaneous when their times, taken modulo ``T``,
@@ -36,13 +52,18 @@ def classify(z, tol: float = TD_TOL) -> str:
     followed by ``"G"`` (gathered suspension) if the apex pitch rate
     ``dphi = Z[4] > 0`` and ``"E"`` (extended) otherwise.
 
+    With ``check`` (the default) ``Z`` must be a gait of the body
+    ``params``: a vector whose residual is above :data:`NOT_A_GAIT` raises
+    ``ValueError`` (it has a footfall pattern but no gait). ``check=False``
+    labels the pattern of any ``Z``, as for hand-built examples.
+
     Examples
     --------
     >>> import quadgait
     >>> quadgait.classify(quadgait.hopping_in_place())
     'PF'
     """
-    z = check_z(z)
+    z = check_gait(z, params) if check else check_z(z)
     if not tol > 0:
         raise ValueError(f"tol must be > 0, got {tol!r}")
     T = z[PERIOD]
@@ -113,7 +134,7 @@ def footfall(z) -> dict:
     }
 
 
-def describe(z) -> str:
+def describe(z, params=None) -> str:
     """One line about a gait: label, apex speed, period, apex pitch rate and the four duty factors.
 
     >>> import quadgait
@@ -123,9 +144,9 @@ def describe(z) -> str:
     z = check_z(z)
     duty = np.round(footfall(z)["duty"], 3)
     return (
-        f"{classify(z)} at apex speed {z[DX]:.3f}: period {z[PERIOD]:.3f}, "
+        f"{classify(z, params=params)} at apex speed {z[DX]:.3f}: period {z[PERIOD]:.3f}, "
         f"apex pitch rate {z[DPHI]:+.4f}, duty factors {duty}"
     )
 
 
-__all__ = ["FAMILIES", "TD_TOL", "check_label", "classify", "describe", "footfall"]
+__all__ = ["FAMILIES", "NOT_A_GAIT", "TD_TOL", "check_gait", "check_label", "classify", "describe", "footfall"]

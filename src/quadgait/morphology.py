@@ -11,7 +11,7 @@ from __future__ import annotations
 from concurrent.futures import ProcessPoolExecutor
 from contextlib import nullcontext
 
-from ._checks import positive_int
+from ._checks import jobs as check_jobs
 from ._files import cache_dir, exclusive
 from ._progress import iterate
 from .atlas import build_id
@@ -68,7 +68,7 @@ def morphology_sweep(bodies=None, jobs: int = 1, progress: bool = False) -> list
     Returns the atlases in the order of ``bodies``.
     """
     bodies = sweep_bodies() if bodies is None else [as_params(b) for b in bodies]
-    jobs = positive_int("jobs", jobs)
+    jobs = check_jobs(jobs)
     with ProcessPoolExecutor(max_workers=jobs) if jobs > 1 else nullcontext() as ex:
         it = ex.map(cached_atlas, bodies) if ex is not None else map(cached_atlas, bodies)
         return list(iterate(it, progress, total=len(bodies), desc="bodies", unit="atlas"))

@@ -73,7 +73,11 @@ class Params:
             v = getattr(self, f.name)
             if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
                 raise ValueError(f"Params.{f.name} must be a real number, got {v!r}")
-            if not math.isfinite(float(v)):
+            try:
+                finite = math.isfinite(float(v))
+            except OverflowError:  # an int too large for a float
+                finite = False
+            if not finite:
                 raise ValueError(f"Params.{f.name} must be finite, got {v!r}")
             object.__setattr__(self, f.name, float(v))
         for name in ("k", "omega2", "J", "kr", "L", "l0"):

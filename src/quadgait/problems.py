@@ -126,7 +126,7 @@ class GaitProblem(Problem):
         return float(np.linalg.det(C.T @ J @ C))
 
     def label(self, u):
-        return classify(self.embed(u))
+        return classify(self.embed(u), check=False)  # the engine labels corrected points only
 
 
 def check_parameter(name: str) -> str:
@@ -173,7 +173,7 @@ class _InParameter(Problem):
         return g
 
     def label(self, u):
-        return classify(self.embed(u))
+        return classify(self.embed(u), check=False)  # the engine labels corrected points only
 
     def _full(self, u, derivative=True):
         """Residual, full Jacobian and (if asked) derivative in ``p`` of the gait ``(u, p)``; ``None`` if invalid."""

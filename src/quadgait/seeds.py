@@ -93,7 +93,7 @@ def find_pronking(dx: float = 1.0, params=None, z0=None, steps: int = 4) -> np.n
         raise ContinuationError(f"pronking corrector failed on the way to dx = {dx:g}: {exc}") from None
     if not r <= 1e-10:
         raise ContinuationError(f"pronking corrector did not converge at dx = {dx:g}: max|R| = {r:.2e}")
-    label = classify(z)
+    label = classify(z, check=False)  # its residual was just measured
     if label != "PF":
         raise ContinuationError(
             f"the corrector reached a {label} gait at dx = {dx:g}, not pronking (try more steps, or a z0 nearer dx)"

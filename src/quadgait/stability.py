@@ -33,7 +33,7 @@ import numpy as np
 
 from .engine import Kind, SpecialPoint
 from .eventdriven import replay
-from .gaits import classify
+from .gaits import NOT_A_GAIT, classify
 from .layout import APEX, DPHI, DX, DY, PERIOD, PHI, ZIDX, Y, check_z
 from .params import as_params
 from .problems import GaitProblem
@@ -55,7 +55,10 @@ def return_map_jacobian(z, params=None) -> np.ndarray:
     and the four legs' angles and rates).
     """
     z = check_z(z)
-    _, J = residual_and_jacobian(z, as_params(params))
+    R, J = residual_and_jacobian(z, as_params(params))
+    r = float(np.abs(R).max())
+    if not r <= NOT_A_GAIT:  # the map's fixed point is a gait: elsewhere its linearisation means nothing
+        raise ValueError(f"Z is not a gait: max|R| = {r:.2e} (a gait has max|R| <= 1e-9; the limit is {NOT_A_GAIT:g})")
     return map_jacobian(J)
 
 
@@ -263,7 +266,7 @@ def stability_changes(points, params=None, multipliers=None, symmetry: str | Non
         fa, fb = abs(ma) - 1, abs(mb) - 1
         s = float(np.clip(fa / (fa - fb) if fa != fb else 0.5, 0.0, 1.0))
         z = (1 - s) * points[k] + s * points[k + 1]
-        label = labels[k] if labels is not None else classify(points[k])
+        label = labels[k] if labels is not None else classify(points[k], params=p)
         change = StabilityChange(label, kind, z, complex(mb), index=k, located=False)
         if symmetry is not None:
             change = locate_change(change, p, points[k], points[k + 1], ma, symmetry)
