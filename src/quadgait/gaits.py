@@ -24,7 +24,7 @@ NOT_A_GAIT = 1e-6
 
 
 def check_gait(z, params=None, what: str = "Z") -> np.ndarray:
-    """``z`` if it is a gait of ``params`` (max |R| at most :data:`NOT_A_GAIT`), else ``ValueError`` with its residual."""
+    """``z`` if it is a gait of ``params`` (max |R| at most :data:`NOT_A_GAIT`), else ``ValueError``."""
     z = check_stride(z, params)
     r = float(np.abs(residual(z, params)).max())
     if not r <= NOT_A_GAIT:
