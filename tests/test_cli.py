@@ -97,11 +97,11 @@ def test_output_paths_are_checked_before_the_work(tmp_path, capsys, monkeypatch)
     ro.write_bytes(b"keep me")
     ro.chmod(0o444)
     (tmp_path / "dir.npz").mkdir()
-    (tmp_path / "afile").write_text("x")
+    (tmp_path / "plainfile").write_text("x")
     cases = [
         (["atlas", "--out", str(ro), "--quiet"], "read-only; it is not replaced"),
         (["atlas", "--out", str(tmp_path / "dir.npz"), "--quiet"], "is a folder"),
-        (["atlas", "--out", str(tmp_path / "afile" / "a.npz"), "--quiet"], "is a file, not a folder"),
+        (["atlas", "--out", str(tmp_path / "plainfile" / "a.npz"), "--quiet"], "is a file, not a folder"),
         (["pronking", "--out", str(tmp_path / "dir.npz.npy")], None),
     ]
     (tmp_path / "dir.npz.npy").mkdir()

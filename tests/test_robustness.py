@@ -87,12 +87,12 @@ def test_read_only_folders_are_refused(tmp_path):
 
 
 def test_bad_output_paths_are_refused_before_any_work(tmp_path):
-    (tmp_path / "afile").write_text("x")
+    (tmp_path / "plainfile").write_text("x")
     (tmp_path / "afolder.npz").mkdir()
     with pytest.raises(ValueError, match="is a folder"):
         check_writable(tmp_path / "afolder.npz")
     with pytest.raises(ValueError, match="is a file, not a folder"):
-        check_writable(tmp_path / "afile" / "under.npz")
+        check_writable(tmp_path / "plainfile" / "under.npz")
     assert check_writable(tmp_path / "new" / "deeper" / "x.npz").name == "x.npz"  # folders are made
 
 
