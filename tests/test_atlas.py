@@ -142,7 +142,7 @@ def test_load_rejects_bad_files(atlas, tmp_path):
         "junctions": (lambda d: d.__setitem__("junction_names", d["junction_names"][:-1]), "disagree"),
         "params": (lambda d: d.__setitem__("params", np.array([10, 20, 2, 1.5, 1, 1, 1.0])), "invalid parameters"),
         "multipliers": (lambda d: d.pop("BG_multipliers"), "missing key 'BG_multipliers'"),
-        "future format": (lambda d: d.__setitem__("format", np.array(ATLAS_FORMAT + 1)), "format 3 is not one"),
+        "future format": (lambda d: d.__setitem__("format", np.array(ATLAS_FORMAT + 1)), "format [0-9]+ is not one"),
         "bad format": (lambda d: d.__setitem__("format", np.array("two")), "'format' must be an integer"),
     }
     for name, (change, match) in cases.items():

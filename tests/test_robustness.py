@@ -232,3 +232,129 @@ def test_a_vector_that_is_not_a_gait_is_not_labelled_or_linearised():
     y0[1] = 0.0
     with pytest.raises(ValueError, match="apex height"):
         qg.floquet(y0)
+
+
+# ----------------------------------------------------------------- what the atlas stores, what its files hold
+
+
+def test_the_atlas_stores_only_located_stability_changes(atlas, tmp_path):
+    for c in atlas.stability:
+        assert c.located and not c.reason
+        assert np.abs(qg.residual(c.z)).max() <= 1e-9, (c.label, c.dx)
+        assert abs(abs(c.mu) - 1) <= 1e-4, (c.label, c.dx, abs(c.mu))
+    # the two crossings that were once stored as gaits: a blend of two points, and two multipliers meeting
+    kept_apart = {(c.label, c.kind): c for c in atlas.unlocated}
+    assert set(kept_apart) == {("HG", "complex"), ("FG", "+1")}
+    assert all(c.reason for c in atlas.unlocated)
+    assert np.abs(qg.residual(kept_apart["HG", "complex"].z)).max() > 1e-6  # not a gait: it is not stored as one
+    back = qg.load_atlas(qg.save_atlas(atlas, tmp_path / "a.npz"))
+    same = [(c.label, c.kind, c.reason) for c in atlas.unlocated]
+    assert [(c.label, c.kind, c.reason) for c in back.unlocated] == same
+    assert len(back.stability) == len(atlas.stability) and all(c.located for c in back.stability)
+
+
+def _rewrite(src, dst, change):
+    with np.load(src) as f:
+        data = {k: f[k] for k in f.files}
+    change(data)
+    np.savez(dst, **data)
+
+
+def _not_a_gait(d):
+    d["BG"] = d["BG"].copy()
+    d["BG"][0, 1] += 1e-3
+
+
+@pytest.mark.parametrize(
+    "change, match",
+    [
+        (lambda d: d.__setitem__("params", np.array(["10"] * 7)), "params must hold"),
+        (lambda d: d.__setitem__("hopping", np.array([["x"] * 22])), "hopping must be"),
+        (lambda d: d.__setitem__("segments_BG", np.array([["0", "3"]])), "segments_BG must be"),
+        (lambda d: d.__setitem__("segments_BG", d["segments_BG"][:, ::-1]), "segments_BG must be"),
+        (lambda d: d.__setitem__("junction_labels", np.full_like(d["junction_labels"], "XX")), "unknown family"),
+        (
+            lambda d: d.__setitem__("junction_kinds", np.full_like(d["junction_kinds"], "jump")),
+            "unknown junction kinds",
+        ),
+        (_not_a_gait, "BG.0. is not a gait of this body"),
+    ],
+    ids=["string params", "string hopping", "string segments", "reversed segments", "labels", "kinds", "not a gait"],
+)
+def test_bad_atlas_files_are_value_errors_and_the_cache_recovers(atlas, tmp_path, change, match, caplog, monkeypatch):
+    from quadgait.atlasfile import cached_atlas, load_atlas, save_atlas
+
+    good = save_atlas(atlas, tmp_path / "good.npz")
+    bad = tmp_path / "bad.npz"
+    _rewrite(good, bad, change)
+    with pytest.raises(ValueError, match=match):
+        load_atlas(bad)
+    built = []
+    monkeypatch.setattr("quadgait.atlasfile.build_atlas", lambda p, **kw: built.append(p) or atlas)
+    with caplog.at_level("WARNING", logger="quadgait"):
+        again = cached_atlas(path=bad)  # rebuilt, said in one line, and saved over the bad file
+    assert built == [qg.Params()]
+    assert again.n_points() == atlas.n_points() and "rebuilding the cached atlas" in caplog.text
+    assert load_atlas(bad).n_points() == atlas.n_points()
+
+
+def test_a_folder_at_the_cache_path_does_not_break_the_cache(atlas, tmp_path, caplog, monkeypatch):
+    from quadgait.atlasfile import cached_atlas
+
+    folder = tmp_path / "atlas.npz"
+    folder.mkdir()
+    monkeypatch.setattr("quadgait.atlasfile.build_atlas", lambda p, progress=False, reference=None: atlas)
+    with caplog.at_level("WARNING", logger="quadgait"):
+        got = cached_atlas(path=folder)
+    assert got is atlas and "not cached" in caplog.text and folder.is_dir()
+
+
+# ----------------------------------------------------------------- Ctrl-C in a real process
+
+
+def _interrupt_cli(tmp_path, argv, delay, numba_cache=None):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    env = dict(os.environ, QUADGAIT_CACHE=str(tmp_path / "cache"))
+    if numba_cache is not None:
+        env["NUMBA_CACHE_DIR"] = str(numba_cache)  # an empty numba cache: the first kernel call compiles
+    p = subprocess.Popen(
+        [sys.executable, "-m", "quadgait", *argv], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    time.sleep(delay)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    return p.returncode, err
+
+
+@pytest.mark.parametrize(
+    "argv, delay",
+    [
+        (["atlas", "--quiet"], 0.3),  # during the imports
+        (["atlas", "--quiet"], 1.8),  # inside the build
+        (["atlas", "--quiet", "--jobs", "2"], 2.6),  # with worker processes
+        (["pronking", "--dx", "3"], 0.5),
+    ],
+    ids=["atlas-imports", "atlas-build", "atlas-workers", "pronking"],
+)
+def test_ctrl_c_ends_every_command_cleanly(tmp_path, argv, delay):
+    out = tmp_path / ("z.npy" if argv[0] == "pronking" else "a.npz")
+    code, err = _interrupt_cli(tmp_path, [*argv, "--out", str(out)], delay)
+    if code == 0:  # the command finished before the signal: nothing to test at this moment
+        pytest.skip(f"{argv[0]} finished within {delay} s")
+    assert code == 130, err
+    assert err.strip().splitlines()[-1].endswith("interrupted; no partial file was left"), err
+    assert "Traceback" not in err and not out.exists()
+    assert not [p.name for p in tmp_path.iterdir() if p.name != "cache"], "a file was left behind"
+
+
+def test_ctrl_c_inside_the_first_kernel_call(tmp_path):
+    # with an empty numba cache the first call compiles for seconds: the signal lands in numba's compiler,
+    # where an exception raised by the default handler can crash the process
+    out = tmp_path / "a.npz"
+    code, err = _interrupt_cli(tmp_path, ["atlas", "--quiet", "--out", str(out)], 3.0, numba_cache=tmp_path / "numba")
+    assert code == 130 and "interrupted" in err and "Traceback" not in err, (code, err)
+    assert not out.exists()

@@ -93,7 +93,7 @@ def test_stability_changes_are_special_points():
     kinds = {s.info["change"] for br in atlas.branches for s in br.special_points if s.kind == "stability"}
     assert {"+1", "-1"} <= kinds
     n = sum(1 for br in atlas.branches for s in br.special_points if s.kind == "stability")
-    assert n == len(atlas.stability)
+    assert n == len(atlas.stability) + len(atlas.unlocated)
     for br in atlas.branches:
         idx = [s.index for s in br.special_points]
         assert idx == sorted(idx) and br.special_points[-1].kind == "end"

@@ -24,7 +24,7 @@ How the package is built
 Layers, lowest first. A module imports only from the layers above it in
 this list (``tests/test_layers.py`` reads every import and checks it):
 
-0. ``_version``, ``errors``, ``_checks``, ``_files``, ``_progress``, ``_dop853``, ``layout``
+0. ``_version``, ``errors``, ``_checks``, ``_files``, ``_progress``, ``_dop853``, ``_interrupt``, ``layout``
 1. ``params``
 2. ``derive``, ``_generated``, ``kinematics``
 3. ``codegen``, ``dynamics``
@@ -51,23 +51,64 @@ Modules on one line do not import each other. The package's top (this
 file) re-exports the public names.
 """
 
-from . import bodies, morphology
+import importlib
+
 from ._version import __version__
-from .atlas import Atlas
-from .atlasfile import cached_atlas, load_atlas, save_atlas
-from .builder import build_atlas
-from .dynamics import energy
-from .engine import Branch, ContinuationOptions, continuation
-from .errors import ContinuationError
-from .eventdriven import replay
-from .gaits import FAMILIES, classify, footfall
-from .ground import clearance, early_crossings
-from .layout import STATE_NAMES, Z_NAMES
-from .params import LEGS, Params, balanced_kr, is_balanced
-from .seeds import find_pronking, hopping_in_place, hopping_period
-from .stability import floquet
-from .stride import jacobian, residual, residual_and_jacobian
-from .trajectory import Trajectory, simulate
+
+#: Where each public name lives. They are imported on first use (PEP 562), so that ``python -m quadgait``
+#: can take Ctrl-C from its first moment (:mod:`quadgait._interrupt`) and ``import quadgait`` stays quick.
+_EXPORTS = {
+    "Atlas": "atlas",
+    "cached_atlas": "atlasfile",
+    "load_atlas": "atlasfile",
+    "save_atlas": "atlasfile",
+    "build_atlas": "builder",
+    "energy": "dynamics",
+    "Branch": "engine",
+    "ContinuationOptions": "engine",
+    "continuation": "engine",
+    "ContinuationError": "errors",
+    "replay": "eventdriven",
+    "FAMILIES": "gaits",
+    "classify": "gaits",
+    "footfall": "gaits",
+    "clearance": "ground",
+    "early_crossings": "ground",
+    "STATE_NAMES": "layout",
+    "Z_NAMES": "layout",
+    "LEGS": "params",
+    "Params": "params",
+    "balanced_kr": "params",
+    "is_balanced": "params",
+    "find_pronking": "seeds",
+    "hopping_in_place": "seeds",
+    "hopping_period": "seeds",
+    "floquet": "stability",
+    "jacobian": "stride",
+    "residual": "stride",
+    "residual_and_jacobian": "stride",
+    "Trajectory": "trajectory",
+    "simulate": "trajectory",
+}
+
+
+def __getattr__(name):
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+    else:
+        try:  # a module of the package (quadgait.bodies, quadgait.plotting, ...)
+            value = importlib.import_module(f".{name}", __name__)
+        except ModuleNotFoundError as exc:
+            if exc.name != f"{__name__}.{name}":
+                raise
+            raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
+
 
 __all__ = [
     "FAMILIES",

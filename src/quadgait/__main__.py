@@ -1,3 +1,33 @@
-from .cli import main
+"""``python -m quadgait`` (and the ``quadgait`` script): the command line, with Ctrl-C deferred from the start.
 
-raise SystemExit(main())
+The package's modules take a second to import (numba's kernels); a Ctrl-C
+then is taken like any other (:mod:`quadgait._interrupt`): one line, exit
+code 130.
+"""
+
+import signal
+import sys
+
+from . import _interrupt
+
+
+def run(argv=None) -> int:
+    """Defer Ctrl-C, import the command line, run it; returns the exit code."""
+    _interrupt.install()
+    try:
+        from .cli import main  # imported here, once Ctrl-C is deferred: the kernels' start-up is covered too
+
+        _interrupt.check()
+    except KeyboardInterrupt:
+        print("quadgait: interrupted; no partial file was left", file=sys.stderr)
+        return 130
+    code = main(argv)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # what is left is shutting down, which a Ctrl-C must not break
+    if code == 0 and _interrupt.pending():  # it came after the command's last step: still an interrupted command
+        print("quadgait: interrupted; no partial file was left", file=sys.stderr)
+        return 130
+    return code
+
+
+if __name__ == "__main__":
+    raise SystemExit(run())

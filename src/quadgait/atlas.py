@@ -89,7 +89,11 @@ class Atlas:
         point (:func:`quadgait.stability.floquet`), sorted by modulus.
     stability : list of StabilityChange
         Where a multiplier crosses the unit circle, located on the branches
-        (also in the branches' special points, kind ``"stability"``).
+        (also in the branches' special points, kind ``"stability"``): each is
+        a gait (max |R| <= 1e-9) with a multiplier on the unit circle.
+    unlocated : list of StabilityChange
+        Crossings found between two points but not located (each with its
+        ``reason``); their ``z`` is not a gait, only where to look.
     """
 
     families: dict
@@ -102,6 +106,7 @@ class Atlas:
     seconds: float = 0.0
     multipliers: dict = field(default_factory=dict)
     stability: list = field(default_factory=list)
+    unlocated: list = field(default_factory=list)
 
     def stable(self, label: str) -> np.ndarray:
         """Stability flag (bool, one per point) of a family, from its Floquet multipliers."""

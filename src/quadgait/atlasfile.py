@@ -33,25 +33,30 @@ the problem. The cache (:func:`cached_atlas`) rebuilds what does not load.
 
 from __future__ import annotations
 
+import logging
 from dataclasses import fields, replace
 from pathlib import Path
 
 import numpy as np
 
 from ._files import atomic_savez, cache_dir, exclusive, load_npz
-from .atlas import Atlas, Junction, build_id
+from .atlas import PAPER_JUNCTIONS, Atlas, Junction, build_id
 from .bodies import JunctionPath
 from .builder import build_atlas
 from .gaits import FAMILIES
 from .params import Params, as_params, balanced_kr, is_balanced
 from .stability import CHANGE_KINDS, StabilityChange
+from .stride import residual
 
-#: Format version written into every atlas file.
-ATLAS_FORMAT = 2
+#: Format version written into every atlas file (3: the stability changes that could not be located are
+#: kept apart, in ``unlocated_*``).
+ATLAS_FORMAT = 3
+_log = logging.getLogger("quadgait")
 #: Format version written into every junction-path file.
 PATH_FORMAT = 1
 _REQUIRED = ("hopping", "junction_labels", "junction_names", "junction_kinds", "junction_z", "params", "version")
 _STABILITY = ("stability_labels", "stability_kinds", "stability_z", "stability_mu")
+_UNLOCATED = ("unlocated_labels", "unlocated_kinds", "unlocated_z", "unlocated_mu", "unlocated_reasons")
 _PATH_KEYS = ("format", "parameter", "value", "dx", "z", "residual", "reached", "version")
 
 
@@ -95,6 +100,12 @@ def save_atlas(atlas: Atlas, path) -> Path:
     data["stability_kinds"] = np.array([c.kind for c in atlas.stability], dtype=str)
     data["stability_z"] = np.array([c.z for c in atlas.stability], dtype=float).reshape(-1, 22)
     data["stability_mu"] = np.array([c.mu for c in atlas.stability], dtype=complex)
+    unlocated = getattr(atlas, "unlocated", [])
+    data["unlocated_labels"] = np.array([c.label for c in unlocated], dtype=str)
+    data["unlocated_kinds"] = np.array([c.kind for c in unlocated], dtype=str)
+    data["unlocated_z"] = np.array([c.z for c in unlocated], dtype=float).reshape(-1, 22)
+    data["unlocated_mu"] = np.array([c.mu for c in unlocated], dtype=complex)
+    data["unlocated_reasons"] = np.array([c.reason for c in unlocated], dtype=str)
     data["params"] = np.array([getattr(atlas.params, f.name) for f in fields(Params)], dtype=float)
     data["version"] = np.array(atlas.version)
     return atomic_savez(path, data)
@@ -112,8 +123,10 @@ def _families(data, need):
         need(np.isfinite(a).all(), f"{lab} contains NaN or inf")
         s = data.get(f"segments_{lab}")
         need(s is not None, f"missing key 'segments_{lab}'")
-        ok = s.ndim == 2 and s.shape[1] == 2 and (s.size == 0 or (s.min() >= 0 and s.max() <= len(a)))
-        need(ok, f"bad segments_{lab}")
+        ok = s.dtype.kind in "iu" and s.ndim == 2 and s.shape[1] == 2 and len(s) > 0
+        # the pieces cover the rows in order: [0, a), [a, b), ..., [., n)
+        ok = ok and s[0, 0] == 0 and s[-1, 1] == len(a) and (s[:, 0] < s[:, 1]).all() and (s[1:, 0] == s[:-1, 1]).all()
+        need(ok, f"segments_{lab} must be integer [start, stop) pieces covering the {len(a)} rows of {lab} in order")
         mu = data.get(f"{lab}_multipliers")
         need(mu is not None, f"missing key '{lab}_multipliers'")
         ok = mu.dtype.kind == "c" and mu.shape == (len(a), 12) and np.isfinite(mu).all()
@@ -125,29 +138,49 @@ def _families(data, need):
 
 def _junctions(data, need) -> list:
     jl, jz, jn, jk = (data[k] for k in ("junction_labels", "junction_z", "junction_names", "junction_kinds"))
+    need(jz.dtype.kind == "f" and all(a.dtype.kind == "U" for a in (jl, jn, jk)), "junction arrays have wrong types")
     m = len(jz)
     need(jl.shape == (m, 2) and jn.shape == (m,) and jk.shape == (m,), "junction arrays disagree in length")
+    need(
+        set(jl.ravel().tolist()) <= set(FAMILIES),
+        f"unknown family labels in junction_labels: {sorted(set(jl.ravel().tolist()) - set(FAMILIES))}",
+    )
+    need(
+        set(jk.tolist()) <= {"switch", "end"}, f"unknown junction kinds {sorted(set(jk.tolist()) - {'switch', 'end'})}"
+    )
+    need(
+        set(jn.tolist()) <= {"", *PAPER_JUNCTIONS},
+        f"unknown junction names {sorted(set(jn.tolist()) - {'', *PAPER_JUNCTIONS})}",
+    )
     need(jz.ndim == 2 and jz.shape[1] == 22 and np.isfinite(jz).all(), "junction_z must be a finite (m, 22) array")
     rows = zip(jl, jk, jz, jn, strict=True)
     return [Junction(str(a), str(b), str(k), z.copy(), str(n)) for (a, b), k, z, n in rows]
 
 
-def _stability(data, need) -> list:
-    if not any(k in data for k in _STABILITY):
+def _changes(data, need, keys, located) -> list:
+    """The stability changes stored under ``keys`` (labels, kinds, z, mu and, for unlocated ones, reasons)."""
+    if not any(k in data for k in keys):
         return []
-    need(all(k in data for k in _STABILITY), f"needs all of {list(_STABILITY)} or none")
-    sl, sk, sz, smu = (data[k] for k in _STABILITY)
+    need(all(k in data for k in keys), f"needs all of {list(keys)} or none")
+    sl, sk, sz, smu = (data[k] for k in keys[:4])
+    reasons = data[keys[4]] if len(keys) > 4 else np.full(len(sz), "", dtype=str)
     ns = len(sz)
-    need(sz.ndim == 2 and sz.shape[1] == 22 and np.isfinite(sz).all(), "stability_z must be a finite (m, 22) array")
-    need(sl.shape == (ns,) and sk.shape == (ns,) and smu.shape == (ns,), "stability arrays disagree in length")
-    need(smu.dtype.kind == "c" and np.isfinite(smu).all(), "stability_mu must be finite complex")
+    ok = sz.dtype.kind == "f" and sz.ndim == 2 and sz.shape[1] == 22 and np.isfinite(sz).all()
+    need(ok, f"{keys[2]} must be a finite float (m, 22) array")
+    need(all(a.shape == (ns,) for a in (sl, sk, smu, reasons)), f"{keys[0].split('_')[0]} arrays disagree in length")
+    need(smu.dtype.kind == "c" and np.isfinite(smu).all(), f"{keys[3]} must be finite complex")
     need(set(sk.tolist()) <= set(CHANGE_KINDS), f"unknown stability kinds {sorted(set(sk.tolist()))}")
-    return [StabilityChange(str(a), str(b), z.copy(), complex(m)) for a, b, z, m in zip(sl, sk, sz, smu, strict=True)]
+    need(set(sl.tolist()) <= set(FAMILIES), f"unknown family labels in {keys[0]}")
+    rows = zip(sl, sk, sz, smu, reasons, strict=True)
+    return [
+        StabilityChange(str(a), str(b), z.copy(), complex(m), located=located, reason=str(r)) for a, b, z, m, r in rows
+    ]
 
 
 def _file_params(data, need, path) -> Params:
     pv = data["params"]
-    need(pv.shape == (len(fields(Params)),) and np.isfinite(pv).all(), "params must hold the 7 model parameters")
+    ok = pv.dtype.kind == "f" and pv.shape == (len(fields(Params)),) and np.isfinite(pv).all()
+    need(ok, "params must hold the 7 model parameters as numbers")
     try:
         return Params(*[float(v) for v in pv])
     except ValueError as exc:
@@ -157,26 +190,42 @@ def _file_params(data, need, path) -> Params:
 def load_atlas(path, params=None, version: str | None = None) -> Atlas:
     """Read and validate an atlas file written by :func:`save_atlas` (module docstring).
 
+    Besides the layout, a sample of the stored gaits (the first, middle and
+    last point of every family, and every junction) is checked to be a
+    solution (max |R| <= 1e-9) of the file's body.
+
     Raises
     ------
     ValueError
-        For a missing, truncated or corrupt file, a wrong shape, NaN or inf,
-        an unknown key or format, or parameters/version other than those
-        asked for.
+        For a missing, truncated or corrupt file, a wrong shape, type, NaN or
+        inf, an unknown key, label or format, points that are not gaits, or
+        parameters/version other than those asked for. Nothing else: any
+        other problem with the file's contents is reported as a ``ValueError``
+        too.
     """
     path = Path(path)
     data = load_npz(path, "atlas file")
+    try:
+        return _load(path, data, params, version)
+    except ValueError:
+        raise
+    except Exception as exc:  # a file that passes the checks above but still breaks: say so, as a ValueError
+        raise ValueError(f"{path}: not a valid atlas file ({type(exc).__name__}: {exc})") from None
+
+
+def _load(path, data, params, version) -> Atlas:
     need = _Checker(path)
     for k in _REQUIRED:
         need(k in data, f"missing key {k!r}")
-    allowed = {"format", *_REQUIRED, *FAMILIES, *_STABILITY}
+    allowed = {"format", *_REQUIRED, *FAMILIES, *_STABILITY, *_UNLOCATED}
     allowed |= {f"segments_{lab}" for lab in FAMILIES} | {f"{lab}_multipliers" for lab in FAMILIES}
     unknown = sorted(set(data) - allowed)
     need(not unknown, f"unknown keys {unknown}")
     _format(data, need, ATLAS_FORMAT, "atlas")
     fam, seg, mult = _families(data, need)
     hz = data["hopping"]
-    need(hz.ndim == 2 and hz.shape[1] == 22 and np.isfinite(hz).all(), "hopping must be a finite (n, 22) array")
+    ok = hz.dtype.kind == "f" and hz.ndim == 2 and hz.shape[1] == 22 and np.isfinite(hz).all()
+    need(ok, "hopping must be a finite float (n, 22) array")
     junctions = _junctions(data, need)
     file_params = _file_params(data, need, path)
     if params is not None and as_params(params) != file_params:
@@ -184,7 +233,26 @@ def load_atlas(path, params=None, version: str | None = None) -> Atlas:
     file_version = str(data["version"])
     if version is not None and file_version != version:
         raise ValueError(f"{path}: written by quadgait {file_version}, not {version}")
-    return Atlas(fam, seg, hz, junctions, file_params, file_version, multipliers=mult, stability=_stability(data, need))
+    stability = _changes(data, need, _STABILITY, located=True)
+    unlocated = _changes(data, need, _UNLOCATED, located=False)
+    atlas = Atlas(fam, seg, hz, junctions, file_params, file_version, multipliers=mult, stability=stability)
+    atlas.unlocated = unlocated
+    _check_sample(atlas, need)
+    return atlas
+
+
+def _check_sample(atlas: Atlas, need) -> None:
+    """The first, middle and last gait of every family, and every junction, solve the equations of the file's body."""
+    sample = [
+        (f"{lab}[{k}]", pts[k]) for lab, pts in atlas.families.items() for k in sorted({0, len(pts) // 2, len(pts) - 1})
+    ]
+    sample += [(f"junction {j.name or j.parent + '-' + j.child}", j.z) for j in atlas.junctions]
+    for what, z in sample:
+        try:
+            r = float(np.abs(residual(z, atlas.params)).max())
+        except ValueError as exc:
+            raise ValueError(f"{what} is not a stride ({exc})") from None
+        need(r <= 1e-9, f"{what} is not a gait of this body (max|R| = {r:.2e})")
 
 
 def params_tag(params=None) -> str:
@@ -218,11 +286,14 @@ def cached_atlas(params=None, path=None, rebuild: bool = False, progress: bool =
         if not rebuild and path.exists():
             try:
                 return load_atlas(path, params=p, version=build_id())
-            except ValueError:
-                pass  # stale or corrupt: rebuild below
+            except ValueError as exc:
+                _log.warning("quadgait: rebuilding the cached atlas: %s", exc)
         reference = None if is_balanced(p) else cached_atlas(replace(p, kr=balanced_kr(p.lb)))
         atlas = build_atlas(p, progress=progress, reference=reference)
-        save_atlas(atlas, path)
+        try:
+            save_atlas(atlas, path)
+        except (ValueError, OSError) as exc:  # the atlas is good; only the cache could not keep it
+            _log.warning("quadgait: the atlas was built but not cached: %s", exc)
     return atlas
 
 

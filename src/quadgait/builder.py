@@ -53,6 +53,7 @@ import numpy as np
 
 from ._checks import jobs as check_jobs
 from ._checks import positive_float
+from ._interrupt import ignore_in_worker
 from ._progress import BranchProgress
 from .atlas import Atlas, Junction, build_id, junction_name
 from .bodies import continue_parameter
@@ -64,7 +65,7 @@ from .layout import DX, Y
 from .params import as_params, balanced_kr, is_balanced
 from .problems import GaitProblem
 from .seeds import hopping_in_place
-from .stability import floquet, mark_changes
+from .stability import floquet, mark_changes, unlocated_reason
 from .stride import residual
 from .symmetry import images, is_near, near_polyline, symmetry_of_label
 
@@ -287,7 +288,7 @@ class AtlasBuilder:
         """The new branch of every task (``None`` where a switch finds none), in parallel when ``jobs > 1``."""
         args = [(t.switch, self.params, self.options, t.sign, t.targets) for t in tasks]
         if self.jobs > 1 and len(tasks) > 1:
-            with ProcessPoolExecutor(max_workers=self.jobs) as ex:
+            with ProcessPoolExecutor(max_workers=self.jobs, initializer=ignore_in_worker) as ex:
                 return list(ex.map(_run_switch, args))
         results = []
         for task, a in zip(tasks, args, strict=True):
@@ -376,7 +377,9 @@ class AtlasBuilder:
         atlas = Atlas(families, segments, self.hopping, junctions, p, build_id(), branches, multipliers=multipliers)
         _check_points(atlas)
         changes = [mark_changes(t.branch, p, t.symmetry, m) for t, m in zip(self.traced, mults, strict=True)]
-        atlas.stability = [replace(c, z=c.z.copy()) for found in changes for c in found]
+        for c in (c for found in changes for c in found):
+            reason = unlocated_reason(c, p)
+            (atlas.unlocated if reason else atlas.stability).append(replace(c, z=c.z.copy(), reason=reason))
         return atlas
 
 

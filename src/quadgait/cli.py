@@ -25,6 +25,7 @@ import numpy as np
 
 from ._checks import MAX_JOBS
 from ._files import atomic_write, check_writable
+from ._interrupt import deferred, pending
 from ._version import __version__
 from .atlasfile import save_atlas
 from .builder import build_atlas
@@ -164,17 +165,30 @@ _COMMANDS = {"info": _info, "pronking": _pronking, "atlas": _atlas, "residual": 
 
 
 def main(argv=None) -> int:
-    """Run the command line with ``argv`` (default ``sys.argv[1:]``); returns the exit code."""
+    """Run the command line with ``argv`` (default ``sys.argv[1:]``); returns the exit code.
+
+    Errors are one line on standard error (exit code 2). Ctrl-C is taken at
+    the next safe moment (:mod:`quadgait._interrupt`) and ends the command
+    with one line and exit code 130; files are written atomically, so no
+    partial file is left.
+    """
     args = build_parser().parse_args(argv)
     try:
-        _COMMANDS[args.command](args)
+        with deferred():
+            _COMMANDS[args.command](args)
+    except KeyboardInterrupt:
+        return _interrupted(args)
     except (ValueError, RuntimeError) as exc:  # RuntimeError includes ContinuationError
+        if pending():  # a worker pool broken by the same Ctrl-C
+            return _interrupted(args)
         print(f"quadgait {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print(f"quadgait {args.command}: interrupted; nothing was written", file=sys.stderr)
-        return 130
     return 0
+
+
+def _interrupted(args) -> int:
+    print(f"quadgait {args.command}: interrupted; no partial file was left", file=sys.stderr)
+    return 130
 
 
 if __name__ == "__main__":

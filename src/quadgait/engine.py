@@ -391,7 +391,7 @@ def continuation(
     Raises
     ------
     ContinuationError
-        If ``u0`` cannot be corrected onto the curve.
+        If ``u0`` cannot be corrected onto the curve, or lies outside ``[p_min, p_max]``.
     """
     opts = options or ContinuationOptions()
     c = correct(problem.evaluate, np.asarray(u0, float), None, opts.tol, opts.max_iterations, problem.project)
@@ -399,6 +399,11 @@ def continuation(
         raise ContinuationError(
             f"continuation: the starting point does not converge ({c.reason}, max|R| = {c.residual:.2e} "
             f"after {c.iterations} iterations)"
+        )
+    p0 = problem.parameter(c.u)
+    if not opts.p_min <= p0 <= opts.p_max:  # the branch would store a point outside its bounds
+        raise ContinuationError(
+            f"continuation: the starting point has p = {p0:.6g}, outside [{opts.p_min:g}, {opts.p_max:g}]"
         )
     run = _Run(problem, opts, c, orient(problem.tangent(c.u, c.J), np.asarray(direction, float)))
     ds, steps = opts.step, 0

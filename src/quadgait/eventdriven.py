@@ -36,6 +36,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ._checks import positive_float, positive_int
+from ._interrupt import check as check_interrupt
 from .dynamics import leg_height, leg_length_force, rhs, touchdown
 from .layout import EVENTS, PERIOD, S_DY, apex_state, stance_at_start
 from .params import as_params, packed
@@ -57,6 +58,7 @@ def _flow(P, stance):
     ds = np.empty(14)
 
     def f(_t, s):
+        check_interrupt()
         rhs(s, stance, P, ds)
         return ds.copy()
 

@@ -92,7 +92,9 @@ def check_z(z) -> np.ndarray:
         raise ValueError(f"Z must be finite; NaN or inf in: {names}")
     if arr[PERIOD] <= 0.0:
         raise ValueError(f"the stride period T = Z[21] must be > 0, got {arr[PERIOD]!r}")
-    return np.ascontiguousarray(arr)
+    arr = np.ascontiguousarray(arr)
+    # numba compiles read-only arrays as another type (seconds of compiling): the kernels get a writable copy
+    return arr if arr.flags.writeable else arr.copy()
 
 
 def event_times(z) -> np.ndarray:

@@ -13,6 +13,7 @@ from contextlib import nullcontext
 
 from ._checks import jobs as check_jobs
 from ._files import cache_dir, exclusive
+from ._interrupt import ignore_in_worker
 from ._progress import iterate
 from .atlas import build_id
 from .atlasfile import cached_atlas, load_junction_path, params_tag, save_junction_path
@@ -69,7 +70,8 @@ def morphology_sweep(bodies=None, jobs: int = 1, progress: bool = False) -> list
     """
     bodies = sweep_bodies() if bodies is None else [as_params(b) for b in bodies]
     jobs = check_jobs(jobs)
-    with ProcessPoolExecutor(max_workers=jobs) if jobs > 1 else nullcontext() as ex:
+    pool = ProcessPoolExecutor(max_workers=jobs, initializer=ignore_in_worker) if jobs > 1 else nullcontext()
+    with pool as ex:
         it = ex.map(cached_atlas, bodies) if ex is not None else map(cached_atlas, bodies)
         return list(iterate(it, progress, total=len(bodies), desc="bodies", unit="atlas"))
 

@@ -189,6 +189,9 @@ class StabilityChange:
         ``False`` if it is interpolated between two points, ``None`` if not known.
     width : float
         The final bracket of the location, in arclength (``nan`` if not located).
+    reason : str
+        For a change that the atlas keeps apart (:attr:`quadgait.Atlas.unlocated`): why it is not a
+        located change (empty otherwise).
     """
 
     label: str
@@ -198,6 +201,7 @@ class StabilityChange:
     index: int = -1
     located: bool | None = None
     width: float = float("nan")
+    reason: str = ""
 
     @property
     def dx(self) -> float:
@@ -320,6 +324,27 @@ def locate_change(change: StabilityChange, params, z_a, z_b, mu_a, symmetry: str
     return StabilityChange(change.label, change.kind, z, complex(mu), change.index, True, (b.hi - b.lo) * length)
 
 
+#: A located change is kept when its multiplier is this close to the unit circle (else two multipliers met there).
+ON_CIRCLE = 1e-4
+
+
+def unlocated_reason(change: StabilityChange, params=None) -> str:
+    """Why ``change`` is not a located stability change (empty if it is).
+
+    A located change is a gait (max |R| <= 1e-9, corrected onto its branch)
+    where the crossing multiplier lies on the unit circle (within
+    :data:`ON_CIRCLE`).
+    """
+    if not change.located:
+        return "not corrected onto the branch: a blend of the two points around it"
+    r = float(np.abs(residual(change.z, params)).max())
+    if not r <= 1e-9:
+        return f"not a gait (max|R| = {r:.1e})"
+    if abs(abs(change.mu) - 1.0) > ON_CIRCLE:
+        return f"the crossing multiplier has |mu| = {abs(change.mu):.4f} there, not 1 (two multipliers meet)"
+    return ""
+
+
 def mark_changes(branch, params, symmetry: str, multipliers) -> list:
     """Locate the stability changes of a gait branch and add them to its special points (kind ``"stability"``).
 
@@ -372,6 +397,7 @@ def apex_deviations(z, params=None, eps: float = 1e-6, strides: int = 8) -> np.n
 __all__ = [
     "CHANGE_KINDS",
     "SECTION",
+    "ON_CIRCLE",
     "StabilityChange",
     "apex_deviations",
     "difference_jacobian",
@@ -388,4 +414,5 @@ __all__ = [
     "return_map",
     "return_map_jacobian",
     "stability_changes",
+    "unlocated_reason",
 ]

@@ -45,6 +45,7 @@ import numpy as np
 from numba import njit
 
 from . import _dop853, layout
+from ._interrupt import check as check_interrupt
 from .dynamics import accelerations_d, leg_height, leg_height_d, rhs, touchdown, touchdown_d
 from .layout import DPHI, DX, EVENTS, PERIOD, S_DY, ZIDX, Y, check_z
 from .params import as_params, packed
@@ -394,6 +395,7 @@ def residual(z, params=None, backend: str = "numba") -> np.ndarray:
     p = as_params(params)
     z = check_stride(z, p)
     if backend == "numba":
+        check_interrupt()
         return _stride(z, packed(p), False, STEP_RULE)[0]
     if backend == "scipy":
         from .scipy_backend import residual_scipy  # imported here: SciPy's solve_ivp costs start-up time
@@ -405,6 +407,7 @@ def residual(z, params=None, backend: str = "numba") -> np.ndarray:
 def residual_and_jacobian(z, params=None):
     """Residual (22,) and exact Jacobian (22, 22) from one integration; see :func:`jacobian`."""
     p = as_params(params)
+    check_interrupt()
     R, J = _stride(check_stride(z, p), packed(p), True, STEP_RULE)
     return R, J
 

@@ -14,6 +14,7 @@ import numpy as np
 from numba import njit
 
 from ._checks import positive_int
+from ._interrupt import check as check_interrupt
 from .dynamics import energy_kernel, leg_length_force, touchdown
 from .kinematics import feet
 from .layout import PERIOD, ZIDX
@@ -144,6 +145,7 @@ def simulate(z, params=None, samples: int = 400) -> Trajectory:
     if samples > MAX_SAMPLES:
         raise ValueError(f"samples must be at most {MAX_SAMPLES}, got {samples}")
     P = packed(p)
+    check_interrupt()
     t, s, c, ev, tau = _record(z, P, samples, STEP_RULE)
     return assemble(t, s, c, tau, ev, float(z[PERIOD]), p)
 
