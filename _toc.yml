@@ -56,6 +56,7 @@ parts:
           - file: book/api/assignments
           - file: book/api/cli
       - file: book/cli
+      - file: book/limits
   - caption: Back matter
     chapters:
       - file: book/references

@@ -123,12 +123,13 @@ def _z(**entries):
         (_z(y=-0.3), "apex height"),
         (_z(T=1e20), "integration steps"),
         (_z(T=1e5), "integration steps"),
-        (_z(dx=1e8), "integration steps"),
-        (_z(dphi=1e25), "integration steps"),
+        (_z(dx=1e5), "integration steps"),
+        (_z(dx=1e8), "beyond 1e"),
+        (_z(dphi=1e25), "beyond 1e"),
         (_z(td_LH=1e300), "within 10000 periods"),
         (_z().astype(complex) + 1e-3j, "complex"),
     ],
-    ids=["y=0", "y<0", "T=1e20", "T=1e5", "dx=1e8", "dphi=1e25", "event=1e300", "complex"],
+    ids=["y=0", "y<0", "T=1e20", "T=1e5", "dx=1e5", "dx=1e8", "dphi=1e25", "event=1e300", "complex"],
 )
 def test_strides_out_of_range_are_refused_at_once(z, match):
     for f in (qg.residual, qg.jacobian, qg.simulate, qg.floquet):
@@ -358,3 +359,57 @@ def test_ctrl_c_inside_the_first_kernel_call(tmp_path):
     code, err = _interrupt_cli(tmp_path, ["atlas", "--quiet", "--out", str(out)], 3.0, numba_cache=tmp_path / "numba")
     assert code == 130 and "interrupted" in err and "Traceback" not in err, (code, err)
     assert not out.exists()
+
+
+# ----------------------------------------------------------------- the sweep
+
+
+def test_sweep_of_bad_values_over_the_public_functions():
+    """Every case of tests/sweep_cases.py: a clear error or a finite result, no hang (a time limit), no crash."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).with_name("sweep_cases.py")
+    try:
+        done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
+    except subprocess.TimeoutExpired as exc:
+        last = (exc.stdout or b"").decode().strip().splitlines()[-1:] if exc.stdout else []
+        pytest.fail(f"the sweep hung after {last}")
+    lines = done.stdout.strip().splitlines()
+    bad = [line for line in lines if line.startswith("BAD")]
+    assert done.returncode == 0 and not bad, bad[:10] or done.stderr[-2000:]
+    assert lines[-1].endswith("0 bad") and int(lines[-1].split()[0]) > 500
+
+
+CLI_CASES = [
+    (["pronking", "--dx", "nan"], "expected a finite number"),
+    (["pronking", "--dx", "1e400"], "expected a finite number"),
+    (["pronking", "--dx", "12"], "not pronking"),
+    (["pronking", "--out", "z.txt"], "must end in .npy"),
+    (["atlas", "--out", "a.npz", "--max-speed", "0"], "expected a positive number"),
+    (["atlas", "--out", "a.npz", "--max-speed", "1e9"], "max_speed must be at most"),
+    (["atlas", "--out", "a.npz", "--lb", "0"], "lb must satisfy"),
+    (["atlas", "--out", "a.npz", "--kr", "-1"], "kr must be > 0"),
+    (["atlas", "--out", "a.npz", "--J", "inf"], "expected a finite number"),
+    (["atlas", "--out", "a.npz", "--jobs", "-3"], "positive integer"),
+    (["atlas"], "required: --out"),
+    (["residual", "missing.npy"], "no such file"),
+    (["residual", "z.txt"], "expected a .npy file"),
+    (["nonsense"], "invalid choice"),
+]
+
+
+@pytest.mark.parametrize("argv, match", CLI_CASES, ids=[" ".join(a) for a, _ in CLI_CASES])
+def test_cli_bad_arguments_are_one_line(tmp_path, monkeypatch, capsys, argv, match):
+    from quadgait.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse
+        code = exc.code
+    err = capsys.readouterr().err
+    assert code == 2, (code, err)
+    assert match in err and "Traceback" not in err, err
+    assert not list(tmp_path.iterdir()), "nothing is written on an error"

@@ -56,7 +56,7 @@ import importlib
 from ._version import __version__
 
 #: Where each public name lives. They are imported on first use (PEP 562), so that ``python -m quadgait``
-#: can take Ctrl-C from its first moment (:mod:`quadgait._interrupt`) and ``import quadgait`` stays quick.
+#: can take Ctrl-C from its first moment (``quadgait._interrupt``) and ``import quadgait`` stays quick.
 _EXPORTS = {
     "Atlas": "atlas",
     "cached_atlas": "atlasfile",

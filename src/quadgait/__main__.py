@@ -1,7 +1,7 @@
 """``python -m quadgait`` (and the ``quadgait`` script): the command line, with Ctrl-C deferred from the start.
 
 The package's modules take a second to import (numba's kernels); a Ctrl-C
-then is taken like any other (:mod:`quadgait._interrupt`): one line, exit
+then is taken like any other (``quadgait._interrupt``): one line, exit
 code 130.
 """
 

@@ -194,6 +194,7 @@ def reference_secant_points(d: float = 0.1, start: float = 1.0, stop: float = 10
 
 
 __all__ = [
+    "MAX_SECANT_POINTS",
     "check_balanced_kr",
     "check_classifier",
     "check_clearance",

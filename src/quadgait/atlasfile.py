@@ -48,8 +48,8 @@ from .params import Params, as_params, balanced_kr, is_balanced
 from .stability import CHANGE_KINDS, StabilityChange
 from .stride import residual
 
-#: Format version written into every atlas file (3: the stability changes that could not be located are
-#: kept apart, in ``unlocated_*``).
+#: Format version written into every atlas file (3 keeps the stability changes that could not be located
+#: apart, in ``unlocated_*``).
 ATLAS_FORMAT = 3
 _log = logging.getLogger("quadgait")
 #: Format version written into every junction-path file.

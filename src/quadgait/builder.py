@@ -73,6 +73,8 @@ from .symmetry import images, is_near, near_polyline, symmetry_of_label
 SAME_POINT = 1e-4
 #: Branch points located less precisely than this (near the multiple point) are not switched.
 LOCATED = 1e-5
+#: The largest apex speed an atlas may reach (the default is 10; gaits there need a few hundred steps a stride).
+MAX_SPEED = 50.0
 #: Where along each symmetric family of the balanced body (fractions of its points) seeds are taken.
 SEED_FRACTIONS = (0.1, 0.3, 0.5, 0.7, 0.9)
 
@@ -442,8 +444,8 @@ def build_atlas(
     ----------
     params : Params, optional
     max_speed : float, optional
-        Upper bound of the apex speed (default 10). Give either this or
-        ``options``, not both.
+        Upper bound of the apex speed (default 10, at most :data:`MAX_SPEED`).
+        Give either this or ``options``, not both.
     options : ContinuationOptions, optional
         Defaults to :func:`quadgait.builder.default_options` (``options.p_max`` is the largest apex speed).
     jobs : int
@@ -466,11 +468,13 @@ def build_atlas(
         raise ValueError("give max_speed or options, not both (the largest apex speed is options.p_max)")
     if options is not None and not isinstance(options, ContinuationOptions):
         raise ValueError(f"options must be a ContinuationOptions, got {type(options).__name__}")
-    opts = options or default_options(10.0 if max_speed is None else positive_float("max_speed", max_speed))
+    if max_speed is not None and not positive_float("max_speed", max_speed) <= MAX_SPEED:
+        raise ValueError(f"max_speed must be at most {MAX_SPEED:g} (apex speed in sqrt(g l0)), got {max_speed!r}")
+    opts = options or default_options(10.0 if max_speed is None else float(max_speed))
     jobs = check_jobs(jobs)
     if reference is not None and reference.params != replace(p, kr=balanced_kr(p.lb)):
         raise ValueError(f"reference must be the atlas of the balanced body with lb = {p.lb:g}, got {reference.params}")
     return AtlasBuilder(p, opts, jobs, progress, reference).build()
 
 
-__all__ = ["LOCATED", "SAME_POINT", "SEED_FRACTIONS", "AtlasBuilder", "build_atlas", "default_options"]
+__all__ = ["LOCATED", "MAX_SPEED", "SAME_POINT", "SEED_FRACTIONS", "AtlasBuilder", "build_atlas", "default_options"]

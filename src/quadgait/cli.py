@@ -168,7 +168,7 @@ def main(argv=None) -> int:
     """Run the command line with ``argv`` (default ``sys.argv[1:]``); returns the exit code.
 
     Errors are one line on standard error (exit code 2). Ctrl-C is taken at
-    the next safe moment (:mod:`quadgait._interrupt`) and ends the command
+    the next safe moment (``quadgait._interrupt``) and ends the command
     with one line and exit code 130; files are written atomically, so no
     partial file is left.
     """

@@ -269,6 +269,8 @@ def energy(state, params=None, contacts=None):
         raise ValueError(f"contacts must be flags, True/False or 1/0 (LH, LF, RH, RF); got {c.tolist()}")
     if not np.isfinite(s).all():
         raise ValueError("state must be finite (NaN or inf in it)")
+    if np.abs(s).max(initial=0.0) > 1e6:
+        raise ValueError("state entries must be at most 1e6 in magnitude (far outside any gait's)")
     if s.ndim == 1:
         return float(energy_kernel(s, c.astype(np.int64), P))
     c = np.broadcast_to(c, s.shape[:-1] + (4,)).astype(np.int64)

@@ -38,6 +38,7 @@ from scipy.integrate import solve_ivp
 from ._checks import positive_float, positive_int
 from ._interrupt import check as check_interrupt
 from .dynamics import leg_height, leg_length_force, rhs, touchdown
+from .errors import ContinuationError
 from .layout import EVENTS, PERIOD, S_DY, apex_state, stance_at_start
 from .params import as_params, packed
 from .stride import check_stride
@@ -187,7 +188,7 @@ def _stride(rec, events, P, p, stance, stance0, s, t, T, rule, stride, t_max_fac
         if t_end is not None and t >= t_end:
             return t, s
         if t >= horizon:
-            raise RuntimeError(no_apex)
+            raise ContinuationError(no_apex)
         sol, first = _segment(rec, events, P, stance, s, t, horizon)
         if first is None:
             if t_end is not None and sol.status == 0 and sol.t[-1] >= t_end:
@@ -203,8 +204,8 @@ def _stride(rec, events, P, p, stance, stance0, s, t, T, rule, stride, t_max_fac
                 rec.add(t, s, stance)
                 continue
             if sol.status == 0:
-                raise RuntimeError(no_apex)
-            raise RuntimeError(f"replay: integration failed at t = {sol.t[-1]:.4f} ({sol.message})")
+                raise ContinuationError(no_apex)
+            raise ContinuationError(f"replay: integration failed at t = {sol.t[-1]:.4f} ({sol.message})")
         t, k, s = first[0], first[1], first[2].copy()
         rec.add(t, s, stance)
         if k == _APEX:  # the stride ends here once every leg has landed and the contacts are back
@@ -256,7 +257,7 @@ def replay(
         For a bad ``z`` (:func:`quadgait.stride.check_stride`), ``strides``
         (a positive integer, at most :data:`MAX_STRIDES`), ``rule``,
         ``t_max_factor`` or ``t_end`` (positive numbers).
-    RuntimeError
+    ContinuationError
         If a stride does not end at an apex within ``t_max_factor * T``.
     """
     p = as_params(params)

@@ -43,7 +43,7 @@ STATE_NAMES = (
     "dx", "dy", "dphi", "da_LH", "da_LF", "da_RH", "da_RF",
 )  # fmt: skip
 
-#: Entries of ``Z``: apex forward speed, height, vertical speed, pitch, pitch rate, period.
+#: Entries of ``Z`` (apex forward speed, height, vertical speed, pitch, pitch rate, period).
 DX, Y, DY, PHI, DPHI, PERIOD = 0, 1, 2, 3, 4, 21
 #: The torso's apex state ``dx, y, dy, phi, dphi``.
 TORSO = slice(0, 5)
@@ -56,9 +56,9 @@ ANGLE = _fixed([5, 7, 9, 11])
 RATE = _fixed([6, 8, 10, 12])
 TOUCHDOWN = _fixed([13, 15, 17, 19])
 LIFTOFF = _fixed([14, 16, 18, 20])
-#: Where ``Z[APEX]`` sits in the internal state: ``s[ZIDX[i]] = Z[i]``.
+#: Where ``Z[APEX]`` sits in the internal state, ``s[ZIDX[i]] = Z[i]``.
 ZIDX = _fixed([7, 1, 8, 2, 9, 3, 10, 4, 11, 5, 12, 6, 13])
-#: Entries of the internal state: height, pitch, vertical speed, pitch rate.
+#: Entries of the internal state (height, pitch, vertical speed, pitch rate).
 S_Y, S_PHI, S_DY, S_DPHI = 1, 2, 8, 9
 
 

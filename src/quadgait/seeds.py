@@ -25,7 +25,7 @@ def hopping_period(apex_height: float = 1.2, params=None) -> tuple[float, float,
     Units ``M = g = 1``.
     """
     p = as_params(params)
-    h = apex_height - p.l0
+    h = finite_float("apex_height", apex_height) - p.l0
     if not h > 0:
         raise ValueError(f"apex_height must exceed the leg length l0 = {p.l0}, got {apex_height!r}")
     k_total = sum(p.leg_stiffness())

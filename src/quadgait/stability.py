@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .engine import Kind, SpecialPoint
+from .errors import ContinuationError
 from .eventdriven import replay
 from .gaits import NOT_A_GAIT, classify
 from .layout import APEX, DPHI, DX, DY, PERIOD, PHI, ZIDX, Y, check_z
@@ -129,7 +130,7 @@ def return_map(z, params=None, state=None, tol: float = 1e-12, max_iter: int = 2
             break
         z[_TAU] -= np.linalg.solve(J[APEX.stop :][:, _TAU], E)
     else:
-        raise RuntimeError(f"return_map: event conditions not met (max |E| = {np.abs(E).max():.1e})")
+        raise ContinuationError(f"return_map: event conditions not met (max |E| = {np.abs(E).max():.1e})")
     end = residual(z, p)[APEX] + z[APEX]  # the state at the next apex
     return end[list(SECTION)]
 

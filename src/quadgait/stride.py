@@ -47,7 +47,7 @@ from numba import njit
 from . import _dop853, layout
 from ._interrupt import check as check_interrupt
 from .dynamics import accelerations_d, leg_height, leg_height_d, rhs, touchdown, touchdown_d
-from .layout import DPHI, DX, EVENTS, PERIOD, S_DY, ZIDX, Y, check_z
+from .layout import DPHI, DX, EVENTS, PERIOD, S_DY, Z_NAMES, ZIDX, Y, check_z
 from .params import as_params, packed
 
 #: Fraction of the fastest time scale resolved by one step (see module docstring).
@@ -57,6 +57,8 @@ C_STEP = 0.35
 MAX_STEPS = 200_000
 #: Event times must lie within this many periods of ``t = 0`` (beyond, wrapping them loses digits).
 MAX_WRAPS = 1e4
+#: Largest magnitude of an apex-state entry of ``Z`` (speeds, height, angles, rates; model units).
+MAX_ENTRY = 1e6
 #: Step rule ``(C_STEP, weight of |dx0|/min(y0, l0) in stance, weight of |dx0| in flight)``.
 STEP_RULE = np.array([C_STEP, 4.0, 0.4])
 _A = np.ascontiguousarray(_dop853.A)
@@ -335,14 +337,19 @@ def check_stride(z, params=None) -> np.ndarray:
     ValueError
         If ``Z`` is not 22 finite real numbers with ``T > 0``; if the apex
         height ``y = Z[1]`` is not positive (the torso at or below the
-        ground); if an event time lies more than :data:`MAX_WRAPS` periods
-        from ``t = 0``; or if the stride would need more than
+        ground); if an entry of the apex state is beyond :data:`MAX_ENTRY`;
+        if an event time lies more than :data:`MAX_WRAPS` periods from
+        ``t = 0``; or if the stride would need more than
         :data:`MAX_STEPS` integration steps (a period, speed or pitch rate
         far outside any gait's).
     """
     z = check_z(z)
     if not z[Y] > 0:
         raise ValueError(f"the apex height y = Z[1] must be > 0 (the torso above the ground), got {z[Y]!r}")
+    big = np.abs(z[: EVENTS.start]) > MAX_ENTRY
+    if big.any():
+        i = int(np.argmax(big))
+        raise ValueError(f"Z[{i}] ({Z_NAMES[i]}) = {z[i]!r} is beyond {MAX_ENTRY:g}, far outside any gait's")
     far = np.abs(z[EVENTS]) > MAX_WRAPS * z[PERIOD]
     if far.any():
         raise ValueError(
@@ -426,6 +433,7 @@ def jacobian(z, params=None) -> np.ndarray:
 
 __all__ = [
     "C_STEP",
+    "MAX_ENTRY",
     "MAX_STEPS",
     "MAX_WRAPS",
     "STEP_RULE",

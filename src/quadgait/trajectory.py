@@ -171,4 +171,4 @@ def assemble(t, state, contacts, event_times, event_states, T, params) -> Trajec
     return Trajectory(t, state, c.astype(bool), event_times, event_states, lengths, grf, foot, en, float(T))
 
 
-__all__ = ["Trajectory", "assemble", "simulate"]
+__all__ = ["MAX_SAMPLES", "Trajectory", "assemble", "simulate"]
