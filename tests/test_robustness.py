@@ -413,3 +413,29 @@ def test_cli_bad_arguments_are_one_line(tmp_path, monkeypatch, capsys, argv, mat
     assert code == 2, (code, err)
     assert match in err and "Traceback" not in err, err
     assert not list(tmp_path.iterdir()), "nothing is written on an error"
+
+
+def test_every_cli_command_refuses_an_unknown_option_in_one_line(capsys):
+    from quadgait.cli import build_parser, main
+
+    sub = next(a for a in build_parser()._actions if a.dest == "command")
+    for name in sub.choices:  # commands added later are covered too
+        with pytest.raises(SystemExit) as exc:
+            main([name, "--no-such-option"])
+        err = capsys.readouterr().err
+        assert exc.value.code == 2 and "error:" in err and "Traceback" not in err, name
+
+
+def test_a_tiny_max_speed_stores_nothing_beyond_it():
+    with pytest.raises(qg.ContinuationError, match=r"outside \[-0.5, 0.01\]"):
+        qg.build_atlas(max_speed=0.01)
+
+
+def test_a_read_only_z_is_not_a_new_kernel_type():
+    from quadgait.layout import check_z
+
+    z = qg.hopping_in_place()
+    z.setflags(write=False)
+    out = check_z(z)
+    assert out.flags.writeable and np.array_equal(out, z)  # numba would compile read-only arrays as another type
+    assert np.abs(qg.residual(z)).max() < 1e-9

@@ -90,7 +90,7 @@ class Atlas:
     stability : list of StabilityChange
         Where a multiplier crosses the unit circle, located on the branches
         (also in the branches' special points, kind ``"stability"``): each is
-        a gait (max |R| <= 1e-9) with a multiplier on the unit circle.
+        a gait (``max |R| <= 1e-9``) with a multiplier on the unit circle.
     unlocated : list of StabilityChange
         Crossings found between two points but not located (each with its
         ``reason``); their ``z`` is not a gait, only where to look.

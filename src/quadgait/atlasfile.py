@@ -192,7 +192,7 @@ def load_atlas(path, params=None, version: str | None = None) -> Atlas:
 
     Besides the layout, a sample of the stored gaits (the first, middle and
     last point of every family, and every junction) is checked to be a
-    solution (max |R| <= 1e-9) of the file's body.
+    solution (``max |R| <= 1e-9``) of the file's body.
 
     Raises
     ------

@@ -19,12 +19,12 @@ def _circular_gap(a: float, b: float, T: float) -> float:
     return min(d, T - d)
 
 
-#: A ``Z`` whose residual exceeds this is not a gait (:func:`classify` says so); gaits have max |R| <= 1e-9.
+#: A ``Z`` whose residual exceeds this is not a gait (:func:`classify` says so); gaits have ``max |R| <= 1e-9``.
 NOT_A_GAIT = 1e-6
 
 
 def check_gait(z, params=None, what: str = "Z") -> np.ndarray:
-    """``z`` if it is a gait of ``params`` (max |R| at most :data:`NOT_A_GAIT`), else ``ValueError``."""
+    """``z`` if it is a gait of ``params`` (``max |R|`` at most :data:`NOT_A_GAIT`), else ``ValueError``."""
     z = check_stride(z, params)
     r = float(np.abs(residual(z, params)).max())
     if not r <= NOT_A_GAIT:

@@ -332,7 +332,7 @@ ON_CIRCLE = 1e-4
 def unlocated_reason(change: StabilityChange, params=None) -> str:
     """Why ``change`` is not a located stability change (empty if it is).
 
-    A located change is a gait (max |R| <= 1e-9, corrected onto its branch)
+    A located change is a gait (``max |R| <= 1e-9``, corrected onto its branch)
     where the crossing multiplier lies on the unit circle (within
     :data:`ON_CIRCLE`).
     """
