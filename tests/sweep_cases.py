@@ -83,6 +83,74 @@ def scalar_cases():
     return cases
 
 
+def module_cases(tmp):
+    """``(name, thunk)`` for the public modules' functions: bad values, paths of every kind."""
+    import os
+
+    from quadgait import atlasfile, bodies, branching, morphology, problems, stability, symmetry
+
+    hop = qg.hopping_in_place()
+    (tmp / "file").write_text("x")
+    (tmp / "empty.npz").write_bytes(b"")
+    (tmp / "random.npz").write_bytes(os.urandom(256))
+    (tmp / "folder.npz").mkdir(exist_ok=True)
+    paths = ["missing.npz", "folder.npz", "empty.npz", "random.npz", "file/under.npz", "file", "a.txt"]
+    cases = []
+    for path in paths:
+        cases.append((f"load_atlas({path})", lambda path=path: atlasfile.load_atlas(tmp / path)))
+        cases.append((f"save_atlas(None, {path})", lambda path=path: atlasfile.save_atlas(None, tmp / path)))
+    for path in (None, 3, ["a"], b"\x00"):
+        cases.append((f"load_atlas({path!r})", lambda path=path: atlasfile.load_atlas(path)))
+    for v in (np.nan, -1.0, 1e300, "x"):
+        cases += [
+            (f"continue_parameter(value={v!r})", lambda v=v: bodies.continue_parameter(hop, None, "kr", v)),
+            (f"continue_junction(bounds={v!r})", lambda v=v: bodies.continue_junction(hop, None, "J", (v, 3.0))),
+            (f"junction_path(bounds={v!r})", lambda v=v: morphology.junction_path("B", parameter="J", bounds=(v, 3))),
+            (f"first_pronking_branch_point(start={v!r})", lambda v=v: branching.first_pronking_branch_point(start=v)),
+            (f"stability_changes(points={v!r})", lambda v=v: stability.stability_changes(np.full((3, 22), v))),
+            (f"return_map(state={v!r})", lambda v=v: stability.return_map(hop, state=np.full(12, v))),
+            (f"sweep_bodies(lbs={v!r})", lambda v=v: morphology.sweep_bodies((v,), ())),
+        ]
+    for name in ("L", "x", "", None):
+        cases.append(
+            (f"continue_parameter(name={name!r})", lambda name=name: bodies.continue_parameter(hop, None, name, 1))
+        )
+        cases.append(
+            (
+                f"junction_path(parameter={name!r})",
+                lambda n=name: morphology.junction_path("B", parameter=n, bounds=(1, 3)),
+            )
+        )
+    cases += [
+        ("junction_path(name=Q)", lambda: morphology.junction_path("Q", parameter="J", bounds=(1.9, 2.1))),
+        ("GaitProblem(symmetry=x)", lambda: problems.GaitProblem(None, "x")),
+        ("swap(pair=x)", lambda: symmetry.swap(hop, "x")),
+        ("continuation(u0=nan)", lambda: qg.continuation(problems.GaitProblem(), np.full(14, np.nan), np.ones(14))),
+        ("Atlas.point(label=XX)", lambda: qg.cached_atlas().point("XX")),
+        ("Atlas.junction(name=Q)", lambda: qg.cached_atlas().junction("Q")),
+    ]
+    return cases
+
+
+def plotting_cases():
+    """``(name, thunk)`` for the figures: bad labels, quantities and values."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from quadgait import plotting as qp
+
+    atlas, tr = qg.cached_atlas(), qg.simulate(qg.hopping_in_place(), samples=20)
+    return [
+        ("plot_legs(quantity=x)", lambda: qp.plot_legs(tr, quantity="x")),
+        ("plot_family(label=XX)", lambda: qp.plot_family(atlas, "XX")),
+        ("plot_family(values=short)", lambda: qp.plot_family(atlas, "PF", values=([1.0], [1.0]))),
+        ("plot_branches(x=speed)", lambda: qp.plot_branches(atlas, x="speed")),
+        ("animate_strides([])", lambda: qp.animate_strides([])),
+        ("gait_sheet(nan)", lambda: qp.gait_sheet(np.full(22, np.nan))),
+        ("draw_quadruped(state=short)", lambda: qp.draw_quadruped(np.zeros(3))),
+    ]
+
+
 def _finite(value) -> bool:
     if isinstance(value, (str, bool)) or value is None:
         return True
@@ -103,14 +171,21 @@ def run(name, thunk):
         )
     except qg.ContinuationError as exc:  # a documented failure of the numerics
         return "ok" if str(exc) else f"BAD {name}: empty message"
+    except (KeyError, IndexError) as exc:
+        return f"BAD {name}: {type(exc).__name__}: {exc}"
     except Exception as exc:  # noqa: BLE001 - anything else is what the sweep looks for
         return f"BAD {name}: {type(exc).__name__}: {exc}"
     return "ok" if _finite(value) else f"BAD {name}: NaN or inf in the result"
 
 
 def main() -> int:
+    import tempfile
+    from pathlib import Path
+
     cases = [(f"{fn} on {zn}", (lambda f=f, z=z: f(z))) for zn, z in bad_z() for fn, f in functions()]
     cases += scalar_cases()
+    cases += module_cases(Path(tempfile.mkdtemp()))
+    cases += plotting_cases()
     bad = 0
     for name, thunk in cases:
         verdict = run(name, thunk)

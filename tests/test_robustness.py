@@ -439,3 +439,12 @@ def test_a_read_only_z_is_not_a_new_kernel_type():
     out = check_z(z)
     assert out.flags.writeable and np.array_equal(out, z)  # numba would compile read-only arrays as another type
     assert np.abs(qg.residual(z)).max() < 1e-9
+
+
+def test_a_closed_pipe_is_not_a_traceback():
+    import subprocess
+    import sys
+
+    cmd = f"{sys.executable} -m quadgait info | head -c 10"
+    done = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, timeout=60)
+    assert "Traceback" not in done.stderr and "BrokenPipe" not in done.stderr, done.stderr

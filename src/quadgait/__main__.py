@@ -5,6 +5,7 @@ then is taken like any other (``quadgait._interrupt``): one line, exit
 code 130.
 """
 
+import os
 import signal
 import sys
 
@@ -23,6 +24,10 @@ def run(argv=None) -> int:
         return 130
     code = main(argv)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # what is left is shutting down, which a Ctrl-C must not break
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:  # the reader went away (`... | head`): no traceback at exit
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
     if code == 0 and _interrupt.pending():  # it came after the command's last step: still an interrupted command
         print("quadgait: interrupted; no partial file was left", file=sys.stderr)
         return 130

@@ -83,6 +83,8 @@ def _format(data, need, current: int, what: str) -> int:
 
 def save_atlas(atlas: Atlas, path) -> Path:
     """Write ``atlas`` to ``path`` (``.npz``) atomically: a temporary file, then a rename."""
+    if not isinstance(atlas, Atlas):
+        raise TypeError(f"save_atlas needs a quadgait.Atlas, got {type(atlas).__name__}")
     path = Path(path)
     if path.suffix != ".npz":
         raise ValueError(f"atlas file name must end in .npz, got {path}")

@@ -18,6 +18,7 @@ Commands
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -178,6 +179,9 @@ def main(argv=None) -> int:
             _COMMANDS[args.command](args)
     except KeyboardInterrupt:
         return _interrupted(args)
+    except BrokenPipeError:  # the reader of our output went away (`... | head`): stop quietly, as other tools do
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     except (ValueError, RuntimeError) as exc:  # RuntimeError includes ContinuationError
         if pending():  # a worker pool broken by the same Ctrl-C
             return _interrupted(args)

@@ -45,6 +45,8 @@ def draw_quadruped(
     -------
     list of matplotlib artists
     """
+    if np.shape(state) != (14,):
+        raise ValueError(f"state must have 14 entries (layout STATE_NAMES), got shape {np.shape(state)}")
     ax = _ax(ax)
     p = as_params(params)
     lengths = np.full(4, p.l0) if lengths is None else np.asarray(lengths)

@@ -112,9 +112,12 @@ def plot_family(atlas, label, ax=None, x="dx", y="dphi", values=None, stability=
     -------
     list of Line2D
     """
+    if label not in atlas.families:
+        raise ValueError(f"family {label!r} is not in this atlas (it has {', '.join(atlas.families)})")
     ax = _ax(ax)
     pts = atlas.families[label]
     if values is None:
+        _check_axes(x, y)
         xs, ys = pts[:, _INDEX[x]], pts[:, _INDEX[y]]
     else:
         xs, ys = (np.asarray(v, dtype=float) for v in values)
@@ -147,6 +150,12 @@ AXIS_LABELS = {
 _INDEX = {"dx": DX, "y": Y, "dphi": DPHI, "T": PERIOD}
 
 
+def _check_axes(*names):
+    for n in names:
+        if n not in _INDEX:
+            raise ValueError(f"an axis must be one of {', '.join(_INDEX)}, got {n!r}")
+
+
 def plot_branches(atlas, ax=None, x="dx", y="dphi", families=None, junctions=True, legend=True, **kw):
     """Draw the atlas's families in the plane of two apex quantities (``"dx"``, ``"dphi"``, ``"y"``, ``"T"``).
 
@@ -158,6 +167,7 @@ def plot_branches(atlas, ax=None, x="dx", y="dphi", families=None, junctions=Tru
     -------
     list of matplotlib artists
     """
+    _check_axes(x, y)
     ax = _ax(ax)
     ix, iy = _INDEX[x], _INDEX[y]
     arts = []

@@ -90,9 +90,12 @@ def broken_by(symmetry: str, lost: str) -> str:
 
 def swap(z, pair: str) -> np.ndarray:
     """Exchange the two legs of a pair (``"H"``, ``"F"``) or both (``"LR"``, the left/right mirror)."""
+    exchanges = {"H": [(LH, RH)], "F": [(LF, RF)], "LR": [(LH, RH), (LF, RF)]}
+    if pair not in exchanges:
+        raise ValueError(f"pair must be one of {', '.join(exchanges)}, got {pair!r}")
     z = np.array(z, dtype=float)
     w = z.copy()
-    pairs = {"H": [(LH, RH)], "F": [(LF, RF)], "LR": [(LH, RH), (LF, RF)]}[pair]
+    pairs = exchanges[pair]
     for a, b in pairs:
         ia, ib = list(leg_entries(a)), list(leg_entries(b))
         w[ia], w[ib] = z[ib], z[ia]
