@@ -27,3 +27,11 @@ def bounding_like(z, rng, shift=0.08, pitch=0.3, noise=0.02):
     w[[15, 16, 19, 20]] += shift
     w[5:13] += noise * rng.standard_normal(8)
     return w
+
+
+def rewrite_npz(src, dst, change):
+    """Copy the ``.npz`` file ``src`` to ``dst`` with ``change(data)`` applied to its arrays (a dict) on the way."""
+    with np.load(src) as f:
+        data = {k: f[k] for k in f.files}
+    change(data)
+    np.savez(dst, **data)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import quadgait as qg
+from helpers import rewrite_npz
 from quadgait.atlasfile import ATLAS_FORMAT, cached_atlas, load_atlas, save_atlas
 from quadgait.branching import switch, switch_direction
 from quadgait.problems import GaitProblem
@@ -115,13 +116,6 @@ def test_save_load_roundtrip(atlas, tmp_path):
     assert not list(tmp_path.glob("*.tmp*"))
 
 
-def _rewrite(src, dst, change):
-    with np.load(src) as f:
-        data = {k: f[k] for k in f.files}
-    change(data)
-    np.savez(dst, **data)
-
-
 def test_load_rejects_bad_files(atlas, tmp_path):
     good = save_atlas(atlas, tmp_path / "good.npz")
     with pytest.raises(ValueError, match="no atlas file"):
@@ -147,7 +141,7 @@ def test_load_rejects_bad_files(atlas, tmp_path):
     }
     for name, (change, match) in cases.items():
         bad = tmp_path / f"{name}.npz"
-        _rewrite(good, bad, change)
+        rewrite_npz(good, bad, change)
         with pytest.raises(ValueError, match=match):
             load_atlas(bad)
     with pytest.raises(ValueError, match="built for"):
@@ -156,14 +150,14 @@ def test_load_rejects_bad_files(atlas, tmp_path):
         load_atlas(good, version="0.0.0")
     # a file of version 0.1 (no format key) is format 1, which has the same layout
     old = tmp_path / "old.npz"
-    _rewrite(good, old, lambda d: d.pop("format"))
+    rewrite_npz(good, old, lambda d: d.pop("format"))
     assert load_atlas(old).n_points() == atlas.n_points()
     # a pickled object array is refused (allow_pickle stays off)
     pickled = tmp_path / "pickled.npz"
     with zipfile.ZipFile(good) as zin, zipfile.ZipFile(pickled, "w") as zout:
         for item in zin.namelist():
             zout.writestr(item, zin.read(item))
-    _rewrite(good, pickled, lambda d: d.__setitem__("version", np.array([{"a": 1}], dtype=object)))
+    rewrite_npz(good, pickled, lambda d: d.__setitem__("version", np.array([{"a": 1}], dtype=object)))
     with pytest.raises(ValueError, match="not a readable"):
         load_atlas(pickled)
 

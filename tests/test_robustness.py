@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import quadgait as qg
+from helpers import rewrite_npz
 from quadgait._files import atomic_savez, check_writable, load_npz
 
 # ----------------------------------------------------------------- files
@@ -254,13 +255,6 @@ def test_the_atlas_stores_only_located_stability_changes(atlas, tmp_path):
     assert len(back.stability) == len(atlas.stability) and all(c.located for c in back.stability)
 
 
-def _rewrite(src, dst, change):
-    with np.load(src) as f:
-        data = {k: f[k] for k in f.files}
-    change(data)
-    np.savez(dst, **data)
-
-
 def _not_a_gait(d):
     d["BG"] = d["BG"].copy()
     d["BG"][0, 1] += 1e-3
@@ -287,7 +281,7 @@ def test_bad_atlas_files_are_value_errors_and_the_cache_recovers(atlas, tmp_path
 
     good = save_atlas(atlas, tmp_path / "good.npz")
     bad = tmp_path / "bad.npz"
-    _rewrite(good, bad, change)
+    rewrite_npz(good, bad, change)
     with pytest.raises(ValueError, match=match):
         load_atlas(bad)
     built = []

@@ -110,39 +110,5 @@ def __dir__():
     return sorted(set(globals()) | set(__all__))
 
 
-__all__ = [
-    "FAMILIES",
-    "LEGS",
-    "STATE_NAMES",
-    "Z_NAMES",
-    "Atlas",
-    "Branch",
-    "ContinuationError",
-    "ContinuationOptions",
-    "Params",
-    "Trajectory",
-    "__version__",
-    "balanced_kr",
-    "bodies",
-    "build_atlas",
-    "cached_atlas",
-    "classify",
-    "clearance",
-    "continuation",
-    "early_crossings",
-    "energy",
-    "find_pronking",
-    "floquet",
-    "footfall",
-    "hopping_in_place",
-    "hopping_period",
-    "is_balanced",
-    "jacobian",
-    "load_atlas",
-    "morphology",
-    "replay",
-    "residual",
-    "residual_and_jacobian",
-    "save_atlas",
-    "simulate",
-]
+#: The public names: every lazily imported one, the version, and the two modules of studies over bodies.
+__all__ = ["__version__", "bodies", "morphology", *_EXPORTS]

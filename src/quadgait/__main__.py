@@ -5,7 +5,6 @@ then is taken like any other (``quadgait._interrupt``): one line, exit
 code 130.
 """
 
-import os
 import signal
 import sys
 
@@ -16,21 +15,19 @@ def run(argv=None) -> int:
     """Defer Ctrl-C, import the command line, run it; returns the exit code."""
     _interrupt.install()
     try:
-        from .cli import main  # imported here, once Ctrl-C is deferred: the kernels' start-up is covered too
+        from .cli import main, silence_stdout  # imported here, once Ctrl-C is deferred: start-up is covered too
 
         _interrupt.check()
     except KeyboardInterrupt:
-        print("quadgait: interrupted; no partial file was left", file=sys.stderr)
-        return 130
+        return _interrupt.report()
     code = main(argv)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # what is left is shutting down, which a Ctrl-C must not break
     try:
         sys.stdout.flush()
     except BrokenPipeError:  # the reader went away (`... | head`): no traceback at exit
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        silence_stdout()
     if code == 0 and _interrupt.pending():  # it came after the command's last step: still an interrupted command
-        print("quadgait: interrupted; no partial file was left", file=sys.stderr)
-        return 130
+        return _interrupt.report()
     return code
 
 

@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
+import logging
 import os
 import tempfile
 from pathlib import Path
 
 import numpy as np
+
+_log = logging.getLogger("quadgait")
 
 
 def cache_dir() -> Path:
@@ -110,10 +113,38 @@ def exclusive(path):
     same cached file at once build it once; the others wait, then load it.
     """
     lock = Path(path).with_name(f".{Path(path).name}.lock")
-    lock.parent.mkdir(parents=True, exist_ok=True)
-    with open(lock, "a") as fh:
+    try:
+        lock.parent.mkdir(parents=True, exist_ok=True)
+        fh = open(lock, "a")  # noqa: SIM115 - closed below
+    except OSError:  # a folder that cannot be written to: no lock (and the save will say why it failed)
+        yield
+        return
+    with fh:
         fcntl.flock(fh, fcntl.LOCK_EX)
         try:
             yield
         finally:
             fcntl.flock(fh, fcntl.LOCK_UN)
+
+
+def cached(path, load, build, save, what: str, rebuild: bool = False):
+    """``load(path)`` if that works, else ``build()``, saved with ``save(path, value)``: the one cache rule.
+
+    Under :func:`exclusive`, so processes asking at once build once. A file
+    that does not load (``ValueError``: stale, corrupt, the wrong kind) is
+    rebuilt, and a value that cannot be saved is returned anyway; either is
+    said in one line on the logger ``quadgait``.
+    """
+    path = Path(path)
+    with exclusive(path):
+        if not rebuild and path.exists():
+            try:
+                return load(path)
+            except ValueError as exc:
+                _log.warning("quadgait: rebuilding the cached %s: %s", what, exc)
+        value = build()
+        try:
+            save(path, value)
+        except (ValueError, OSError) as exc:  # the value is good; only the cache could not keep it
+            _log.warning("quadgait: the %s was built but not cached: %s", what, exc)
+    return value

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import contextlib
 import signal
+import sys
 import threading
 
 _pending = False
@@ -63,9 +64,15 @@ def deferred():
             signal.signal(signal.SIGINT, old)
 
 
+def report(command: str = "") -> int:
+    """Say on standard error that ``command`` was interrupted; returns the exit code for it, 130."""
+    print(f"quadgait{' ' + command if command else ''}: interrupted; no partial file was left", file=sys.stderr)
+    return 130
+
+
 def ignore_in_worker() -> None:
     """Initializer of worker processes: SIGINT is their parent's to handle."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-__all__ = ["check", "deferred", "ignore_in_worker", "install", "pending"]
+__all__ = ["check", "deferred", "ignore_in_worker", "install", "pending", "report"]

@@ -33,13 +33,12 @@ the problem. The cache (:func:`cached_atlas`) rebuilds what does not load.
 
 from __future__ import annotations
 
-import logging
 from dataclasses import fields, replace
 from pathlib import Path
 
 import numpy as np
 
-from ._files import atomic_savez, cache_dir, exclusive, load_npz
+from ._files import atomic_savez, cache_dir, cached, load_npz
 from .atlas import PAPER_JUNCTIONS, Atlas, Junction, build_id
 from .bodies import JunctionPath
 from .builder import build_atlas
@@ -51,7 +50,6 @@ from .stride import residual
 #: Format version written into every atlas file (3 keeps the stability changes that could not be located
 #: apart, in ``unlocated_*``).
 ATLAS_FORMAT = 3
-_log = logging.getLogger("quadgait")
 #: Format version written into every junction-path file.
 PATH_FORMAT = 1
 _REQUIRED = ("hopping", "junction_labels", "junction_names", "junction_kinds", "junction_z", "params", "version")
@@ -283,20 +281,19 @@ def cached_atlas(params=None, path=None, rebuild: bool = False, progress: bool =
     once build it once: the others wait for it (a lock file next to it).
     """
     p = as_params(params)
-    path = Path(path) if path is not None else cache_path(p)
-    with exclusive(path):
-        if not rebuild and path.exists():
-            try:
-                return load_atlas(path, params=p, version=build_id())
-            except ValueError as exc:
-                _log.warning("quadgait: rebuilding the cached atlas: %s", exc)
+
+    def build():
         reference = None if is_balanced(p) else cached_atlas(replace(p, kr=balanced_kr(p.lb)))
-        atlas = build_atlas(p, progress=progress, reference=reference)
-        try:
-            save_atlas(atlas, path)
-        except (ValueError, OSError) as exc:  # the atlas is good; only the cache could not keep it
-            _log.warning("quadgait: the atlas was built but not cached: %s", exc)
-    return atlas
+        return build_atlas(p, progress=progress, reference=reference)
+
+    def load(f):
+        return load_atlas(f, params=p, version=build_id())
+
+    def save(f, atlas):
+        save_atlas(atlas, f)
+
+    path = Path(path) if path is not None else cache_path(p)
+    return cached(path, load, build, save, "atlas", rebuild)
 
 
 def save_junction_path(path, jp: JunctionPath) -> Path:

@@ -26,7 +26,7 @@ import numpy as np
 
 from ._checks import MAX_JOBS
 from ._files import atomic_write, check_writable
-from ._interrupt import deferred, pending
+from ._interrupt import deferred, pending, report
 from ._version import __version__
 from .atlasfile import save_atlas
 from .builder import build_atlas
@@ -178,21 +178,21 @@ def main(argv=None) -> int:
         with deferred():
             _COMMANDS[args.command](args)
     except KeyboardInterrupt:
-        return _interrupted(args)
+        return report(args.command)
     except BrokenPipeError:  # the reader of our output went away (`... | head`): stop quietly, as other tools do
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        silence_stdout()
         return 141
     except (ValueError, RuntimeError) as exc:  # RuntimeError includes ContinuationError
         if pending():  # a worker pool broken by the same Ctrl-C
-            return _interrupted(args)
+            return report(args.command)
         print(f"quadgait {args.command}: error: {exc}", file=sys.stderr)
         return 2
     return 0
 
 
-def _interrupted(args) -> int:
-    print(f"quadgait {args.command}: interrupted; no partial file was left", file=sys.stderr)
-    return 130
+def silence_stdout() -> None:
+    """Send what is still to be printed nowhere: the reader of standard output has gone (a closed pipe)."""
+    os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
 
 
 if __name__ == "__main__":

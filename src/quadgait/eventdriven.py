@@ -39,7 +39,7 @@ from ._checks import positive_float, positive_int
 from ._interrupt import check as check_interrupt
 from .dynamics import leg_height, leg_length_force, rhs, touchdown
 from .errors import ContinuationError
-from .layout import EVENTS, PERIOD, S_DY, apex_state, stance_at_start
+from .layout import PERIOD, S_DY, apex_state, event_times, stance_at_start
 from .params import as_params, packed
 from .stride import check_stride
 from .trajectory import Trajectory, assemble
@@ -272,7 +272,7 @@ def replay(
         t_end = positive_float("t_end", t_end)
     P = packed(p)
     T = z[PERIOD]
-    stance = stance_at_start(np.mod(z[EVENTS], T))
+    stance = stance_at_start(event_times(z))
     stance0 = stance.copy()
     s = apex_state(z)
     rec = _Recorder(s, stance)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .layout import DPHI, DX, LIFTOFF, PERIOD, TOUCHDOWN, check_z
-from .stride import check_stride, residual
+from .stride import residual
 
 #: The nine gait families of the model.
 FAMILIES = ("PF", "BG", "BE", "FG", "FE", "HG", "HE", "GG", "GE")
@@ -23,14 +23,19 @@ def _circular_gap(a: float, b: float, T: float) -> float:
 NOT_A_GAIT = 1e-6
 
 
-def check_gait(z, params=None, what: str = "Z") -> np.ndarray:
-    """``z`` if it is a gait of ``params`` (``max |R|`` at most :data:`NOT_A_GAIT`), else ``ValueError``."""
-    z = check_stride(z, params)
-    r = float(np.abs(residual(z, params)).max())
+def check_residual(R, what: str = "Z") -> None:
+    """Raise ``ValueError`` (with the residual) if the residual ``R`` of ``what`` is above :data:`NOT_A_GAIT`."""
+    r = float(np.abs(R).max())
     if not r <= NOT_A_GAIT:
         raise ValueError(
             f"{what} is not a gait: max|R| = {r:.2e} (a gait has max|R| <= 1e-9; the limit here is {NOT_A_GAIT:g})"
         )
+
+
+def check_gait(z, params=None, what: str = "Z") -> np.ndarray:
+    """``z`` if it is a gait of ``params`` (``max |R|`` at most :data:`NOT_A_GAIT`), else ``ValueError``."""
+    z = check_z(z)
+    check_residual(residual(z, params), what)  # residual() checks the stride itself
     return z
 
 
@@ -149,4 +154,14 @@ def describe(z, params=None) -> str:
     )
 
 
-__all__ = ["FAMILIES", "NOT_A_GAIT", "TD_TOL", "check_gait", "check_label", "classify", "describe", "footfall"]
+__all__ = [
+    "FAMILIES",
+    "NOT_A_GAIT",
+    "TD_TOL",
+    "check_gait",
+    "check_residual",
+    "check_label",
+    "classify",
+    "describe",
+    "footfall",
+]

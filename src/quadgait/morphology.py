@@ -12,7 +12,7 @@ from concurrent.futures import ProcessPoolExecutor
 from contextlib import nullcontext
 
 from ._checks import jobs as check_jobs
-from ._files import cache_dir, exclusive
+from ._files import cache_dir, cached
 from ._interrupt import ignore_in_worker
 from ._progress import iterate
 from .atlas import build_id
@@ -41,18 +41,19 @@ def junction_path(name: str, params=None, *, parameter: str, bounds, cache: bool
     check_parameter(parameter)
     lo, hi = (float(b) for b in bounds)
     j = cached_atlas(p).junction(name)
+    symmetry, test = junction_test(j.parent, j.child)
+
+    def build():
+        return continue_junction(j.z, p, parameter, (lo, hi), symmetry=symmetry, test=test)
+
+    if not cache:
+        return build()
     path = cache_dir() / f"junction_{name}_{parameter}{lo:.6g}-{hi:.6g}_{params_tag(p)}.npz"
-    with exclusive(path) if cache else nullcontext():
-        if cache and path.exists():
-            try:
-                return load_junction_path(path, version=build_id())
-            except ValueError:
-                pass  # corrupt or stale: recompute
-        symmetry, test = junction_test(j.parent, j.child)
-        out = continue_junction(j.z, p, parameter, (lo, hi), symmetry=symmetry, test=test)
-        if cache:
-            save_junction_path(path, out)
-    return out
+
+    def load(f):
+        return load_junction_path(f, version=build_id())
+
+    return cached(path, load, build, save_junction_path, "junction path")
 
 
 def sweep_bodies(lbs=SWEEP_LB, krs=SWEEP_KR, base=None) -> list:

@@ -14,7 +14,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from . import _generated as g
-from .layout import APEX, EVENTS, PERIOD, ZIDX, apex_state, stance_at_start
+from .layout import APEX, EVENTS, PERIOD, ZIDX, apex_state, event_times, stance_at_start
 from .params import Params
 
 RTOL = 1e-12
@@ -46,7 +46,7 @@ def flow(s, stance, p: Params):
 def residual_scipy(z: np.ndarray, p: Params) -> np.ndarray:
     """MODEL.md's 22 equations, integrating with SciPy (``z`` already validated)."""
     T = z[PERIOD]
-    tau = np.mod(z[EVENTS], T)
+    tau = event_times(z)
     d = p.joint_offsets()
     stance = [bool(v) for v in stance_at_start(tau)]
     s = apex_state(z)

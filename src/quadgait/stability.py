@@ -34,7 +34,7 @@ import numpy as np
 from .engine import Kind, SpecialPoint
 from .errors import ContinuationError
 from .eventdriven import replay
-from .gaits import NOT_A_GAIT, classify
+from .gaits import check_residual, classify
 from .layout import APEX, DPHI, DX, DY, PERIOD, PHI, ZIDX, Y, check_z
 from .params import as_params
 from .problems import GaitProblem
@@ -57,9 +57,7 @@ def return_map_jacobian(z, params=None) -> np.ndarray:
     """
     z = check_z(z)
     R, J = residual_and_jacobian(z, as_params(params))
-    r = float(np.abs(R).max())
-    if not r <= NOT_A_GAIT:  # the map's fixed point is a gait: elsewhere its linearisation means nothing
-        raise ValueError(f"Z is not a gait: max|R| = {r:.2e} (a gait has max|R| <= 1e-9; the limit is {NOT_A_GAIT:g})")
+    check_residual(R)  # the map's fixed point is a gait: elsewhere its linearisation means nothing
     return map_jacobian(J)
 
 

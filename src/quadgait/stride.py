@@ -39,6 +39,7 @@ integrated with the same steps), including the event times and ``T``.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -319,13 +320,19 @@ def _stride(z, P, want_jac, cstep):
 # --------------------------------------------------------------------------- public API
 
 
+@functools.lru_cache(maxsize=64)
+def _body_rates(params) -> tuple:
+    """The parts of the step rule that depend on the body only: ``(omega, stance spring rate, l0)``."""
+    k, dmax = sum(params.leg_stiffness()), max(abs(d) for d in params.joint_offsets())
+    return math.sqrt(params.omega2), math.sqrt(k * (1.0 + dmax * dmax / params.J)), params.l0
+
+
 def step_bound(z, params) -> float:
     """An upper bound of the integration steps of the stride of ``Z`` (the step rule with all legs in stance)."""
-    p = as_params(params)
-    om, k, dmax = math.sqrt(p.omega2), sum(p.leg_stiffness()), max(abs(d) for d in p.joint_offsets())
+    om, springs, l0 = _body_rates(as_params(params))
     base = om + abs(z[DPHI]) + 1.0
     flight = base + STEP_RULE[2] * abs(z[DX])
-    stance = base + STEP_RULE[1] * abs(z[DX]) / min(abs(z[Y]), p.l0) + math.sqrt(k * (1.0 + dmax * dmax / p.J))
+    stance = base + STEP_RULE[1] * abs(z[DX]) / min(abs(z[Y]), l0) + springs
     return z[PERIOD] * max(flight, stance) / C_STEP + 9.0
 
 
@@ -346,11 +353,12 @@ def check_stride(z, params=None) -> np.ndarray:
     z = check_z(z)
     if not z[Y] > 0:
         raise ValueError(f"the apex height y = Z[1] must be > 0 (the torso above the ground), got {z[Y]!r}")
-    big = np.abs(z[: EVENTS.start]) > MAX_ENTRY
+    a = np.abs(z)
+    big = a[: EVENTS.start] > MAX_ENTRY
     if big.any():
         i = int(np.argmax(big))
         raise ValueError(f"Z[{i}] ({Z_NAMES[i]}) = {z[i]!r} is beyond {MAX_ENTRY:g}, far outside any gait's")
-    far = np.abs(z[EVENTS]) > MAX_WRAPS * z[PERIOD]
+    far = a[EVENTS] > MAX_WRAPS * z[PERIOD]
     if far.any():
         raise ValueError(
             f"event times must lie within {MAX_WRAPS:g} periods of t = 0; Z[{EVENTS.start + int(np.argmax(far))}] = "
