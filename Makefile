@@ -1,4 +1,4 @@
-# quadgait: make book | make test | make bench | make codegen | make lint | make clean
+# quadgait: make book | make test | make course | make lab | make bench | make codegen | make lint | make clean
 # Every target sets up .venv first (python3 -m venv + the exact pins in requirements.txt).
 
 VENV   := .venv
@@ -6,7 +6,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 JOBS   ?= 2
 
-.PHONY: env book test test-fast bench codegen lint clean
+.PHONY: env book test test-fast course lab bench codegen lint clean
 
 env: $(STAMP)
 
@@ -26,13 +26,24 @@ NB_FIRST := notebooks/12_stability_morphology.ipynb notebooks/02_derivation.ipyn
 
 # Every test: unit tests, doctests of the package, and every notebook under nbmake, on $(JOBS) processes,
 # a file at a time (so that a file's tests share what they compute); they share the run's own atlas cache
-# (conftest.py). Nothing is skipped; `slow` marks the longer ones.
+# (conftest.py). Nothing is skipped; `slow` marks the longer ones. The checks of the built book and course
+# (markers `book`, `course`) run in .ci/run after `make book` and `make course`.
 test: $(STAMP)
-	$(PY) -m pytest -n $(JOBS) --dist loadfile --nbmake $(NB_FIRST) tests src/quadgait notebooks
+	$(PY) -m pytest -n $(JOBS) --dist loadfile -m "not course" --nbmake $(NB_FIRST) tests src/quadgait notebooks
 
 # Unit tests only, without the notebooks and the tests marked slow.
 test-fast: $(STAMP)
-	$(PY) -m pytest -n $(JOBS) --dist loadfile -m "not slow" tests src/quadgait
+	$(PY) -m pytest -n $(JOBS) --dist loadfile -m "not slow and not course" tests src/quadgait
+
+# The course edition in _build/course (student book and notebooks, solutions, autograder), from course/assignments/.
+# The student book reuses the chapters executed by `make book`, which runs first if they are missing.
+course: $(STAMP)
+	@test -d _build/jupyter_execute/notebooks || $(MAKE) book
+	$(PY) course/build.py
+
+# JupyterLab on the chapters, with the project's kernel (.venv).
+lab: $(STAMP)
+	$(VENV)/bin/jupyter lab notebooks
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_stride.py --write
@@ -45,7 +56,8 @@ codegen: $(STAMP)
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests benchmarks
 	$(VENV)/bin/ruff format --check src tests benchmarks
-	$(VENV)/bin/codespell src tests benchmarks book README.md
+	$(VENV)/bin/ruff check course/build.py course/references.py
+	$(VENV)/bin/codespell src tests benchmarks book course README.md
 
 clean:
 	rm -rf _build .pytest_cache .ruff_cache

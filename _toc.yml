@@ -16,7 +16,21 @@ parts:
       - file: notebooks/08_galloping
       - file: notebooks/09_atlas
       - file: notebooks/10_reproducibility
-      - file: notebooks/11_assignments
+      - file: book/course/index
+        sections:
+          - file: book/course/guide
+          - file: book/course/a01-model
+          - file: book/course/a02-derivation
+          - file: book/course/a03-stride
+          - file: book/course/a04-poincare
+          - file: book/course/a05-continuation
+          - file: book/course/a06-pronking-bounding
+          - file: book/course/a07-half-bounding
+          - file: book/course/a08-galloping
+          - file: book/course/a09-atlas
+          - file: book/course/a10-reproducibility
+          - file: book/course/a11-stability
+          - file: book/course/a12-morphology
   - caption: "Part 3: beyond the paper"
     chapters:
       - file: notebooks/12_stability_morphology

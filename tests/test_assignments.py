@@ -1,132 +1,248 @@
-"""The assignment checkers accept right answers computed independently and explain wrong ones."""
+"""The grader's parts, and the course's sources: fast checks that need no built course."""
 
-import numpy as np
+import importlib.util
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import nbformat
 import pytest
 
 import quadgait as qg
 import quadgait.assignments as qa
+from quadgait import gaits
+
+ROOT = Path(__file__).parents[1]
 
 
-def test_hopping_checkers():
-    # the closed form worked out here: free fall from 1.3 to 1, then half an oscillation of the 4k spring
-    # about y = 1 - 1/40 and back, more than half because the spring starts stretched by 1/40
-    h, k4 = 0.3, 40.0
-    w, v = np.sqrt(k4), np.sqrt(2 * h)
-    phase = np.arctan2(v / w, 1 / k4)
-    t_stance = 2 * (np.pi - phase) / w
-    T = 2 * np.sqrt(2 * h) + t_stance
-    assert qa.check_hopping_period(T).startswith("correct")
-    assert qa.check_stance_time(t_stance).startswith("correct")
-    with pytest.raises(AssertionError, match="too small"):
-        qa.check_hopping_period(2 * np.sqrt(2 * h))  # forgot the stance
-    with pytest.raises(AssertionError, match="too small"):
-        qa.check_stance_time(np.pi / w)  # half an oscillation: forgot gravity
-    with pytest.raises(AssertionError, match="number"):
-        qa.check_hopping_period("fast")
+def _build_module():
+    spec = importlib.util.spec_from_file_location("course_build", ROOT / "course" / "build.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = mod  # its dataclasses look their module up there
+    spec.loader.exec_module(mod)
+    return mod
 
 
-def test_energy_checker():
-    z = qg.find_pronking(2.0)
-    E = 0.5 * z[0] ** 2 + z[1]  # at the apex dy = dphi = 0 on pronking, no spring compressed
-    assert qa.check_pronking_energy(E).startswith("correct")
-    with pytest.raises(AssertionError, match="too large"):
-        qa.check_pronking_energy(E + 0.5)
+@pytest.fixture(scope="module")
+def build():
+    return _build_module()
 
 
-def _classify_by_hand(z, tol=1e-6):
-    T = z[21]
-    td = np.mod(z[[13, 15, 17, 19]], T)
-
-    def together(a, b):
-        d = abs(a - b) % T
-        return min(d, T - d) <= tol
-
-    hind, front = together(td[0], td[2]), together(td[1], td[3])
-    if hind and front:
-        if together(td[0], td[1]):
-            return "PF"
-        base = "B"
-    else:
-        base = "F" if hind else "H" if front else "G"
-    return base + ("G" if z[4] > 0 else "E")
+# ------------------------------------------------------------------------------------------- calls_any
 
 
-def test_classifier_checker():
-    assert qa.check_classifier(_classify_by_hand).startswith("correct")
-
-    def naive(z):  # ignores the wrap of event times modulo T
-        td = z[[13, 15, 17, 19]]
-        hind = abs(td[0] - td[2]) < 1e-6
-        front = abs(td[1] - td[3]) < 1e-6
-        base = ("P" if abs(td[0] - td[1]) < 1e-6 else "B") if hind and front else "F" if hind else "H" if front else "G"
-        return "PF" if base == "P" else base + ("G" if z[4] > 0 else "E")
-
-    with pytest.raises(AssertionError, match="expected 'PF'"):
-        qa.check_classifier(naive)
-
-    def swapped(z):  # F and H the wrong way round
-        lab = _classify_by_hand(z)
-        return {"F": "H", "H": "F"}.get(lab[0], lab[0]) + lab[1:]
-
-    with pytest.raises(AssertionError, match="expected 'F"):
-        qa.check_classifier(swapped)
+def own_classifier(z):
+    return "PF" if abs(z[4]) < 1e-12 else "BG"
 
 
-def test_atlas_checkers(atlas):
-    # the fold: a parabola through the three slowest HG gaits has its vertex at the fold speed
-    hg = atlas.families["HG"]
-    i = int(np.argmin(hg[:, 0]))
-    s = np.cumsum(np.r_[0, np.linalg.norm(np.diff(hg[i - 1 : i + 2], axis=0), axis=1)])
-    a, b, c = np.polyfit(s, hg[i - 1 : i + 2, 0], 2)
-    fold = c - b * b / (4 * a)
-    assert qa.check_fold_speed(fold, atlas=atlas).startswith("correct")
-    with pytest.raises(AssertionError):
-        qa.check_fold_speed(4.4, atlas=atlas)
-    # the duty factor: stance time over the stride, from the event times
-    bg = atlas.families["BG"]
-    z = bg[np.argmin(abs(bg[:, 0] - 6.0))]
-    duty = ((z[14] - z[13]) % z[21]) / z[21]
-    assert qa.check_duty_factor(duty, atlas=atlas).startswith("correct")
-    with pytest.raises(AssertionError):
-        qa.check_duty_factor(1 - duty, atlas=atlas)
-    a = next(j.z[0] for j in atlas.junctions if j.name == "A")
-    assert qa.check_junction_a(a).startswith("correct")  # the atlas's A, found from hopping in place
-    assert qa.check_balanced_kr(0.55 / 0.45).startswith("correct")
-    with pytest.raises(AssertionError, match="torques"):
-        qa.check_balanced_kr(1.0)
+def test_calls_any_sees_direct_aliased_indirect_and_late_imports():
+    z = qg.find_pronking(1.0)
+    classify_alias = gaits.classify
+
+    def direct(z):
+        return qg.classify(z)
+
+    def aliased(z):
+        return classify_alias(z)
+
+    def helper(z):
+        return direct(z)
+
+    def late(z):
+        from quadgait.gaits import classify as c  # noqa: PLC0415
+
+        return c(z)
+
+    for f in (direct, aliased, helper, late):
+        assert qa.calls_any([gaits.classify], f, z), f.__name__
+    assert not qa.calls_any([gaits.classify], own_classifier, z)
 
 
-def test_clearance_checker():
-    # the lowest swinging foot, from the stride's states and the model's geometry (MODEL.md), by hand
-    z = qg.find_pronking(8.0)
-    tr = qg.simulate(z, samples=4000)
-    lowest = np.inf
-    for s, on in zip(tr.state, tr.contacts, strict=True):
-        for leg, d in enumerate((-0.5, 0.5, -0.5, 0.5)):
-            if not on[leg]:
-                lowest = min(lowest, s[1] + d * np.sin(s[2]) - np.cos(s[2] + s[3 + leg]))
-    assert lowest < 0  # fast pronking swings its feet through the ground
-    assert qa.check_clearance(lowest).startswith("correct")
-    with pytest.raises(AssertionError, match="too large"):
-        qa.check_clearance(0.0)
+def test_calls_any_keeps_what_was_called_before_an_exception():
+    def fails_after(z):
+        qg.classify(z)
+        raise RuntimeError("student bug")
+
+    def fails_before(z):
+        raise RuntimeError("student bug")
+
+    z = qg.find_pronking(1.0)
+    assert qa.calls_any([gaits.classify], fails_after, z)
+    assert not qa.calls_any([gaits.classify], fails_before, z)
+    with pytest.raises(ValueError, match="Python functions"):
+        qa.calls_any([1, "x"], own_classifier, z)
 
 
-def test_secant_checker():
-    # the paper's fixed secant step, written out here: predict along the secant, correct orthogonally
-    from quadgait.problems import GaitProblem
-    from quadgait.solve import correct
+# ---------------------------------------------------------------------------------- names and scores
 
-    prob = GaitProblem(symmetry="both")
-    u_prev = prob.reduce(qg.find_pronking(1.0))
-    t = prob.forward_tangent(u_prev)
-    u = correct(prob.evaluate, u_prev + 0.1 * t, t).u
-    n = 2
-    while u[0] < 10.0:
-        sec = (u - u_prev) / np.linalg.norm(u - u_prev)
-        u_prev, u = u, correct(prob.evaluate, u + 0.1 * sec, sec).u
-        n += 1
-    assert qa.check_secant_points(n).startswith("correct")
-    with pytest.raises(AssertionError, match="too few"):
-        qa.check_secant_points(n // 2)
-    with pytest.raises(AssertionError, match="integer"):
-        qa.check_secant_points(float(n))
+
+@pytest.mark.parametrize(
+    ("stem", "student"),
+    [
+        ("alice-a03-stride", "alice"),
+        ("a03-stride_bob", "bob"),
+        ("carol", "carol"),
+        ("a03-stride", "a03-stride"),
+        ("Dan Smith - a03-stride", "Dan Smith"),
+    ],
+)
+def test_student_from_the_file_name(tmp_path, stem, student):
+    p = tmp_path / f"{stem}.ipynb"
+    nbformat.write(nbformat.v4.new_notebook(), p)
+    assert qa._student_of(p, "a03-stride") == student
+
+
+def test_student_from_metadata_first(tmp_path):
+    p = tmp_path / "x.ipynb"
+    nbformat.write(nbformat.v4.new_notebook(metadata={"quadgait": {"student": "Eve"}}), p)
+    assert qa._student_of(p, "a03-stride") == "Eve"
+
+
+class _Case:
+    def __init__(self, hidden, points, message):
+        self.hidden, self.points, self.failure_message = hidden, points, message
+
+
+class _Result:
+    def __init__(self, case, passed, message=""):
+        self.test_case, self.passed, self.message = case, passed, message
+
+
+class _File:
+    def __init__(self, results):
+        self.test_case_results = results
+        self.score = sum(r.test_case.points for r in results if r.passed)
+        self.possible = sum(r.test_case.points for r in results)
+
+
+class _Results:
+    def __init__(self, files):
+        self.files = files
+
+    def get_result(self, name):
+        return self.files[name]
+
+
+def test_scores_zero_mark_takes_the_question_and_hidden_messages_are_the_authors():
+    q = {
+        "q1": {"points": 3, "manual": False},
+        "q2": {"points": 2, "manual": True},
+        "q3": {"points": 1, "manual": False},
+    }
+    cases = [_Case(True, 3, "wrong value"), _Case(True, 0, qa.ZERO_MARK + " calls the package")]
+    results = _Results({"q1": _File([_Result(cases[0], True), _Result(cases[1], False, "want = 1.2345")])})
+    got = qa._scores(results, q)
+    assert got["q1"]["points"] == 0 and got["q1"]["max"] == 3
+    assert any("calls the package" in line for line in got["q1"]["feedback"])
+    assert not any("1.2345" in line for line in got["q1"]["feedback"])  # the test's own output is never shown
+    assert got["q2"]["manual"] and got["q2"]["points"] is None
+    assert got["q3"]["points"] == 0 and got["q3"]["feedback"] == ["its tests did not run"]
+
+
+# ------------------------------------------------------------------------------------------ bad input
+
+
+def _autograder(tmp_path):
+    ag = tmp_path / "autograder" / "a01-model"
+    (ag / "tests").mkdir(parents=True)
+    (ag / "questions.json").write_text(json.dumps({"q1": {"points": 1, "manual": False, "rubric": []}}))
+    return tmp_path / "autograder"
+
+
+def test_grade_refuses_bad_arguments(tmp_path):
+    ag = _autograder(tmp_path)
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    with pytest.raises(ValueError, match="no .ipynb"):
+        qa.grade(subs, tmp_path / "g.csv", autograder=ag, progress=False)
+    with pytest.raises(ValueError, match="not a folder"):
+        qa.grade(tmp_path / "nowhere", tmp_path / "g.csv", autograder=ag)
+    with pytest.raises(ValueError, match="no autograder"):
+        qa.grade(subs, tmp_path / "g.csv", autograder=tmp_path / "none")
+    with pytest.raises(ValueError, match=r"\.csv"):
+        qa.grade(subs, tmp_path / "g.txt", autograder=ag)
+    with pytest.raises(ValueError, match="jobs"):
+        qa.grade(subs, tmp_path / "g.csv", autograder=ag, jobs=0)
+    with pytest.raises(ValueError, match="timeout"):
+        qa.grade(subs, tmp_path / "g.csv", autograder=ag, timeout=-1)
+
+
+def test_grade_lists_notebooks_it_cannot_grade_without_running_them(tmp_path):
+    ag = _autograder(tmp_path)
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    (subs / "garbage.ipynb").write_text("{not json")
+    nbformat.write(nbformat.v4.new_notebook(), subs / "plain.ipynb")  # no assignment in its metadata
+    nbformat.write(nbformat.v4.new_notebook(metadata={"otter": {"assignment_name": "a99-none"}}), subs / "other.ipynb")
+    rows = qa.grade(subs, tmp_path / "g.csv", autograder=ag, progress=False)
+    status = {r["file"]: r["status"] for r in rows}
+    assert "not a readable notebook" in status["garbage.ipynb"]
+    assert "no assignment name" in status["plain.ipynb"]
+    assert "no assignment 'a99-none'" in status["other.ipynb"]
+    text = (tmp_path / "g.csv").read_text().splitlines()
+    assert text[0].startswith("file,student,assignment") and "total,max" in text[0] and len(text) == 4
+    assert sorted(p.name for p in (tmp_path / "feedback").iterdir()) == ["garbage.txt", "other.txt", "plain.txt"]
+
+
+def test_cli_grade_errors_are_one_line(tmp_path):
+    run = subprocess.run(
+        [sys.executable, "-m", "quadgait", "grade", str(tmp_path / "nowhere"), "--out", str(tmp_path / "g.csv")],
+        capture_output=True,
+        text=True,
+    )
+    assert run.returncode == 2 and run.stderr.strip().count("\n") == 0 and "not a folder" in run.stderr
+    run = subprocess.run([sys.executable, "-m", "quadgait", "grade", "x", "--out", "g.csv", "--timeout", "-3"],
+                         capture_output=True, text=True)  # fmt: skip
+    assert run.returncode == 2 and "positive" in run.stderr
+
+
+# -------------------------------------------------------------------------------------- the sources
+
+
+def test_every_assignment_is_complete(build):
+    all_ = build.assignments()
+    assert len(all_) >= 12
+    names = [a.name for a in all_]
+    assert len(set(names)) == len(names) and all(a.path.stem == a.name for a in all_)
+    for a in all_:
+        assert a.points > 0 and a.info["minutes"] > 0 and a.info["goal"] and a.info["prerequisites"]
+        qs = [q.name for q in a.questions]
+        assert len(set(qs)) == len(qs), a.name
+        assert any(q.manual for q in a.questions), f"{a.name}: every assignment has a 'why' part graded by hand"
+        assert all(q.rubric for q in a.questions if q.manual)
+    open_ended = [a for a in all_ if any("Open question" in c.source for c in a.cells if c.cell_type == "markdown")]
+    assert len(open_ended) >= 3
+
+
+def test_assignments_cover_every_chapter(build):
+    chapters = set()
+    for a in build.assignments():
+        chapters |= {int(tok) for tok in a.info["chapters"].replace(",", " ").split() if tok.isdigit()}
+    assert chapters >= {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 12}
+
+
+def test_hidden_tests_hold_no_call_for_a_reference(build):
+    # a hidden test compares with REF[...] or a literal, never with the package's answer computed at grading time
+    for a in build.assignments():
+        for c in a.cells:
+            if c.cell_type == "code" and "hidden: true" in c.source:
+                for answer in ("qg.classify(", "qg.clearance(", "balanced_kr(", "first_pronking_branch_point"):
+                    assert answer not in c.source.split("calls_any")[0], (a.name, answer)
+
+
+def test_instructor_pages_are_current(build):
+    assert build.check_pages(build.assignments()) == [], "run `python course/build.py --pages`"
+
+
+def test_strip_solutions_removes_exactly_the_solutions(build):
+    nb = nbformat.read(ROOT / "notebooks" / "01_model.ipynb", as_version=4)
+    n = len(nb.cells)
+    sols = sum(c.cell_type == "markdown" and "{solution-start}" in c.source for c in nb.cells)
+    removed = build.strip_solutions(nb)
+    assert sols >= 1 and removed >= 2 * sols and len(nb.cells) == n - removed
+    assert not any("{solution" in c.source for c in nb.cells)
+    assert any("{exercise}" in c.source for c in nb.cells)  # the exercises stay
+    broken = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell("```{solution-start} x\n```")])
+    with pytest.raises(ValueError, match="solution-end"):
+        build.strip_solutions(broken)

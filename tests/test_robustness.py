@@ -181,18 +181,6 @@ def test_replay_refuses_what_would_loop_or_run_away():
         qg.replay(z, strides=10**6)
 
 
-def test_secant_reference_checks_its_step():
-    import quadgait.assignments as qa
-
-    for d in (-0.1, 0.0, np.nan):
-        with pytest.raises(ValueError, match="d must be a positive number"):
-            qa.reference_secant_points(d)
-        with pytest.raises(ValueError, match="d must be a positive number"):
-            qa.check_secant_points(10, d=d)
-    with pytest.raises(ValueError, match="start must be below stop"):
-        qa.reference_secant_points(0.1, start=5.0, stop=2.0)
-
-
 def test_jobs_are_capped():
     for bad in (0, 33, 10**21, 2.0, True):
         with pytest.raises(ValueError, match="jobs must be"):

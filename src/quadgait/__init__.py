@@ -44,8 +44,9 @@ this list (``tests/test_layers.py`` reads every import and checks it):
 17. ``morphology``
 18. ``drawing``
 19. ``plotting``
-20. ``assignments``, ``cli``
-21. ``__main__``
+20. ``assignments``
+21. ``cli``
+22. ``__main__``
 
 Modules on one line do not import each other. The package's top (this
 file) re-exports the public names.

@@ -13,6 +13,10 @@ Commands
     Build the atlas of all gait families from hopping in place, print its
     summary and junction table, and write it atomically (an interrupted run
     leaves no file behind).
+``grade SUBMISSIONS_DIR --out grades.csv [--autograder DIR] [--timeout S] [--jobs N] [--quiet]``
+    Grade every notebook of a folder against the course's autograder (built
+    by ``make course``): a gradebook with one row per notebook, and a
+    feedback file per notebook.
 """
 
 from __future__ import annotations
@@ -28,6 +32,7 @@ from ._checks import MAX_JOBS
 from ._files import atomic_write, check_writable
 from ._interrupt import deferred, pending, report
 from ._version import __version__
+from .assignments import DEFAULT_AUTOGRADER, TIMEOUT, grade
 from .atlasfile import save_atlas
 from .builder import build_atlas
 from .layout import Z_NAMES, check_z
@@ -121,7 +126,41 @@ def build_parser() -> argparse.ArgumentParser:
     ):
         default = getattr(Params(), name)
         p_atlas.add_argument(f"--{name}", type=_finite_float, default=default, help=f"{meaning} (default {default:g})")
+    p_grade = sub.add_parser(
+        "grade",
+        help="grade a folder of assignment notebooks",
+        description="Grade every .ipynb of a folder with the course's autograder; write a gradebook and feedback.",
+    )
+    p_grade.add_argument(
+        "submissions", metavar="SUBMISSIONS_DIR", help="folder of notebooks, one per student and assignment"
+    )
+    p_grade.add_argument("--out", required=True, help="the gradebook to write (.csv)")
+    p_grade.add_argument(
+        "--autograder", default=str(DEFAULT_AUTOGRADER), help=f"the autograder folder (default {DEFAULT_AUTOGRADER})"
+    )
+    p_grade.add_argument(
+        "--feedback", help="folder for the feedback files (default: a folder 'feedback' beside the gradebook)"
+    )
+    p_grade.add_argument(
+        "--timeout", type=_positive_float, default=TIMEOUT, help=f"seconds per notebook (default {TIMEOUT:g})"
+    )
+    p_grade.add_argument("--jobs", type=_jobs, default=2, help="notebooks graded at once (default 2)", metavar="N")
+    p_grade.add_argument("--quiet", action="store_true", help="no progress bar")
     return parser
+
+
+def _grade(args) -> None:
+    rows = grade(
+        args.submissions,
+        args.out,
+        autograder=args.autograder,
+        timeout=args.timeout,
+        jobs=args.jobs,
+        feedback=args.feedback,
+        progress=not args.quiet,
+    )
+    done = sum(1 for r in rows if r["status"].startswith("graded"))
+    print(f"graded {done} of {len(rows)} notebooks; wrote {args.out}")
 
 
 def _info(args) -> None:
@@ -162,7 +201,7 @@ def _residual(args) -> None:
         print(f"  R[{i:2d}] = {v: .3e}")
 
 
-_COMMANDS = {"info": _info, "pronking": _pronking, "atlas": _atlas, "residual": _residual}
+_COMMANDS = {"info": _info, "pronking": _pronking, "atlas": _atlas, "residual": _residual, "grade": _grade}
 
 
 def main(argv=None) -> int:

@@ -1,0 +1,218 @@
+# %% [raw]
+# # COURSE
+# title: One stride by hand and by machine
+# chapters: 3 (one stride) and 6 (pronking)
+# goal: Work out hopping in place in closed form, check it against the stride simulation, and use energy conservation as a test of a simulation.
+# prerequisites: Chapter 3; a harmonic oscillator under gravity.
+# minutes: 60
+
+# %% [raw]
+# # ASSIGNMENT CONFIG
+# name: a03-stride
+# init_cell: true
+# check_all_cell: false
+# export_cell: false
+# generate: true
+# solutions_pdf: false
+# run_tests: true
+# files: []
+
+# %% [markdown]
+# # One stride by hand and by machine
+#
+# In hopping in place the body falls from its apex height $h$ with all four
+# legs vertical, lands on all four at once when its COM is at $y = l_0 = 1$,
+# bounces on the four springs acting together (stiffness $4k$, $k = 10$), and
+# rises back to $h$. In flight it is in free fall.
+
+# %%
+import numpy as np
+
+import quadgait as qg
+
+# %% [raw]
+# # BEGIN QUESTION
+# name: q1
+# points: 4
+
+# %% [markdown]
+# **The stance time and the period.** For $h = 1.3$, compute the stance time
+# `t_stance` and the stride period `T_hop` by hand (with NumPy for the
+# arithmetic). In stance, $\ddot y = 4k(1 - y) - 1$: an oscillation about the
+# equilibrium $y^* = 1 - 1/(4k)$. Then compare with the period of
+# `qg.hopping_in_place(1.3)` (entry 21 of its `Z`).
+
+# %% [raw]
+# # BEGIN SOLUTION
+
+# %%
+# BEGIN SOLUTION
+h, k4 = 1.3, 4 * 10.0
+w = np.sqrt(k4)  # stance angular frequency
+v = np.sqrt(2 * (h - 1))  # landing speed
+delta = 1 / k4  # the spring is stretched by delta from equilibrium at touchdown
+t_stance = 2 * (np.pi - np.arctan2(v / w, delta)) / w  # more than half an oscillation
+T_hop = 2 * v + t_stance  # fall and rise each take v/g
+# END SOLUTION
+print(t_stance, T_hop, qg.hopping_in_place(1.3)[21])
+
+# %% [raw]
+# # END SOLUTION
+
+# %% [raw]
+# # BEGIN TESTS
+
+# %%
+""" # BEGIN TEST CONFIG
+points: 0
+failure_message: t_stance and T_hop must be positive numbers with t_stance < T_hop.
+""" # END TEST CONFIG
+assert 0 < float(t_stance) < float(T_hop)
+
+# %%
+""" # BEGIN TEST CONFIG
+hidden: true
+points: 2
+failure_message: t_stance is not right; is the stance more or less than half an oscillation?
+""" # END TEST CONFIG
+want = REF["t_stance"]
+assert abs(t_stance - want) < 1e-6
+
+# %%
+""" # BEGIN TEST CONFIG
+hidden: true
+points: 2
+failure_message: T_hop is not right; the flight is a free fall down and up.
+""" # END TEST CONFIG
+want = REF["T_hop"]
+assert abs(T_hop - want) < 1e-6
+
+# %% [raw]
+# # END TESTS
+
+# %% [raw]
+# # END QUESTION
+
+# %% [raw]
+# # BEGIN QUESTION
+# name: q2
+# points: 2
+
+# %% [markdown]
+# **The energy of a gait.** Compute the total energy `E_pronk` of the
+# pronking gait at apex speed 2 (`z = qg.find_pronking(2.0)`) from its apex
+# state alone: at the apex no leg is on the ground, so no spring stores
+# energy. The layout of `Z` is in chapter 1 (entries 0 to 4 are
+# $\dot x, y, \dot y, \varphi, \dot\varphi$; the torso's pitch inertia is
+# $J = 2$).
+
+# %% [raw]
+# # BEGIN SOLUTION
+
+# %%
+z = qg.find_pronking(2.0)
+E_pronk = 0.5 * (z[0] ** 2 + z[2] ** 2) + 0.5 * 2.0 * z[4] ** 2 + z[1]  # SOLUTION
+
+# %% [raw]
+# # END SOLUTION
+
+# %% [raw]
+# # BEGIN TESTS
+
+# %%
+""" # BEGIN TEST CONFIG
+points: 0
+failure_message: E_pronk must be a number larger than 2 (the kinetic energy at speed 2 alone is 2).
+""" # END TEST CONFIG
+assert float(E_pronk) > 2
+
+# %%
+""" # BEGIN TEST CONFIG
+hidden: true
+points: 2
+failure_message: E_pronk is not the gait's energy; kinetic (translation and pitch) plus potential.
+""" # END TEST CONFIG
+want = REF["E_pronk"]
+assert abs(E_pronk - want) < 1e-8
+
+# %% [raw]
+# # END TESTS
+
+# %% [raw]
+# # END QUESTION
+
+# %% [raw]
+# # BEGIN QUESTION
+# name: q3
+# points: 2
+
+# %% [markdown]
+# **Energy as a test.** Simulate that stride with `qg.simulate(z)`; its
+# `energy` attribute is the energy at every sample. Compute `drift`, the
+# largest deviation of the energy from its value at $t = 0$ over the stride.
+
+# %% [raw]
+# # BEGIN SOLUTION
+
+# %%
+tr = qg.simulate(z)
+drift = np.abs(tr.energy - tr.energy[0]).max()  # SOLUTION
+
+# %% [raw]
+# # END SOLUTION
+
+# %% [raw]
+# # BEGIN TESTS
+
+# %%
+""" # BEGIN TEST CONFIG
+points: 0
+failure_message: drift must be a non-negative number.
+""" # END TEST CONFIG
+assert float(drift) >= 0
+
+# %%
+""" # BEGIN TEST CONFIG
+hidden: true
+points: 2
+failure_message: drift is not the energy deviation of this simulation (it should be tiny but not exactly zero).
+""" # END TEST CONFIG
+tr_ = qg.simulate(qg.find_pronking(2.0))
+assert abs(drift - np.abs(tr_.energy - tr_.energy[0]).max()) < 1e-12 and 0 < drift < 1e-8
+
+# %% [raw]
+# # END TESTS
+
+# %% [raw]
+# # END QUESTION
+
+# %% [raw]
+# # BEGIN QUESTION
+# name: q4
+# manual: true
+# points: 2
+
+# %% [markdown]
+# **Why more than half?** Explain why the stance of hopping in place lasts
+# longer than half a period of the $4k$ spring, $\pi/\sqrt{4k}$.
+
+# %% [raw]
+# # BEGIN SOLUTION
+
+# %% [markdown]
+# **Model answer.** The spring oscillates about its loaded equilibrium
+# $y^* = 1 - 1/(4k)$, not about the touchdown height $y = 1$. The body lands
+# and takes off at $y = 1$, above the equilibrium, so the stance covers the
+# half-oscillation below $y = 1$ plus two extra arcs between $y = 1$ and the
+# crossings of $y^*$: more than half a period (here 0.560 against
+# $\pi/\sqrt{40} = 0.497$).
+#
+# **Rubric**
+# - 1 point: the oscillation is about the loaded equilibrium, below the touchdown height, because of gravity.
+# - 1 point: so touchdown and lift-off are above the centre of the oscillation and the stance is longer than half a period (a number or a sketch).
+
+# %% [raw]
+# # END SOLUTION
+
+# %% [raw]
+# # END QUESTION

@@ -1,0 +1,417 @@
+"""Build the course edition from one source per assignment (``make course``).
+
+    python course/build.py            # everything, into _build/course/
+    python course/build.py --pages    # only the instructor's pages of the book (book/course/*.md)
+    python course/build.py --check    # fail if those committed pages are not what the sources give
+
+Each assignment is one file in ``course/assignments/`` (Jupytext's percent
+format of an Otter-Grader master notebook: Otter's ``# BEGIN QUESTION`` /
+``SOLUTION`` / ``TESTS`` blocks, plus a ``# COURSE`` cell with its learning
+goal, prerequisites and time). From it come
+
+- the instructor's page in the book (``book/course/<name>.md``): text,
+  solutions, model answers, rubrics and every test, hidden ones included;
+- ``_build/course/student/assignments/<name>.ipynb``: the notebook to hand
+  out, with its public tests (``grader.check("q1")``);
+- ``_build/course/solutions/<name>.ipynb``: the same, completed;
+- ``_build/course/autograder/<name>/``: the hidden tests, with the reference
+  values of ``course/references.py`` written in as literals, and the
+  questions' points and rubrics (``questions.json``);
+
+and ``_build/course/student/html/`` is the whole book without a solution:
+the chapters' executed notebooks of ``make book`` with their solution cells
+removed, and the student pages of the assignments.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import zipfile
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import jupytext
+import nbformat
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+SOURCES = ROOT / "course" / "assignments"
+PAGES = ROOT / "book" / "course"
+OUT = ROOT / "_build" / "course"
+REF = re.compile(r'REF\["(\w+)"\]')
+KERNEL = {"display_name": "Python 3 (ipykernel)", "language": "python", "name": "python3"}
+
+
+@dataclass
+class Question:
+    name: str
+    points: float
+    manual: bool
+    rubric: list = field(default_factory=list)
+
+
+@dataclass
+class Assignment:
+    name: str
+    path: Path
+    info: dict
+    cells: list
+    questions: list
+
+    @property
+    def points(self):
+        return sum(q.points for q in self.questions)
+
+    @property
+    def number(self):
+        return int(self.name[1:3])
+
+
+def _raw(cell, head):
+    return cell.cell_type == "raw" and cell.source.lstrip().startswith(head)
+
+
+def _yaml(cell):
+    return yaml.safe_load(cell.source) or {}
+
+
+def load(path: Path) -> Assignment:
+    """Read one assignment's source; checks that it is complete (info, questions, rubric for manual ones)."""
+    nb = jupytext.read(path)
+    cells = list(nb.cells)
+    if not _raw(cells[0], "# COURSE"):
+        raise ValueError(f"{path.name}: the first cell must be the # COURSE cell")
+    info = _yaml(cells.pop(0))
+    for key in ("title", "chapters", "goal", "prerequisites", "minutes"):
+        if key not in info:
+            raise ValueError(f"{path.name}: the # COURSE cell has no {key!r}")
+    config = _yaml(next(c for c in cells if _raw(c, "# ASSIGNMENT CONFIG")))
+    questions, current, in_solution = [], None, False
+    for c in cells:
+        if _raw(c, "# BEGIN QUESTION"):
+            q = _yaml(c)
+            current = Question(q["name"], float(q["points"]), bool(q.get("manual", False)))
+            questions.append(current)
+        elif _raw(c, "# BEGIN SOLUTION"):
+            in_solution = True
+        elif _raw(c, "# END SOLUTION"):
+            in_solution = False
+        elif in_solution and c.cell_type == "markdown" and current is not None and current.manual:
+            lines = c.source.split("**Rubric**", 1)
+            current.rubric += (
+                [ln[2:].strip() for ln in lines[1].splitlines() if ln.startswith("- ")] if len(lines) > 1 else []
+            )
+    for q in questions:
+        if q.manual and not q.rubric:
+            raise ValueError(f"{path.name}: manual question {q.name} has no **Rubric** list in its model answer")
+    return Assignment(config["name"], path, info, cells, questions)
+
+
+def assignments() -> list[Assignment]:
+    return [load(p) for p in sorted(SOURCES.glob("a[0-9][0-9]-*.py"))]
+
+
+# ----------------------------------------------------------------------------------------- book pages
+
+
+def _info_box(a: Assignment, student: bool) -> str:
+    auto = sum(q.points for q in a.questions if not q.manual)
+    manual = a.points - auto
+    pre = a.info["prerequisites"]
+    lines = [
+        f"**Learning goal.** {a.info['goal']}",
+        "",
+        f"**Chapters.** {a.info['chapters']}. **Prerequisites.** {pre}",
+        "",
+        f"**Time.** About {a.info['minutes']} minutes. **Points.** {a.points:g} "
+        f"({auto:g} graded automatically, {manual:g} by hand).",
+    ]
+    if student:
+        lines += ["", f"Download the notebook: {{download}}`{a.name}.ipynb <notebooks/{a.name}.ipynb>`."]
+    return "\n".join(lines)
+
+
+def _fence(code: str, n: int = 3) -> str:
+    return "`" * n + "python\n" + code.rstrip() + "\n" + "`" * n
+
+
+def _drop_title(src: str) -> str:
+    """A cell's text without its leading ``# Title`` line (the page has its own numbered title)."""
+    return src.split("\n", 1)[1].strip() if src.startswith("# ") else src
+
+
+def instructor_page(a: Assignment) -> str:
+    """The assignment as the instructor's page of the book: everything, hidden tests included."""
+    out = [f"<!-- Generated by course/build.py from course/assignments/{a.path.name}: edit that file. -->", ""]
+    out += [f"(course-{a.name})=", f"# {a.number}. {a.info['title']}", "", _info_box(a, student=False), ""]
+    block = None
+    for c in a.cells:
+        src = c.source.strip()
+        if _raw(c, "# ASSIGNMENT CONFIG") or _raw(c, "# END QUESTION"):
+            continue
+        if _raw(c, "# BEGIN QUESTION"):
+            q = next(q for q in a.questions if q.name == _yaml(c)["name"])
+            how = "graded by hand" if q.manual else "graded automatically"
+            out += [f"## Question {q.name} ({q.points:g} points, {how})", ""]
+        elif _raw(c, "# BEGIN SOLUTION"):
+            block = "solution"
+            out += ["`````{admonition} Solution", ":class: tip", ""]
+        elif _raw(c, "# BEGIN TESTS"):
+            block = "tests"
+            out += ["`````{admonition} Tests (public ones are in the student's notebook; hidden ones only here)", ""]
+        elif _raw(c, "# END SOLUTION") or _raw(c, "# END TESTS"):
+            block = None
+            out += ["`````", ""]
+        elif c.cell_type == "markdown":
+            out += [_drop_title(src), ""]
+        elif c.cell_type == "code" and block == "tests":
+            hidden = "hidden: true" in src.split("# END TEST CONFIG")[0] if "# BEGIN TEST CONFIG" in src else False
+            body = src.split('""" # END TEST CONFIG', 1)[-1].strip()
+            out += ["hidden test:" if hidden else "public test:", "", _fence(body), ""]
+        elif c.cell_type == "code":
+            out += [_fence(src.replace("  # SOLUTION", "")), ""]
+    if any('REF["' in line for line in out):
+        out += ["", '`REF["name"]` in a hidden test is the reference value `name()` of `course/references.py`,']
+        out += ["computed and written in when the course is built."]
+    return "\n".join(out).rstrip() + "\n"
+
+
+def student_page(a: Assignment, nb) -> str:
+    """The assignment as the student's page: the student notebook's text and starting code, nothing more."""
+    out = [f"(course-{a.name})=", f"# {a.number}. {a.info['title']}", "", _info_box(a, student=True), ""]
+    for c in nb.cells:
+        src = re.sub(r"<!-- (BEGIN|END) QUESTION -->", "", c.source).strip()
+        if not src or src.startswith("# Initialize Otter") or src.startswith("**Learning goal.**"):
+            continue
+        if c.cell_type == "markdown":
+            out += [_drop_title(src), ""]
+        elif c.cell_type == "code":
+            out += [_fence(src), ""]
+    return "\n".join(out).rstrip() + "\n"
+
+
+def index_page(all_: list[Assignment], student: bool) -> str:
+    rows = [
+        f"| {a.number} | {{ref}}`{a.info['title']} <course-{a.name}>` | {a.info['chapters']} | "
+        f"{a.info['minutes']} min | {a.points:g} |"
+        for a in all_
+    ]
+    intro = (STUDENT_INTRO if student else TEACHER_INTRO).strip()
+    table = ["| | assignment | chapters | time | points |", "|---|---|---|---|---|", *rows]
+    return "\n".join(["(course-index)=", "# Course assignments", "", intro, "", *table, ""])
+
+
+TEACHER_INTRO = """
+Twelve assignments, one per part of the book, from a closed form checked by
+hand to three open questions graded with a rubric. This is the instructor's
+edition: each page shows the solution, the model answers, the rubrics and
+the hidden tests. Students get the student edition, built by `make course`,
+in which none of these exist. The {ref}`teacher's guide <course-guide>` says
+how to build the editions, hand them out, collect the notebooks and grade a
+class with one command.
+"""
+
+STUDENT_INTRO = """
+Twelve assignments, one per part of the book. Each page says what the
+assignment teaches, what it needs and how long it takes; download its
+notebook from the page, work in it, run its public tests with
+`grader.check("q1")` (and so on), and hand in the notebook. Questions marked
+"graded by hand" ask you to explain in words: write your answer in the
+Markdown cell below the question.
+"""
+
+
+def write_pages(all_: list[Assignment], folder: Path) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "index.md").write_text(index_page(all_, student=False))
+    for a in all_:
+        (folder / f"{a.name}.md").write_text(instructor_page(a))
+
+
+def check_pages(all_: list[Assignment]) -> list[str]:
+    """Names of the committed instructor pages that differ from what the sources give."""
+    want = {"index.md": index_page(all_, student=False)} | {f"{a.name}.md": instructor_page(a) for a in all_}
+    return [n for n, text in want.items() if not (PAGES / n).exists() or (PAGES / n).read_text() != text]
+
+
+# ----------------------------------------------------------------------------------- otter assign
+
+
+def _references(all_: list[Assignment]) -> dict:
+    sys.path.insert(0, str(ROOT / "course"))
+    import references  # the package is imported only when the course is built, not for the pages
+
+    names = sorted({m for a in all_ for c in a.cells if c.cell_type == "code" for m in REF.findall(c.source)})
+    return {n: getattr(references, n)() for n in names}
+
+
+def _master(a: Assignment, refs: dict):
+    nb = nbformat.v4.new_notebook(metadata={"kernelspec": KERNEL, "language_info": {"name": "python"}})
+    cells = [nbformat.from_dict(json.loads(json.dumps(c))) for c in a.cells]
+    for c in cells:
+        c.source = REF.sub(lambda m: repr(refs[m.group(1)]), c.source)
+    title = next(i for i, c in enumerate(cells) if c.cell_type == "markdown")
+    cells.insert(title + 1, nbformat.v4.new_markdown_cell(_info_box(a, student=False)))
+    nb.cells = cells
+    return nb
+
+
+def assign(a: Assignment, refs: dict) -> None:
+    """Run ``otter assign`` on one assignment and put its pieces where the course wants them."""
+    work = OUT / "work" / a.name
+    shutil.rmtree(work, ignore_errors=True)
+    work.mkdir(parents=True)
+    nbformat.write(_master(a, refs), work / f"{a.name}.ipynb")
+    cmd = [str(Path(sys.executable).parent / "otter"), "assign", "--no-pdfs", f"{a.name}.ipynb", "dist"]
+    run = subprocess.run(cmd, cwd=work, capture_output=True, text=True)
+    if run.returncode != 0:
+        raise RuntimeError(f"otter assign {a.name} failed:\n{run.stdout[-2000:]}\n{run.stderr[-3000:]}")
+    student = nbformat.read(work / "dist" / "student" / f"{a.name}.ipynb", as_version=4)
+    student.metadata["quadgait"] = {"assignment": a.name}
+    nbformat.write(student, OUT / "student" / "assignments" / f"{a.name}.ipynb")
+    shutil.copy(work / "dist" / "autograder" / f"{a.name}.ipynb", OUT / "solutions" / f"{a.name}.ipynb")
+    grader = OUT / "autograder" / a.name
+    (zip_path,) = (work / "dist" / "autograder").glob("*.zip")
+    with zipfile.ZipFile(zip_path) as z:
+        z.extractall(grader)
+    shutil.copy(zip_path, grader / "autograder.zip")
+    questions = {q.name: {"points": q.points, "manual": q.manual, "rubric": q.rubric} for q in a.questions}
+    (grader / "questions.json").write_text(json.dumps(questions, indent=1))
+
+
+# ----------------------------------------------------------------------------------- student book
+
+
+def strip_solutions(nb) -> int:
+    """Remove every chapter exercise's solution (the cells from ``{solution-start}`` to ``{solution-end}``)."""
+    keep, inside, removed = [], False, 0
+    for c in nb.cells:
+        start = c.cell_type == "markdown" and c.source.lstrip().startswith("```{solution-start}")
+        if start:
+            inside = True
+        if inside:
+            removed += 1
+            if c.cell_type == "markdown" and c.source.lstrip().startswith("```{solution-end}"):
+                inside = False
+            continue
+        keep.append(c)
+    if inside:
+        raise ValueError("a {solution-start} without its {solution-end}")
+    nb.cells = keep
+    return removed
+
+
+def _student_toc() -> str:
+    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
+    for part in toc["parts"]:
+        for ch in part["chapters"]:
+            if ch["file"] == "book/course/index":
+                ch["sections"] = [s for s in ch["sections"] if s["file"] != "book/course/guide"]
+    return yaml.safe_dump(toc, sort_keys=False)
+
+
+def _student_config() -> str:
+    cfg = yaml.safe_load((ROOT / "_config.yml").read_text())
+    cfg["title"] += " (student edition)"
+    cfg["execute"]["execute_notebooks"] = "off"  # the chapters come executed from `make book`
+    cfg.pop("repository", None)  # no link to the repository: its chapters hold the solutions
+    cfg.pop("launch_buttons", None)
+    cfg["html"] = {
+        "use_repository_button": False,
+        "use_issues_button": False,
+        "use_edit_page_button": False,
+        "use_download_button": True,
+    }
+    cfg["exclude_patterns"] = [p for p in cfg["exclude_patterns"] if p != "book/_ext"] + ["book/_ext"]
+    return yaml.safe_dump(cfg, sort_keys=False)
+
+
+def student_book(all_: list[Assignment]) -> None:
+    executed = ROOT / "_build" / "jupyter_execute" / "notebooks"
+    if not executed.is_dir():
+        raise SystemExit("the executed chapters are missing: run `make book` first (make course does)")
+    src = OUT / "student-src"  # the student book's sources (not handed out; the tests read them)
+    shutil.rmtree(src, ignore_errors=True)
+    shutil.copytree(ROOT / "book", src / "book", ignore=shutil.ignore_patterns("course", "__pycache__"))
+    (src / "notebooks").mkdir(parents=True)
+    for nb_path in sorted((ROOT / "notebooks").glob("*.ipynb")):
+        nb = nbformat.read(executed / nb_path.name, as_version=4)
+        strip_solutions(nb)
+        nbformat.write(nb, src / "notebooks" / nb_path.name)
+    course = src / "book" / "course"
+    (course / "notebooks").mkdir(parents=True)
+    (course / "index.md").write_text(index_page(all_, student=True))
+    for a in all_:
+        nb_file = OUT / "student" / "assignments" / f"{a.name}.ipynb"
+        shutil.copy(nb_file, course / "notebooks" / nb_file.name)
+        (course / f"{a.name}.md").write_text(student_page(a, nbformat.read(nb_file, as_version=4)))
+    (src / "_toc.yml").write_text(_student_toc())
+    (src / "_config.yml").write_text(_student_config())
+    build = OUT / "student" / "_jb"
+    shutil.rmtree(build, ignore_errors=True)
+    cmd = [str(Path(sys.executable).parent / "jupyter-book"), "build", str(src), "--path-output", str(build)]
+    run = subprocess.run([*cmd, "-W", "-n", "--keep-going", "-q"], capture_output=True, text=True)
+    if run.returncode != 0:
+        raise RuntimeError(f"the student book did not build:\n{run.stdout[-3000:]}\n{run.stderr[-3000:]}")
+    html = OUT / "student" / "html"
+    shutil.rmtree(html, ignore_errors=True)
+    shutil.move(build / "_build" / "html", html)
+    shutil.rmtree(build)
+
+
+def student_kit() -> None:
+    """What a student needs beside the notebooks: the package as a wheel, the pins, a Makefile and a README."""
+    kit = OUT / "student"
+    for old in kit.glob("quadgait-*.whl"):
+        old.unlink()
+    with tempfile.TemporaryDirectory() as tmp:  # built from a copy: setuptools leaves build/ beside what it builds
+        for name in ("pyproject.toml", "README.md", "LICENSE"):
+            shutil.copy(ROOT / name, Path(tmp) / name)
+        shutil.copytree(ROOT / "src", Path(tmp) / "src", ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
+        pip = [sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation", "-w", str(kit), tmp]
+        subprocess.run(pip, check=True, capture_output=True)
+    shutil.copy(ROOT / "requirements.txt", kit / "requirements.txt")
+    shutil.copy(ROOT / "course" / "student" / "Makefile", kit / "Makefile")
+    (wheel,) = kit.glob("quadgait-*.whl")
+    readme = (ROOT / "course" / "student" / "README.md").read_text()
+    (kit / "README.md").write_text(readme.replace("quadgait-0.2.0-py3-none-any.whl", wheel.name))
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--pages", action="store_true", help="only write the instructor's pages in book/course/")
+    parser.add_argument("--check", action="store_true", help="fail if the committed pages are out of date")
+    parser.add_argument("--jobs", type=int, default=2, help="assignments built at once (default 2)")
+    args = parser.parse_args(argv)
+    all_ = assignments()
+    if args.check:
+        stale = check_pages(all_)
+        if stale:
+            print(f"out of date: {', '.join(stale)} (run `python course/build.py --pages`)", file=sys.stderr)
+        return 1 if stale else 0
+    write_pages(all_, PAGES)
+    if args.pages:
+        return 0
+    for sub in ("student/assignments", "solutions", "autograder", "work"):
+        shutil.rmtree(OUT / sub, ignore_errors=True)
+        (OUT / sub).mkdir(parents=True)
+    refs = _references(all_)
+    (OUT / "autograder" / "references.json").write_text(json.dumps(refs, indent=1))
+    with ThreadPoolExecutor(args.jobs) as pool:
+        list(pool.map(lambda a: assign(a, refs), all_))
+    shutil.rmtree(OUT / "work")
+    student_kit()
+    student_book(all_)
+    print(f"course built in {OUT.relative_to(ROOT)}: {len(all_)} assignments, student book in student/html")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

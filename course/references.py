@@ -1,0 +1,288 @@
+"""Reference values of the course's hidden tests, computed when the course is built.
+
+A hidden test in ``course/assignments/`` writes ``REF["name"]`` where it
+needs a reference; ``course/build.py`` calls the function ``name`` below
+once, and writes the value into the autograder's test as a literal. Grading
+then needs no call to the package for an answer, and the student's
+environment holds none of these numbers.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import sympy as sp
+
+import quadgait as qg
+from quadgait.params import balanced_kr
+from quadgait.problems import GaitProblem
+from quadgait.seeds import hopping_period
+from quadgait.solve import correct
+
+
+@functools.cache
+def _atlas():
+    return qg.cached_atlas()
+
+
+# a01: the model ------------------------------------------------------------------------------------------
+
+
+def y_static():
+    return 1.0 - 1.0 / (4 * qg.Params().k)  # four legs of stiffness k carry the weight M g = 1
+
+
+def leg_k():
+    k = qg.Params(kr=1.5, lb=0.4).leg_stiffness()  # the body of the question (lb = 0.4 balances kr = 1.5)
+    return [float(k[0]), float(k[1])]
+
+
+JOINT_CASES = [(0.0, 1.0, 0.0, 0.5), (1.2, 0.9, 0.3, 0.5), (-0.5, 1.1, -0.2, 0.4), (2.0, 0.8, 1.0, 0.65)]
+
+
+def joint_cases():
+    out = []
+    for x, y, phi, lb in JOINT_CASES:
+        state = np.zeros(14)
+        state[:3] = x, y, phi
+        j = qg.kinematics.joints(state, qg.Params(lb=lb, kr=balanced_kr(lb)))  # (4, 2): LH, LF, RH, RF
+        out.append([x, y, phi, lb, [float(v) for v in j[0]], [float(v) for v in j[1]]])
+    return out
+
+
+# a02: the derivation (a spring-loaded inverted pendulum, derived here with SymPy) --------------------------
+
+SLIP_CASES = [(0.95, 0.1, -0.2, 0.5, 20.0), (0.9, -0.3, 0.4, -1.0, 10.0), (1.0, 0.0, 0.0, 0.0, 40.0)]
+
+
+def slip_cases():
+    t = sp.symbols("t")
+    k = sp.symbols("k", positive=True)
+    r, th = sp.Function("r")(t), sp.Function("theta")(t)
+    x, y = r * sp.sin(th), r * sp.cos(th)  # foot at the origin, theta from the vertical
+    L = (sp.diff(x, t) ** 2 + sp.diff(y, t) ** 2) / 2 - y - k * (1 - r) ** 2 / 2
+    eqs = [sp.diff(sp.diff(L, sp.diff(q, t)), t) - sp.diff(L, q) for q in (r, th)]
+    sol = sp.solve(eqs, [sp.diff(r, t, 2), sp.diff(th, t, 2)], dict=True)[0]
+    R, TH, DR, DTH = sp.symbols("R TH DR DTH")
+    subs = {sp.diff(r, t): DR, sp.diff(th, t): DTH, r: R, th: TH}
+    f = sp.lambdify((R, TH, DR, DTH, k), [sol[sp.diff(q, t, 2)].subs(subs) for q in (r, th)])
+    return [[*case, [float(v) for v in f(*case)]] for case in SLIP_CASES]
+
+
+# a03: one stride -------------------------------------------------------------------------------------------
+
+
+def t_stance():
+    return float(hopping_period(1.3)[1])
+
+
+def T_hop():
+    return float(hopping_period(1.3)[2])
+
+
+def E_pronk():
+    z = qg.find_pronking(2.0)
+    return float(qg.energy(np.r_[0.0, z[1], z[3], z[5:13:2], z[0], z[2], z[4], z[6:13:2]]))
+
+
+# a04: the Poincare section -----------------------------------------------------------------------------
+
+
+def T_pronk():
+    return float(qg.find_pronking(2.0)[21])
+
+
+# a05: continuation -------------------------------------------------------------------------------------
+
+
+def _secant(d, start, stop):
+    prob = GaitProblem(symmetry="both")
+    u0 = prob.reduce(qg.find_pronking(start))
+    t = prob.forward_tangent(u0)
+    points = [u0, correct(prob.evaluate, u0 + d * t, t).u]
+    while prob.parameter(points[-1]) < stop:
+        secant = (points[-1] - points[-2]) / np.linalg.norm(points[-1] - points[-2])
+        points.append(correct(prob.evaluate, points[-1] + d * secant, secant).u)
+    return points
+
+
+def n_secant():
+    return len(_secant(0.1, 1.0, 10.0))
+
+
+def n_secant_02():
+    return len(_secant(0.2, 1.0, 5.0))
+
+
+# a06: pronking and bounding ----------------------------------------------------------------------------
+
+
+def duty_BG():
+    z = _atlas().point("BG", 6.0)
+    return float(qg.footfall(z)["duty"][0])
+
+
+def junction_A_15():
+    from quadgait.branching import first_pronking_branch_point
+
+    return float(first_pronking_branch_point(qg.Params(J=1.5), start=3.0, p_max=8.0))
+
+
+# a07: half-bounding ------------------------------------------------------------------------------------
+
+
+def fold_HG():
+    return float(_atlas().families["HG"][:, 0].min())
+
+
+# a08: galloping ----------------------------------------------------------------------------------------
+
+ORDER_CASES = [
+    ([0.44, 0.72, 0.445, 0.62], 1.33),
+    ([0.1, 0.5, 0.2, 0.4], 1.0),
+    ([0.9, 0.3, 0.05, 0.2], 1.0),
+    ([1.7, 0.3, 0.6, 0.45], 1.5),  # LH's touchdown is 1.7 = 0.2 modulo T
+    ([0.0, 0.6, 0.3, 0.5], 1.0),
+]
+
+
+def _order(td, T):
+    td = np.mod(td, T)
+    return [qg.LEGS[i] for i in np.argsort(td, kind="stable")]
+
+
+def _kind(td, T):
+    order = _order(td, T)
+    ring = order + order
+    for start in range(4):
+        four = ring[start : start + 4]
+        if [leg[1] for leg in four] == ["H", "H", "F", "F"]:
+            sides = [leg[0] for leg in four]
+            return "transverse" if sides[0] == sides[2] else "rotary"
+    return "neither"
+
+
+def order_cases():
+    return [[td, T, _order(td, T)] for td, T in ORDER_CASES]
+
+
+def kind_cases():
+    cases = [*ORDER_CASES, ([0.1, 0.4, 0.2, 0.3], 1.0), ([0.1, 0.3, 0.5, 0.7], 1.0)]
+    return [[td, T, _kind(td, T)] for td, T in cases]
+
+
+def kind_GG6():
+    z = _atlas().point("GG", 6.0)
+    return _kind(z[[13, 15, 17, 19]], z[21])
+
+
+# a09: the atlas ---------------------------------------------------------------------------------------
+
+
+def classify_cases():
+    out = []
+    for td, dphi in (
+        ([0.3, 0.3, 0.3, 0.3], 0.0),
+        ([0.3, 0.5, 0.3, 0.5], 0.2),
+        ([0.3, 0.5, 0.3, 0.5], -0.2),
+        ([0.3, 0.5, 0.3, 0.6], 0.2),
+        ([0.3, 0.5, 0.3, 0.6], -0.2),
+        ([0.3, 0.5, 0.35, 0.5], 0.2),
+        ([0.3, 0.5, 0.35, 0.5], -0.2),
+        ([0.3, 0.5, 0.33, 0.6], 0.1),
+        ([0.3, 0.5, 0.33, 0.6], -0.1),
+        ([0.3, 0.5, 1.6, 0.5], 0.3),  # RH is 1.6 = 0.3 modulo T = 1.3: the hind pair lands together
+        ([0.0, 0.6, 1.3, 0.6], -0.3),  # 0 and T are the same time
+    ):
+        z = np.zeros(22)
+        z[[13, 15, 17, 19]], z[21], z[4] = td, 1.3, dphi
+        out.append([td, 1.3, dphi, qg.classify(z, check=False)])
+    return out
+
+
+# a10: reproducibility (clearance) ---------------------------------------------------------------------
+
+
+def clearance_8():
+    return float(qg.clearance(qg.find_pronking(8.0)))
+
+
+def clearance_BG6():
+    return float(qg.clearance(_atlas().point("BG", 6.0)))
+
+
+# a11: stability ---------------------------------------------------------------------------------------
+
+
+def mu_max_2():
+    from quadgait.stability import nontrivial
+
+    return float(np.abs(nontrivial(qg.floquet(qg.find_pronking(2.0)))).max())
+
+
+def n_zero_2():
+    return int(np.sum(np.abs(qg.floquet(qg.find_pronking(2.0))) < 1e-8))
+
+
+# a12: morphology ---------------------------------------------------------------------------------------
+
+KR_CASES = [0.3, 0.45, 0.5, 0.6, 0.7]
+
+
+def kr_cases():
+    return [[lb, balanced_kr(lb)] for lb in KR_CASES]
+
+
+def families_045():
+    return sorted(qg.build_atlas(qg.Params(lb=0.45, kr=balanced_kr(0.45)), progress=False).families)
+
+
+def newton_guess():
+    """A pronking gait at apex speed 2, every entry nudged (the start of a04's Newton iteration)."""
+    z = qg.find_pronking(2.0)
+    return [float(v) for v in z + 1e-3 * np.random.default_rng(1).standard_normal(22)]
+
+
+DUTY_CASES = [([0.2, 0.5, 0.2, 0.5], [0.4, 0.7, 0.4, 0.7], 1.0), ([0.9, 0.3, 0.8, 0.35], [0.1, 0.6, 0.05, 0.62], 1.2)]
+
+
+def duty_cases():
+    out = []
+    for td, lo, T in DUTY_CASES:
+        z = np.zeros(22)
+        z[[13, 15, 17, 19]], z[[14, 16, 18, 20]], z[21] = td, lo, T
+        out.append([td, lo, T, [float(v) for v in qg.footfall(z)["duty"]]])
+    return out
+
+
+def fold_HG_refined():
+    """The vertex, in apex speed, of the parabola through the three HG gaits around the slowest (against arclength)."""
+    hg = _atlas().families["HG"]
+    i = int(np.argmin(hg[:, 0]))
+    s = np.cumsum(np.r_[0, np.linalg.norm(np.diff(hg[i - 1 : i + 2], axis=0), axis=1)])
+    a, b, c = np.polyfit(s, hg[i - 1 : i + 2, 0], 2)
+    return float(c - b * b / (4 * a))
+
+
+def _pf_max(dx):
+    from quadgait.stability import nontrivial
+
+    return float(np.abs(nontrivial(qg.floquet(qg.find_pronking(dx)))).max())
+
+
+def pf_stable_limit():
+    """The apex speed where slow pronking loses stability (bisection to 1e-6)."""
+    lo, hi = 0.3, 1.0
+    assert _pf_max(lo) < 1 < _pf_max(hi)
+    while hi - lo > 1e-6:
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if _pf_max(mid) < 1 else (lo, mid)
+    return (lo + hi) / 2
+
+
+MU_CASES = [[1.0000001, 0.5, -0.3, 0.2], [2.0, 1.0 - 1e-9, 0.9, 0.1], [0.999999, 0.8, 0.8, 0.0]]
+
+
+def mu_cases():
+    return [[m, float(np.abs(np.delete(m, int(np.argmin(np.abs(np.array(m) - 1))))).max())] for m in MU_CASES]
