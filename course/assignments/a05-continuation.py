@@ -141,8 +141,8 @@ print(len(adaptive.points), "adaptive points against", n_secant)
 # # BEGIN SOLUTION
 
 # %% [markdown]
-# **Model answer.** The adaptive continuation needs several times fewer
-# points: pronking is nearly straight in these coordinates, and the adaptive
+# **Model answer.** The adaptive continuation needs less than half as many
+# points (63 against 151): pronking is nearly straight in these coordinates, and the adaptive
 # rule lengthens the step while the corrector converges in few iterations,
 # whereas the fixed step pays 0.1 everywhere. A large fixed step would skip
 # past a fold (the corrector may land on the other side or fail) and jump

@@ -123,9 +123,10 @@ assert not calls_any([_ground.clearance], lowest_swing_foot, qg.find_pronking(2.
 # # BEGIN SOLUTION
 
 # %% [markdown]
-# **Model answer.** The lowest foot is a swinging leg passing under the hip
-# near the vertical, in mid-swing, when the torso is below one leg length
-# above the ground. A simulation that starts a stance at the first ground
+# **Model answer.** On pronking at speed 8 the lowest foot is the left hind
+# one (all four swing alike) at the apex, $t = 0$ or $T$: in mid-flight the
+# legs swing through the vertical under the hips while the hips are less
+# than one leg length above the ground, so the feet pass 0.12 below it. A simulation that starts a stance at the first ground
 # contact would make that leg touch down early, in the middle of its swing,
 # and produce another motion altogether: it cannot reproduce the published
 # gaits. The book's replay allows each leg one touchdown per stride, after
@@ -134,7 +135,7 @@ assert not calls_any([_ground.clearance], lowest_swing_foot, qg.find_pronking(2.
 # constant-length massless leg stands for.
 #
 # **Rubric**
-# - 1 point: the lowest foot is a swing leg near mid-swing (with the time or leg found).
+# - 1 point: the lowest foot and when (at the apex, legs vertical under hips lower than one leg length), found from the simulation.
 # - 1 point: a first-contact rule would trigger an early touchdown and change the gait; the replay allows one touchdown per leg per stride after the foot rises again.
 # - 1 point: the model idealises leg retraction, as animals flex their legs; the gaits are solutions of the model.
 

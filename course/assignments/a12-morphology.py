@@ -162,25 +162,32 @@ assert list(families_045) == REF["families_045"]
 
 # %% [markdown]
 # **Model answer.** All nine families survive. Junction A on pronking stays
-# where it was to the continuation's accuracy: pronking does not pitch, and
-# with balanced torques the stance of all four legs together is the same
-# vertical bounce, so the swing modes that become critical there are
-# unchanged. Several rows carry the letter A because every family born at
-# the multiple point A ends there; they all have the same speed. The
-# junctions on the pitching families (B to G) move by a few hundredths to a
-# tenth in speed, because the fore-aft asymmetry of lever arms and
-# stiffnesses changes how the torso pitches in bounding and which pair's
-# split becomes critical first. Most quadrupeds carry their COM forward,
-# nearer the shoulders (dogs and horses about 60 % of body weight on the
-# forelimbs): in the model's terms $l_b > 0.5$. A next computation: follow
-# each junction continuously in $l_b$ (the junction paths of chapter 12) and
-# relate their slopes to the pitch amplitude of the parent family.
+# at 4.434 to the continuation's accuracy: pronking does not pitch, and
+# with balanced torques the four legs still bounce together, so nothing that
+# decides A has changed. The letter A appears on several rows because every
+# half-bound family is reached through B to E and ends on the multiple point
+# A, all at the same speed. The junctions on the pitching families move by
+# tenths, and in a pattern: on the gathered side they move to higher speed
+# (B from 4.51 to 5.33, D from 5.65 to 6.09, F from 5.91 to 6.13), on the
+# extended side to lower speed (E from 4.83 to 4.47, C from 6.05 to 5.69, G
+# from 6.14 to 5.94), and a second BG-HG junction appears near speed 10.
+# One explanation, to be tested: moving the COM back shortens the hind lever arm and stiffens the hind
+# legs, so in bounding the hind stance pitches the torso less and the front
+# stance more; the gathered and extended bounds, whose pitch motions are
+# opposite, are pushed in opposite directions, and so are the speeds at
+# which their leg pairs' symmetric stance becomes unstable and splits. Real
+# quadrupeds carry their COM forward, nearer the shoulders (dogs and horses
+# put about 60 % of their weight on the forelimbs): $l_b > 0.5$ in this
+# model. A test of the explanation: follow each junction continuously in
+# $l_b$ (the junction paths of chapter 12) on both sides of 0.5 and check
+# that gathered and extended junctions move in opposite directions, and
+# compare with the pitch amplitude of BG and BE at the junction.
 #
 # **Rubric**
 # - 1 point: all nine families survive (or an accurate statement from the student's atlas).
 # - 1 point: A does not move, with the reason (no pitch on pronking; balanced torques).
-# - 1 point: the junctions B to G move, with amounts and directions read from the two atlases.
-# - 1 point: notices and explains the repeated letters (families ending at the multiple point A, same speed).
+# - 1 point: the junctions B to G move by tenths, gathered ones (B, D, F) up and extended ones (C, E, G) down, read from the two atlases.
+# - 1 point: notices and explains the repeated letters (families ending at the multiple point A, same speed; the second B).
 # - 1 point: correct statement on real animals (COM forward, more weight on the forelimbs, lb > 0.5 here).
 # - 1 point: a concrete, feasible next computation that could test the explanation.
 
