@@ -49,6 +49,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_stride.py --write
 	$(PY) benchmarks/bench_atlas.py --write
 	$(PY) benchmarks/bench_stability.py --write
+	$(PY) benchmarks/bench_grading.py --write  # grading a class: after `make course` (skipped before)
 
 codegen: $(STAMP)
 	$(PY) -m quadgait.codegen

@@ -52,7 +52,7 @@ KERNEL = {"display_name": "Python 3 (ipykernel)", "language": "python", "name": 
 @dataclass
 class Question:
     name: str
-    points: float
+    points: int | float
     manual: bool
     rubric: list = field(default_factory=list)
 
@@ -97,7 +97,7 @@ def load(path: Path) -> Assignment:
     for c in cells:
         if _raw(c, "# BEGIN QUESTION"):
             q = _yaml(c)
-            current = Question(q["name"], float(q["points"]), bool(q.get("manual", False)))
+            current = Question(q["name"], q["points"], bool(q.get("manual", False)))
             questions.append(current)
         elif _raw(c, "# BEGIN SOLUTION"):
             in_solution = True

@@ -93,6 +93,13 @@ def test_student_from_the_file_name(tmp_path, stem, student):
     assert qa._student_of(p, "a03-stride") == student
 
 
+def test_student_from_the_folder(tmp_path):
+    (tmp_path / "alice").mkdir()
+    p = tmp_path / "alice" / "a03-stride.ipynb"
+    nbformat.write(nbformat.v4.new_notebook(), p)
+    assert qa._student_of(p, "a03-stride", tmp_path) == "alice"
+
+
 def test_student_from_metadata_first(tmp_path):
     p = tmp_path / "x.ipynb"
     nbformat.write(nbformat.v4.new_notebook(metadata={"quadgait": {"student": "Eve"}}), p)
@@ -175,14 +182,18 @@ def test_grade_lists_notebooks_it_cannot_grade_without_running_them(tmp_path):
     (subs / "garbage.ipynb").write_text("{not json")
     nbformat.write(nbformat.v4.new_notebook(), subs / "plain.ipynb")  # no assignment in its metadata
     nbformat.write(nbformat.v4.new_notebook(metadata={"otter": {"assignment_name": "a99-none"}}), subs / "other.ipynb")
+    (subs / "zoe").mkdir()
+    nbformat.write(nbformat.v4.new_notebook(), subs / "zoe" / "plain.ipynb")
     rows = qa.grade(subs, tmp_path / "g.csv", autograder=ag, progress=False)
     status = {r["file"]: r["status"] for r in rows}
     assert "not a readable notebook" in status["garbage.ipynb"]
     assert "no assignment name" in status["plain.ipynb"]
     assert "no assignment 'a99-none'" in status["other.ipynb"]
     text = (tmp_path / "g.csv").read_text().splitlines()
-    assert text[0].startswith("file,student,assignment") and "total,max" in text[0] and len(text) == 4
-    assert sorted(p.name for p in (tmp_path / "feedback").iterdir()) == ["garbage.txt", "other.txt", "plain.txt"]
+    assert "no assignment name" in status["zoe/plain.ipynb"]
+    assert text[0].startswith("file,student,assignment") and "total,max" in text[0] and len(text) == 5
+    feedback = sorted(p.name for p in (tmp_path / "feedback").iterdir())
+    assert feedback == ["garbage.txt", "other.txt", "plain.txt", "zoe-plain.txt"]
 
 
 def test_cli_grade_errors_are_one_line(tmp_path):

@@ -256,3 +256,20 @@ def test_the_student_edition_keeps_the_exercises_and_links_only_to_itself():
     assert not (COURSE / "student" / "html" / "book" / "course" / "guide.html").exists()
     assert (COURSE / "student" / "README.md").read_text().count("make env") >= 1
     assert list((COURSE / "student").glob("quadgait-*.whl"))
+
+
+def test_a_student_runs_the_public_tests_in_the_notebook(tmp_path):
+    from nbclient import NotebookClient
+
+    def checks(source):
+        shutil.copy(source, tmp_path / "a01-model.ipynb")  # the name the notebook's grader opens
+        nb = nbformat.read(tmp_path / "a01-model.ipynb", as_version=4)
+        NotebookClient(nb, timeout=120, allow_errors=True, resources={"metadata": {"path": str(tmp_path)}}).execute()
+        cells = [c for c in nb.cells if c.cell_type == "code" and "grader.check(" in c.source]
+        return ["".join(o.get("data", {}).get("text/plain", "") for o in c.outputs) for c in cells]
+
+    done = checks(COURSE / "solutions" / "a01-model.ipynb")
+    assert len(done) == 3 and all("All test cases passed" in text for text in done)
+    blank = checks(COURSE / "student" / "assignments" / "a01-model.ipynb")
+    assert len(blank) == 3 and not any("All test cases passed" in text for text in blank)
+    assert all("q" in text and "failed" in text.lower() for text in blank)

@@ -94,7 +94,7 @@ def _assignment_of(nb_path: Path) -> str:
     return name
 
 
-def _student_of(nb_path: Path, assignment: str) -> str:
+def _student_of(nb_path: Path, assignment: str, folder: Path | None = None) -> str:
     try:
         meta = json.loads(nb_path.read_text(encoding="utf-8")).get("metadata", {})
         student = meta.get("quadgait", {}).get("student")
@@ -102,6 +102,8 @@ def _student_of(nb_path: Path, assignment: str) -> str:
         student = None
     if isinstance(student, str) and student.strip():
         return student.strip()
+    if folder is not None and nb_path.parent != folder:  # a folder per student: submissions/alice/a03-stride.ipynb
+        return nb_path.parent.name
     stem = nb_path.stem
     for sep in ("-", "_", " ", "."):
         for cut in (sep + assignment, assignment + sep):
@@ -228,18 +230,19 @@ def _kill(proc) -> None:
         os.killpg(proc.pid, signal.SIGKILL)  # its kernel is in the same session
 
 
-def _row(path: Path, autograder: Path, timeout: float) -> tuple[dict, str]:
+def _row(path: Path, folder: Path, autograder: Path, timeout: float) -> tuple[dict, str]:
+    file = path.relative_to(folder).as_posix()
     try:
         assignment = _assignment_of(path)
         questions = _rubric(autograder, assignment)
     except ValueError as exc:
-        return {"file": path.name, "student": path.stem, "assignment": "", "status": f"not graded: {exc}"}, str(exc)
+        return {"file": file, "student": path.stem, "assignment": "", "status": f"not graded: {exc}"}, str(exc)
     result = _grade_in_subprocess(path, autograder, timeout)
     got = result.get("questions") or {
         n: {"points": None if q["manual"] else 0, "max": q["points"], "manual": q["manual"], "feedback": []}
         for n, q in questions.items()
     }
-    row = {"file": path.name, "student": _student_of(path, assignment), "assignment": assignment}
+    row = {"file": file, "student": _student_of(path, assignment, folder), "assignment": assignment}
     for name, q in got.items():
         row[name] = "" if q["manual"] else q["points"]
     row["total"] = sum(q["points"] for q in got.values() if not q["manual"])
@@ -275,13 +278,15 @@ def grade(
 ) -> list[dict]:
     """Grade every ``*.ipynb`` in the folder ``submissions``; write the gradebook ``out`` (CSV) and feedback.
 
-    The assignment is read from each notebook's metadata; the student from
-    ``metadata.quadgait.student``, or else the file name without the
-    assignment's name (``alice-a03-classifier.ipynb`` is ``alice``). Each
+    The notebooks may also sit one folder down, a folder per student
+    (``submissions/alice/a03-stride.ipynb``). The assignment is read from
+    each notebook's metadata; the student from ``metadata.quadgait.student``,
+    else the folder's name for a notebook in a folder, else the file name
+    without the assignment's name (``alice-a03-stride.ipynb`` is ``alice``). Each
     notebook runs in its own process with ``timeout`` seconds for its cells;
     one that fails, raises or loops is graded for what ran, and the others
     are graded as usual. ``jobs`` notebooks run at once. The feedback files
-    (one ``<notebook>.txt`` per notebook) go to ``feedback`` (default: a
+    (``<notebook>.txt``, or ``<folder>-<notebook>.txt``) go to ``feedback`` (default: a
     folder ``feedback`` beside ``out``). Returns the gradebook's rows; the
     files are written atomically.
     """
@@ -293,7 +298,8 @@ def grade(
         raise ValueError(f"{autograder}: no autograder there (run `make course` first, or pass --autograder)")
     if out.suffix != ".csv":
         raise ValueError(f"--out {out}: the gradebook's name must end in .csv")
-    paths = sorted(p for p in folder.glob("*.ipynb") if p.is_file())
+    paths = sorted(p for p in [*folder.glob("*.ipynb"), *folder.glob("*/*.ipynb")] if p.is_file())
+    paths = [p for p in paths if ".ipynb_checkpoints" not in p.parts]
     if not paths:
         raise ValueError(f"{folder}: no .ipynb notebooks in it")
     fb_dir = Path(feedback) if feedback is not None else out.parent / "feedback"
@@ -302,14 +308,15 @@ def grade(
     bar = _bar(len(paths), progress)
     pool = ThreadPoolExecutor(jobs)
     try:
-        todo = {pool.submit(_row, p, autograder, timeout): i for i, p in enumerate(paths)}
+        todo = {pool.submit(_row, p, folder, autograder, timeout): i for i, p in enumerate(paths)}
         while todo:
             done, _ = wait(todo, timeout=0.2, return_when=FIRST_COMPLETED)
             _interrupt.check()  # a Ctrl-C under the command line's deferral is taken here
             for fut in done:
                 i = todo.pop(fut)
                 rows[i], text = fut.result()
-                atomic_write(fb_dir / (paths[i].stem + ".txt"), lambda fh, t=text: fh.write(t.encode()))
+                name = rows[i]["file"].replace("/", "-").removesuffix(".ipynb") + ".txt"
+                atomic_write(fb_dir / name, lambda fh, t=text: fh.write(t.encode()))
                 bar.update(1)
     except BaseException:
         pool.shutdown(wait=False, cancel_futures=True)
