@@ -86,6 +86,11 @@ def E_pronk():
     return float(qg.energy(np.r_[0.0, z[1], z[3], z[5:13:2], z[0], z[2], z[4], z[6:13:2]]))
 
 
+def drift_2():
+    tr = qg.simulate(qg.find_pronking(2.0))
+    return float(np.abs(tr.energy - tr.energy[0]).max())
+
+
 # a04: the Poincare section -----------------------------------------------------------------------------
 
 
@@ -123,10 +128,18 @@ def duty_BG():
     return float(qg.footfall(z)["duty"][0])
 
 
-def junction_A_15():
+def _junction_a(**body):
     from quadgait.branching import first_pronking_branch_point
 
-    return float(first_pronking_branch_point(qg.Params(J=1.5), start=3.0, p_max=8.0))
+    return float(first_pronking_branch_point(qg.Params(**body), start=3.0, p_max=8.0))
+
+
+def junction_A_15():
+    return _junction_a(J=1.5)
+
+
+def junction_A_w25():
+    return _junction_a(omega2=25.0)
 
 
 # a07: half-bounding ------------------------------------------------------------------------------------

@@ -177,8 +177,8 @@ hidden: true
 points: 2
 failure_message: drift is not the energy deviation of this simulation (it should be tiny but not exactly zero).
 """ # END TEST CONFIG
-tr_ = qg.simulate(qg.find_pronking(2.0))
-assert abs(drift - np.abs(tr_.energy - tr_.energy[0]).max()) < 1e-12 and 0 < drift < 1e-8
+want = REF["drift_2"]
+assert abs(drift - want) < 1e-12 and 0 < drift < 1e-8
 
 # %% [raw]
 # # END TESTS

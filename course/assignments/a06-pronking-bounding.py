@@ -118,24 +118,30 @@ assert not calls_any([_gaits.footfall], duty_factor, atlas.point("BG", 6.0), 0)
 # points: 3
 
 # %% [markdown]
-# **The junction against the torso inertia.** Give the torso the pitch
-# inertia $J = 1.5$ and find the apex speed `junction_A` of the first branch
-# point on pronking: continue pronking from speed 3 with
-# `GaitProblem(qg.Params(J=1.5), "both")` and `qg.continuation`, stopping at
-# the first branch point (`qg.ContinuationOptions(p_max=8.0, stop_at_bp=True)`;
-# the branch's `of_kind("bp")` lists them).
+# **The junction against the torso inertia.** Write `junction_a(p)`, the
+# apex speed of the first branch point on pronking for the body `p` (a
+# `qg.Params`): continue pronking from speed 3 with `GaitProblem(p, "both")`
+# (start from `qg.find_pronking(3.0, params=p)`) and `qg.continuation`,
+# stopping at the first branch point
+# (`qg.ContinuationOptions(p_max=8.0, stop_at_bp=True)`; the branch's
+# `of_kind("bp")` lists them). Then compute `junction_A` for a torso of
+# pitch inertia $J = 1.5$: `junction_A = junction_a(qg.Params(J=1.5))`.
 
 # %% [raw]
 # # BEGIN SOLUTION
 
 # %%
-# BEGIN SOLUTION
-p = qg.Params(J=1.5)
-prob = GaitProblem(p, "both")
-u0 = prob.reduce(qg.find_pronking(3.0, params=p))
-branch = qg.continuation(prob, u0, prob.forward_tangent(u0), qg.ContinuationOptions(p_max=8.0, stop_at_bp=True))
-junction_A = branch.of_kind("bp")[0].z[0]
-# END SOLUTION
+def junction_a(p):
+    # BEGIN SOLUTION
+    prob = GaitProblem(p, "both")
+    u0 = prob.reduce(qg.find_pronking(3.0, params=p))
+    options = qg.ContinuationOptions(p_max=8.0, stop_at_bp=True)
+    branch = qg.continuation(prob, u0, prob.forward_tangent(u0), options)
+    return float(branch.of_kind("bp")[0].z[0])
+    # END SOLUTION
+
+
+junction_A = junction_a(qg.Params(J=1.5))
 print(junction_A)
 
 # %% [raw]
@@ -154,11 +160,30 @@ assert 3 < float(junction_A) < 8
 # %%
 """ # BEGIN TEST CONFIG
 hidden: true
-points: 3
+points: 2
 failure_message: junction_A is not the first branch point on pronking for J = 1.5.
 """ # END TEST CONFIG
 want = REF["junction_A_15"]
 assert abs(junction_A - want) < 1e-5
+
+# %%
+""" # BEGIN TEST CONFIG
+hidden: true
+points: 1
+failure_message: junction_a is wrong for another body (a stiffer swing spring, omega2 = 25).
+""" # END TEST CONFIG
+want = REF["junction_A_w25"]
+assert abs(junction_a(qg.Params(omega2=25.0)) - want) < 1e-5
+
+# %%
+""" # BEGIN TEST CONFIG
+hidden: true
+points: 0
+failure_message: "Zero for this question: junction_a calls the package's own branch-point finder; the assignment is to follow pronking yourself."
+""" # END TEST CONFIG
+from quadgait import branching as _branching
+from quadgait.assignments import calls_any
+assert not calls_any([_branching.first_pronking_branch_point], junction_a, qg.Params(J=1.5))
 
 # %% [raw]
 # # END TESTS
