@@ -1,4 +1,4 @@
-# quadgait: make book | make test | make course | make lab | make bench | make codegen | make lint | make clean
+# quadgait: make book | make test | make course | make lab | make serve | make bench | make codegen | make lint | make clean
 # Every target sets up .venv first (python3 -m venv + the exact pins in requirements.txt).
 
 VENV   := .venv
@@ -6,7 +6,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 JOBS   ?= 2
 
-.PHONY: env book test test-fast course lab bench codegen lint clean
+.PHONY: env book test test-fast course lab serve bench codegen lint clean
 
 env: $(STAMP)
 
@@ -44,6 +44,11 @@ course: $(STAMP)
 # JupyterLab on the chapters, with the project's kernel (.venv).
 lab: $(STAMP)
 	$(VENV)/bin/jupyter lab notebooks
+
+# The built book on http://localhost:8000 (search snippets need it: browsers block fetch() under file://).
+serve:
+	@test -f _build/html/index.html || { echo "no book in _build/html: run make book first"; exit 2; }
+	python3 -m http.server --directory _build/html --bind 127.0.0.1 8000
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_stride.py --write
