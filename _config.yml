@@ -61,6 +61,7 @@ sphinx:
     napoleon_use_ivar: true  # "Attributes" as fields: no second description of a dataclass field
     add_module_names: false
     bibtex_reference_style: author_year
+    bibtex_default_style: quadgait  # reference list labelled by author and year (book/_ext/quadgait_refs.py)
     nb_execution_raise_on_error: true
     # Markdown printed by a cell (the tables) is parsed as MyST, which has tables; plain CommonMark has none.
     nb_render_markdown_format: myst

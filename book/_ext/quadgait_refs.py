@@ -4,6 +4,10 @@
   to where it is documented, ``quadgait.trajectory.simulate``; likewise
   ``quadgait.Atlas.point``, and ``simulate`` in the package's own docstring. The chapters and docstrings can use the short
   public names, and every object is documented once, on its module's page.
+- The reference list labels its entries by author and year ("Allgower and
+  Georg 1990"), as the text cites them, instead of pybtex's alpha labels
+  ("AG90"): the style ``quadgait`` (``bibtex_default_style`` in
+  ``_config.yml``).
 - The types in numpydoc sections (``ndarray, shape (n, 22)``, ``int``) are
   prose: the words that are not names of the package (lower-case words,
   numbers, ``ndarray``, one-letter matrix names) are shown as text instead
@@ -50,6 +54,28 @@ def _missing(app, env, node, contnode):
     return None
 
 
+def _author_year_style():
+    from pybtex.style.formatting.unsrt import Style as Unsrt  # start-up: pybtex is loaded with the bibliography
+    from pybtex.style.labels import BaseLabelStyle
+
+    class AuthorYearLabels(BaseLabelStyle):
+        def format_labels(self, sorted_entries):
+            for entry in sorted_entries:
+                people = entry.persons.get("author") or entry.persons.get("editor") or []
+                names = [" ".join(p.last_names).replace("{", "").replace("}", "") for p in people] or ["Anon."]
+                who = names[0] if len(names) == 1 else " and ".join(names) if len(names) == 2 else names[0] + " et al."
+                yield f"{who} {entry.fields.get('year', 'n.d.')}"
+
+    class AuthorYear(Unsrt):
+        default_label_style = AuthorYearLabels
+        default_sorting_style = "author_year_title"
+
+    return AuthorYear
+
+
 def setup(app):
+    from pybtex.plugin import register_plugin  # start-up: only the book build needs it
+
+    register_plugin("pybtex.style.formatting", "quadgait", _author_year_style())
     app.connect("missing-reference", _missing)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
