@@ -34,10 +34,8 @@ def test_no_page_loads_mathjax_or_fonts_from_the_network():
     assert (HTML / "_static" / "mathjax" / "tex-chtml.js").exists(), "MathJax is not shipped with the book"
 
 
-@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (apt-get install chromium)")
-def test_derivation_chapter_renders_math_in_chromium():
-    _need_book()
-    page = HTML / "notebooks" / "02_derivation.html"
+def _chromium(page, *extra, budget=15000):
+    """Chromium's DOM of ``page`` after ``budget`` ms of virtual time, and its log (console messages included)."""
     with tempfile.TemporaryDirectory() as profile:
         out = subprocess.run(
             [
@@ -51,7 +49,8 @@ def test_derivation_chapter_renders_math_in_chromium():
                 "--disable-component-update",
                 "--disable-sync",
                 f"--user-data-dir={profile}",
-                "--virtual-time-budget=15000",
+                f"--virtual-time-budget={budget}",
+                *extra,
                 "--dump-dom",
                 page.as_uri(),
             ],
@@ -59,10 +58,31 @@ def test_derivation_chapter_renders_math_in_chromium():
             text=True,
             timeout=120,
         )
-    dom = out.stdout
-    assert "<html" in dom, f"Chromium returned no page: {out.stderr[-500:]}"
+    assert "<html" in out.stdout, f"Chromium returned no page: {out.stderr[-500:]}"
+    return out.stdout, out.stderr
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (apt-get install chromium)")
+def test_derivation_chapter_renders_math_in_chromium():
+    _need_book()
+    dom, _ = _chromium(HTML / "notebooks" / "02_derivation.html")
     n = dom.count("<mjx-container")
     assert n > 20, f"only {n} MathJax-rendered formulas in the derivation chapter"
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (apt-get install chromium)")
+def test_no_javascript_error_on_the_chapters():
+    # the Thebe scripts Jupyter Book loaded twice threw "THEBE_JS_URL has already been declared" on every page
+    _need_book()
+    pages = [
+        HTML / "intro.html",
+        *sorted((HTML / "notebooks").glob("*.html"))[:3],
+        HTML / "book" / "course" / "index.html",
+    ]
+    for page in pages:
+        _, log = _chromium(page, "--enable-logging=stderr", "--v=0", budget=3000)
+        errors = [line for line in log.splitlines() if "CONSOLE" in line and "Uncaught" in line]
+        assert not errors, f"{page.relative_to(HTML)}: {errors[0]}"
 
 
 def test_printed_tables_render_as_tables():

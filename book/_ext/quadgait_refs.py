@@ -8,6 +8,10 @@
   Georg 1990"), as the text cites them, instead of pybtex's alpha labels
   ("AG90"): the style ``quadgait`` (``bibtex_default_style`` in
   ``_config.yml``).
+- Thebe (live code cells from a Jupyter server) is off in this book, but
+  Jupyter Book loads its scripts anyway, twice: a JavaScript error on every
+  page ("THEBE_JS_URL has already been declared") and a link to unpkg.com.
+  They are taken out of every page.
 - The types in numpydoc sections (``ndarray, shape (n, 22)``, ``int``) are
   prose: the words that are not names of the package (lower-case words,
   numbers, ``ndarray``, one-letter matrix names) are shown as text instead
@@ -73,9 +77,21 @@ def _author_year_style():
     return AuthorYear
 
 
+def _drop_thebe(app, pagename, templatename, context, doctree):
+    def thebe(asset):
+        name = str(getattr(asset, "filename", asset) or "")
+        body = str(getattr(asset, "attributes", {}).get("body", "") if hasattr(asset, "attributes") else "")
+        return "thebe" in name or "THEBE_JS_URL" in body
+
+    for key in ("script_files", "css_files"):
+        if key in context:
+            context[key] = [a for a in context[key] if not thebe(a)]
+
+
 def setup(app):
     from pybtex.plugin import register_plugin  # start-up: only the book build needs it
 
     register_plugin("pybtex.style.formatting", "quadgait", _author_year_style())
     app.connect("missing-reference", _missing)
+    app.connect("html-page-context", _drop_thebe)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
