@@ -4,6 +4,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 
+import re  # noqa: E402
+
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
@@ -86,6 +88,8 @@ def test_gait_sheet(atlas):
 def test_animation_html_is_offline(traj):
     html = qp.animation_html(qp.animate_stride(traj, frames=4))
     assert "https://" not in html.split("<img")[0] and "maxcdn" not in html and 'class="fa ' not in html
+    # every button icon is drawn (inline SVG), none is a glyph a font may lack
+    assert not re.search(r"&#x2[35][0-9A-F]{2};", html) and html.count("<svg") >= 9
 
 
 def test_stability_runs():

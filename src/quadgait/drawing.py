@@ -201,24 +201,34 @@ def animate_strides(trajs, params=None, titles=None, frames=60, interval=50, fig
     return anim
 
 
+def _svg(path: str, label: str) -> str:
+    return (
+        f'<svg width="14" height="14" viewBox="0 0 16 16" role="img" aria-label="{label}" '
+        f'style="vertical-align: middle"><path d="{path}" fill="currentColor"/></svg>'
+    )
+
+
+#: The player's buttons as inline SVG: no icon font, and no glyph (U+23EE and the like) that a font may lack.
 _ICONS = {
-    "fast-backward": "&#x23EE;",
-    "step-backward": "&#x23F4;&#x23F4;",
-    "pause": "&#x23F8;",
-    "play": "&#x25B6;",
-    "step-forward": "&#x23F5;&#x23F5;",
-    "fast-forward": "&#x23ED;",
-    "minus": "&#x2212;",
-    "plus": "+",
+    "fast-backward": _svg("M15 2 9 8l6 6zM9 2 3 8l6 6zM1 2h2v12H1z", "first frame"),
+    "step-backward": _svg("M14 2 6 8l8 6zM2 2h3v12H2z", "previous frame"),
+    "pause": _svg("M3 2h4v12H3zm6 0h4v12H9z", "pause"),
+    "play": _svg("M4 2l10 6-10 6z", "play"),
+    "play-backward": _svg("M12 2 2 8l10 6z", "play backwards"),
+    "step-forward": _svg("M2 2l8 6-8 6zm9 0h3v12h-3z", "next frame"),
+    "fast-forward": _svg("M1 2l6 6-6 6zm6 0 6 6-6 6zm6 0h2v12h-2z", "last frame"),
+    "minus": _svg("M2 7h12v2H2z", "slower"),
+    "plus": _svg("M7 2h2v5h5v2H9v5H7V9H2V7h5z", "faster"),
 }
 
 
 def animation_html(anim) -> str:
-    """``anim.to_jshtml()`` made self-contained: no icon font from a CDN, Unicode symbols on the buttons.
+    """``anim.to_jshtml()`` made self-contained: no icon font from a CDN, inline SVG icons on the buttons.
 
     matplotlib's player links Font Awesome from the internet for its button
     icons; the book must work offline, so the link is dropped and each icon
-    replaced by a symbol.
+    replaced by a small inline SVG drawing (Unicode media symbols would need
+    a font that has them).
     """
     html = anim.to_jshtml()
     html = re.sub(r"<link[^>]*font-awesome[^>]*>", "", html)
@@ -226,7 +236,7 @@ def animation_html(anim) -> str:
     def icon(m):
         names = m.group(1).split()
         if "fa-flip-horizontal" in names:  # "play backwards"
-            return "&#x25C0;"
+            return _ICONS["play-backward"]
         return _ICONS.get(names[0].removeprefix("fa-"), names[0])
 
     return re.sub(r'<i class="fa ([a-z -]+)">\s*</i>', icon, html)
