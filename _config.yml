@@ -26,16 +26,12 @@ execute:
 bibtex_bibfiles:
   - book/references.bib
 
-repository:
-  # Set to the public repository when there is one: the launch buttons point there.
-  url: https://github.com/quadgait/quadgait
-  path_to_book: ""
-  branch: main
-
+# No public repository yet: no launch (Binder, Colab) or source buttons, so that none leads nowhere.
+# When there is one, set it here, in this one place, and add launch_buttons (binderhub_url, colab_url).
 launch_buttons:
   notebook_interface: classic
-  binderhub_url: https://mybinder.org
-  colab_url: https://colab.research.google.com
+  binderhub_url: ""
+  colab_url: ""
   thebe: false
 
 html:

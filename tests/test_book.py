@@ -85,6 +85,15 @@ def test_no_javascript_error_on_the_chapters():
         assert not errors, f"{page.relative_to(HTML)}: {errors[0]}"
 
 
+def test_no_button_leads_to_a_placeholder_repository():
+    # no public repository yet: no launch (Binder, Colab), source or edit button may point anywhere
+    _need_book()
+    button = re.compile(r"""href=["'][^"']*(?:mybinder\.org|colab\.research\.google\.com|github\.com/quadgait)""")
+    for page in HTML.rglob("*.html"):
+        found = button.search(page.read_text(errors="replace"))
+        assert not found, f"{page.relative_to(HTML)} links to {found.group(0)}"
+
+
 def test_printed_tables_render_as_tables():
     # cells print Markdown tables (junctions, stable ranges, the sweep); they must become HTML tables
     _need_book()
