@@ -36,6 +36,7 @@ parts:
       - file: notebooks/12_stability_morphology
   - caption: "Reference"
     chapters:
+      - file: book/conventions
       - file: book/package
       - file: book/api/index
         sections:

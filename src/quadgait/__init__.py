@@ -1,6 +1,6 @@
 """quadgait: the gaits of a planar spring-loaded quadruped with passively swinging legs.
 
-Public API (conventions in MODEL.md):
+Public API (the model's conventions are on the book's page :ref:`conventions`):
 
 - :class:`~quadgait.Params` - model parameters; :func:`~quadgait.is_balanced`,
   :func:`~quadgait.balanced_kr` - fore-aft balance;

@@ -7,7 +7,7 @@ Events
 - **touchdown** of a swinging leg when its foot reaches the ground,
   descending, under one of two rules:
 
-  ``"one-touchdown"`` (the model's convention, MODEL.md): each leg touches
+  ``"one-touchdown"`` (the model's convention, :ref:`conventions`): each leg touches
   down once per stride, after its foot has come back above the ground. A
   swinging foot that passes below the ground while its leg swings forward
   through the vertical is not a touchdown; the foot comes back up and lands

@@ -1,4 +1,4 @@
-"""Gait labels from footfall patterns (MODEL.md's table)."""
+"""Gait labels from footfall patterns (the table of :ref:`conventions`)."""
 
 from __future__ import annotations
 
@@ -46,7 +46,7 @@ def classify(z, tol: float = TD_TOL, params=None, check: bool = True) -> str:
     differ by at most ``tol`` (default :data:`quadgait.gaits.TD_TOL` = 1e-6 time units,
     well above the ~1e-10 spread that a converged symmetric solution shows,
     and well below the splitting of a gait one continuation step away from
-    its branch point). Then, by MODEL.md's table:
+    its branch point). Then, by the table of :ref:`conventions`:
 
     - all four together: ``"PF"`` (pronking, no suffix);
     - hind pair together, front pair together, hind and front apart: ``"B"``;

@@ -1,7 +1,7 @@
 """Where the swinging feet go: ground clearance, and where a plain event detector would land them.
 
 A swinging leg keeps its rest length and, by the model's convention
-(MODEL.md), touches down only at the time the gait prescribes. On most gaits
+(:ref:`conventions`), touches down only at the time the gait prescribes. On most gaits
 a foot swinging through the vertical passes below the ground; these
 functions measure that.
 """

@@ -1,4 +1,4 @@
-"""Where the joints and feet are: the model's geometry (MODEL.md, "Coordinates"), in one place.
+"""Where the joints and feet are: the model's geometry (:ref:`conventions`, "Coordinates"), in one place.
 
 A joint sits at the signed offset ``d`` along the torso axis
 (:meth:`quadgait.Params.joint_offsets`: ``-lb*L`` for the hip, ``(1-lb)*L``

@@ -1,6 +1,6 @@
 """Where everything sits in ``Z`` and in the state: one definition, used everywhere.
 
-The unknown vector ``Z`` of the periodic-orbit problem (22 entries, MODEL.md):
+The unknown vector ``Z`` of the periodic-orbit problem (22 entries, :ref:`conventions`):
 
 ==========  ==============================================================
 entries     meaning
@@ -81,7 +81,7 @@ def check_z(z) -> np.ndarray:
     try:
         arr = np.asarray(z, dtype=np.float64)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"Z must be an array of 22 real numbers (layout in MODEL.md): {exc}") from None
+        raise ValueError(f"Z must be an array of 22 real numbers (entries as in quadgait.Z_NAMES): {exc}") from None
     if arr.shape != (22,):
         raise ValueError(
             f"Z must have shape (22,) (dx, y, dy, phi, dphi, 4 legs x (a, da), 8 event times, T); got shape {arr.shape}"

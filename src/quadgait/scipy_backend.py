@@ -44,7 +44,7 @@ def flow(s, stance, p: Params):
 
 
 def residual_scipy(z: np.ndarray, p: Params) -> np.ndarray:
-    """MODEL.md's 22 equations, integrating with SciPy (``z`` already validated)."""
+    """The 22 equations (:ref:`conventions`), integrating with SciPy (``z`` already validated)."""
     T = z[PERIOD]
     tau = event_times(z)
     d = p.joint_offsets()

@@ -1,6 +1,6 @@
 """One stride from the apex: the periodic-orbit residual and its exact Jacobian.
 
-The unknown vector ``Z`` (22 entries) and the 22 equations follow MODEL.md:
+The unknown vector ``Z`` (22 entries) and the 22 equations follow :ref:`conventions`:
 
 ``Z = [dx, y, dy, phi, dphi, a_LH, da_LH, a_LF, da_LF, a_RH, da_RH, a_RF, da_RF,
 td_LH, lo_LH, td_LF, lo_LF, td_RH, lo_RH, td_RF, lo_RF, T]`` at ``x(0) = 0``;
@@ -375,12 +375,12 @@ def check_stride(z, params=None) -> np.ndarray:
 
 
 def residual(z, params=None, backend: str = "numba") -> np.ndarray:
-    """The 22 periodic-orbit equations of MODEL.md at ``Z``.
+    """The 22 periodic-orbit equations at ``Z`` (:ref:`conventions`).
 
     Parameters
     ----------
     z : array_like, shape (22,)
-        Unknowns in MODEL.md's layout (:data:`quadgait.layout.Z_NAMES`); event times outside
+        Unknowns in the book's layout (:data:`quadgait.layout.Z_NAMES`); event times outside
         ``[0, T)`` are wrapped modulo ``T``.
     params : Params, optional
         Model parameters (defaults if omitted).
