@@ -173,6 +173,13 @@ def test_grade_refuses_bad_arguments(tmp_path):
         qa.grade(subs, tmp_path / "g.csv", autograder=ag, jobs=0)
     with pytest.raises(ValueError, match="timeout"):
         qa.grade(subs, tmp_path / "g.csv", autograder=ag, timeout=-1)
+    nbformat.write(nbformat.v4.new_notebook(), subs / "one.ipynb")
+    (tmp_path / "plain-file").write_text("")
+    with pytest.raises(ValueError, match="feedback folder"):  # a folder that cannot be made: under a file
+        qa.grade(subs, tmp_path / "g.csv", autograder=ag, feedback=tmp_path / "plain-file" / "fb", progress=False)
+    (tmp_path / "dir.csv").mkdir()
+    with pytest.raises(ValueError, match="is a folder"):
+        qa.grade(subs, tmp_path / "dir.csv", autograder=ag, progress=False)
 
 
 def test_grade_lists_notebooks_it_cannot_grade_without_running_them(tmp_path):

@@ -39,7 +39,7 @@ from pathlib import Path
 from . import _interrupt
 from ._checks import jobs as check_jobs
 from ._checks import positive_float
-from ._files import atomic_write
+from ._files import atomic_write, check_writable
 
 #: A submission's cells share this many seconds by default.
 TIMEOUT = 120.0
@@ -302,8 +302,13 @@ def grade(
     paths = [p for p in paths if ".ipynb_checkpoints" not in p.parts]
     if not paths:
         raise ValueError(f"{folder}: no .ipynb notebooks in it")
+    check_writable(out)  # before the class is graded, not after
     fb_dir = Path(feedback) if feedback is not None else out.parent / "feedback"
-    fb_dir.mkdir(parents=True, exist_ok=True)
+    try:
+        fb_dir.mkdir(parents=True, exist_ok=True)
+        check_writable(fb_dir / "x.txt")
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"feedback folder {fb_dir}: cannot write there ({exc})") from None
     rows = [None] * len(paths)
     bar = _bar(len(paths), progress)
     pool = ThreadPoolExecutor(jobs)
