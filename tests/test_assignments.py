@@ -90,20 +90,20 @@ def test_calls_any_keeps_what_was_called_before_an_exception():
 def test_student_from_the_file_name(tmp_path, stem, student):
     p = tmp_path / f"{stem}.ipynb"
     nbformat.write(nbformat.v4.new_notebook(), p)
-    assert qa._student_of(p, "a03-stride") == student
+    assert qa._student_of(p, qa._metadata(p), "a03-stride") == student
 
 
 def test_student_from_the_folder(tmp_path):
     (tmp_path / "alice").mkdir()
     p = tmp_path / "alice" / "a03-stride.ipynb"
     nbformat.write(nbformat.v4.new_notebook(), p)
-    assert qa._student_of(p, "a03-stride", tmp_path) == "alice"
+    assert qa._student_of(p, qa._metadata(p), "a03-stride", tmp_path) == "alice"
 
 
 def test_student_from_metadata_first(tmp_path):
     p = tmp_path / "x.ipynb"
     nbformat.write(nbformat.v4.new_notebook(metadata={"quadgait": {"student": "Eve"}}), p)
-    assert qa._student_of(p, "a03-stride") == "Eve"
+    assert qa._student_of(p, qa._metadata(p), "a03-stride") == "Eve"
 
 
 class _Case:

@@ -4,6 +4,7 @@ Run after ``make course`` (``.ci/run`` does); skipped with a reason when the
 course has not been built.
 """
 
+import functools
 import html
 import json
 import re
@@ -171,43 +172,33 @@ def _tokens(text):
     return " ".join(re.findall(r"\w+", text))
 
 
+def _chapter_parts(chapter):
+    """A chapter's cells outside its exercises' solutions, and the cells of those solutions (found here, not by
+    the build's own stripping, so that this check does not trust what it checks)."""
+    kept, solutions, inside = [], [], False
+    for c in nbformat.read(chapter, as_version=4).cells:
+        inside = inside or (c.cell_type == "markdown" and "{solution-start}" in c.source)
+        (solutions if inside else kept).append(c)
+        inside = inside and not (c.cell_type == "markdown" and "{solution-end}" in c.source)
+    return kept, solutions
+
+
+@functools.cache
 def _solution_lines():
     """Lines (as tokens) that a solution adds over the student's material: assignment solutions and chapter ones."""
-    lines = set()
-    for sol in (COURSE / "solutions").glob("*.ipynb"):
-        for c in nbformat.read(sol, as_version=4).cells:
-            if c.cell_type in ("code", "markdown"):
-                lines |= {_tokens(ln) for ln in c.source.splitlines()}
+    solutions = [c for sol in (COURSE / "solutions").glob("*.ipynb") for c in nbformat.read(sol, as_version=4).cells]
+    texts = []  # what the student has anyway: the student notebooks, the chapters outside their solutions, the pages
+    for p in (COURSE / "student" / "assignments").glob("*.ipynb"):
+        texts += [c.source for c in nbformat.read(p, as_version=4).cells]
     for chapter in (ROOT / "notebooks").glob("*.ipynb"):
-        inside = False
-        for c in nbformat.read(chapter, as_version=4).cells:
-            if c.cell_type == "markdown" and "{solution-start}" in c.source:
-                inside = True
-            if inside:
-                lines |= {_tokens(ln) for ln in c.source.splitlines()}
-            if c.cell_type == "markdown" and "{solution-end}" in c.source:
-                inside = False
-    # what the student has anyway: the student notebooks, the chapters outside their solutions, the other pages
-    given = [nbformat.read(p, as_version=4) for p in (COURSE / "student" / "assignments").glob("*.ipynb")]
-    texts = ["\n".join(c.source for c in nb.cells) for nb in given]
-    for chapter in (ROOT / "notebooks").glob("*.ipynb"):
-        nb = nbformat.read(chapter, as_version=4)
-        _strip(nb)
-        texts.append("\n".join(c.source for c in nb.cells))
+        kept, removed = _chapter_parts(chapter)
+        solutions += removed
+        texts += [c.source for c in kept]
     texts += [p.read_text() for p in (ROOT / "book").rglob("*.md") if "course" not in p.parts]
+    lines = {_tokens(ln) for c in solutions if c.cell_type in ("code", "markdown") for ln in c.source.splitlines()}
     student = " ".join(_tokens(t) for t in texts)
     # lines of fewer than 6 words (`else:`, `plt.show()`) say nothing about an answer
     return {ln for ln in lines if len(ln.split()) >= 6 and ln not in student}
-
-
-def _strip(nb):
-    keep, inside = [], False
-    for c in nb.cells:
-        inside = inside or (c.cell_type == "markdown" and "{solution-start}" in c.source)
-        if not inside:
-            keep.append(c)
-        inside = inside and not (c.cell_type == "markdown" and "{solution-end}" in c.source)
-    nb.cells = keep
 
 
 def _student_texts():

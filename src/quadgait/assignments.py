@@ -83,23 +83,26 @@ def calls_any(targets, func, *args, **kwargs) -> bool:
     return bool(seen)
 
 
-def _assignment_of(nb_path: Path) -> str:
+def _metadata(nb_path: Path) -> dict:
+    """A notebook's metadata, read once for its assignment and its student."""
     try:
         nb = json.loads(nb_path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise ValueError(f"not a readable notebook ({type(exc).__name__})") from None
-    name = nb.get("metadata", {}).get("otter", {}).get("assignment_name") if isinstance(nb, dict) else None
+    meta = nb.get("metadata") if isinstance(nb, dict) else None
+    return meta if isinstance(meta, dict) else {}
+
+
+def _assignment_of(meta: dict) -> str:
+    name = meta.get("otter", {}).get("assignment_name") if isinstance(meta.get("otter"), dict) else None
     if not isinstance(name, str) or not name:
         raise ValueError("no assignment name in the notebook's metadata (metadata.otter.assignment_name)")
     return name
 
 
-def _student_of(nb_path: Path, assignment: str, folder: Path | None = None) -> str:
-    try:
-        meta = json.loads(nb_path.read_text(encoding="utf-8")).get("metadata", {})
-        student = meta.get("quadgait", {}).get("student")
-    except (OSError, ValueError, AttributeError):
-        student = None
+def _student_of(nb_path: Path, meta: dict, assignment: str, folder: Path | None = None) -> str:
+    own = meta.get("quadgait")
+    student = own.get("student") if isinstance(own, dict) else None
     if isinstance(student, str) and student.strip():
         return student.strip()
     if folder is not None and nb_path.parent != folder:  # a folder per student: submissions/alice/a03-stride.ipynb
@@ -137,7 +140,7 @@ def grade_notebook(path, autograder=DEFAULT_AUTOGRADER, *, timeout: float = TIME
 
     path, autograder = Path(path), Path(autograder)
     timeout = positive_float("timeout", timeout)
-    assignment = _assignment_of(path)
+    assignment = _assignment_of(_metadata(path))
     questions = _rubric(autograder, assignment)
     deadline = time.monotonic() + timeout
     timed_out = []
@@ -233,7 +236,8 @@ def _kill(proc) -> None:
 def _row(path: Path, folder: Path, autograder: Path, timeout: float) -> tuple[dict, str]:
     file = path.relative_to(folder).as_posix()
     try:
-        assignment = _assignment_of(path)
+        meta = _metadata(path)
+        assignment = _assignment_of(meta)
         questions = _rubric(autograder, assignment)
     except ValueError as exc:
         return {"file": file, "student": path.stem, "assignment": "", "status": f"not graded: {exc}"}, str(exc)
@@ -242,7 +246,7 @@ def _row(path: Path, folder: Path, autograder: Path, timeout: float) -> tuple[di
         n: {"points": None if q["manual"] else 0, "max": q["points"], "manual": q["manual"], "feedback": []}
         for n, q in questions.items()
     }
-    row = {"file": file, "student": _student_of(path, assignment, folder), "assignment": assignment}
+    row = {"file": file, "student": _student_of(path, meta, assignment, folder), "assignment": assignment}
     for name, q in got.items():
         row[name] = "" if q["manual"] else q["points"]
     row["total"] = sum(q["points"] for q in got.values() if not q["manual"])
