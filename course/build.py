@@ -26,6 +26,7 @@ removed, and the student pages of the assignments.
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import re
 import shutil
@@ -276,7 +277,7 @@ def _references(all_: list[Assignment]) -> dict:
 
 def _master(a: Assignment, refs: dict):
     nb = nbformat.v4.new_notebook(metadata={"kernelspec": KERNEL, "language_info": {"name": "python"}})
-    cells = [nbformat.from_dict(json.loads(json.dumps(c))) for c in a.cells]
+    cells = copy.deepcopy(a.cells)  # the references are written into a copy: the loaded source stays as it is
     for c in cells:
         c.source = REF.sub(lambda m: repr(refs[m.group(1)]), c.source)
     title = next(i for i, c in enumerate(cells) if c.cell_type == "markdown")

@@ -79,9 +79,8 @@ def _author_year_style():
 
 def _drop_thebe(app, pagename, templatename, context, doctree):
     def thebe(asset):
-        name = str(getattr(asset, "filename", asset) or "")
-        body = str(getattr(asset, "attributes", {}).get("body", "") if hasattr(asset, "attributes") else "")
-        return "thebe" in name or "THEBE_JS_URL" in body
+        body = getattr(asset, "attributes", {}).get("body") or ""
+        return "thebe" in str(getattr(asset, "filename", asset) or "") or "THEBE_JS_URL" in body
 
     for key in ("script_files", "css_files"):
         if key in context:
