@@ -1,4 +1,4 @@
-# quadgait: make book | make test | make course | make lab | make serve | make bench | make codegen | make lint | make clean
+# quadgait: make book | make pdf | make test | make course | make lab | make serve | make bench | make codegen | make lint | make clean
 # Every target sets up .venv first (python3 -m venv + the exact pins in requirements.txt).
 
 VENV   := .venv
@@ -6,7 +6,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 JOBS   ?= 2
 
-.PHONY: env book test test-fast course lab serve bench codegen lint clean
+.PHONY: env book pdf test test-fast course lab serve bench codegen lint clean
 
 env: $(STAMP)
 
@@ -20,6 +20,13 @@ $(STAMP): requirements.txt pyproject.toml
 # The HTML book in _build/html (warnings are errors; a failing cell's report is in _build/html/reports/).
 book: $(STAMP)
 	$(VENV)/bin/jupyter-book build . -W -n --keep-going
+
+# The whole book as one PDF in _build/pdf/quadgait.pdf, printed by headless Chromium from the HTML book
+# (no TeX): math typeset by the shipped MathJax, animations as strips of frames, a table of contents and
+# PDF bookmarks. Runs `make book` first if there is no HTML book.
+pdf: $(STAMP)
+	@test -f _build/html/index.html || $(MAKE) book
+	$(PY) book/_ext/pdf.py --html _build/html --out _build/pdf/quadgait.pdf
 
 # The two longest chapters start first, so that everything else fills the other process.
 NB_FIRST := notebooks/12_stability_morphology.ipynb notebooks/02_derivation.ipynb
@@ -62,7 +69,7 @@ codegen: $(STAMP)
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests benchmarks
 	$(VENV)/bin/ruff format --check src tests benchmarks
-	$(VENV)/bin/ruff check course/build.py course/references.py
+	$(VENV)/bin/ruff check course/build.py course/references.py book/_ext
 	$(VENV)/bin/codespell src tests benchmarks book course README.md
 
 clean:

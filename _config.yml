@@ -62,3 +62,5 @@ sphinx:
     # Markdown printed by a cell (the tables) is parsed as MyST, which has tables; plain CommonMark has none.
     nb_render_markdown_format: myst
     html_show_copyright: true
+    html_context:
+      default_mode: light  # the theme's mode switch starts from light (an empty mode logs a console error)

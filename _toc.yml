@@ -69,6 +69,7 @@ parts:
           - file: book/api/drawing
           - file: book/api/plotting
           - file: book/api/assignments
+          - file: book/api/explorer
           - file: book/api/cli
       - file: book/cli
       - file: book/limits

@@ -199,10 +199,13 @@ def test_plot_branches(atlas):
 
     fig, ax = plt.subplots()
     arts = qp.plot_branches(atlas, ax=ax)
-    colours = {line.get_color() for line in ax.get_lines() if line.get_linestyle() in ("-", ":")}
+    colours = {line.get_color() for line in ax.get_lines() if line.get_linestyle() in ("-", "--")}
     assert set(qp.FAMILY_COLORS.values()) <= colours
-    # nine families, then the two stability styles
-    assert ax.get_legend() is not None and len(ax.get_legend().get_texts()) == 9 + 2
+    # the families are named on their curves; the legend explains the two line styles and the stable band
+    assert ax.get_legend() is not None and len(ax.get_legend().get_texts()) == 2 + 1
+    ax.cla()
+    qp.plot_branches(atlas, ax=ax, labels=False)  # without names on the curves, the legend lists the families
+    assert len(ax.get_legend().get_texts()) == 9 + 1
     assert arts
     plt.close(fig)
 

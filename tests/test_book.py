@@ -1,9 +1,11 @@
-"""Browser check of the built book: math is rendered by the MathJax shipped with it, none comes from the network.
+"""Browser checks of the built book: every page as a reader's Chromium shows it (tests/browser.py), offline.
 
 Run after ``make book`` (``.ci/run`` does); skipped with a reason when the
 book has not been built or Chromium is not installed.
 """
 
+import importlib.util
+import json
 import re
 import shutil
 import subprocess
@@ -11,6 +13,8 @@ import tempfile
 from pathlib import Path
 
 import pytest
+
+import browser
 
 HTML = Path(__file__).parents[1] / "_build" / "html"
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
@@ -70,19 +74,76 @@ def test_derivation_chapter_renders_math_in_chromium():
     assert n > 20, f"only {n} MathJax-rendered formulas in the derivation chapter"
 
 
-@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (apt-get install chromium)")
-def test_no_javascript_error_on_the_chapters():
-    # the Thebe scripts Jupyter Book loaded twice threw "THEBE_JS_URL has already been declared" on every page
+needs_browser = pytest.mark.skipif(
+    CHROMIUM is None or importlib.util.find_spec("playwright") is None,
+    reason="Chromium or Playwright is not installed (apt-get install chromium; pip install -r requirements.txt)",
+)
+
+
+@pytest.fixture(scope="module")
+def page_problems():
+    """Every page of the book, opened at 1280 px and at 400 px: its problems by kind (browser.CHECKS)."""
     _need_book()
+    found = {kind: [] for kind in browser.CHECKS}
+    # index.html only forwards to the first page (a meta refresh), which is checked itself
+    # (the theme's templates in _static are not pages)
     pages = [
-        HTML / "intro.html",
-        *sorted((HTML / "notebooks").glob("*.html"))[:3],
-        HTML / "book" / "course" / "index.html",
+        p
+        for p in sorted(HTML.rglob("*.html"))
+        if p.relative_to(HTML).parts[0] != "_static"
+        and 'http-equiv="refresh"' not in p.read_text(errors="replace").lower()
     ]
-    for page in pages:
-        _, log = _chromium(page, "--enable-logging=stderr", "--v=0", budget=3000)
-        errors = [line for line in log.splitlines() if "CONSOLE" in line and "Uncaught" in line]
-        assert not errors, f"{page.relative_to(HTML)}: {errors[0]}"
+    with browser.browser() as b:
+        for page in pages:
+            for width in (browser.WIDE, browser.NARROW):
+                for kind, items in browser.inspect(b, page, width).items():
+                    found[kind] += [f"{page.relative_to(HTML)} at {width} px: {item}" for item in items]
+    found["pages"] = pages
+    return found
+
+
+@needs_browser
+@pytest.mark.parametrize("kind", list(browser.CHECKS))
+def test_every_page_in_chromium(page_problems, kind):
+    assert len(page_problems["pages"]) > 60
+    bad = page_problems[kind]
+    assert not bad, f"{browser.CHECKS[kind]}: {len(bad)} times, e.g.\n" + "\n".join(bad[:8])
+
+
+BAD_PAGE = """<!DOCTYPE html><html><head><meta charset="utf-8">
+<script defer src="{mathjax}"></script></head>
+<body><article class="bd-article" style="width: 600px">
+<p>the stance time is \\frac{{\\pi}}{{\\sqrt{{4k}}}} at most</p>
+<div class="math"><span class="eqno" style="float: right">(1)</span>
+\\[ {terms} \\]</div>
+<img src="http://127.0.0.1:9/figure.png" alt="the pronking branch">
+<img src="{png}" alt="../_images/0a1b2c.png">
+<div class="animation"><button>&#x23EE;</button></div>
+<div style="width: 900px">a table wider than a phone</div>
+<script>undefinedFunction()</script>
+</article></body></html>"""
+
+
+@needs_browser
+def test_each_browser_check_fails_on_its_defect(tmp_path):
+    # a page with one defect of every kind: each check must see its own
+    _need_book()
+    png = next((HTML / "_images").glob("*.png"))
+    page = tmp_path / "bad.html"
+    page.write_text(
+        BAD_PAGE.format(
+            mathjax=(HTML / "_static" / "mathjax" / "tex-chtml.js").as_uri(),
+            terms=" + ".join(f"x_{{{i}}}" for i in range(60)),
+            png=png.as_uri(),
+        )
+    )
+    with browser.browser() as b:
+        wide, narrow = (browser.inspect(b, page, w) for w in (browser.WIDE, browser.NARROW))
+    for kind in browser.CHECKS:
+        assert wide[kind] or narrow[kind], f"the {kind} check did not see its defect"
+    assert not wide["overflow"] and not narrow["wide_equation"]  # each measured at its own width
+    assert any("frac" in t for t in wide["raw_tex"])
+    assert len(wide["alt_text"]) == 1 and wide["alt_text"][0].endswith(png.name[-20:])  # a file name is no alt text
 
 
 def test_no_button_leads_to_a_placeholder_repository():
@@ -119,3 +180,19 @@ def test_api_reference_and_cli_pages():
     # the chapters link to the functions they use, on the module page that documents them
     stride = (HTML / "notebooks" / "03_stride.html").read_text(errors="replace")
     assert 'href="../book/api/trajectory.html#quadgait.trajectory.simulate"' in stride
+
+
+def test_the_pdf_edition():
+    # make pdf: one PDF of the whole book, every formula typeset, animations as strips, bookmarks
+    pdf = HTML.parent / "pdf" / "quadgait.pdf"
+    if not pdf.exists():
+        pytest.skip("no PDF edition: run `make pdf` first")
+    data = pdf.read_bytes()
+    assert data.startswith(b"%PDF-")
+    report = json.loads(pdf.with_suffix(".json").read_text())
+    toc = [line for line in (HTML.parents[1] / "_toc.yml").read_text().splitlines() if "file:" in line]
+    assert report["pages"] == len(toc) + 1  # every page of the table of contents, and the root
+    assert report["untypeset"] == 0 and report["formulas"] > 500
+    assert report["broken_images"] == 0 and report["strips"] >= 10  # every animation of the chapters
+    assert b"/Outlines" in data  # bookmarks from the headings
+    assert len(re.findall(rb"/Type\s*/Page\b", data)) > 100

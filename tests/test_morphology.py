@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 import quadgait as qg
+from quadgait import morphology
 from quadgait.atlasfile import cache_path
-from quadgait.bodies import JunctionPath, continue_junction, continue_parameter, junction_test
+from quadgait.bodies import JunctionPath, continue_junction, continue_parameter, junction_slope, junction_test
 from quadgait.morphology import junction_path, sweep_bodies
 from quadgait.problems import GaitProblem, JunctionProblem
 
@@ -65,6 +66,11 @@ def test_junction_path_against_J(atlas):
     dx = np.interp([1.5, 3.0], path.value, path.dx)
     assert dx[1] - dx[0] > 0.1
     assert path.distance(2.0, jb.z[0]) < 1e-9 and path.distance(2.0, jb.z[0] + 0.1) > 0.09
+    # the slope at the body, from one tangent, is the path's slope (central difference over the path's points)
+    slope = morphology.junction_sensitivity("B", "J")
+    near = np.interp([1.98, 2.02], path.value, path.dx)
+    assert slope == pytest.approx((near[1] - near[0]) / 0.04, rel=0.02)
+    assert slope == pytest.approx(junction_slope(jb.z, atlas.params, "J"), rel=1e-12)
     with pytest.raises(ValueError, match="must contain"):
         continue_junction(jb.z, atlas.params, "J", (2.5, 3.0))
     with pytest.raises(ValueError, match="not defined on symmetry"):

@@ -6,7 +6,9 @@ matplotlib.use("Agg")
 
 import re  # noqa: E402
 
+import matplotlib.lines  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.text  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
@@ -97,37 +99,83 @@ def test_stability_runs():
     assert qp.stability_runs([False]) == [(0, 1, False)]
 
 
-def test_branch_diagrams_draw_stable_solid_and_unstable_dotted(atlas):
+def test_branch_diagrams_code_the_suspension_by_line_style_and_stability_by_a_band(atlas):
     fig, ax = plt.subplots()
-    lines = qp.plot_family(atlas, "PF", ax=ax)
-
-    def style_at(dx):
-        return next(ln.get_linestyle() for ln in lines if min(ln.get_xdata()) <= dx <= max(ln.get_xdata()))
-
-    # slow pronking is stable, fast pronking is not
-    assert style_at(0.3) == "-" and style_at(2.0) == ":" and style_at(8.0) == ":"
-    solid = [ln for ln in lines if ln.get_linestyle() == "-"]
+    arts = qp.plot_family(atlas, "PF", ax=ax)
+    bands = [ln for ln in arts if ln.get_linewidth() == qp.STABLE_BAND["lw"]]
+    lines = [ln for ln in arts if ln not in bands]
+    assert lines and {ln.get_linestyle() for ln in lines} == {"-"}  # pronking: solid, stable or not
+    # slow pronking is stable: one band over exactly its stable stretch, and none beyond it
     stable = atlas.families["PF"][atlas.stable("PF"), 0]
-    assert len(solid) == 1 and min(solid[0].get_xdata()) < stable.min() and max(solid[0].get_xdata()) > stable.max()
-    lines = qp.plot_family(atlas, "BG", ax=ax)
-    assert {ln.get_linestyle() for ln in lines} == {":"}  # no bounding gait is stable
+    assert len(bands) == 1
+    xs = bands[0].get_xdata()
+    assert min(xs) <= stable.min() and stable.max() <= max(xs) < stable.max() + 0.2
+    assert bands[0].get_color() == qp.FAMILY_COLORS["PF"]
+    arts = qp.plot_family(atlas, "BE", ax=ax)
+    assert {ln.get_linestyle() for ln in arts} == {"--"}  # extended: dashed, and no band (nothing stable)
+    assert all(ln.get_linewidth() != qp.STABLE_BAND["lw"] for ln in arts)
+    assert {ln.get_linestyle() for ln in qp.plot_family(atlas, "BG", ax=ax)} == {"-"}
     # the family's own values can be drawn instead of apex quantities
     pts = atlas.families["BE"]
     lines = qp.plot_family(atlas, "BE", ax=ax, values=(pts[:, 0], np.arange(len(pts))))
     assert sum(len(ln.get_xdata()) for ln in lines) >= len(pts)
     with pytest.raises(ValueError, match="one per point"):
         qp.plot_family(atlas, "BE", ax=ax, values=(pts[:, 0], [1.0]))
+    with pytest.raises(ValueError, match="unknown gait family"):
+        qp.family_linestyle("XX")
+    plt.close(fig)
+
+
+def _texts(arts):
+    return [a.get_text() for a in arts if isinstance(a, matplotlib.text.Text)]
+
+
+def test_branch_diagrams_name_the_curves_and_only_junctions_between_drawn_families(atlas):
+    fig, ax = plt.subplots()
     arts = qp.plot_branches(atlas, ax=ax)
+    texts = _texts(arts)
+    assert set(qg.FAMILIES) <= set(texts)  # every family named on its curve
+    assert set("ABCDEFG") <= set(texts)
     legend = arts[-1]
-    assert [t.get_text() for t in legend.get_texts()][-2:] == ["stable", "unstable"]
+    assert [t.get_text() for t in legend.get_texts()] == ["gathered, pronking", "extended", "stable"]
+    ax.cla()
+    # the half-bounds with the bounds they branch off: F (to GG) and G (to GE) and A (on PF) are not drawn
+    texts = _texts(qp.plot_branches(atlas, ax=ax, families=["BG", "BE", "HG", "HE", "FG", "FE"]))
+    assert {"B", "C", "D", "E"} <= set(texts) and not {"A", "F", "G"} & set(texts)
+    ax.cla()
+    # the names keep away from each other and from the junctions
+    arts = qp.plot_branches(atlas, ax=ax)
+    fig.canvas.draw()
+    names = [a for a in arts if isinstance(a, matplotlib.text.Text) and a.get_text() in qg.FAMILIES]
+    boxes = [a.get_window_extent() for a in names]
+    overlaps = sum(boxes[i].overlaps(boxes[j]) for i in range(len(boxes)) for j in range(i))
+    assert overlaps <= 1, f"{overlaps} family names overlap"
     plt.close(fig)
 
 
 def test_animate_strides_side_by_side(traj):
     anim = qp.animate_strides([traj, traj], titles=["a", "b"], frames=3)
     html = qp.animation_html(anim)
-    assert html.count("data:image/png;base64,") == 3  # one embedded picture per frame
+    player, strip = html.split('<div class="qg-print-only">')
+    assert player.count("data:image/png;base64,") == 3  # one embedded picture per frame
+    assert strip.count("data:image/png;base64,") == 1 and 'alt="' in strip  # and one strip of frames for print
+    assert "qg-print-only" not in qp.animation_html(anim, print_frames=0)
     with pytest.raises(ValueError, match="one entry per trajectory"):
         qp.animate_strides([traj, traj], titles=["a"])
     with pytest.raises(ValueError, match="at least one"):
         qp.animate_strides([])
+
+
+def test_keyframes_beside_their_branch_show_a_typical_gait(atlas):
+    fig, ax = plt.subplots()
+    z = atlas.typical("HG")
+    split = [qg.footfall(w)["hind_split"] for w in atlas.families["HG"]]
+    assert qg.footfall(z)["hind_split"] == max(split) and qg.classify(z) == "HG"
+    arts = qp.keyframes_beside(atlas, "HG", (0.55, 0.6, 0.4, 0.2), ax)
+    inset = arts[0]
+    assert inset in ax.child_axes and not inset.axison
+    dots = [a for a in arts if isinstance(a, matplotlib.lines.Line2D) and a.axes is ax]
+    assert dots and dots[0].get_xdata()[0] == z[0] and dots[0].get_ydata()[0] == z[4]  # joined to its own point
+    with pytest.raises(ValueError, match="ZZ"):
+        atlas.typical("ZZ")
+    plt.close(fig)

@@ -2,8 +2,8 @@
 
 - ``quadgait.simulate`` (a name the package re-exports at its top) resolves
   to where it is documented, ``quadgait.trajectory.simulate``; likewise
-  ``quadgait.Atlas.point``, and ``simulate`` in the package's own docstring. The chapters and docstrings can use the short
-  public names, and every object is documented once, on its module's page.
+  ``quadgait.Atlas.point``, and ``simulate`` in the package's own docstring.
+  The chapters and docstrings can use the short public names, and every object is documented once, on its module's page.
 - The reference list labels its entries by author and year ("Allgower and
   Georg 1990"), as the text cites them, instead of pybtex's alpha labels
   ("AG90"): the style ``quadgait`` (``bibtex_default_style`` in
@@ -21,6 +21,7 @@
 
 import importlib
 import re
+from pathlib import Path
 
 _PROSE = re.compile(r"^(?:[a-z_][a-z_0-9]*|\d+|ndarray|[A-Z])$")
 #: Data the package re-exports (data carry no ``__module__``): where each is documented.
@@ -87,10 +88,17 @@ def _drop_thebe(app, pagename, templatename, context, doctree):
             context[key] = [a for a in context[key] if not thebe(a)]
 
 
+def _add_static(app):
+    # the book's own style sheet (book/_ext/static/quadgait.css): phone-sized figures, print rules
+    app.config.html_static_path.append(str(Path(__file__).parent / "static"))
+    app.add_css_file("quadgait.css")
+
+
 def setup(app):
     from pybtex.plugin import register_plugin  # start-up: only the book build needs it
 
     register_plugin("pybtex.style.formatting", "quadgait", _author_year_style())
     app.connect("missing-reference", _missing)
     app.connect("html-page-context", _drop_thebe)
+    app.connect("builder-inited", _add_static)
     return {"parallel_read_safe": True, "parallel_write_safe": True}

@@ -44,7 +44,7 @@ this list (``tests/test_layers.py`` reads every import and checks it):
 17. ``morphology``
 18. ``drawing``
 19. ``plotting``
-20. ``assignments``
+20. ``assignments``, ``explorer``
 21. ``cli``
 22. ``__main__``
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ._version import __version__
-from .gaits import FAMILIES, check_label
+from .gaits import FAMILIES, check_label, footfall
 from .layout import DPHI, DX
 from .params import Params
 from .stability import is_stable, nontrivial
@@ -142,6 +142,29 @@ class Atlas:
         pts = self.families[label]
         target = np.median(pts[:, DX]) if dx is None else dx
         return pts[int(np.argmin(np.abs(pts[:, DX] - target)))].copy()
+
+    def typical(self, label: str) -> np.ndarray:
+        """The gait of family ``label`` that shows its footfall pattern most clearly, for pictures.
+
+        The one whose split pair is split the most (``H*``: the hind pair,
+        ``F*``: the front pair, gallops: the less split of the two), bounding
+        with the largest fore lead, pronking at its median speed. Near a
+        junction a family looks like the one it branches off; this picks the
+        gait farthest from looking so.
+        """
+        pts = self.families[label] if label in self.families else None
+        if pts is None:
+            self.point(label)  # the same error as point()
+        if label == "PF":
+            return self.point(label)
+        ff = [footfall(z) for z in pts]
+        score = {
+            "H": [f["hind_split"] for f in ff],
+            "F": [f["fore_split"] for f in ff],
+            "G": [min(f["hind_split"], f["fore_split"]) for f in ff],
+            "B": [abs(f["fore_lead"]) for f in ff],
+        }[label[0]]
+        return pts[int(np.argmax(score))].copy()
 
     def n_points(self) -> int:
         """Number of gaits in all families."""

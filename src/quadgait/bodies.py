@@ -189,6 +189,25 @@ def continue_junction(z, params, name: str, bounds, symmetry: str = "both", test
     return JunctionPath(name, values, path.points[:, DX].copy(), path.points, res, reached)
 
 
+def junction_slope(z, params, name: str, symmetry: str = "both", test: str = "hind") -> float:
+    """How fast a junction's apex speed moves with the body parameter ``name``: ``d(dx)/d(name)`` at ``params``.
+
+    The slope of the junction's path (:func:`continue_junction`) at its
+    start, from the tangent of :class:`quadgait.problems.JunctionProblem`
+    there: one Jacobian, no continuation. ``z``, ``symmetry`` and ``test``
+    as for :func:`continue_junction`.
+    """
+    p = as_params(params)
+    check_parameter(name)
+    u0 = JunctionProblem(p, name, symmetry, test).start(z)
+    prob = JunctionProblem(p, name, symmetry, test, scale=test_scale(p, name, symmetry, test, u0))
+    _, J = prob.evaluate(u0)
+    t = prob.tangent(u0, J)
+    if abs(t[-1]) < 1e-12:
+        raise ContinuationError(f"the junction's path turns in {name} here (its slope is infinite)")
+    return float(t[DX] / t[-1])
+
+
 def junction_test(parent: str, child: str) -> tuple:
     """``(symmetry, test)`` with which a junction between families ``parent`` and ``child`` is followed.
 
@@ -215,6 +234,7 @@ __all__ = [
     "ParameterPath",
     "continue_junction",
     "continue_parameter",
+    "junction_slope",
     "junction_test",
     "range_options",
 ]

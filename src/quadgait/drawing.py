@@ -9,12 +9,15 @@ takes ``ax=None`` (the current Axes) and returns its artists;
 
 from __future__ import annotations
 
+import base64
+import io
 import math
 import re
 
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib import animation
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 from .kinematics import feet, joints
 from .params import IS_HIND, as_params
@@ -128,14 +131,9 @@ def keyframes(traj, params=None, ax=None, times=None, spacing=None, color="#3333
     """
     ax = _ax(ax)
     p = as_params(params)
-    if times is None:
-        times = np.unique(np.r_[0.0, np.sort(traj.event_times)])
     arts = []
-    for k, t in enumerate(times):
-        i = int(np.searchsorted(traj.t, t, side="right") - 1)
+    for k, (i, on) in enumerate(zip(*traj.keyframe_samples(times), strict=True)):
         st = traj.state[i].copy()
-        # at an event the sample appears twice: a foot on the ground on either side counts as stance
-        on = traj.contacts[i] | (traj.contacts[i - 1] if i > 0 and traj.t[i - 1] == traj.t[i] else False)
         if spacing is not None:
             st[0] = k * spacing
         arts += draw_quadruped(st, p, traj.leg_lengths[i], on, ax=ax, color=color, ground=k == 0)
@@ -197,6 +195,7 @@ def animate_strides(trajs, params=None, titles=None, frames=60, interval=50, fig
     # fixed margins (the axes are redrawn every frame): room for the axis labels and titles
     fig.subplots_adjust(left=0.1 if n == 1 else 0.07, right=0.98, bottom=0.2, top=0.86 if titles else 0.95, wspace=0.2)
     anim = animation.FuncAnimation(fig, draw, frames=frames, interval=interval, blit=False)
+    anim._qg_frames = (draw, frames)  # for the print strip of animation_html
     plt.close(fig)
     return anim
 
@@ -222,13 +221,17 @@ _ICONS = {
 }
 
 
-def animation_html(anim) -> str:
-    """``anim.to_jshtml()`` made self-contained: no icon font from a CDN, inline SVG icons on the buttons.
+def animation_html(anim, print_frames: int = 6) -> str:
+    """``anim.to_jshtml()`` made self-contained, with a strip of its frames for print.
 
     matplotlib's player links Font Awesome from the internet for its button
     icons; the book must work offline, so the link is dropped and each icon
     replaced by a small inline SVG drawing (Unicode media symbols would need
-    a font that has them).
+    a font that has them). After the player comes a strip of
+    ``print_frames`` evenly spaced frames (class ``qg-print-only``): the
+    book's style sheet shows it instead of the player when a page is
+    printed, so the PDF edition has keyframes where the screen has an
+    animation. ``print_frames=0`` leaves it out.
     """
     html = anim.to_jshtml()
     html = re.sub(r"<link[^>]*font-awesome[^>]*>", "", html)
@@ -239,7 +242,39 @@ def animation_html(anim) -> str:
             return _ICONS["play-backward"]
         return _ICONS.get(names[0].removeprefix("fa-"), names[0])
 
-    return re.sub(r'<i class="fa ([a-z -]+)">\s*</i>', icon, html)
+    html = re.sub(r'<i class="fa ([a-z -]+)">\s*</i>', icon, html)
+    if print_frames:
+        html += _frame_strip(anim, print_frames)
+    return html
+
+
+def _frame_strip(anim, n, columns=3, dpi=72):
+    """``n`` evenly spaced frames of a FuncAnimation as one PNG in an <img> (rows of ``columns``)."""
+    if not hasattr(anim, "_qg_frames"):  # not one of ours: no strip
+        return ""
+    draw, total = anim._qg_frames
+    fig = anim._fig
+    canvas = FigureCanvasAgg(fig)  # the figure was closed: draw it off screen
+    old_dpi = fig.dpi
+    fig.set_dpi(dpi)
+    try:
+        shots = []
+        for k in np.linspace(0, total, n, endpoint=False).astype(int):
+            draw(k)
+            canvas.draw()
+            shots.append(np.asarray(canvas.buffer_rgba())[..., :3].copy())
+    finally:
+        fig.set_dpi(old_dpi)
+    blank = np.full_like(shots[0], 255)
+    shots += [blank] * (-len(shots) % columns)
+    rows = [np.concatenate(shots[i : i + columns], axis=1) for i in range(0, len(shots), columns)]
+    buf = io.BytesIO()
+    plt.imsave(buf, np.concatenate(rows, axis=0), format="png")
+    data = base64.b64encode(buf.getvalue()).decode("ascii")
+    alt = f"{n} frames of the animation, evenly spaced over its clock, left to right and top to bottom"
+    return (
+        f'<div class="qg-print-only"><img src="data:image/png;base64,{data}" alt="{alt}" style="max-width:100%"></div>'
+    )
 
 
 __all__ = ["animate_stride", "animate_strides", "animation_html", "draw_model_diagram", "draw_quadruped", "keyframes"]

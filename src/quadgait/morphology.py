@@ -17,7 +17,7 @@ from ._interrupt import ignore_in_worker
 from ._progress import iterate
 from .atlas import build_id
 from .atlasfile import cached_atlas, load_junction_path, params_tag, save_junction_path
-from .bodies import JunctionPath, continue_junction, junction_test
+from .bodies import JunctionPath, continue_junction, junction_slope, junction_test
 from .layout import DX
 from .params import as_params
 from .problems import check_parameter, with_value
@@ -56,6 +56,20 @@ def junction_path(name: str, params=None, *, parameter: str, bounds, cache: bool
     return cached(path, load, build, save_junction_path, "junction path")
 
 
+def junction_sensitivity(name: str, parameter: str, params=None) -> float:
+    """``d(apex speed)/d(parameter)`` of the atlas junction ``name`` at the body ``params``.
+
+    The junction comes from :func:`quadgait.cached_atlas`; the slope is that
+    of its path at the body (:func:`quadgait.bodies.junction_slope`), so it
+    agrees with the path of :func:`junction_path` without following it.
+    """
+    p = as_params(params)
+    check_parameter(parameter)
+    j = cached_atlas(p).junction(name)
+    symmetry, test = junction_test(j.parent, j.child)
+    return junction_slope(j.z, p, parameter, symmetry=symmetry, test=test)
+
+
 def sweep_bodies(lbs=SWEEP_LB, krs=SWEEP_KR, base=None) -> list:
     """The bodies of a morphology sweep: ``lb`` varied at the base's ``kr``, then ``kr`` at its ``lb`` (no repeats)."""
     b = as_params(base)
@@ -87,4 +101,12 @@ def family_ranges(atlas, min_points: int = 2) -> dict:
     return out
 
 
-__all__ = ["SWEEP_KR", "SWEEP_LB", "family_ranges", "junction_path", "morphology_sweep", "sweep_bodies"]
+__all__ = [
+    "SWEEP_KR",
+    "SWEEP_LB",
+    "family_ranges",
+    "junction_path",
+    "junction_sensitivity",
+    "morphology_sweep",
+    "sweep_bodies",
+]

@@ -127,6 +127,25 @@ class Trajectory:
     energy: np.ndarray
     T: float
 
+    def keyframe_samples(self, times=None):
+        """The samples to draw as keyframes, and the legs on the ground in each.
+
+        ``times`` defaults to the apex and every event, in time order. Returns
+        ``(indices, contacts)``: one sample index per time (the last sample
+        at or before it) and a ``(len(times), 4)`` bool array. At an event
+        the sample appears twice; a foot on the ground on either side of it
+        counts as standing, so a touchdown keyframe shows the foot down.
+        """
+        if times is None:
+            times = np.unique(np.r_[0.0, np.sort(self.event_times)])
+        idx = np.searchsorted(self.t, np.asarray(times, dtype=float), side="right") - 1
+        idx = np.clip(idx, 0, len(self.t) - 1)
+        on = self.contacts[idx].copy()
+        for k, i in enumerate(idx):
+            if i > 0 and self.t[i - 1] == self.t[i]:
+                on[k] |= self.contacts[i - 1]
+        return idx, on
+
 
 def simulate(z, params=None, samples: int = 400) -> Trajectory:
     """Simulate one stride from the apex state in ``Z`` with the event times in ``Z``.

@@ -1,0 +1,173 @@
+"""What a reader's browser shows of a built page: Playwright driving the system Chromium (no browser download).
+
+:func:`inspect` opens one page at one window width and returns its problems,
+by kind (:data:`CHECKS`). ``tests/test_book.py`` runs it on every page of the
+built book and, on a page made with every defect, shows that each kind of
+check fails. Run as a script to print the problems of some pages::
+
+    .venv/bin/python tests/browser.py _build/html/notebooks/04_poincare.html
+"""
+
+from __future__ import annotations
+
+import shutil
+import sys
+from contextlib import contextmanager
+from pathlib import Path
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+WIDE, NARROW = 1280, 400  # the widths of a laptop window and a phone
+
+#: Every kind of problem :func:`inspect` reports, and what it means.
+CHECKS = {
+    "network": "a request left the computer (the book must work offline)",
+    "javascript": "a JavaScript error or a console error",
+    "raw_tex": "TeX source shown as text (outside MathJax's output, code and scripts)",
+    "wide_equation": "a display equation wider than the text column, or over its number (at 1280 px)",
+    "overflow": "the page is wider than a 400 px window outside a scroll container",
+    "image": "an image that did not load",
+    "alt_text": "an image whose alt text is missing or only a file name",
+    "glyph": "an animation button without its drawn icon, or with a symbol a font may lack",
+}
+
+_RAW_TEX = r"/\\(?:[a-zA-Z]{2,}|[()\[\]])|\$[^$\s][^$]*\$/"
+
+_JS_RAW_TEX = (
+    """() => {
+  const skip = 'mjx-container, mjx-assistive-mml, pre, code, script, style, textarea, .highlight, svg';
+  const found = [];
+  const walk = document.createTreeWalker(document.body, NodeFilter.SHOW_TEXT);
+  for (let n = walk.nextNode(); n; n = walk.nextNode()) {
+    const el = n.parentElement;
+    if (!el || el.closest(skip) || !el.getClientRects().length) continue;
+    const m = n.textContent.match("""
+    + _RAW_TEX
+    + """);
+    if (m) found.push(n.textContent.trim().slice(0, 80));
+  }
+  return found;
+}"""
+)
+
+_JS_WIDE = """() => {
+  const found = [];
+  const col = (document.querySelector('article.bd-article') || document.body).getBoundingClientRect();
+  for (const m of document.querySelectorAll('mjx-container[display="true"]')) {
+    const math = (m.querySelector('mjx-math') || m).getBoundingClientRect();
+    const what = m.textContent.slice(0, 50) || (m.closest('[id]') || {}).id;
+    if (math.right > col.right + 1 || math.left < col.left - 1 || m.scrollWidth > m.clientWidth + 1)
+      found.push(`${Math.round(math.width)} px in a ${Math.round(col.width)} px column: ${what}`);
+    const box = m.closest('div.math');
+    const no = box && box.querySelector('.eqno');
+    if (no) {
+      const r = no.getBoundingClientRect();
+      const sameLine = r.top < math.bottom && r.bottom > math.top;
+      if (sameLine && r.left < math.right - 1) found.push(`equation over its number ${no.textContent.trim()}`);
+    }
+  }
+  return found;
+}"""
+
+_JS_OVERFLOW = """() => {
+  const vw = document.documentElement.clientWidth, found = [];
+  const scrolls = el => {
+    for (let a = el.parentElement; a && a !== document.body; a = a.parentElement) {
+      const o = getComputedStyle(a).overflowX;  // a box that clips ('hidden', 'clip') hides what it cuts off
+      if (o === 'auto' || o === 'scroll') return true;
+    }
+    return false;
+  };
+  for (const el of document.body.querySelectorAll('*')) {
+    const r = el.getBoundingClientRect();
+    if (!r.width || r.right <= vw + 1 || getComputedStyle(el).visibility === 'hidden') continue;
+    // off-screen drawers, dialogs and MathJax's clipped copy for screen readers are not on the page
+    const away = '[aria-hidden="true"], .bd-sidebar-primary, .bd-sidebar-secondary, dialog, mjx-assistive-mml';
+    if (el.closest(away)) continue;
+    if (scrolls(el)) continue;
+    found.push(`${el.tagName.toLowerCase()}.${[...el.classList].join('.')} reaches ${Math.round(r.right)} px`);
+    if (found.length > 4) break;
+  }
+  if (document.documentElement.scrollWidth > vw + 1 && !found.length)
+    found.push(`the page is ${document.documentElement.scrollWidth} px wide`);
+  return found;
+}"""
+
+_JS_IMAGES = """async () => {
+  const imgs = [...document.images];
+  imgs.forEach(i => { i.loading = 'eager'; });
+  await Promise.all(imgs.map(i => i.decode().catch(() => null)));
+  const name = /^[^ ]*\\.(png|jpe?g|svg|gif)$/i;
+  return {
+    image: imgs.filter(i => !i.complete || !i.naturalWidth).map(i => i.src.slice(-70)),
+    alt_text: imgs.filter(i => i.closest('article') && !i.closest('.animation'))
+                  .filter(i => !(i.alt || '').trim() || name.test(i.alt.trim())).map(i => i.src.slice(-70)),
+  };
+}"""
+
+_JS_GLYPHS = """() => {
+  const found = [];
+  for (const b of document.querySelectorAll('.animation button, .anim-buttons button')) {
+    const svg = b.querySelector('svg'), r = svg && svg.getBoundingClientRect();
+    if (!svg || r.width < 4 || r.height < 4) found.push(`a button without a drawn icon: ${b.outerHTML.slice(0, 60)}`);
+    const symbol = /[\\u2300-\\u23ff\\u25a0-\\u25ff\\ue000-\\uf8ff]/;
+    if (symbol.test(b.textContent)) found.push(`a symbol glyph: ${b.textContent}`);
+  }
+  return found;
+}"""
+
+
+@contextmanager
+def browser():
+    """A headless Chromium (the system one), closed on exit."""
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox", "--disable-gpu"])
+        try:
+            yield b
+        finally:
+            b.close()
+
+
+def wait_for_math(page, timeout=20000):
+    """Wait until MathJax (if the page loads it) has typeset the page."""
+    if page.evaluate("() => !!document.querySelector('script[src*=\"mathjax\"]')"):
+        page.wait_for_function("() => window.MathJax && MathJax.startup && MathJax.startup.promise", timeout=timeout)
+        page.evaluate("() => MathJax.startup.promise")
+
+
+def open_page(b, url, width):
+    """Open ``url`` in a new window ``width`` px wide; returns the page and its network/JavaScript problems."""
+    context = b.new_context(viewport={"width": width, "height": 900})
+    page = context.new_page()
+    problems = {"network": [], "javascript": []}
+    local = ("file:", "data:", "blob:", "about:")
+    page.on("pageerror", lambda e: problems["javascript"].append(f"uncaught: {e}"))
+    page.on("console", lambda m: m.type == "error" and problems["javascript"].append(m.text[:200]))
+    page.on("request", lambda r: r.url.startswith(local) or problems["network"].append(r.url[:120]))
+    page.route("**/*", lambda r: r.continue_() if r.request.url.startswith(local) else r.abort())
+    page.goto(url, wait_until="load")
+    wait_for_math(page)
+    return page, problems
+
+
+def inspect(b, path, width) -> dict:
+    """The problems of the page at ``path`` in a window ``width`` px wide: ``{kind: [what, ...]}`` (see CHECKS)."""
+    page, problems = open_page(b, Path(path).resolve().as_uri(), width)
+    try:
+        problems["raw_tex"] = page.evaluate(_JS_RAW_TEX)
+        problems.update(page.evaluate(_JS_IMAGES))
+        problems["glyph"] = page.evaluate(_JS_GLYPHS)
+        problems["wide_equation"] = page.evaluate(_JS_WIDE) if width >= WIDE else []
+        problems["overflow"] = page.evaluate(_JS_OVERFLOW) if width <= NARROW else []
+    finally:
+        page.context.close()
+    return problems
+
+
+if __name__ == "__main__":
+    with browser() as b:
+        for arg in sys.argv[1:]:
+            for width in (WIDE, NARROW):
+                found = {k: v for k, v in inspect(b, arg, width).items() if v}
+                print(arg, width, found or "no problems")
