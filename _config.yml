@@ -26,16 +26,18 @@ execute:
 bibtex_bibfiles:
   - book/references.bib
 
-# No public repository yet: no launch (Binder, Colab) or source buttons, so that none leads nowhere.
-# When there is one, set it here, in this one place, and add launch_buttons (binderhub_url, colab_url).
+# The project's public repository, in this one place. With a URL the book shows a source button and
+# launch buttons (Binder, Colab), and `python book/_ext/repository.py` puts a hidden install cell for Colab
+# into every chapter; without one (now: there is no public repository yet) there is none of them, so that
+# no button leads nowhere (book/_ext/repository.py).
+repository:
+  url: ""
+  branch: main
+
 launch_buttons:
   notebook_interface: classic
-  binderhub_url: ""
-  colab_url: ""
-  thebe: false
 
 html:
-  use_repository_button: false
   use_download_button: true
 
 sphinx:

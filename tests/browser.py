@@ -165,6 +165,32 @@ def inspect(b, path, width) -> dict:
     return problems
 
 
+def explorer_problems(b, path, width=WIDE) -> list:
+    """What is wrong with the interactive atlas on the page at ``path``: it must answer a hover and a click."""
+    page, problems = open_page(b, Path(path).resolve().as_uri(), width)
+    found = [f"JavaScript: {m}" for m in problems["javascript"]]
+    try:
+        points = page.locator(".qg-explorer circle.qg-pt")
+        if points.count() < 100:
+            return found + [f"only {points.count()} gaits in the interactive atlas"]
+        point = points.nth(points.count() // 2)
+        point.scroll_into_view_if_needed()
+        point.hover()
+        tip = page.locator(".qg-explorer .qg-tip")
+        text = tip.inner_text(timeout=2000) if tip.is_visible() else ""
+        for word in ("apex speed", "period", "duty factors", "largest multiplier"):
+            if word not in text:
+                found.append(f"hovering a gait does not show its {word} (the tip reads {text[:60]!r})")
+        point.click(force=True)
+        drawn = page.locator(".qg-explorer svg.qg-keyframes line").count()
+        caption = page.locator(".qg-explorer .qg-caption").inner_text()
+        if drawn < 10 or "apex speed" not in caption:
+            found.append(f"clicking a gait draws {drawn} lines of keyframes (caption {caption[:50]!r})")
+    finally:
+        page.context.close()
+    return found
+
+
 if __name__ == "__main__":
     with browser() as b:
         for arg in sys.argv[1:]:

@@ -146,6 +146,25 @@ def test_each_browser_check_fails_on_its_defect(tmp_path):
     assert len(wide["alt_text"]) == 1 and wide["alt_text"][0].endswith(png.name[-20:])  # a file name is no alt text
 
 
+@needs_browser
+def test_the_interactive_atlas_answers_a_hover_and_a_click():
+    _need_book()
+    chapter = HTML / "notebooks" / "09_atlas.html"
+    with browser.browser() as b:
+        assert browser.explorer_problems(b, chapter) == []
+        # the same page without the explorer's script: the check sees a dead diagram
+        text = chapter.read_text(encoding="utf-8")
+        dead = re.sub(r"<script>\(function \(\) \{\s*const root.*?\}\)\(\);</script>", "", text, flags=re.S)
+        assert dead != text
+        copy = chapter.parent / "_dead_atlas_check.html"  # beside the chapter, so that its links resolve
+        try:
+            copy.write_text(dead, encoding="utf-8")
+            problems = browser.explorer_problems(b, copy)
+        finally:
+            copy.unlink()
+    assert any("hovering" in p for p in problems) and any("clicking" in p for p in problems)
+
+
 def test_no_button_leads_to_a_placeholder_repository():
     # no public repository yet: no launch (Binder, Colab), source or edit button may point anywhere
     _need_book()

@@ -1,6 +1,8 @@
 """The chapters are stored without outputs (make test executes them under nbmake)."""
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -20,3 +22,52 @@ def test_stored_without_outputs(path):
             assert not cell.get("outputs"), f"{path.name}: strip the outputs before committing"
             assert cell.get("execution_count") is None, f"{path.name}: strip the execution counts"
     assert nb["metadata"]["kernelspec"]["name"] == "python3"
+
+
+def _repository_module():
+    import importlib.util as iu
+
+    spec = iu.spec_from_file_location("book_repository", Path(__file__).parents[1] / "book" / "_ext" / "repository.py")
+    mod = iu.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_the_repository_is_set_in_one_place():
+    # _config.yml's repository.url decides the buttons and the Colab install cell of every chapter
+    repo = _repository_module()
+    url, branch = repo.repository()
+    chapters = repo.chapters()
+    assert len(chapters) >= 11
+    for path in chapters:
+        nb = json.loads(path.read_text(encoding="utf-8"))
+        assert repo.sync(nb, url, branch) == nb, f"{path.name}: run python book/_ext/repository.py"
+    off = repo.repository_options({"repository_url": ""})
+    assert not off["use_repository_button"] and not off["launch_buttons"]["colab_url"]
+    on = repo.repository_options({"repository_url": "https://example.org/quadgait"})
+    assert on["use_repository_button"] and on["launch_buttons"]["binderhub_url"] == "https://mybinder.org"
+    # with a URL every chapter gets exactly one hidden install cell, first; without, it goes again
+    nb = json.loads(chapters[0].read_text(encoding="utf-8"))
+    with_cell = repo.sync(repo.sync(nb, "https://example.org/quadgait"), "https://example.org/quadgait")
+    first = with_cell["cells"][0]
+    assert sum(c["metadata"].get("quadgait") == repo.MARK for c in with_cell["cells"]) == 1
+    assert "git+https://example.org/quadgait@main" in "".join(first["source"])
+    assert "remove-cell" in first["metadata"]["tags"]
+    assert repo.sync(with_cell, "") == nb
+
+
+def test_the_binder_environment_uses_the_pins():
+    # Binder builds environment.yml: the project's exact pins for the interpreter they were resolved for
+    import yaml
+
+    root = Path(__file__).parents[1]
+    env = yaml.safe_load((root / "environment.yml").read_text())
+    deps = env["dependencies"]
+    python = next(d for d in deps if isinstance(d, str) and d.startswith("python="))
+    assert python == f"python={sys.version_info.major}.{sys.version_info.minor}"
+    pip = next(d["pip"] for d in deps if isinstance(d, dict))
+    assert pip == ["-r requirements.txt", "-e ."]
+    pins = [line for line in (root / "requirements.txt").read_text().splitlines() if line and not line.startswith("#")]
+    assert pins and all("==" in line for line in pins), "requirements.txt pins every package exactly"
+    out = subprocess.run([sys.executable, "-m", "pip", "check"], capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout

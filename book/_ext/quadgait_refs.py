@@ -21,6 +21,7 @@
 
 import importlib
 import re
+import sys
 from pathlib import Path
 
 _PROSE = re.compile(r"^(?:[a-z_][a-z_0-9]*|\d+|ndarray|[A-Z])$")
@@ -88,6 +89,14 @@ def _drop_thebe(app, pagename, templatename, context, doctree):
             context[key] = [a for a in context[key] if not thebe(a)]
 
 
+def _repository_buttons(app, config):
+    # source and launch buttons only when _config.yml names a repository (book/_ext/repository.py)
+    sys.path.insert(0, str(Path(__file__).parent))
+    from repository import repository_options  # start-up: only the book build needs it
+
+    config.html_theme_options = repository_options(config.html_theme_options)
+
+
 def _add_static(app):
     # the book's own style sheet (book/_ext/static/quadgait.css): phone-sized figures, print rules
     app.config.html_static_path.append(str(Path(__file__).parent / "static"))
@@ -101,4 +110,5 @@ def setup(app):
     app.connect("missing-reference", _missing)
     app.connect("html-page-context", _drop_thebe)
     app.connect("builder-inited", _add_static)
+    app.connect("config-inited", _repository_buttons)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
