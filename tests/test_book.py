@@ -211,7 +211,11 @@ def test_the_pdf_edition():
     report = json.loads(pdf.with_suffix(".json").read_text())
     toc = [line for line in (HTML.parents[1] / "_toc.yml").read_text().splitlines() if "file:" in line]
     assert report["pages"] == len(toc) + 1  # every page of the table of contents, and the root
-    assert report["untypeset"] == 0 and report["formulas"] > 500
+    math = sum(
+        (HTML / f"{line.split('file:')[1].strip()}.html").read_text(errors="replace").count('class="math notranslate')
+        for line in toc
+    )
+    assert report["untypeset"] == 0 and report["formulas"] >= math > 400  # every formula of the pages, typeset
     assert report["broken_images"] == 0 and report["strips"] >= 10  # every animation of the chapters
     assert b"/Outlines" in data  # bookmarks from the headings
     assert len(re.findall(rb"/Type\s*/Page\b", data)) > 100

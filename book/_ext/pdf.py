@@ -72,7 +72,7 @@ def _page_body(html: Path, name: str, pages: set):
     path = html / f"{name}.html"
     soup = BeautifulSoup(path.read_text(encoding="utf-8"), "html.parser")
     article = soup.select_one("article.bd-article") or soup.body
-    for tag in article.select("script, a.headerlink, .qg-explorer, .prev-next-area, noscript"):
+    for tag in article.select("script, a.headerlink, .qg-explorer, .animation, .prev-next-area, noscript"):
         tag.decompose()
     base = path.as_uri()
     prefix = _slug(name)
@@ -159,7 +159,7 @@ _REPORT = """() => {
     images: document.images.length,
     broken_images: [...document.images].filter(i => !i.complete || !i.naturalWidth).length,
     strips: document.querySelectorAll('.qg-print-only img').length,
-    pages: document.querySelectorAll('section.qg-pdf-page').length,
+    pages: document.querySelectorAll('section.qg-pdf-page[id^="p-"]').length,  // not the contents
   };
 }"""
 
