@@ -344,7 +344,7 @@ def _student_config() -> str:
     cfg = yaml.safe_load((ROOT / "_config.yml").read_text())
     cfg["title"] += " (student edition)"
     cfg["execute"]["execute_notebooks"] = "off"  # the chapters come executed from `make book`
-    cfg.pop("repository", None)  # no link to the repository: its chapters hold the solutions
+    cfg["repository"] = {"url": ""}  # no link to the repository: its chapters hold the solutions
     cfg.pop("launch_buttons", None)
     cfg["html"] = {
         "use_repository_button": False,

@@ -168,7 +168,9 @@ def test_the_interactive_atlas_answers_a_hover_and_a_click():
 def test_no_button_leads_to_a_placeholder_repository():
     # no public repository yet: no launch (Binder, Colab), source or edit button may point anywhere
     _need_book()
-    button = re.compile(r"""href=["'][^"']*(?:mybinder\.org|colab\.research\.google\.com|github\.com/quadgait)""")
+    # (github.com/executablebooks: Jupyter Book's own default when a configuration names no repository)
+    hosts = r"mybinder\.org|colab\.research\.google\.com|github\.com/(?:quadgait|executablebooks)"
+    button = re.compile(rf"""href=["'][^"']*(?:{hosts})""")
     for page in HTML.rglob("*.html"):
         found = button.search(page.read_text(errors="replace"))
         assert not found, f"{page.relative_to(HTML)} links to {found.group(0)}"

@@ -42,8 +42,9 @@ def test_the_repository_is_set_in_one_place():
     for path in chapters:
         nb = json.loads(path.read_text(encoding="utf-8"))
         assert repo.sync(nb, url, branch) == nb, f"{path.name}: run python book/_ext/repository.py"
-    off = repo.repository_options({"repository_url": ""})
-    assert not off["use_repository_button"] and not off["launch_buttons"]["colab_url"]
+    for unset in ("", repo.JUPYTER_BOOK_DEFAULT):  # Jupyter Book's default when no repository is named
+        off = repo.repository_options({"repository_url": unset})
+        assert not off["use_repository_button"] and not off["launch_buttons"]["colab_url"]
     on = repo.repository_options({"repository_url": "https://example.org/quadgait"})
     assert on["use_repository_button"] and on["launch_buttons"]["binderhub_url"] == "https://mybinder.org"
     # with a URL every chapter gets exactly one hidden install cell, first; without, it goes again

@@ -21,7 +21,8 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[2]
 LAUNCH = {"binderhub_url": "https://mybinder.org", "colab_url": "https://colab.research.google.com"}
-MARK = "colab-install"  # the install cell's metadata["quadgait"]
+MARK = "colab-install"
+JUPYTER_BOOK_DEFAULT = "https://github.com/executablebooks/jupyter-book"  # the install cell's metadata["quadgait"]
 
 
 def repository(root: Path = ROOT) -> tuple:
@@ -33,7 +34,10 @@ def repository(root: Path = ROOT) -> tuple:
 def repository_options(options: dict) -> dict:
     """The theme's options with the source and launch buttons on when there is a repository URL, off when not."""
     out = dict(options or {})
-    on = bool((out.get("repository_url") or "").strip())
+    url = (out.get("repository_url") or "").strip()
+    if url == JUPYTER_BOOK_DEFAULT:  # what Jupyter Book fills in when a configuration names no repository
+        url = out["repository_url"] = ""
+    on = bool(url)
     out["use_repository_button"] = on
     out["use_issues_button"] = False
     out["use_edit_page_button"] = False
