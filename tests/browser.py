@@ -28,6 +28,7 @@ CHECKS = {
     "image": "an image that did not load",
     "alt_text": "an image whose alt text is missing or only a file name",
     "glyph": "an animation button without its drawn icon, or with a symbol a font may lack",
+    "clipped_line": "a line of code or output wider than its box (cut off or behind a scroll bar, at 1280 px)",
 }
 
 _RAW_TEX = r"/\\(?:[a-zA-Z]{2,}|[()\[\]])|\$[^$\s][^$]*\$/"
@@ -104,6 +105,10 @@ _JS_IMAGES = """async () => {
   };
 }"""
 
+_JS_CLIPPED = """() => [...document.querySelectorAll('article pre')]
+  .filter(e => e.getClientRects().length && e.scrollWidth > e.clientWidth + 1)
+  .map(e => e.textContent.split('\\n').reduce((a, l) => (l.length > a.length ? l : a), '').trim().slice(0, 70))"""
+
 _JS_GLYPHS = """() => {
   const found = [];
   for (const b of document.querySelectorAll('.animation button, .anim-buttons button')) {
@@ -159,6 +164,7 @@ def inspect(b, path, width) -> dict:
         problems.update(page.evaluate(_JS_IMAGES))
         problems["glyph"] = page.evaluate(_JS_GLYPHS)
         problems["wide_equation"] = page.evaluate(_JS_WIDE) if width >= WIDE else []
+        problems["clipped_line"] = page.evaluate(_JS_CLIPPED) if width >= WIDE else []
         problems["overflow"] = page.evaluate(_JS_OVERFLOW) if width <= NARROW else []
     finally:
         page.context.close()

@@ -120,6 +120,7 @@ BAD_PAGE = """<!DOCTYPE html><html><head><meta charset="utf-8">
 <img src="{png}" alt="../_images/0a1b2c.png">
 <div class="animation"><button>&#x23EE;</button></div>
 <div style="width: 900px">a table wider than a phone</div>
+<pre style="white-space: pre; overflow-x: auto">{long_line}</pre>
 <script>undefinedFunction()</script>
 </article></body></html>"""
 
@@ -135,6 +136,7 @@ def test_each_browser_check_fails_on_its_defect(tmp_path):
             mathjax=(HTML / "_static" / "mathjax" / "tex-chtml.js").as_uri(),
             terms=" + ".join(f"x_{{{i}}}" for i in range(60)),
             png=png.as_uri(),
+            long_line="print(" + ", ".join(f"value_{i}" for i in range(40)) + ")",
         )
     )
     with browser.browser() as b:
@@ -142,6 +144,7 @@ def test_each_browser_check_fails_on_its_defect(tmp_path):
     for kind in browser.CHECKS:
         assert wide[kind] or narrow[kind], f"the {kind} check did not see its defect"
     assert not wide["overflow"] and not narrow["wide_equation"]  # each measured at its own width
+    assert any(line.startswith("print(value_0") for line in wide["clipped_line"])
     assert any("frac" in t for t in wide["raw_tex"])
     assert len(wide["alt_text"]) == 1 and wide["alt_text"][0].endswith(png.name[-20:])  # a file name is no alt text
 
