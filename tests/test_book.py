@@ -7,9 +7,6 @@ book has not been built or Chromium is not installed.
 import importlib.util
 import json
 import re
-import shutil
-import subprocess
-import tempfile
 from pathlib import Path
 
 import pytest
@@ -17,7 +14,6 @@ import pytest
 import browser
 
 HTML = Path(__file__).parents[1] / "_build" / "html"
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 
 pytestmark = pytest.mark.book
 
@@ -38,46 +34,20 @@ def test_no_page_loads_mathjax_or_fonts_from_the_network():
     assert (HTML / "_static" / "mathjax" / "tex-chtml.js").exists(), "MathJax is not shipped with the book"
 
 
-def _chromium(page, *extra, budget=15000):
-    """Chromium's DOM of ``page`` after ``budget`` ms of virtual time, and its log (console messages included)."""
-    with tempfile.TemporaryDirectory() as profile:
-        out = subprocess.run(
-            [
-                CHROMIUM,
-                "--headless",
-                "--no-sandbox",
-                "--disable-gpu",
-                "--disable-quic",
-                "--no-first-run",
-                "--disable-background-networking",
-                "--disable-component-update",
-                "--disable-sync",
-                f"--user-data-dir={profile}",
-                f"--virtual-time-budget={budget}",
-                *extra,
-                "--dump-dom",
-                page.as_uri(),
-            ],
-            capture_output=True,
-            text=True,
-            timeout=120,
-        )
-    assert "<html" in out.stdout, f"Chromium returned no page: {out.stderr[-500:]}"
-    return out.stdout, out.stderr
-
-
-@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (apt-get install chromium)")
-def test_derivation_chapter_renders_math_in_chromium():
-    _need_book()
-    dom, _ = _chromium(HTML / "notebooks" / "02_derivation.html")
-    n = dom.count("<mjx-container")
-    assert n > 20, f"only {n} MathJax-rendered formulas in the derivation chapter"
-
-
 needs_browser = pytest.mark.skipif(
-    CHROMIUM is None or importlib.util.find_spec("playwright") is None,
+    browser.CHROMIUM is None or importlib.util.find_spec("playwright") is None,
     reason="Chromium or Playwright is not installed (apt-get install chromium; pip install -r requirements.txt)",
 )
+
+
+@needs_browser
+def test_derivation_chapter_renders_math_in_chromium():
+    _need_book()
+    with browser.browser() as b:
+        page, _ = browser.open_page(b, (HTML / "notebooks" / "02_derivation.html").as_uri(), browser.WIDE)
+        n = page.locator("mjx-container").count()
+        page.context.close()
+    assert n > 20, f"only {n} MathJax-rendered formulas in the derivation chapter"
 
 
 @pytest.fixture(scope="module")

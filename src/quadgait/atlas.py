@@ -152,19 +152,16 @@ class Atlas:
         junction a family looks like the one it branches off; this picks the
         gait farthest from looking so.
         """
-        pts = self.families[label] if label in self.families else None
-        if pts is None:
-            self.point(label)  # the same error as point()
-        if label == "PF":
-            return self.point(label)
-        ff = [footfall(z) for z in pts]
+        if label == "PF" or label not in self.families:
+            return self.point(label)  # pronking at its median speed, or point()'s error
+        ff = [footfall(z) for z in self.families[label]]
         score = {
             "H": [f["hind_split"] for f in ff],
             "F": [f["fore_split"] for f in ff],
             "G": [min(f["hind_split"], f["fore_split"]) for f in ff],
             "B": [abs(f["fore_lead"]) for f in ff],
         }[label[0]]
-        return pts[int(np.argmax(score))].copy()
+        return self.families[label][int(np.argmax(score))].copy()
 
     def n_points(self) -> int:
         """Number of gaits in all families."""

@@ -21,7 +21,7 @@ from .gaits import FAMILIES, footfall
 from .kinematics import joints
 from .layout import DPHI, DX, PERIOD, Y
 from .params import LEGS, as_params
-from .plotting import FAMILY_COLORS, SUSPENSION_DASHES, _label_spots
+from .plotting import FAMILY_COLORS, SUSPENSION_DASHES, _label_spots, junction_places
 from .trajectory import simulate
 
 #: Axis quantities and their labels, in plain text (SVG has no MathJax).
@@ -102,7 +102,7 @@ def atlas_explorer(atlas, params=None, x="dx", y="dphi", id="qg-atlas") -> str:
             raise ValueError(f"an axis must be one of {', '.join(AXES)}, got {name!r}")
     if not atlas.families:
         raise ValueError("the atlas has no families to draw")
-    p = as_params(params if params is not None else getattr(atlas, "params", None))
+    p = as_params(atlas.params if params is None else params)
     (ix, xlabel), (iy, ylabel) = AXES[x], AXES[y]
     allpts = np.vstack(list(atlas.families.values()))
     (x0, x1), (y0, y1) = ((allpts[:, i].min(), allpts[:, i].max()) for i in (ix, iy))
@@ -120,7 +120,9 @@ def atlas_explorer(atlas, params=None, x="dx", y="dphi", id="qg-atlas") -> str:
     spots = _label_spots(atlas, drawn, ix, iy)
     for lab in drawn:
         svg.append(_family(atlas, lab, ix, iy, sx, sy, spots[lab]))
-    for name, (jx, jy) in sorted({(j.name, (round(j.z[ix], 6), round(j.z[iy], 6))) for j in atlas.junctions if j.name}):
+    for name, jx, jy in junction_places(atlas, ix, iy, drawn):
+        if not name:  # only the named junctions (A to G) are marked here
+            continue
         svg.append(f'<circle cx="{sx(jx):.1f}" cy="{sy(jy):.1f}" r="4" class="qg-junction"/>')
         svg.append(f'<text x="{sx(jx) + 5:.1f}" y="{sy(jy) - 5:.1f}" class="qg-jlabel">{name}</text>')
     points = _data(atlas, p, ix, iy, sx, sy)

@@ -197,11 +197,9 @@ def label_family(atlas, label, ax=None, x="dx", y="dphi", values=None, at="end",
     kw.setdefault("fontsize", mpl.rcParams["font.size"])
     kw.setdefault("fontweight", "bold")
     kw.setdefault("va", "center")
-    text = ax.annotate(
-        label, (xs[k], ys[k]), xytext=offset, textcoords="offset points", color=FAMILY_COLORS[label], **kw
+    return _halo(
+        ax.annotate(label, (xs[k], ys[k]), xytext=offset, textcoords="offset points", color=FAMILY_COLORS[label], **kw)
     )
-    text.set_path_effects([mpl.patheffects.withStroke(linewidth=3, foreground="white")])
-    return text
 
 
 AXIS_LABELS = {
@@ -244,7 +242,7 @@ def plot_branches(atlas, ax=None, x="dx", y="dphi", families=None, junctions=Tru
         if labels:
             arts.append(label_family(atlas, lab, ax, x=x, y=y, at=spots[lab]))
     if junctions:
-        arts += _junction_dots(atlas, ax, ix, iy, set(drawn))
+        arts += _junction_dots(atlas, ax, ix, iy, drawn)
     ax.set_xlabel(AXIS_LABELS[x])
     ax.set_ylabel(AXIS_LABELS[y])
     if legend:
@@ -283,19 +281,33 @@ def _label_spots(atlas, drawn, ix, iy) -> dict:
     return out
 
 
-def _junction_dots(atlas, ax, ix, iy, drawn):
-    """A white dot and its letter per junction between two drawn families (each place once)."""
-    arts, seen = [], set()
+def junction_places(atlas, ix, iy, drawn) -> list:
+    """Each junction between two ``drawn`` families, once per place: ``[(name, x, y), ...]``.
+
+    ``x`` and ``y`` are the junction's ``Z`` entries ``ix`` and ``iy``.
+    """
+    out, seen = [], set()
     for j in atlas.junctions:
         key = (j.name, round(j.z[ix], 6), round(j.z[iy], 6))
-        if not {j.parent, j.child} <= drawn or key in seen:
-            continue
-        seen.add(key)
-        arts += ax.plot(j.z[ix], j.z[iy], "o", mfc="white", mec="k", mew=1.4, ms=6.5, zorder=5)
-        if j.name:
-            text = ax.annotate(j.name, (j.z[ix], j.z[iy]), xytext=(4, 5), textcoords="offset points", weight="bold")
-            text.set_path_effects([mpl.patheffects.withStroke(linewidth=3, foreground="white")])
-            arts.append(text)
+        if {j.parent, j.child} <= set(drawn) and key not in seen:
+            seen.add(key)
+            out.append((j.name, j.z[ix], j.z[iy]))
+    return out
+
+
+def _halo(text):
+    """A white outline behind a text, so that it reads over the curves."""
+    text.set_path_effects([mpl.patheffects.withStroke(linewidth=3, foreground="white")])
+    return text
+
+
+def _junction_dots(atlas, ax, ix, iy, drawn):
+    """A white dot and its letter per junction between two drawn families (each place once)."""
+    arts = []
+    for name, jx, jy in junction_places(atlas, ix, iy, drawn):
+        arts += ax.plot(jx, jy, "o", mfc="white", mec="k", mew=1.4, ms=6.5, zorder=5)
+        if name:
+            arts.append(_halo(ax.annotate(name, (jx, jy), xytext=(4, 5), textcoords="offset points", weight="bold")))
     return arts
 
 
@@ -392,13 +404,12 @@ def keyframes_beside(atlas, label, box, ax=None, z=None, x="dx", y="dphi", param
     ax = _ax(ax)
     z = atlas.typical(label) if z is None else np.asarray(z, dtype=float)
     color = FAMILY_COLORS[label]
-    tr = simulate(z, params if params is not None else atlas.params)
+    params = atlas.params if params is None else params
+    tr = simulate(z, params)
     times = np.unique(np.r_[0.0, np.sort(tr.event_times[0::2])])  # the apex and the touchdowns
     inset = ax.inset_axes(list(box))
     arts = [inset]
-    arts += keyframes(
-        tr, params if params is not None else atlas.params, ax=inset, times=times, spacing=1.8, color=color
-    )
+    arts += keyframes(tr, params, ax=inset, times=times, spacing=1.8, color=color)
     inset.set_axis_off()
     inset.patch.set_alpha(0.0)
     px, py = z[_INDEX[x]], z[_INDEX[y]]
@@ -462,6 +473,7 @@ __all__ = [
     "family_legend",
     "family_linestyle",
     "gait_sheet",
+    "junction_places",
     "keyframes",
     "keyframes_beside",
     "label_family",
