@@ -10,12 +10,13 @@ check fails. Run as a script to print the problems of some pages::
 
 from __future__ import annotations
 
-import shutil
 import sys
-from contextlib import contextmanager
 from pathlib import Path
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "book" / "_ext"))
+from headless import CHROMIUM, browser, stay_offline, wait_for_math  # noqa: E402  (the book's own tooling)
+
+__all__ = ["CHROMIUM", "CHECKS", "browser", "explorer_problems", "inspect", "open_page", "wait_for_math"]
 WIDE, NARROW = 1280, 400  # the widths of a laptop window and a phone
 
 #: Every kind of problem :func:`inspect` reports, and what it means.
@@ -121,36 +122,14 @@ _JS_GLYPHS = """() => {
 }"""
 
 
-@contextmanager
-def browser():
-    """A headless Chromium (the system one), closed on exit."""
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox", "--disable-gpu"])
-        try:
-            yield b
-        finally:
-            b.close()
-
-
-def wait_for_math(page, timeout=20000):
-    """Wait until MathJax (if the page loads it) has typeset the page."""
-    if page.evaluate("() => !!document.querySelector('script[src*=\"mathjax\"]')"):
-        page.wait_for_function("() => window.MathJax && MathJax.startup && MathJax.startup.promise", timeout=timeout)
-        page.evaluate("() => MathJax.startup.promise")
-
-
 def open_page(b, url, width):
     """Open ``url`` in a new window ``width`` px wide; returns the page and its network/JavaScript problems."""
     context = b.new_context(viewport={"width": width, "height": 900})
     page = context.new_page()
     problems = {"network": [], "javascript": []}
-    local = ("file:", "data:", "blob:", "about:")
     page.on("pageerror", lambda e: problems["javascript"].append(f"uncaught: {e}"))
     page.on("console", lambda m: m.type == "error" and problems["javascript"].append(m.text[:200]))
-    page.on("request", lambda r: r.url.startswith(local) or problems["network"].append(r.url[:120]))
-    page.route("**/*", lambda r: r.continue_() if r.request.url.startswith(local) else r.abort())
+    stay_offline(page, problems["network"].append)
     page.goto(url, wait_until="load")
     wait_for_math(page)
     return page, problems

@@ -18,7 +18,6 @@ from __future__ import annotations
 import argparse
 import json
 import re
-import shutil
 import sys
 import time
 from pathlib import Path
@@ -26,6 +25,9 @@ from urllib.parse import urljoin, urlsplit
 
 import yaml
 from bs4 import BeautifulSoup
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import headless  # noqa: E402  (beside this file)
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -170,43 +172,35 @@ def print_pdf(document: Path, out: Path, timeout_s: float = 600) -> dict:
     Returns what the printed document holds (formulas, images, frame strips, pages of the book); stops with
     an error, and writes nothing, if a formula was left untypeset.
     """
-    from playwright.sync_api import sync_playwright  # start-up: only printing needs it
-
-    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
-    if chromium is None:
+    if headless.CHROMIUM is None:
         sys.exit("make pdf needs Chromium: apt-get install chromium")
-    with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=chromium, args=["--no-sandbox", "--disable-gpu"])
-        try:
-            page = browser.new_page()
-            page.route("**/*", lambda r: r.continue_() if r.request.url.startswith(("file:", "data:")) else r.abort())
-            page.goto(document.as_uri(), wait_until="load", timeout=timeout_s * 1000)
-            page.wait_for_function("() => window.MathJax && MathJax.startup && MathJax.startup.promise")
-            page.evaluate("() => MathJax.startup.promise")
-            page.emulate_media(media="print")
-            report = page.evaluate(_REPORT)
-            if report["untypeset"]:
-                sys.exit(f"make pdf: {report['untypeset']} formulas were not typeset, e.g. {report['example']!r}")
-            footer = (
-                '<div style="font-size: 8px; width: 100%; text-align: center; color: #555">'
-                '<span class="pageNumber"></span> / <span class="totalPages"></span></div>'
-            )
-            tmp = out.with_suffix(".pdf.part")
-            page.pdf(
-                path=str(tmp),
-                format="A4",
-                print_background=True,
-                outline=True,
-                tagged=True,
-                display_header_footer=True,
-                header_template="<span></span>",
-                footer_template=footer,
-                margin={"top": "16mm", "bottom": "18mm", "left": "15mm", "right": "15mm"},
-            )
-            tmp.replace(out)  # never a half-written PDF under the final name
-            return report
-        finally:
-            browser.close()
+    with headless.browser() as browser:
+        page = browser.new_page()
+        headless.stay_offline(page)
+        page.goto(document.as_uri(), wait_until="load", timeout=timeout_s * 1000)
+        headless.wait_for_math(page, timeout=timeout_s * 1000)
+        page.emulate_media(media="print")
+        report = page.evaluate(_REPORT)
+        if report["untypeset"]:
+            sys.exit(f"make pdf: {report['untypeset']} formulas were not typeset, e.g. {report['example']!r}")
+        footer = (
+            '<div style="font-size: 8px; width: 100%; text-align: center; color: #555">'
+            '<span class="pageNumber"></span> / <span class="totalPages"></span></div>'
+        )
+        tmp = out.with_suffix(".pdf.part")
+        page.pdf(
+            path=str(tmp),
+            format="A4",
+            print_background=True,
+            outline=True,
+            tagged=True,
+            display_header_footer=True,
+            header_template="<span></span>",
+            footer_template=footer,
+            margin={"top": "16mm", "bottom": "18mm", "left": "15mm", "right": "15mm"},
+        )
+        tmp.replace(out)  # never a half-written PDF under the final name
+        return report
 
 
 def main(argv=None) -> int:
