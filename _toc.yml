@@ -65,6 +65,7 @@ parts:
           - file: book/api/atlas
           - file: book/api/builder
           - file: book/api/atlasfile
+          - file: book/api/mapfile
           - file: book/api/morphology
           - file: book/api/drawing
           - file: book/api/plotting

@@ -17,7 +17,8 @@ Public API (the model's conventions are on the book's page :ref:`conventions`):
 - :func:`~quadgait.clearance`, :func:`~quadgait.early_crossings` - where the swinging feet go;
 - :func:`~quadgait.replay` - the event-driven simulation; :func:`~quadgait.floquet` - the
   multipliers of a gait;
-- :mod:`quadgait.bodies`, :mod:`quadgait.morphology` - other bodies.
+- :mod:`quadgait.bodies`, :mod:`quadgait.morphology` - other bodies;
+  :func:`~quadgait.morphology.body_map` and :func:`~quadgait.open_map` - gaits over a grid of bodies.
 
 How the package is built
 ------------------------
@@ -40,7 +41,7 @@ this list (``tests/test_layers.py`` reads every import and checks it):
 13. ``stability``
 14. ``atlas``
 15. ``builder``
-16. ``atlasfile``
+16. ``atlasfile``, ``mapfile``
 17. ``morphology``
 18. ``drawing``
 19. ``plotting``
@@ -63,6 +64,7 @@ _EXPORTS = {
     "cached_atlas": "atlasfile",
     "load_atlas": "atlasfile",
     "save_atlas": "atlasfile",
+    "open_map": "mapfile",
     "build_atlas": "builder",
     "energy": "dynamics",
     "Branch": "engine",

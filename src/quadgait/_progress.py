@@ -40,4 +40,24 @@ def iterate(items, enabled: bool, **kw):
     return tqdm(items, **kw)
 
 
-__all__ = ["BranchProgress", "iterate"]
+def counter(enabled: bool, **kw):
+    """A tqdm bar to ``update(n)`` by hand when ``enabled`` (``kw`` go to tqdm), else one that does nothing."""
+    if not enabled:
+        return _NoBar()
+    from tqdm.auto import tqdm  # imported here: tqdm costs start-up time and is only needed with a bar
+
+    return tqdm(**kw)
+
+
+class _NoBar:
+    def update(self, n=1):
+        pass
+
+    def set_postfix_str(self, s):
+        pass
+
+    def close(self):
+        pass
+
+
+__all__ = ["BranchProgress", "counter", "iterate"]

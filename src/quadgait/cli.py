@@ -13,6 +13,12 @@ Commands
     Build the atlas of all gait families from hopping in place, print its
     summary and junction table, and write it atomically (an interrupted run
     leaves no file behind).
+``sweep --lb 0.35:0.65:31 --kr 0.5:2:31 [--J 2 | --J START:STOP:N] --out map.zarr [--jobs N | --scheduler ADDRESS]``
+    A body map: the atlas of every body of the grid, summarized, written to
+    a Zarr store body by body (:func:`quadgait.morphology.body_map`).
+    ``START:STOP:N`` is ``N`` evenly spaced values including both ends; a
+    single number is a one-value axis. Running it again resumes: finished
+    bodies are skipped. ``--scheduler`` runs the bodies on a Dask cluster.
 ``grade SUBMISSIONS_DIR --out grades.csv [--autograder DIR] [--timeout S] [--jobs N] [--quiet]``
     Grade every notebook of a folder against the course's autograder (built
     by ``make course``): a gradebook with one row per notebook, and a
@@ -24,6 +30,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +43,8 @@ from .assignments import DEFAULT_AUTOGRADER, TIMEOUT, grade
 from .atlasfile import save_atlas
 from .builder import build_atlas
 from .layout import Z_NAMES, check_z
+from .mapfile import grid_axis
+from .morphology import body_map
 from .params import Params
 from .seeds import find_pronking
 from .stride import residual
@@ -66,6 +75,16 @@ def _jobs(text: str) -> int:
     if not 1 <= v <= MAX_JOBS:
         raise argparse.ArgumentTypeError(f"expected a positive integer at most {MAX_JOBS}, got {text!r}")
     return v
+
+
+def _axis(name: str):
+    def parse(text: str) -> np.ndarray:
+        try:
+            return grid_axis(name, text)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc).split(": ", 1)[1]) from None
+
+    return parse
 
 
 def _load_z(path: str) -> np.ndarray:
@@ -126,6 +145,33 @@ def build_parser() -> argparse.ArgumentParser:
     ):
         default = getattr(Params(), name)
         p_atlas.add_argument(f"--{name}", type=_finite_float, default=default, help=f"{meaning} (default {default:g})")
+    p_sweep = sub.add_parser(
+        "sweep",
+        help="a body map: the atlases of a grid of bodies, to a Zarr store",
+        description="The atlas of every body of a grid over lb, kr and J, summarized and written body by body "
+        "to a Zarr store; running it again resumes where it stopped.",
+    )
+    for name, meaning in (
+        ("lb", "COM position, 0 < lb < 1"),
+        ("kr", "hind/front leg stiffness ratio, > 0"),
+        ("J", "torso pitch inertia, > 0"),
+    ):
+        default = getattr(Params(), name)
+        p_sweep.add_argument(
+            f"--{name}",
+            type=_axis(name),
+            default=_axis(name)(f"{default:g}"),
+            metavar="V|START:STOP:N",
+            help=f"{meaning}: one value or N evenly spaced values from START to STOP (default {default:g})",
+        )
+    p_sweep.add_argument("--out", required=True, help="the map's Zarr store (a folder, name ending in .zarr)")
+    p_sweep.add_argument("--max-speed", type=_positive_float, default=10.0, help="largest apex speed (default 10)")
+    where = p_sweep.add_mutually_exclusive_group()
+    where.add_argument(
+        "--jobs", type=_jobs, default=1, help=f"local processes, 1 to {MAX_JOBS} (default 1)", metavar="N"
+    )
+    where.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask scheduler (tcp://host:8786)")
+    p_sweep.add_argument("--quiet", action="store_true", help="no progress bar")
     p_grade = sub.add_parser(
         "grade",
         help="grade a folder of assignment notebooks",
@@ -194,6 +240,36 @@ def _atlas(args) -> None:
     print(f"\nbuilt in {atlas.seconds:.2f} s ({ms:.1f} ms per point); wrote {args.out}")
 
 
+def _sweep(args) -> None:
+    out = Path(args.out)
+    if out.suffix != ".zarr":
+        raise ValueError(f"--out {args.out}: the store's name must end in .zarr")
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {args.out}: is a file, not a Zarr store")
+    t0 = time.perf_counter()
+    grid = {"lb": args.lb, "kr": args.kr, "J": args.J, "max_speed": args.max_speed}
+    if args.scheduler:
+        try:
+            from distributed import Client  # start-up: only --scheduler needs dask
+        except ImportError:
+            raise ValueError("--scheduler needs dask.distributed: pip install 'quadgait[maps]'") from None
+        try:
+            client = Client(args.scheduler, timeout=30)
+        except (OSError, TimeoutError) as exc:
+            raise ValueError(f"--scheduler {args.scheduler}: cannot reach it ({exc})") from None
+        with client:
+            ds = body_map(**grid, executor=client.get_executor(), store=out, progress=not args.quiet)
+    else:
+        ds = body_map(**grid, store=out, jobs=args.jobs, progress=not args.quiet)
+    status = ds["status"].values
+    print(
+        f"{status.size} bodies: {(status == 1).sum()} done, {(status == 2).sum()} failed; "
+        f"{time.perf_counter() - t0:.0f} s; wrote {out}"
+    )
+    for lab in ds["family"].values:
+        print(f"  {lab}: on {int(ds['exists'].sel(family=lab).sum())} bodies")
+
+
 def _residual(args) -> None:
     r = residual(_load_z(args.file))
     print(f"max |R| = {np.abs(r).max():.3e}")
@@ -201,7 +277,14 @@ def _residual(args) -> None:
         print(f"  R[{i:2d}] = {v: .3e}")
 
 
-_COMMANDS = {"info": _info, "pronking": _pronking, "atlas": _atlas, "residual": _residual, "grade": _grade}
+_COMMANDS = {
+    "info": _info,
+    "pronking": _pronking,
+    "atlas": _atlas,
+    "residual": _residual,
+    "sweep": _sweep,
+    "grade": _grade,
+}
 
 
 def main(argv=None) -> int:

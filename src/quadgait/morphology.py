@@ -1,25 +1,35 @@
-"""Studies over bodies: the morphology sweep, cached junction paths, and which families each body has.
+"""Studies over bodies: the morphology sweep, body maps over a grid, junction paths, which families each body has.
 
 The tools underneath are elsewhere: a gait carried to another body and a
 junction followed in two parameters are in :mod:`quadgait.bodies`; the atlas
-of any body, balanced or not, comes from :func:`quadgait.cached_atlas`. This
-module runs them over many bodies and keeps the results.
+of any body, balanced or not, comes from :func:`quadgait.cached_atlas`; a
+body map's store is :mod:`quadgait.mapfile`. This module runs them over
+many bodies and keeps the results.
 """
 
 from __future__ import annotations
 
-from concurrent.futures import ProcessPoolExecutor
+import tempfile
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from contextlib import nullcontext
+from dataclasses import replace
 
+import numpy as np
+
+from . import _interrupt
 from ._checks import jobs as check_jobs
 from ._files import cache_dir, cached
 from ._interrupt import ignore_in_worker
-from ._progress import iterate
+from ._progress import counter, iterate
 from .atlas import build_id
 from .atlasfile import cached_atlas, load_junction_path, params_tag, save_junction_path
 from .bodies import JunctionPath, continue_junction, junction_slope, junction_test
+from .builder import build_atlas
+from .errors import ContinuationError
 from .layout import DX
-from .params import as_params
+from .mapfile import AXES, create_map, failed, finished, grid_axis, open_map, summarize, write_body
+from .params import as_params, balanced_kr, is_balanced
 from .problems import check_parameter, with_value
 
 #: The default morphology sweep, COM position at kr = 1 and stiffness ratio at lb = 0.5.
@@ -91,6 +101,138 @@ def morphology_sweep(bodies=None, jobs: int = 1, progress: bool = False) -> list
         return list(iterate(it, progress, total=len(bodies), desc="bodies", unit="atlas"))
 
 
+def map_body(params, max_speed: float | None = None) -> dict:
+    """One body of a body map: its atlas as the builder makes it, summarized (:func:`quadgait.mapfile.summarize`).
+
+    A body that is not balanced starts from the balanced body with the same
+    ``lb`` and ``J`` (:func:`quadgait.cached_atlas`, so the bodies of one
+    grid row share it and it is built once per machine); ``max_speed`` is the
+    builder's (default 10). The result depends only on the arguments. A body whose atlas cannot be built is reported
+    failed, with the reason in one line. Runs in a worker: it needs only
+    the package.
+    """
+    p = as_params(params)
+    try:
+        reference = None if is_balanced(p) else cached_atlas(replace(p, kr=balanced_kr(p.lb)))
+        return summarize(build_atlas(p, max_speed=max_speed, reference=reference))
+    except (ContinuationError, ValueError, RuntimeError) as exc:  # ContinuationError is a RuntimeError
+        return failed(f"{type(exc).__name__}: {exc}")
+
+
+def _stop_workers(executor) -> None:
+    """End the processes of our own pool at once (the bodies in flight are lost; the others are written)."""
+    for proc in list((getattr(executor, "_processes", None) or {}).values()):
+        proc.terminate()
+
+
+def body_map(
+    lb=0.5,
+    kr=1.0,
+    J=2.0,
+    executor=None,
+    store=None,
+    *,
+    base=None,
+    max_speed: float | None = None,
+    jobs: int = 1,
+    progress: bool = False,
+):
+    """Gaits over a grid of bodies: per body, its families, their speeds and stability, and its junctions.
+
+    Parameters
+    ----------
+    lb, kr, J
+        The grid: each a number, ``"START:STOP:N"`` (``N`` evenly spaced
+        values, both ends included) or a sequence of increasing numbers
+        (:func:`quadgait.mapfile.grid_axis`).
+    executor : concurrent.futures.Executor, optional
+        Where the bodies are computed: any executor, e.g. a Dask cluster's
+        ``client.get_executor()``. Default: ``jobs`` local processes (or
+        this process when ``jobs`` is 1).
+    store : path, optional
+        A Zarr store (a folder, ``map.zarr``). Each body is written there as
+        it finishes; a store that exists already is resumed: its finished
+        bodies are skipped (it must be a map of the same grid). Default: a
+        temporary store, removed after loading.
+    base : Params, optional
+        The parameters that are not on the grid (``k``, ``omega2``, ...).
+    max_speed : float, optional
+        The largest apex speed of every atlas (default 10,
+        :func:`quadgait.build_atlas`).
+    jobs : int
+        Processes of the default executor.
+    progress : bool
+        A progress bar with the time left.
+
+    Returns
+    -------
+    xarray.Dataset
+        The map (:mod:`quadgait.mapfile` lists its variables), as
+        :func:`quadgait.open_map` reads it.
+
+    Each body's result depends only on its parameters, so the map does not
+    depend on the executor, the number of workers or the order in which
+    bodies finish. Ctrl-C (or a failed worker) stops the sweep; the bodies
+    written so far stay, and running it again computes only the others.
+    """
+    b = as_params(base)
+    axes = {"lb": grid_axis("lb", lb), "kr": grid_axis("kr", kr), "J": grid_axis("J", J)}
+    shape = tuple(len(axes[a]) for a in AXES)
+    bodies = {}
+    for idx in np.ndindex(*shape):
+        values = {a: float(axes[a][i]) for a, i in zip(AXES, idx, strict=True)}
+        try:
+            bodies[idx] = replace(b, **values)
+        except ValueError as exc:
+            raise ValueError(f"the grid has a body that is not allowed: {exc}") from None
+    if executor is None:
+        jobs = check_jobs(jobs)
+    with tempfile.TemporaryDirectory(prefix="quadgait-map-") if store is None else nullcontext(store) as where:
+        path = f"{where}/map.zarr" if store is None else store
+        group = create_map(path, axes, b, 10.0 if max_speed is None else max_speed)
+        done = finished(group)
+        todo = [idx for idx in bodies if not done[idx]]
+        bar = counter(progress, total=len(bodies), initial=len(bodies) - len(todo), desc="bodies", unit="body")
+        try:
+            _run(todo, bodies, max_speed, group, executor, jobs, bar)
+        finally:
+            bar.close()
+        return open_map(path)
+
+
+def _run(todo, bodies, max_speed, group, executor, jobs, bar) -> None:
+    """Compute the bodies ``todo`` and write each one as it finishes (:func:`body_map`)."""
+    if executor is None and jobs == 1:
+        for idx in todo:
+            write_body(group, idx, map_body(bodies[idx], max_speed))
+            bar.update()
+        return
+    own = executor is None
+    if own:
+        executor = ProcessPoolExecutor(max_workers=jobs, initializer=ignore_in_worker)
+    pending = {executor.submit(map_body, bodies[idx], max_speed): idx for idx in todo}
+    try:
+        while pending:
+            done, _ = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+            _interrupt.check()  # Ctrl-C under the command line's deferred handler
+            for fut in done:
+                idx = pending.pop(fut)
+                write_body(group, idx, fut.result())
+                bar.update()
+    except BrokenProcessPool:
+        raise RuntimeError(
+            f"a worker process died; {len(pending)} bodies were not computed (the finished ones are kept: "
+            "run again to resume)"
+        ) from None
+    finally:
+        for fut in pending:
+            fut.cancel()
+        if own:
+            if pending:
+                _stop_workers(executor)
+            executor.shutdown(wait=True, cancel_futures=True)
+
+
 def family_ranges(atlas, min_points: int = 2) -> dict:
     """``label -> (dx min, dx max, stable points, points)`` per family of ``atlas`` with at least ``min_points``."""
     out = {}
@@ -104,9 +246,11 @@ def family_ranges(atlas, min_points: int = 2) -> dict:
 __all__ = [
     "SWEEP_KR",
     "SWEEP_LB",
+    "body_map",
     "family_ranges",
     "junction_path",
     "junction_sensitivity",
+    "map_body",
     "morphology_sweep",
     "sweep_bodies",
 ]

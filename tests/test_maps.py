@@ -1,0 +1,245 @@
+"""Body maps: the grid, what a body keeps, the Zarr store, resuming after Ctrl-C or a kill, and a Dask cluster.
+
+The bodies are balanced bodies that differ in J, with atlases up to apex
+speed 5 (about a second each): five families and their junctions, enough
+to exercise everything a map stores.
+"""
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import xarray as xr
+import zarr
+
+import quadgait as qg
+from quadgait import mapfile, morphology
+from quadgait.atlas import Atlas, Junction
+
+GRID = {"lb": 0.5, "kr": 1.0, "J": "1.8:2.2:3", "max_speed": 5.0}
+CLI_GRID = ["--lb", "0.5", "--kr", "1", "--J", "1.8:2.2:3", "--max-speed", "5"]
+
+
+@pytest.fixture(scope="module")
+def reference_store(tmp_path_factory):
+    """The store of GRID's map, computed in this process in one go."""
+    store = tmp_path_factory.mktemp("reference") / "map.zarr"
+    morphology.body_map(**GRID, store=store)
+    return store
+
+
+@pytest.fixture(scope="module")
+def reference(reference_store):
+    """The map of GRID as read from its store."""
+    return qg.open_map(reference_store)
+
+
+# -- the grid
+@pytest.mark.parametrize(
+    ("spec", "values"),
+    [("2", [2.0]), ("0.35:0.65:31", np.linspace(0.35, 0.65, 31)), ("1:1:1", [1.0]), ([0.4, 0.5], [0.4, 0.5]), (2, [2])],
+)
+def test_a_grid_axis_is_a_number_a_range_with_both_ends_or_a_list(spec, values):
+    assert np.array_equal(mapfile.grid_axis("lb", spec), values)
+
+
+@pytest.mark.parametrize(
+    ("spec", "says"),
+    [
+        ("0.3:0.6", "START:STOP:N"),
+        ("0.3:0.6:0", "START:STOP:N"),
+        ("0.3:0.6:1", "START:STOP:N"),
+        ("0.3:0.6:2.5", "START:STOP:N"),
+        ("a", "START:STOP:N"),
+        ("nan", "finite"),
+        ([0.5, 0.4], "increasing"),
+        ([0.5, 0.5], "increasing"),
+        ([], "at least one"),
+    ],
+)
+def test_a_bad_grid_axis_says_what_is_allowed(spec, says):
+    with pytest.raises(ValueError, match=says):
+        mapfile.grid_axis("lb", spec)
+
+
+def test_a_grid_with_a_body_that_is_not_allowed_is_refused_before_any_work(tmp_path):
+    with pytest.raises(ValueError, match="lb must satisfy 0 < lb < 1"):
+        morphology.body_map(lb="0.5:1.2:3", store=tmp_path / "m.zarr")
+    assert not (tmp_path / "m.zarr").exists()
+
+
+# -- what a body keeps
+def _hand_built_atlas():
+    """Two pieces of BG (one going back in speed) and one HG point; stability set by hand."""
+    bg = np.zeros((7, 22))
+    bg[:, 0] = [1.0, 1.5, 2.0, 2.5, 2.2, 1.3, 1.2]  # a piece up to 2.5, a second one back down
+    hg = np.zeros((1, 22))
+    hg[0, 0] = 3.0
+    js = [
+        Junction("BG", "HG", "end", np.r_[3.0, np.zeros(21)], "B"),
+        Junction("PF", "BG", "switch", np.r_[1.0, np.zeros(21)], "A"),
+        Junction("BG", "HG", "switch", np.r_[3.0, np.zeros(21)], "B"),  # the same place as the end
+    ]
+    atlas = Atlas(
+        families={"BG": bg, "HG": hg},
+        segments={"BG": np.array([[0, 4], [4, 7]]), "HG": np.array([[0, 1]])},
+        hopping=np.zeros((0, 22)),
+        junctions=js,
+        params=qg.Params(),
+        multipliers={"BG": [None] * 7, "HG": [None]},
+    )
+    flags = {"BG": np.array([1, 1, 0, 1, 1, 1, 0], bool), "HG": np.array([1], bool)}
+    atlas.stable = lambda lab: flags[lab]
+    return atlas
+
+
+def test_a_body_keeps_ranges_stable_speeds_and_each_junction_once_by_speed():
+    out = mapfile.summarize(_hand_built_atlas())
+    f = {lab: i for i, lab in enumerate(qg.FAMILIES)}
+    assert out["exists"][f["BG"]] and out["exists"][f["HG"]] and not out["exists"][f["PF"]]
+    assert (out["speed_min"][f["BG"]], out["speed_max"][f["BG"]]) == (1.0, 2.5)
+    assert (out["stable_min"][f["BG"]], out["stable_max"][f["BG"]]) == (1.0, 2.5)
+    # stable neighbours: 1-1.5 on the first piece (2.0 is unstable, so 2.5 has no stable neighbour there),
+    # 2.2-1.3 on the second (1.2 is unstable). Their union is 1-2.2: 1.3-1.5 counts once (a sum would be 1.4).
+    assert out["stable_length"][f["BG"]] == pytest.approx(1.2)
+    assert out["stable_length"][f["HG"]] == 0.0  # one stable point is no interval
+    assert np.isnan(out["speed_min"][f["PF"]])
+    assert list(out["junction_speed"][:2]) == [1.0, 3.0] and np.isnan(out["junction_speed"][2])
+    assert list(out["junction_parent"][:3]) == ["PF", "BG", ""]
+    assert list(out["junction_child"][:2]) == ["BG", "HG"] and list(out["junction_name"][:2]) == ["A", "B"]
+
+
+def test_a_failed_body_keeps_one_line():
+    out = mapfile.failed("ContinuationError: no gait\n  of the balanced body")
+    assert out["status"] == mapfile.FAILED and out["reason"] == "ContinuationError: no gait of the balanced body"
+
+
+# -- the map
+def test_every_body_of_the_map_is_its_atlas_summarized(reference):
+    assert dict(reference.sizes) == {"lb": 1, "kr": 1, "J": 3, "family": len(qg.FAMILIES), "junction": 32}
+    assert (reference["status"] == mapfile.DONE).all()
+    assert reference.attrs["quadgait_map_format"] == mapfile.MAP_FORMAT
+    assert reference.attrs["quadgait_version"] == qg.__version__ and reference.attrs["max_speed"] == 5.0
+    expected = mapfile.summarize(qg.build_atlas(qg.Params(J=2.2), max_speed=5.0))
+    body = reference.isel(lb=0, kr=0, J=2)
+    for key, value in expected.items():
+        got = body[key].values
+        assert np.array_equal(got, value, equal_nan=got.dtype.kind == "f"), key
+    assert body["exists"].sel(family="HG") and not body["exists"].sel(family="GG")
+    assert 0 < body["speed_min"].sel(family="HG") < body["speed_max"].sel(family="HG") <= 5.0
+
+
+def test_a_store_is_resumed_not_recomputed_and_refuses_another_grid(tmp_path, reference_store, reference, monkeypatch):
+    store = tmp_path / "map.zarr"
+    shutil.copytree(reference_store, store)
+
+    def not_again(*args):
+        raise AssertionError("a finished body was computed again")
+
+    monkeypatch.setattr(morphology, "map_body", not_again)
+    xr.testing.assert_identical(morphology.body_map(**GRID, store=store), reference)
+    with pytest.raises(ValueError, match="holds a map over J = 1.8:2.2:3, not 2"):
+        morphology.body_map(**{**GRID, "J": 2.0}, store=store)
+    with pytest.raises(ValueError, match="up to apex speed 5, not 6"):
+        morphology.body_map(**{**GRID, "max_speed": 6.0}, store=store)
+
+
+def test_open_map_refuses_what_is_not_a_readable_map(tmp_path, reference):
+    with pytest.raises(ValueError, match="no body map there"):
+        qg.open_map(tmp_path / "none.zarr")
+    (tmp_path / "file.zarr").write_text("x")
+    with pytest.raises(ValueError, match="a file is"):
+        qg.open_map(tmp_path / "file.zarr")
+    store = tmp_path / "map.zarr"
+    reference.to_zarr(store, zarr_format=2, consolidated=True)
+    (store / "speed_min" / "0.0.0.0").write_bytes(b"not a chunk")
+    with pytest.raises(ValueError, match="not a readable body map"):
+        qg.open_map(store)
+    other = tmp_path / "other.zarr"
+    xr.Dataset({"x": ("a", [1.0])}).to_zarr(other, zarr_format=2, consolidated=True)
+    with pytest.raises(ValueError, match="not a quadgait body map"):
+        qg.open_map(other)
+
+
+def _status(store):
+    try:
+        return np.asarray(zarr.open_group(str(store), mode="r")["status"][...])
+    except Exception:  # not made yet
+        return None
+
+
+def _sweep_until(store, n_done, sig):
+    """Start the command-line sweep, send ``sig`` once ``n_done`` bodies are written; its exit code."""
+    cmd = [sys.executable, "-m", "quadgait", "sweep", *CLI_GRID, "--out", str(store), "--quiet"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        status = _status(store)
+        if status is not None and (status != 0).sum() >= n_done:
+            proc.send_signal(sig)
+            break
+        time.sleep(0.05)
+    out, err = proc.communicate(timeout=120)
+    return proc.returncode, err
+
+
+@pytest.mark.slow
+def test_an_interrupted_sweep_resumes_to_the_same_map(tmp_path, reference):
+    """Ctrl-C after the first body, a killed client after the second: the third run gives the same map."""
+    store = tmp_path / "map.zarr"
+    rc, err = _sweep_until(store, 1, signal.SIGINT)
+    assert rc == 130 and "interrupted" in err, err
+    after_ctrl_c = (_status(store) != 0).sum()
+    assert 1 <= after_ctrl_c < 3
+    rc, _ = _sweep_until(store, after_ctrl_c + 1, signal.SIGKILL)
+    assert rc == -signal.SIGKILL
+    assert (_status(store) != 0).sum() < 3, "the kill came too late to test anything"
+    out = subprocess.run(
+        [sys.executable, "-m", "quadgait", "sweep", *CLI_GRID, "--out", str(tmp_path / "map.zarr"), "--quiet"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert out.returncode == 0, out.stderr
+    assert "3 bodies: 3 done, 0 failed" in out.stdout
+    xr.testing.assert_identical(qg.open_map(store), reference)
+    assert not list(tmp_path.glob(".map.zarr.*.partial")), "a half-made store was left"
+
+
+def _dies_on_the_last_body(params, max_speed=None):
+    if params.J > 2.1:
+        os._exit(3)
+    return _real_map_body(params, max_speed)
+
+
+_real_map_body = morphology.map_body
+
+
+@pytest.mark.slow
+def test_a_dead_worker_stops_the_sweep_and_keeps_what_finished(tmp_path, reference, monkeypatch):
+    store = tmp_path / "map.zarr"
+    monkeypatch.setattr(morphology, "map_body", _dies_on_the_last_body)  # forked workers see it
+    with pytest.raises(RuntimeError, match="a worker process died.*run again to resume"):
+        morphology.body_map(**GRID, store=store, jobs=2)
+    status = qg.open_map(store)["status"].values.ravel()
+    assert status[2] == mapfile.PENDING
+    monkeypatch.setattr(morphology, "map_body", _real_map_body)
+    xr.testing.assert_identical(morphology.body_map(**GRID, store=store, jobs=2), reference)
+
+
+@pytest.mark.slow
+def test_the_sweep_runs_on_a_two_worker_dask_cluster(reference):
+    distributed = pytest.importorskip("distributed")
+    with (
+        distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        ran = morphology.body_map(**GRID, executor=client.get_executor())  # no store: a temporary one
+        workers = client.run(os.getpid)
+    assert len(workers) == 2
+    xr.testing.assert_identical(ran, reference)
