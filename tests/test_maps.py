@@ -147,6 +147,9 @@ def test_a_store_is_resumed_not_recomputed_and_refuses_another_grid(tmp_path, re
         morphology.body_map(**{**GRID, "J": 2.0}, store=store)
     with pytest.raises(ValueError, match="up to apex speed 5, not 6"):
         morphology.body_map(**{**GRID, "max_speed": 6.0}, store=store)
+    monkeypatch.setattr(mapfile, "map_id", lambda: "other code")
+    with pytest.raises(ValueError, match="was made by other code"):
+        morphology.body_map(**GRID, store=store)
 
 
 def test_open_map_refuses_what_is_not_a_readable_map(tmp_path, reference):

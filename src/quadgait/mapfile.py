@@ -25,7 +25,7 @@ with these variables (dimensions in brackets):
 ``family`` is :data:`quadgait.FAMILIES`; ``junction`` numbers the
 junctions of a body by apex speed, each place once (:data:`MAX_JUNCTIONS` places). The
 attributes hold the map format, the package version and the code's
-:func:`~quadgait.atlas.build_id`, the parameters that are not on the
+:func:`map_id`, the parameters that are not on the
 grid and the atlases' largest apex speed.
 
 Every body is one chunk of every variable, so each body is written on its
@@ -39,6 +39,7 @@ under its name.
 
 from __future__ import annotations
 
+import hashlib
 import os
 import shutil
 import uuid
@@ -67,6 +68,17 @@ FAMILY_VARS = ("speed_min", "speed_max", "stable_min", "stable_max", "stable_len
 JUNCTION_LABELS = ("junction_parent", "junction_child", "junction_name")
 #: Longest ``reason`` kept (characters).
 REASON_CHARS = 240
+
+
+def map_id() -> str:
+    """:func:`~quadgait.atlas.build_id` extended by the code that summarizes a body (stored as ``build_id``).
+
+    A store made by other code is not resumed: its bodies would not match new ones.
+    """
+    h = hashlib.sha256(build_id().encode())
+    for name in ("mapfile.py", "morphology.py"):
+        h.update((Path(__file__).parent / name).read_bytes())
+    return f"{build_id()}+map{h.hexdigest()[:8]}"
 
 
 def grid_axis(name: str, spec) -> np.ndarray:
@@ -189,7 +201,7 @@ def _template(axes: dict, base: Params, max_speed: float):
         "title": "quadgait body map",
         "quadgait_map_format": MAP_FORMAT,
         "quadgait_version": __version__,
-        "build_id": build_id(),
+        "build_id": map_id(),
         **{f"param_{k}": v for k, v in fixed.items()},
         "max_speed": float(max_speed),
         "status_values": "0 pending, 1 done, 2 failed",
@@ -227,9 +239,9 @@ def create_map(path, axes: dict, base: Params, max_speed: float = 10.0):
                 raise ValueError(f"{path}: holds a map for {k} = {ds.attrs[f'param_{k}']}, not {getattr(base, k)}")
         if ds.attrs["max_speed"] != max_speed:
             raise ValueError(f"{path}: holds a map up to apex speed {ds.attrs['max_speed']:g}, not {max_speed:g}")
-        if ds.attrs["build_id"] != build_id():
+        if ds.attrs["build_id"] != map_id():
             raise ValueError(
-                f"{path}: was made by other code ({ds.attrs['build_id']}, this is {build_id()}); "
+                f"{path}: was made by other code ({ds.attrs['build_id']}, this is {map_id()}); "
                 "its bodies would not match new ones: give another --out, or remove it to start again"
             )
         return zarr.open_group(str(path), mode="r+")
@@ -299,6 +311,7 @@ __all__ = [
     "failed",
     "finished",
     "grid_axis",
+    "map_id",
     "open_map",
     "summarize",
     "write_body",
