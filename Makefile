@@ -6,7 +6,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 JOBS   ?= 2
 
-.PHONY: env book pdf test test-fast course lab serve bench codegen lint clean
+.PHONY: env book pdf test test-fast course lab serve bench codegen lint clean map
 
 env: $(STAMP)
 
@@ -20,6 +20,14 @@ $(STAMP): requirements.txt pyproject.toml
 # The HTML book in _build/html (warnings are errors; a failing cell's report is in _build/html/reports/).
 book: $(STAMP)
 	$(VENV)/bin/jupyter-book build . -W -n --keep-going
+
+# The body map shipped with the book (book/data/body_map.zarr, read by chapter 14): 169 bodies over (lb, kr),
+# about 20 minutes on two cores. The sweep's own store in _build/maps resumes if interrupted; the shipped copy
+# (one chunk per variable) is written only when the sweep is complete. `pytest -m shipped` checks it.
+MAP_GRID := --lb 0.35:0.65:13 --kr 0.5:2:13
+map: $(STAMP)
+	$(PY) -m quadgait sweep $(MAP_GRID) --out _build/maps/body_map.zarr --jobs $(JOBS)
+	$(PY) -c "import quadgait as qg, quadgait.mapfile as m; m.save_map(qg.open_map('_build/maps/body_map.zarr'), 'book/data/body_map.zarr')"
 
 # The whole book as one PDF in _build/pdf/quadgait.pdf, printed by headless Chromium from the HTML book
 # (no TeX): math typeset by the shipped MathJax, animations as strips of frames, a table of contents and
@@ -36,7 +44,7 @@ NB_FIRST := notebooks/12_stability_morphology.ipynb notebooks/02_derivation.ipyn
 # (conftest.py). Nothing is skipped; `slow` marks the longer ones. The checks of the built book and course
 # (markers `book`, `course`) run in .ci/run after `make book` and `make course`.
 test: $(STAMP)
-	$(PY) -m pytest -n $(JOBS) --dist loadfile -m "not course" --nbmake $(NB_FIRST) tests src/quadgait notebooks
+	$(PY) -m pytest -n $(JOBS) --dist loadfile -m "not course and not shipped" --nbmake $(NB_FIRST) tests src/quadgait notebooks
 
 # Unit tests only, without the notebooks and the tests marked slow.
 test-fast: $(STAMP)
@@ -61,6 +69,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_stride.py --write
 	$(PY) benchmarks/bench_atlas.py --write
 	$(PY) benchmarks/bench_stability.py --write
+	$(PY) benchmarks/bench_maps.py --write
 	$(PY) benchmarks/bench_grading.py --write  # grading a class: after `make course` (skipped before)
 
 codegen: $(STAMP)

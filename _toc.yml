@@ -71,6 +71,7 @@ parts:
           - file: book/api/plotting
           - file: book/api/assignments
           - file: book/api/explorer
+          - file: book/api/mapplots
           - file: book/api/cli
       - file: book/cli
       - file: book/limits

@@ -101,6 +101,8 @@ def main():
     jr = [tj / tr for _, tr, tj, _, _ in rows]
     lines.append("")
     lines.append(f"median SciPy/compiled ratio: {np.median(ratios):.0f}x (min {min(ratios):.0f}x; target >= 100x)")
+    goal = "met" if np.median(ratios) >= 200 else "NOT MET"
+    lines.append(f"body-map goal (issue 15): median ratio >= 200x: {goal}")
     lines.append(f"max Jacobian cost: {max(jr):.1f} residuals (target <= 10)")
     lines.append(
         f"warm-cache import + first residual and Jacobian: {warm:.2f} s "

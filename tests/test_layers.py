@@ -137,7 +137,7 @@ def test_only_the_derivation_imports_sympy_and_only_the_figures_matplotlib():
         text = (SRC / f"{name}.py").read_text()
         if name not in ("derive", "codegen"):
             assert not re.search(r"^\s*(import|from) sympy", text, re.M), name
-        if name not in ("drawing", "plotting"):
+        if name not in ("drawing", "plotting", "mapplots"):
             assert not re.search(r"^\s*(import|from) matplotlib", text, re.M), name
 
 

@@ -11,6 +11,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -78,22 +79,24 @@ def _hand_built_atlas():
     """Two pieces of BG (one going back in speed) and one HG point; stability set by hand."""
     bg = np.zeros((7, 22))
     bg[:, 0] = [1.0, 1.5, 2.0, 2.5, 2.2, 1.3, 1.2]  # a piece up to 2.5, a second one back down
-    hg = np.zeros((1, 22))
-    hg[0, 0] = 3.0
+    hg = np.zeros((2, 22))
+    hg[:, 0] = [3.0, 3.2]
+    gg = np.zeros((1, 22))  # one point: the label at the end of another branch, not a family
+    gg[0, 0] = 3.2
     js = [
         Junction("BG", "HG", "end", np.r_[3.0, np.zeros(21)], "B"),
         Junction("PF", "BG", "switch", np.r_[1.0, np.zeros(21)], "A"),
         Junction("BG", "HG", "switch", np.r_[3.0, np.zeros(21)], "B"),  # the same place as the end
     ]
     atlas = Atlas(
-        families={"BG": bg, "HG": hg},
-        segments={"BG": np.array([[0, 4], [4, 7]]), "HG": np.array([[0, 1]])},
+        families={"BG": bg, "HG": hg, "GG": gg},
+        segments={"BG": np.array([[0, 4], [4, 7]]), "HG": np.array([[0, 2]]), "GG": np.array([[0, 1]])},
         hopping=np.zeros((0, 22)),
         junctions=js,
         params=qg.Params(),
-        multipliers={"BG": [None] * 7, "HG": [None]},
+        multipliers={"BG": [None] * 7, "HG": [None] * 2, "GG": [None]},
     )
-    flags = {"BG": np.array([1, 1, 0, 1, 1, 1, 0], bool), "HG": np.array([1], bool)}
+    flags = {"BG": np.array([1, 1, 0, 1, 1, 1, 0], bool), "HG": np.array([1, 0], bool), "GG": np.array([1], bool)}
     atlas.stable = lambda lab: flags[lab]
     return atlas
 
@@ -102,12 +105,14 @@ def test_a_body_keeps_ranges_stable_speeds_and_each_junction_once_by_speed():
     out = mapfile.summarize(_hand_built_atlas())
     f = {lab: i for i, lab in enumerate(qg.FAMILIES)}
     assert out["exists"][f["BG"]] and out["exists"][f["HG"]] and not out["exists"][f["PF"]]
+    assert not out["exists"][f["GG"]] and np.isnan(out["speed_min"][f["GG"]])
     assert (out["speed_min"][f["BG"]], out["speed_max"][f["BG"]]) == (1.0, 2.5)
     assert (out["stable_min"][f["BG"]], out["stable_max"][f["BG"]]) == (1.0, 2.5)
     # stable neighbours: 1-1.5 on the first piece (2.0 is unstable, so 2.5 has no stable neighbour there),
     # 2.2-1.3 on the second (1.2 is unstable). Their union is 1-2.2: 1.3-1.5 counts once (a sum would be 1.4).
     assert out["stable_length"][f["BG"]] == pytest.approx(1.2)
     assert out["stable_length"][f["HG"]] == 0.0  # one stable point is no interval
+    assert out["stable_min"][f["HG"]] == out["stable_max"][f["HG"]] == 3.0
     assert np.isnan(out["speed_min"][f["PF"]])
     assert list(out["junction_speed"][:2]) == [1.0, 3.0] and np.isnan(out["junction_speed"][2])
     assert list(out["junction_parent"][:3]) == ["PF", "BG", ""]
@@ -167,6 +172,25 @@ def test_open_map_refuses_what_is_not_a_readable_map(tmp_path, reference):
     xr.Dataset({"x": ("a", [1.0])}).to_zarr(other, zarr_format=2, consolidated=True)
     with pytest.raises(ValueError, match="not a quadgait body map"):
         qg.open_map(other)
+
+
+def test_a_saved_map_is_one_chunk_per_variable_and_reads_back_the_same(tmp_path, reference):
+    out = mapfile.save_map(reference, tmp_path / "shipped.zarr")
+    xr.testing.assert_identical(qg.open_map(out), reference)
+    assert len(list((out / "speed_min").iterdir())) <= 3  # .zarray, .zattrs and one chunk
+    mapfile.save_map(reference.isel(J=[0]), out)  # replaced
+    assert qg.open_map(out).sizes["J"] == 1
+
+
+def test_junction_speeds_pick_a_pair_on_every_body(reference):
+    hg = mapfile.junction_speeds(reference, "BG", "HG")
+    assert hg.dims == ("lb", "kr", "J") and np.isfinite(hg).all()
+    body = reference.isel(lb=0, kr=0, J=1)
+    where = (body["junction_parent"] == "BG") & (body["junction_child"] == "HG")
+    assert float(hg.isel(lb=0, kr=0, J=1)) == float(body["junction_speed"].where(where).min())
+    assert np.isnan(mapfile.junction_speeds(reference, "GG", "PF")).all()
+    with pytest.raises(ValueError, match="unknown gait family 'XX'"):
+        mapfile.junction_speeds(reference, "XX", "HG")
 
 
 def _status(store):
@@ -246,3 +270,68 @@ def test_the_sweep_runs_on_a_two_worker_dask_cluster(reference):
         workers = client.run(os.getpid)
     assert len(workers) == 2
     xr.testing.assert_identical(ran, reference)
+
+
+# -- the map shipped with the book (chapter 14)
+SHIPPED = Path(__file__).parents[1] / "book" / "data" / "body_map.zarr"
+
+
+@pytest.fixture(scope="module")
+def shipped():
+    if not SHIPPED.exists():
+        pytest.fail(f"{SHIPPED} is missing: make map")
+    return qg.open_map(SHIPPED)
+
+
+def test_the_shipped_map_is_complete_and_made_by_this_code_s_atlas_builder(shipped):
+    assert dict(shipped.sizes)["lb"] >= 11 and dict(shipped.sizes)["kr"] >= 11
+    assert (shipped["status"] != mapfile.PENDING).all(), "the shipped map has bodies that were never computed"
+    assert shipped.attrs["build_id"].startswith(qg.atlas.build_id()), (
+        "the atlas code changed since the shipped map was made: run make map"
+    )
+
+
+@pytest.mark.shipped
+@pytest.mark.parametrize("where", ["first", "middle", "last"])
+def test_the_shipped_map_is_what_the_package_computes_on_a_coarse_grid(shipped, where):
+    """A body of the coarse grid (first, middle and last lb, at the kr nearest 1) recomputed: the same values."""
+    lbs = shipped["lb"].values
+    lb = lbs[{"first": 0, "middle": len(lbs) // 2, "last": -1}[where]]
+    kr = shipped["kr"].values[int(np.argmin(np.abs(shipped["kr"].values - 1.0)))]
+    ran = morphology.body_map(lb=[lb], kr=[kr], J=shipped["J"].values, max_speed=shipped.attrs["max_speed"])
+    want = shipped.sel(lb=[lb], kr=[kr])
+    xr.testing.assert_identical(ran.drop_attrs(), want.drop_attrs())
+
+
+def test_an_unbalanced_body_is_mapped_below_its_reference_s_speeds():
+    """Seeds of the balanced body faster than the map's largest speed are left out, not an error."""
+    ds = morphology.body_map(lb=0.5, kr=1.5, max_speed=3.0)
+    body = ds.isel(lb=0, kr=0, J=0)
+    assert int(body["status"]) == mapfile.DONE, str(body["reason"].values)
+    assert body["exists"].sel(family="BE") and float(body["speed_max"].max()) <= 3.0
+
+
+def test_the_map_figures_draw_on_the_current_axes_and_need_one_slice(reference):
+    import inspect
+
+    import matplotlib.pyplot as plt
+
+    from quadgait import mapplots
+
+    assert inspect.signature(mapplots.plot_map).parameters["ax"].default is None
+    assert inspect.signature(mapplots.balanced_line).parameters["ax"].default is None
+    fig, ax = plt.subplots()
+    mesh = mapplots.plot_map(reference["speed_min"].sel(family="BG"), x="J", y="lb", colorbar=False)
+    assert mesh.axes is ax and ax.get_xlabel() == mapplots.MAP_LABELS["J"]
+    with pytest.raises(ValueError, match="select one value of family"):
+        mapplots.plot_map(reference["speed_min"], x="J", y="lb")
+    fig2, axs = plt.subplots(3, 3)
+    used = mapplots.existence_panels(
+        reference.isel(lb=[0, 0], kr=[0, 0]).assign_coords(lb=[0.4, 0.5], kr=[1, 2]).isel(J=[0]),
+        axs.flat,
+        x="lb",
+        y="kr",
+    )
+    assert len(used) == 9 and used[1].get_title() == "BG: 4 of 4"
+    plt.close(fig)
+    plt.close(fig2)

@@ -154,8 +154,9 @@ def test_simulate_bounds_its_samples():
 
 
 def test_find_pronking_returns_pronking_or_raises():
-    with pytest.raises(qg.ContinuationError, match="reached a BG gait at dx = 12, not pronking"):
-        qg.find_pronking(12.0)
+    bound = qg.cached_atlas().point("BG", dx=6.0)  # a corrector started on a bound stays there
+    with pytest.raises(qg.ContinuationError, match="reached a BG gait at dx = 6.1, not pronking"):
+        qg.find_pronking(6.1, z0=bound)
     with pytest.raises(qg.ContinuationError, match="failed on the way to dx = 100"):
         qg.find_pronking(100.0)
     for steps in (0, -1, 2.5, True):
@@ -367,7 +368,7 @@ def test_sweep_of_bad_values_over_the_public_functions():
 CLI_CASES = [
     (["pronking", "--dx", "nan"], "expected a finite number"),
     (["pronking", "--dx", "1e400"], "expected a finite number"),
-    (["pronking", "--dx", "12"], "not pronking"),
+    (["pronking", "--dx", "100"], "failed on the way to dx = 100"),
     (["pronking", "--out", "z.txt"], "must end in .npy"),
     (["atlas", "--out", "a.npz", "--max-speed", "0"], "expected a positive number"),
     (["atlas", "--out", "a.npz", "--max-speed", "1e9"], "max_speed must be at most"),

@@ -18,7 +18,8 @@ Public API (the model's conventions are on the book's page :ref:`conventions`):
 - :func:`~quadgait.replay` - the event-driven simulation; :func:`~quadgait.floquet` - the
   multipliers of a gait;
 - :mod:`quadgait.bodies`, :mod:`quadgait.morphology` - other bodies;
-  :func:`~quadgait.morphology.body_map` and :func:`~quadgait.open_map` - gaits over a grid of bodies.
+  :func:`~quadgait.morphology.body_map` and :func:`~quadgait.open_map` - gaits over a grid of bodies
+  (:mod:`quadgait.mapplots` draws them).
 
 How the package is built
 ------------------------
@@ -29,7 +30,7 @@ this list (``tests/test_layers.py`` reads every import and checks it):
 1. ``params``
 2. ``derive``, ``_generated``, ``kinematics``
 3. ``codegen``, ``dynamics``
-4. ``scipy_backend``
+4. ``scipy_backend``, ``_flight``
 5. ``stride``
 6. ``trajectory``
 7. ``gaits``, ``eventdriven``, ``ground``
@@ -45,7 +46,7 @@ this list (``tests/test_layers.py`` reads every import and checks it):
 17. ``morphology``
 18. ``drawing``
 19. ``plotting``
-20. ``assignments``, ``explorer``
+20. ``assignments``, ``explorer``, ``mapplots``
 21. ``cli``
 22. ``__main__``
 

@@ -213,6 +213,8 @@ class AtlasBuilder:
                 continue
             for frac in SEED_FRACTIONS:
                 z0 = pts[int(round(frac * (len(pts) - 1)))]
+                if not self.options.p_min <= z0[DX] <= self.options.p_max:
+                    continue  # a seed faster than this atlas goes (the reference's range may be wider)
                 try:
                     z = continue_parameter(z0, ref.params, "kr", p.kr, "both").z
                 except ContinuationError:
@@ -344,8 +346,12 @@ class AtlasBuilder:
         return ""
 
     # -- the whole atlas
-    def build(self, stability: bool = True) -> Atlas:
-        """Build the atlas: the first branches, then switching level by level, then (if ``stability``) multipliers."""
+    def build(self, stability: bool = True, locate_changes: bool = True) -> Atlas:
+        """Build the atlas: the first branches, then switching level by level, then (if ``stability``) multipliers.
+
+        With ``locate_changes`` the stability changes between points are
+        located too (:attr:`Atlas.stability`).
+        """
         t_start = time.perf_counter()
         if is_balanced(self.params):
             primaries = self.from_hopping()
@@ -363,11 +369,11 @@ class AtlasBuilder:
             results = self.follow(tasks)
             level = [t for t in (self.record(task, nb) for task, nb in zip(tasks, results, strict=True)) if t]
         self.bar.done()
-        atlas = self._assemble(stability)
+        atlas = self._assemble(stability, locate_changes)
         atlas.seconds = time.perf_counter() - t_start
         return atlas
 
-    def _assemble(self, stability: bool) -> Atlas:
+    def _assemble(self, stability: bool, locate_changes: bool = True) -> Atlas:
         p = self.params
         branches = [t.branch for t in self.traced]
         junctions = _distinct(self.junctions)
@@ -378,6 +384,8 @@ class AtlasBuilder:
         families, segments, multipliers = _split_families(branches, mults)
         atlas = Atlas(families, segments, self.hopping, junctions, p, build_id(), branches, multipliers=multipliers)
         _check_points(atlas)
+        if not locate_changes:
+            return atlas
         changes = [mark_changes(t.branch, p, t.symmetry, m) for t, m in zip(self.traced, mults, strict=True)]
         for c in (c for found in changes for c in found):
             reason = unlocated_reason(c, p)
@@ -437,6 +445,7 @@ def build_atlas(
     jobs: int = 1,
     progress: bool = False,
     reference: Atlas | None = None,
+    locate_changes: bool = True,
 ) -> Atlas:
     """Build the atlas of gait families from hopping in place (module docstring).
 
@@ -458,6 +467,11 @@ def build_atlas(
         the same ``lb`` (:func:`quadgait.params.balanced_kr`), whose gaits
         seed this one; built if not given (:func:`quadgait.cached_atlas`
         passes the cached one).
+    locate_changes : bool
+        Locate where a multiplier crosses the unit circle between points
+        (:attr:`Atlas.stability`, :attr:`Atlas.unlocated`). Without, the
+        atlas has the multipliers of its points only (a body map needs no
+        more) and is built about a fifth faster.
 
     Returns
     -------
@@ -474,7 +488,7 @@ def build_atlas(
     jobs = check_jobs(jobs)
     if reference is not None and reference.params != replace(p, kr=balanced_kr(p.lb)):
         raise ValueError(f"reference must be the atlas of the balanced body with lb = {p.lb:g}, got {reference.params}")
-    return AtlasBuilder(p, opts, jobs, progress, reference).build()
+    return AtlasBuilder(p, opts, jobs, progress, reference).build(locate_changes=bool(locate_changes))
 
 
 __all__ = ["LOCATED", "MAX_SPEED", "SAME_POINT", "SEED_FRACTIONS", "AtlasBuilder", "build_atlas", "default_options"]

@@ -66,6 +66,8 @@ AXES = ("lb", "kr", "J")
 FAMILY_VARS = ("speed_min", "speed_max", "stable_min", "stable_max", "stable_length")
 #: Per-junction labels (strings).
 JUNCTION_LABELS = ("junction_parent", "junction_child", "junction_name")
+#: Points a family needs on a body to count as existing there (one point is a label at the end of another branch).
+MIN_POINTS = 2
 #: Longest ``reason`` kept (characters).
 REASON_CHARS = 240
 
@@ -138,15 +140,17 @@ def _stable_length(dx: np.ndarray, stable: np.ndarray, segments: np.ndarray) -> 
 def summarize(atlas: Atlas) -> dict:
     """What a body map keeps of one body's atlas: ``{variable: array}`` (module docstring), status done.
 
-    Stable intervals are measured between neighbouring stored points that
-    are both stable (the atlas's point spacing is their resolution).
+    A family exists on the body if the atlas has at least
+    :data:`MIN_POINTS` of its gaits. Stable intervals are measured between
+    neighbouring stored points that are both stable (the atlas's point
+    spacing is their resolution).
     """
     nf = len(FAMILIES)
     out = {"status": np.int8(DONE), "reason": "", "exists": np.zeros(nf, bool)}
     out.update({v: np.full(nf, np.nan) for v in FAMILY_VARS})
     for f, lab in enumerate(FAMILIES):
         pts = atlas.families.get(lab)
-        if pts is None or len(pts) == 0:
+        if pts is None or len(pts) < MIN_POINTS:
             continue
         dx = pts[:, DX]
         out["exists"][f] = True
@@ -275,6 +279,48 @@ def finished(group) -> np.ndarray:
     return np.asarray(group["status"][...]) != PENDING
 
 
+def save_map(ds, path) -> Path:
+    """Write a finished map (as :func:`open_map` returns it) to a new Zarr store, one chunk per variable, atomically.
+
+    For shipping a map or copying it out of a sweep's store (which has a
+    chunk per body and variable); :func:`open_map` reads either. An
+    existing store at ``path`` is replaced only once the new one is complete.
+    """
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"{path}: is a file, not a Zarr store")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex[:8]}.partial")
+    clean = ds.copy()
+    for v in clean.variables.values():
+        v.encoding = {}
+    clean.to_zarr(tmp, mode="w", zarr_format=2, consolidated=True)
+    old = path.with_name(f".{path.name}.{uuid.uuid4().hex[:8]}.old")
+    if path.exists():
+        os.rename(path, old)
+    os.rename(tmp, path)
+    shutil.rmtree(old, ignore_errors=True)
+    return path
+
+
+def junction_speeds(ds, parent: str, child: str, which: str = "slowest"):
+    """The apex speed of the junction from family ``parent`` to ``child`` on every body of a map (NaN: none).
+
+    A body may have several junctions between the same two families;
+    ``which`` picks the ``"slowest"`` or the ``"fastest"``. Returns an
+    ``xarray.DataArray`` over the grid's dimensions.
+    """
+    if which not in ("slowest", "fastest"):
+        raise ValueError(f"which must be 'slowest' or 'fastest', got {which!r}")
+    for lab in (parent, child):
+        if lab not in FAMILIES:
+            raise ValueError(f"unknown gait family {lab!r}: one of {', '.join(FAMILIES)}")
+    match = (ds["junction_parent"] == parent) & (ds["junction_child"] == child)
+    speeds = ds["junction_speed"].where(match)
+    out = speeds.min("junction") if which == "slowest" else speeds.max("junction")
+    return out.rename(f"junction {parent}-{child}")
+
+
 def open_map(path):
     """The body map stored at ``path``, as an ``xarray.Dataset`` loaded into memory.
 
@@ -305,14 +351,17 @@ def open_map(path):
 __all__ = [
     "AXES",
     "MAP_FORMAT",
+    "MIN_POINTS",
     "MAX_JUNCTIONS",
     "STATUS",
     "create_map",
     "failed",
     "finished",
     "grid_axis",
+    "junction_speeds",
     "map_id",
     "open_map",
+    "save_map",
     "summarize",
     "write_body",
 ]

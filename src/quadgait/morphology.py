@@ -107,14 +107,16 @@ def map_body(params, max_speed: float | None = None) -> dict:
     A body that is not balanced starts from the balanced body with the same
     ``lb`` and ``J`` (:func:`quadgait.cached_atlas`, so the bodies of one
     grid row share it and it is built once per machine); ``max_speed`` is the
-    builder's (default 10). The result depends only on the arguments. A body whose atlas cannot be built is reported
+    builder's (default 10). The stability changes between points are not
+    located (the map keeps the points' stability). The result depends only
+    on the arguments. A body whose atlas cannot be built is reported
     failed, with the reason in one line. Runs in a worker: it needs only
     the package.
     """
     p = as_params(params)
     try:
         reference = None if is_balanced(p) else cached_atlas(replace(p, kr=balanced_kr(p.lb)))
-        return summarize(build_atlas(p, max_speed=max_speed, reference=reference))
+        return summarize(build_atlas(p, max_speed=max_speed, reference=reference, locate_changes=False))
     except (ContinuationError, ValueError, RuntimeError) as exc:  # ContinuationError is a RuntimeError
         return failed(f"{type(exc).__name__}: {exc}")
 

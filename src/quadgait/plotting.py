@@ -18,8 +18,9 @@ The book's figure conventions, the same in every figure:
 
 Every branch diagram goes through :func:`plot_family`. :func:`use_style`
 sets the book's matplotlib style. The drawings of the quadruped itself and
-the animations are in :mod:`quadgait.drawing` and re-exported here. Only
-these two modules import matplotlib.
+the animations are in :mod:`quadgait.drawing` and re-exported here; the
+figures of body maps are in :mod:`quadgait.mapplots`. Only these three
+modules import matplotlib.
 """
 
 from __future__ import annotations

@@ -35,6 +35,11 @@ the SciPy backend). The step count depends on ``Z`` only through these quantitie
 discrete stride map is smooth between changes of ``n``; the exact Jacobian is
 the derivative of this discrete map (the variational equations are
 integrated with the same steps), including the event times and ``T``.
+
+Flight
+------
+Intervals with no foot on the ground are integrated for the legs alone,
+with the same steps (:mod:`quadgait._flight`).
 """
 
 from __future__ import annotations
@@ -46,6 +51,7 @@ import numpy as np
 from numba import njit
 
 from . import _dop853, layout
+from ._flight import flight, flight_var
 from ._interrupt import check as check_interrupt
 from .dynamics import accelerations_d, leg_height, leg_height_d, rhs, touchdown, touchdown_d
 from .layout import DPHI, DX, EVENTS, PERIOD, S_DY, Z_NAMES, ZIDX, Y, check_z
@@ -233,6 +239,9 @@ def _stride(z, P, want_jac, cstep):
         fm = np.empty(14)
         fp = np.empty(14)
         col = np.empty(14)
+        KM = np.empty((_NS, 4, 2, 3))
+        M = np.empty((4, 2, 3))
+        TM = np.empty((2, 3))
     else:
         S = np.zeros((1, 1))
         Phi = S
@@ -243,12 +252,21 @@ def _stride(z, P, want_jac, cstep):
         fm = tmp
         fp = tmp
         col = tmp
+        KM = np.zeros((1, 1, 1, 1))
+        M = KP
+        TM = S
+    KL = np.empty((_NS, 8))
     t = 0.0
     for q in range(9):
         t_next = T if q == 8 else tau[order[q]]
         dt = t_next - t
         n = _nsteps(dt, stance, z, P, cstep)
-        if n > 0:
+        if n > 0 and stance[0] + stance[1] + stance[2] + stance[3] == 0:
+            if want_jac:
+                flight_var(s, S, dt, n, P, KL, KM, M, TM)
+            else:
+                flight(s, dt, n, P, KL)
+        elif n > 0:
             h = dt / n
             if want_jac:
                 Phi[:, :] = 0.0

@@ -1,0 +1,130 @@
+"""Flight intervals of a stride, integrated for the legs alone (:mod:`quadgait.stride` calls these kernels).
+
+With no foot on the ground the torso flies a parabola (``xdd = phidd = 0``,
+``ydd = -1``), which DOP853 reproduces exactly up to rounding, and each
+swinging leg obeys ``alpha'' = -omega2*alpha + d*dphi**2*cos(alpha)/l0``
+with the pitch rate constant. A flight interval is therefore integrated
+with the stride's DOP853 steps for the four legs alone, and the torso is
+moved along its parabola. The sensitivities of a leg are a 2 x 3 block: its
+angle and rate against its own start and the pitch rate. This is about a
+sixth of the work of the general step with the 14 x 14 variational
+equations, and it gives the same stride to rounding.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from . import _dop853
+from .dynamics import swing_acc
+
+_A = np.ascontiguousarray(_dop853.A)
+_B = np.ascontiguousarray(_dop853.B)
+_NS = _dop853.N_STAGES
+_OM2, _L0, _D = 8, 10, 4  # entries of the packed parameters (quadgait.params.Params.to_array)
+
+
+@njit(cache=True, error_model="numpy")
+def _flight_acc(a, dphi, d, P):
+    """A swinging leg's angular acceleration in flight (the one formula of :func:`quadgait.dynamics.accelerations`)."""
+    return swing_acc(0.0, 1.0, 0.0, math.cos(a), a, dphi, 0.0, -1.0, 0.0, d, P[_OM2], P[_L0])
+
+
+@njit(cache=True, error_model="numpy")
+def flight(s, dt, n, P, KL):
+    """``n`` DOP853 steps over a flight of length ``dt``, in place (module docstring).
+
+    Only the legs are integrated: the torso's flight is a parabola, which
+    the same steps would reproduce to rounding.
+    """
+    h = dt / n
+    dphi = s[9]
+    for _ in range(n):
+        for i in range(_NS):
+            for leg in range(4):
+                a, da = s[3 + leg], s[10 + leg]
+                for j in range(i):
+                    c = h * _A[i, j]
+                    if c != 0.0:
+                        a += c * KL[j, leg]
+                        da += c * KL[j, 4 + leg]
+                KL[i, leg] = da
+                KL[i, 4 + leg] = _flight_acc(a, dphi, P[_D + leg], P)
+        for j in range(_NS):
+            b = h * _B[j]
+            if b != 0.0:
+                for leg in range(4):
+                    s[3 + leg] += b * KL[j, leg]
+                    s[10 + leg] += b * KL[j, 4 + leg]
+    s[0] += s[7] * dt
+    s[1] += s[8] * dt - 0.5 * dt * dt
+    s[8] -= dt
+    s[2] += dphi * dt
+
+
+@njit(cache=True, error_model="numpy")
+def flight_var(s, S, dt, n, P, KL, KM, M, TM):
+    """:func:`flight` and the sensitivities ``S`` (14, 22) carried through it, in place.
+
+    Each leg's angle and rate depend on their own start and on the pitch
+    rate only; ``M[leg]`` (2, 3) holds that derivative of the discrete
+    steps, with respect to ``(alpha, dalpha, dphi)`` at the start of the flight.
+    """
+    h = dt / n
+    dphi = s[9]
+    for leg in range(4):
+        for r in range(2):
+            for c in range(3):
+                M[leg, r, c] = 1.0 if r == c else 0.0
+    for _ in range(n):
+        for i in range(_NS):
+            for leg in range(4):
+                d = P[_D + leg]
+                a, da = s[3 + leg], s[10 + leg]
+                for r in range(2):
+                    for c in range(3):
+                        TM[r, c] = M[leg, r, c]
+                for j in range(i):
+                    co = h * _A[i, j]
+                    if co != 0.0:
+                        a += co * KL[j, leg]
+                        da += co * KL[j, 4 + leg]
+                        for c in range(3):
+                            TM[0, c] += co * KM[j, leg, 0, c]
+                            TM[1, c] += co * KM[j, leg, 1, c]
+                KL[i, leg] = da
+                KL[i, 4 + leg] = _flight_acc(a, dphi, d, P)
+                f_a = -(P[_L0] * P[_OM2] + d * dphi * dphi * math.sin(a)) / P[_L0]
+                f_w = 2.0 * d * dphi * math.cos(a) / P[_L0]
+                for c in range(3):
+                    KM[i, leg, 0, c] = TM[1, c]
+                    KM[i, leg, 1, c] = f_a * TM[0, c]
+                KM[i, leg, 1, 2] += f_w
+        for j in range(_NS):
+            b = h * _B[j]
+            if b != 0.0:
+                for leg in range(4):
+                    s[3 + leg] += b * KL[j, leg]
+                    s[10 + leg] += b * KL[j, 4 + leg]
+                    for c in range(3):
+                        M[leg, 0, c] += b * KM[j, leg, 0, c]
+                        M[leg, 1, c] += b * KM[j, leg, 1, c]
+    s[0] += s[7] * dt
+    s[1] += s[8] * dt - 0.5 * dt * dt
+    s[8] -= dt
+    s[2] += dphi * dt
+    ncol = S.shape[1]
+    for c in range(ncol):
+        for leg in range(4):
+            sa, sd, sw = S[3 + leg, c], S[10 + leg, c], S[9, c]
+            S[3 + leg, c] = M[leg, 0, 0] * sa + M[leg, 0, 1] * sd + M[leg, 0, 2] * sw
+            S[10 + leg, c] = M[leg, 1, 0] * sa + M[leg, 1, 1] * sd + M[leg, 1, 2] * sw
+        S[0, c] += dt * S[7, c]
+        S[1, c] += dt * S[8, c]
+        S[2, c] += dt * S[9, c]
+
+
+__all__ = ["flight", "flight_var"]
