@@ -34,6 +34,15 @@ def _flight_acc(a, dphi, d, P):
 
 
 @njit(cache=True, error_model="numpy")
+def _parabola(s, dt):
+    """The torso's flight over ``dt``: ``x``, ``y``, ``phi`` along a parabola, ``dy`` down by ``dt`` (in place)."""
+    s[0] += s[7] * dt
+    s[1] += s[8] * dt - 0.5 * dt * dt
+    s[8] -= dt
+    s[2] += s[9] * dt
+
+
+@njit(cache=True, error_model="numpy")
 def flight(s, dt, n, P, KL):
     """``n`` DOP853 steps over a flight of length ``dt``, in place (module docstring).
 
@@ -59,10 +68,7 @@ def flight(s, dt, n, P, KL):
                 for leg in range(4):
                     s[3 + leg] += b * KL[j, leg]
                     s[10 + leg] += b * KL[j, 4 + leg]
-    s[0] += s[7] * dt
-    s[1] += s[8] * dt - 0.5 * dt * dt
-    s[8] -= dt
-    s[2] += dphi * dt
+    _parabola(s, dt)
 
 
 @njit(cache=True, error_model="numpy")
@@ -112,10 +118,7 @@ def flight_var(s, S, dt, n, P, KL, KM, M, TM):
                     for c in range(3):
                         M[leg, 0, c] += b * KM[j, leg, 0, c]
                         M[leg, 1, c] += b * KM[j, leg, 1, c]
-    s[0] += s[7] * dt
-    s[1] += s[8] * dt - 0.5 * dt * dt
-    s[8] -= dt
-    s[2] += dphi * dt
+    _parabola(s, dt)
     ncol = S.shape[1]
     for c in range(ncol):
         for leg in range(4):
