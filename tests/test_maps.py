@@ -71,6 +71,14 @@ def test_a_bad_grid_axis_says_what_is_allowed(spec, says):
 def test_a_grid_with_a_body_that_is_not_allowed_is_refused_before_any_work(tmp_path):
     with pytest.raises(ValueError, match="lb must satisfy 0 < lb < 1"):
         morphology.body_map(lb="0.5:1.2:3", store=tmp_path / "m.zarr")
+    with pytest.raises(ValueError, match="max_speed must be a positive number"):
+        morphology.body_map(max_speed=-1.0, store=tmp_path / "m.zarr")
+    with pytest.raises(ValueError, match="max_speed must be at most"):
+        morphology.body_map(max_speed=1e3, store=tmp_path / "m.zarr")
+    with pytest.raises(ValueError, match="executor must be a concurrent.futures.Executor, got int"):
+        morphology.body_map(executor=2, store=tmp_path / "m.zarr")
+    with pytest.raises(ValueError, match="jobs must be a positive integer"):
+        morphology.body_map(jobs=0, store=tmp_path / "m.zarr")
     assert not (tmp_path / "m.zarr").exists()
 
 
@@ -220,7 +228,7 @@ def test_an_interrupted_sweep_resumes_to_the_same_map(tmp_path, reference):
     """Ctrl-C after the first body, a killed client after the second: the third run gives the same map."""
     store = tmp_path / "map.zarr"
     rc, err = _sweep_until(store, 1, signal.SIGINT)
-    assert rc == 130 and "interrupted" in err, err
+    assert rc == 130 and "interrupted; the finished bodies are kept" in err, err
     after_ctrl_c = (_status(store) != 0).sum()
     assert 1 <= after_ctrl_c < 3
     rc, _ = _sweep_until(store, after_ctrl_c + 1, signal.SIGKILL)

@@ -64,9 +64,14 @@ def deferred():
             signal.signal(signal.SIGINT, old)
 
 
+#: What an interrupted command says it left, where that is not "no partial file" (the sweep keeps what finished).
+LEFT = {"sweep": "the finished bodies are kept in the store: run the same command again to resume"}
+
+
 def report(command: str = "") -> int:
     """Say on standard error that ``command`` was interrupted; returns the exit code for it, 130."""
-    print(f"quadgait{' ' + command if command else ''}: interrupted; no partial file was left", file=sys.stderr)
+    left = LEFT.get(command, "no partial file was left")
+    print(f"quadgait{' ' + command if command else ''}: interrupted; {left}", file=sys.stderr)
     return 130
 
 
@@ -75,4 +80,4 @@ def ignore_in_worker() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-__all__ = ["check", "deferred", "ignore_in_worker", "install", "pending", "report"]
+__all__ = ["LEFT", "check", "deferred", "ignore_in_worker", "install", "pending", "report"]

@@ -19,13 +19,14 @@ import numpy as np
 
 from . import _interrupt
 from ._checks import jobs as check_jobs
+from ._checks import positive_float
 from ._files import cache_dir, cached
 from ._interrupt import ignore_in_worker
 from ._progress import counter, iterate
 from .atlas import build_id
 from .atlasfile import cached_atlas, load_junction_path, params_tag, save_junction_path
 from .bodies import JunctionPath, continue_junction, junction_slope, junction_test
-from .builder import build_atlas
+from .builder import MAX_SPEED, build_atlas
 from .errors import ContinuationError
 from .layout import DX
 from .mapfile import AXES, create_map, failed, finished, grid_axis, open_map, summarize, write_body
@@ -189,6 +190,10 @@ def body_map(
             raise ValueError(f"the grid has a body that is not allowed: {exc}") from None
     if executor is None:
         jobs = check_jobs(jobs)
+    elif not callable(getattr(executor, "submit", None)):
+        raise ValueError(f"executor must be a concurrent.futures.Executor, got {type(executor).__name__}")
+    if max_speed is not None and not positive_float("max_speed", max_speed) <= MAX_SPEED:
+        raise ValueError(f"max_speed must be at most {MAX_SPEED:g} (apex speed in sqrt(g l0)), got {max_speed!r}")
     with tempfile.TemporaryDirectory(prefix="quadgait-map-") if store is None else nullcontext(store) as where:
         path = f"{where}/map.zarr" if store is None else store
         group = create_map(path, axes, b, 10.0 if max_speed is None else max_speed)
