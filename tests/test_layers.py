@@ -178,3 +178,19 @@ def test_the_atlas_build_id_covers_every_module_its_code_imports():
             assert target in covered or target in NOT_CONTENT, (
                 f"{name}.py:{line} imports {target}, which is not in quadgait.atlas.SOURCES"
             )
+
+
+def test_build_id_hashes_code_not_its_documentation(tmp_path):
+    from quadgait.atlas import code_text
+
+    a = tmp_path / "a.py"
+    a.write_text('"""Module."""\n\n\ndef f(x):\n    """Twice x."""\n    return 2 * x  # doubled\n')
+    b = tmp_path / "b.py"
+    b.write_text('"""Another text."""\ndef f(x):\n    """Other words."""\n    # a comment\n    return 2 * x\n')
+    c = tmp_path / "c.py"
+    c.write_text('"""Module."""\n\n\ndef f(x):\n    """Twice x."""\n    return 3 * x\n')
+    d = tmp_path / "d.py"
+    d.write_text('def f(x):\n    """Only a docstring."""\n')
+    assert code_text(a) == code_text(b)
+    assert code_text(a) != code_text(c)
+    assert "Pass" in code_text(d)

@@ -8,6 +8,8 @@ builder names the junctions it finds after (:func:`junction_name`).
 
 from __future__ import annotations
 
+import ast
+import functools
 import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -41,11 +43,32 @@ SOURCES = (
 )  # fmt: skip
 
 
+def code_text(path) -> str:
+    """The code of a Python file without its docstrings, comments and layout (what :func:`build_id` hashes).
+
+    Editing documentation does not change what the code computes, so it
+    does not make cached atlases or shipped maps stale.
+    """
+    tree = ast.parse(Path(path).read_text(encoding="utf-8"))
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
+            body = node.body
+            if body and isinstance(body[0], ast.Expr) and isinstance(getattr(body[0], "value", None), ast.Constant):
+                if isinstance(body[0].value.value, str):
+                    node.body = body[1:] or [ast.Pass()]
+    return ast.dump(tree, include_attributes=False)
+
+
+@functools.lru_cache(maxsize=1)
 def build_id() -> str:
-    """Package version plus a short hash of the code that builds the atlas (stored as the file's ``version``)."""
+    """Package version plus a short hash of the code that builds the atlas (stored as the file's ``version``).
+
+    The hash is over :func:`code_text` of each of :data:`SOURCES`: code,
+    not docstrings or comments.
+    """
     h = hashlib.sha256()
     for name in SOURCES:
-        h.update((Path(__file__).parent / name).read_bytes())
+        h.update(code_text(Path(__file__).parent / name).encode())
     return f"{__version__}+{h.hexdigest()[:12]}"
 
 
@@ -192,4 +215,4 @@ class Atlas:
         return "\n".join(lines)
 
 
-__all__ = ["PAPER_JUNCTIONS", "SOURCES", "Atlas", "Junction", "build_id", "junction_name"]
+__all__ = ["PAPER_JUNCTIONS", "SOURCES", "Atlas", "Junction", "build_id", "code_text", "junction_name"]

@@ -350,7 +350,7 @@ class AtlasBuilder:
         """Build the atlas: the first branches, then switching level by level, then (if ``stability``) multipliers.
 
         With ``locate_changes`` the stability changes between points are
-        located too (:attr:`Atlas.stability`).
+        located too (``Atlas.stability``).
         """
         t_start = time.perf_counter()
         if is_balanced(self.params):
@@ -469,7 +469,7 @@ def build_atlas(
         passes the cached one).
     locate_changes : bool
         Locate where a multiplier crosses the unit circle between points
-        (:attr:`Atlas.stability`, :attr:`Atlas.unlocated`). Without, the
+        (``Atlas.stability``, ``Atlas.unlocated``). Without, the
         atlas has the multipliers of its points only (a body map needs no
         more) and is built about a fifth faster.
 

@@ -48,7 +48,7 @@ from pathlib import Path
 import numpy as np
 
 from ._version import __version__
-from .atlas import Atlas, build_id
+from .atlas import Atlas, build_id, code_text
 from .gaits import FAMILIES
 from .layout import DPHI, DX
 from .params import Params
@@ -79,7 +79,7 @@ def map_id() -> str:
     """
     h = hashlib.sha256(build_id().encode())
     for name in ("mapfile.py", "morphology.py"):
-        h.update((Path(__file__).parent / name).read_bytes())
+        h.update(code_text(Path(__file__).parent / name).encode())
     return f"{build_id()}+map{h.hexdigest()[:8]}"
 
 
@@ -89,7 +89,7 @@ def grid_axis(name: str, spec) -> np.ndarray:
     ``"START:STOP:N"`` is ``N`` evenly spaced values from ``START`` to
     ``STOP``, both included (``N = 1`` needs ``START == STOP``); a single
     number is a one-value axis. Values must be finite and strictly
-    increasing; whether they make a body is checked by :class:`Params`.
+    increasing; whether they make a body is checked by :class:`~quadgait.Params`.
     """
     if isinstance(spec, str):
         parts = spec.split(":")

@@ -39,7 +39,7 @@ integrated with the same steps), including the event times and ``T``.
 Flight
 ------
 Intervals with no foot on the ground are integrated for the legs alone,
-with the same steps (:mod:`quadgait._flight`).
+with the same steps (``quadgait._flight``).
 """
 
 from __future__ import annotations
