@@ -15,7 +15,9 @@ from .drawing import _ax
 from .gaits import FAMILIES
 from .plotting import FAMILY_COLORS
 
-#: Axis labels of a body map's grid parameters.
+#: Axis labels of a body map's grid parameters (matplotlib mathtext), by grid dimension.
+#:
+#: :meta hide-value:
 MAP_LABELS = {
     "lb": r"COM position $l_b$ (hip $l_b L$ behind the COM)",
     "kr": r"stiffness ratio $k_r$ (hind / front)",
