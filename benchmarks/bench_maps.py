@@ -12,6 +12,7 @@ serially (one core) and on a local pool of two processes. Targets: at most
 from __future__ import annotations
 
 import os
+import shutil
 import sys
 import tempfile
 import time
@@ -22,6 +23,13 @@ GRID = {"lb": [0.4, 0.5, 0.6], "kr": [0.75, 1.5]}
 def main() -> int:
     cache = tempfile.mkdtemp(prefix="quadgait-bench-maps-")
     os.environ["QUADGAIT_CACHE"] = cache  # empty caches, before the package reads the variable
+    try:
+        return _measure()
+    finally:
+        shutil.rmtree(cache, ignore_errors=True)
+
+
+def _measure() -> int:
     import numpy as np
 
     import quadgait as qg
