@@ -43,6 +43,19 @@ def test_circle_points_folds_and_step_growth():
     assert br.special_points[-1].kind == "end" and br.special_points[-1].info["reason"] == "max_points"
 
 
+def test_stop_at_fold_ends_the_branch_just_past_the_first_fold():
+    opts = ContinuationOptions(step=0.05, step_max=0.1, max_points=200, p_min=-2, p_max=2, stop_at_fold=True)
+    # from (0, -1) to the right: x grows to the fold at (1, 0), then falls
+    br = continuation(Circle(), [0.0, -1.0], [1.0, 0.0], opts)
+    assert br.end_reason == "fold"
+    assert len(br.of_kind("fold")) == 1 and abs(br.of_kind("fold")[0].z[0] - 1) < 0.01
+    assert br.points[-1, 1] > 0 and br.points[-1, 0] < br.points[-2, 0]  # one point past it, x falling
+    # without the option the same run goes on round the circle
+    opts = ContinuationOptions(step=0.05, step_max=0.1, max_points=200, p_min=-2, p_max=2)
+    on = continuation(Circle(), [0.0, -1.0], [1.0, 0.0], opts)
+    assert len(on.points) > len(br.points) + 10 and len(on.of_kind("fold")) >= 2
+
+
 def test_orientation_follows_direction():
     up = continuation(Circle(), [1.0, 0.0], [0.0, 1.0], ContinuationOptions(max_points=5))
     down = continuation(Circle(), [1.0, 0.0], [0.0, -1.0], ContinuationOptions(max_points=5))
@@ -172,6 +185,28 @@ def test_secant_search_finds_a_root_from_either_side():
         retry_midpoint=True,
     )
     assert tries[1] == 0.5 and b.converged and abs(b.last - 0.3) < 1e-12
+
+
+def test_secant_search_steps_across_a_root_near_an_end_when_given_the_width():
+    """A root close to one end: the Illinois search alone needs many evaluations to close the bracket to 1e-6."""
+
+    def run(width):
+        calls = []
+
+        def f(s):
+            calls.append(s)
+            return np.expm1(8 * (s - 0.02)), s  # root at 0.02, the function steep on the far side
+
+        def done(b, v):
+            return b.hi - b.lo <= 1e-6
+
+        b = secant_search(f, 0.0, 1.0, np.expm1(-0.16), np.expm1(7.84), done, guard=0.05, width=width)
+        assert b.converged and b.lo <= 0.02 <= b.hi and b.hi - b.lo <= 1e-6
+        return len(calls)
+
+    plain, across = run(0.0), run(1e-6)
+    assert across < plain, (across, plain)
+    assert across <= 12
 
 
 def test_join_and_prepend():

@@ -28,7 +28,8 @@ a safeguarded secant search along the branch to ``|du| <= bp_tol``
 (:func:`quadgait.solve.secant_search`) and recorded with kind
 :attr:`Kind.BP`. A branch ends (kind :attr:`Kind.END`) when ``p`` leaves
 ``[p_min, p_max]``, at the point budget, when the step falls below
-``step_min``, or when the run's stop rule says so.
+``step_min``, at the first branch point or fold if the options say so, or
+when the run's stop rule says so.
 
 A problem is its equations and nothing else. What one run must remember
 (the branch so far, where to stop) lives in the run: the stop rule passed to
@@ -76,6 +77,8 @@ class ContinuationOptions:
     stop_at_bp : bool
         End the branch at the first branch point (default False: record it
         and go on).
+    stop_at_fold : bool
+        End the branch just past the first fold (default False).
     bp_tol : float
         Branch points are located to ``|du| <= bp_tol`` (default 1e-6).
     skip_start : int
@@ -97,6 +100,7 @@ class ContinuationOptions:
     p_max: float = 10.5
     detect_bp: bool = True
     stop_at_bp: bool = False
+    stop_at_fold: bool = False
     bp_tol: float = 1e-6
     skip_start: int = 1
 
@@ -281,11 +285,9 @@ def locate_branch_point(problem, u_a, t_a, s_b, which, tau_a, tau_b, opts: Conti
     def done(b, _value):
         return b.hi_point is not None and np.linalg.norm(b.hi_point - b.lo_point) <= opts.bp_tol
 
-    b = secant_search(at, 0.0, s_b, tau_a, tau_b, done, guard=0.05, lo_point=u_a, retry_midpoint=True)
-    if b.converged:
-        return 0.5 * (b.lo_point + b.hi_point), float(np.linalg.norm(b.hi_point - b.lo_point))
+    b = secant_search(at, 0.0, s_b, tau_a, tau_b, done, 0.05, lo_point=u_a, retry_midpoint=True, width=opts.bp_tol)
     width = float(np.linalg.norm(b.hi_point - b.lo_point)) if b.hi_point is not None else float("inf")
-    return (b.last if b.last is not None else u_a), width
+    return (0.5 * (b.lo_point + b.hi_point) if b.converged else b.last if b.last is not None else u_a), width
 
 
 def _land_on_bound(problem, u, u_out, opts):
@@ -429,8 +431,9 @@ def continuation(
         run.accept(c, t_new, tau_new)
         if progress is not None:
             progress(len(run.coords), problem.parameter(c.u))
-        if opts.stop_at_bp and run.special and any(s.kind == Kind.BP for s in run.special):
-            return run.finish("branch point")
+        for kind, on, why in ((Kind.BP, opts.stop_at_bp, "branch point"), (Kind.FOLD, opts.stop_at_fold, "fold")):
+            if on and any(s.kind == kind for s in run.special):
+                return run.finish(why)
         reason = stop(run.points, run.labels) if stop is not None else None
         if reason:
             return run.finish(reason)

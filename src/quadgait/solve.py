@@ -156,14 +156,20 @@ class Bracket:
     failed: bool = False
 
 
-def secant_search(f, lo, hi, f_lo, f_hi, done, guard=0.05, lo_point=None, retry_midpoint=False, max_iter=60):
+def secant_search(f, lo, hi, f_lo, f_hi, done, guard=0.05, lo_point=None, retry_midpoint=False, max_iter=60, width=0.0):
     """Safeguarded secant (Illinois) search for the sign change of a scalar function on ``[lo, hi]``.
 
     The next point is the secant root of the bracket; it falls back to the
     midpoint when that root is outside the bracket or closer than ``guard``
     times its width to one end. After two steps on the same side, the value
     kept at the other end is halved (the Illinois rule), so the bracket
-    shrinks from both sides.
+    shrinks from both sides. With ``width > 0`` (the bracket width the
+    caller's ``done`` asks for), a secant root within ``4 * width`` of an end
+    is moved by ``0.45 * width`` away from that end instead: the secant root
+    is then accurate, so the step lands just across the root and the next
+    one closes the bracket (the guard alone would bisect, one halving per
+    evaluation). After such a step the next one follows the guard rule, so
+    a poor secant root cannot creep.
 
     Parameters
     ----------
@@ -185,16 +191,24 @@ def secant_search(f, lo, hi, f_lo, f_hi, done, guard=0.05, lo_point=None, retry_
         After a failed evaluation, try the midpoint once before giving up.
     max_iter : int
         Evaluations allowed.
+    width : float
+        Bracket width wanted, for the step across a root near an end (see above; 0 turns it off).
 
     Returns
     -------
     Bracket
     """
     b = Bracket(lo, hi, lo_point=lo_point)
-    side = 0
+    side, across = 0, False
     for _ in range(max_iter):
         s = b.hi - f_hi * (b.hi - b.lo) / (f_hi - f_lo) if f_hi != f_lo else 0.5 * (b.lo + b.hi)
-        if not b.lo < s < b.hi or min(s - b.lo, b.hi - s) < guard * (b.hi - b.lo):
+        inside = b.lo < s < b.hi
+        gap = min(s - b.lo, b.hi - s) if inside else 0.0
+        near = inside and b.hi - b.lo > width > 0 and gap < 4.0 * width
+        across = near and not across
+        if across:  # a step of 0.45 * width from the secant root, away from the end it is near
+            s += 0.45 * width if s - b.lo < b.hi - s else -0.45 * width
+        elif not inside or gap < guard * (b.hi - b.lo):
             s = 0.5 * (b.lo + b.hi)
         r = f(s)
         if r is None and retry_midpoint:

@@ -316,7 +316,10 @@ def locate_change(change: StabilityChange, params, z_a, z_b, mu_a, symmetry: str
         prev[0] = r[1]
         return r[2], r
 
-    b = secant_search(f, 0.0, 1.0, abs(mu_a) - 1.0, first[2], lambda b, v: b.hi - b.lo <= tol or abs(v) < 1e-9, 0.02)
+    def done(b, v):
+        return b.hi - b.lo <= tol or abs(v) < 1e-9
+
+    b = secant_search(f, 0.0, 1.0, abs(mu_a) - 1.0, first[2], done, 0.02, width=tol)
     if b.failed:
         return change
     z, mu, _ = b.last if b.last is not None else first
