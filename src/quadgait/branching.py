@@ -36,7 +36,7 @@ from .layout import DX, canonical
 from .problems import GaitProblem
 from .seeds import find_pronking
 from .solve import correct
-from .symmetry import broken_by, images, segment_distance, symmetry_of_label
+from .symmetry import broken_by, images, segment_distance, segment_distances, symmetry_of_label
 
 
 def crossing_direction(J, t_old) -> np.ndarray:
@@ -101,14 +101,14 @@ def gait_stop(symmetry: str, targets=(), join_radius: float = 0.05):
     Returns ``stop(points, labels)``, which depends on nothing but its
     arguments: the same rule can serve any number of runs.
     """
-    known = [w for z in targets for w in images(z)]
+    known = np.array([w for z in targets for w in images(z)]).reshape(-1, 22)
 
     def stop(points, labels):
         if len(points) >= 3:  # the start (points[0]) is never tested, as a branch may start at a junction
             z, prev, first = canonical(points[-1]), canonical(points[-2]), canonical(points[1])
-            for k, target in enumerate(known):
-                if segment_distance(target, prev, z) < join_radius:
-                    return f"reached junction {k // 4}"
+            near = np.flatnonzero(segment_distances(known, prev, z) < join_radius)
+            if len(near):
+                return f"reached junction {int(near[0]) // 4}"
             far = float(np.linalg.norm(canonical(np.asarray(points[1:])) - first, axis=1).max())
             if far > 10 * join_radius and segment_distance(first, prev, z) < join_radius:
                 return "closed loop"

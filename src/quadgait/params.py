@@ -113,10 +113,14 @@ class Params:
         )
 
 
+#: The default body (a frozen dataclass, so one instance serves every ``None``).
+_DEFAULT = Params()
+
+
 def as_params(params) -> Params:
     """Return ``params`` as :class:`Params` (``None`` means the defaults)."""
     if params is None:
-        return Params()
+        return _DEFAULT
     if isinstance(params, Params):
         return params
     raise ValueError(f"params must be a quadgait.Params or None, got {type(params).__name__}")

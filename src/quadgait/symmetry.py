@@ -110,9 +110,14 @@ def images(z) -> list:
 
 def segment_distance(p, a, b) -> float:
     """Distance from ``p`` to the segment ``[a, b]``."""
+    return float(segment_distances(np.asarray(p, dtype=float)[None], a, b)[0])
+
+
+def segment_distances(ps, a, b) -> np.ndarray:
+    """Distances from each row of ``ps`` to the segment ``[a, b]``."""
     ab = b - a
-    s = np.clip((p - a) @ ab / max(ab @ ab, 1e-300), 0.0, 1.0)
-    return float(np.linalg.norm(p - (a + s * ab)))
+    s = np.clip((ps - a) @ ab / max(ab @ ab, 1e-300), 0.0, 1.0)
+    return np.linalg.norm(ps - (a + s[:, None] * ab), axis=1)
 
 
 def polyline_distance(p, pts) -> float:
@@ -147,6 +152,7 @@ __all__ = [
     "near_polyline",
     "polyline_distance",
     "segment_distance",
+    "segment_distances",
     "swap",
     "symmetry_basis",
     "symmetry_of_label",
