@@ -101,3 +101,19 @@ def test_flight_is_ballistic_in_the_massless_limit():
 def test_stance_torque_is_offset_times_axial_force():
     fx, fy, tau = D.leg_force_on_torso(force=sp.Symbol("F"))
     assert sp.simplify(tau - D.d * sp.Symbol("F") * sp.cos(D.alpha)) == 0
+
+
+def test_compiled_stance_form_is_sympys_solution_of_the_constraint():
+    """The compact eq. `stance` (compiled) and SymPy's solve of the constraint's second derivative agree."""
+    solved, compact = D.plain(D.stance_acceleration()), D.plain(D.stance_acceleration_compact())
+    syms = sorted(solved.free_symbols | compact.free_symbols, key=str)
+    f, g = (sp.lambdify(syms, e, "math") for e in (solved, compact))
+    for _ in range(50):
+        vals = {s: RNG.uniform(-1.0, 1.0) if s.name.startswith("d") else RNG.uniform(-0.5, 0.5) for s in syms}
+        vals[sp.Symbol("y", real=True)] = RNG.uniform(0.6, 1.2)
+        a, b = f(*[vals[s] for s in syms]), g(*[vals[s] for s in syms])
+        assert abs(a - b) <= 1e-12 * max(1.0, abs(a)), (a, b)
+    # and differ from a wrong compact form (a missing term), so the comparison can fail
+    wrong = compact + sp.Symbol("ddphi", real=True) / 1000
+    h = sp.lambdify(syms, wrong, "math")
+    assert abs(h(*[vals[s] for s in syms]) - a) > 1e-6

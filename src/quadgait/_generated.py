@@ -2,13 +2,13 @@
 
 Generator: python -m quadgait.codegen (src/quadgait/codegen.py)
 SymPy version: 1.14.0
-Derivation hash (sha256 of derive.py, codegen.py, params.py): d585b73131c27355a7b1ebbbbc06ae93a984004810f5eefd09e81bdb88f95dd5
+Derivation hash (sha256 of derive.py, codegen.py, params.py): b0ad7e632eb83f979e32b713cffa786012d39087802c6e51faa6d75ec7a2786b
 """
 
 import math
 
 SYMPY_VERSION = '1.14.0'
-DERIVATION_HASH = 'd585b73131c27355a7b1ebbbbc06ae93a984004810f5eefd09e81bdb88f95dd5'
+DERIVATION_HASH = 'b0ad7e632eb83f979e32b713cffa786012d39087802c6e51faa6d75ec7a2786b'
 
 
 def stance_force(y, sphi, cphi, sth, cth, d, k_leg, l0):
@@ -99,84 +99,53 @@ def swing_acc_d(sphi, cphi, sth, cth, alpha, dphi, ddx, ddy, ddphi, d, omega2, l
 def stance_acc(dx, y, dy, sphi, cphi, sth, cth, dphi, dalpha, ddx, ddy, ddphi, d):
     """Stance leg angular acceleration from the second derivative of the foot-fixed constraint."""
     _t0 = d*sphi
-    _t1 = sth**2/cth**2
-    _t2 = _t0*_t1
-    _t3 = ddphi*y
-    _t4 = 2*dy
-    _t5 = _t4*dalpha
-    _t6 = _t4*dphi
-    _t7 = dphi**2
-    _t8 = cphi*d
-    _t9 = _t7*_t8
-    _t10 = 1/cth
-    _t11 = _t10*sth
-    _t12 = 2*_t8*dalpha*dphi
-    _t13 = 2*(dalpha + dphi)**2
-    _t14 = _t13*y
-    _t15 = sth**3/cth**3
-    return (-_t0*_t11*_t13 - _t0*_t13*_t15 - _t1*_t12 - _t1*_t3 - _t1*_t5 - _t1*_t6 - 2*_t1*_t9 + _t10*_t7*d*sphi*sth - _t11*_t14 - _t11*_t8*ddphi - _t11*ddy - _t12 - _t14*_t15 - _t2*ddphi - _t3 - _t5 - _t6 - _t9 - ddx)/(_t0 + _t1*y + _t2 + y)
+    _t1 = _t0 + y
+    _t2 = cphi*d
+    _t3 = dphi**2
+    return -ddphi + (-cth*(cth*(-_t0*ddphi - _t2*_t3 + ddx) + sth*(-_t0*_t3 + _t2*ddphi + ddy)) - (2*dalpha + 2*dphi)*(_t1*sth*(dalpha + dphi)/cth + _t2*dphi + dy))/_t1
 
 
 def stance_acc_d(dx, y, dy, sphi, cphi, sth, cth, dphi, dalpha, ddx, ddy, ddphi, d):
     """Outputs of stance_acc, then d(output)/d(dx, y, dy, phi, dphi, alpha, dalpha, ddx, ddy, ddphi) for each output in turn."""
     _t0 = d*sphi
-    _t1 = cth**(-2)
-    _t2 = sth**2
-    _t3 = _t1*_t2
-    _t4 = _t3*y
-    _t5 = _t0*_t3 + _t4 + y
-    _t6 = _t0 + _t5
-    _t7 = 1/_t6
-    _t8 = ddphi*y
-    _t9 = 2*dalpha
-    _t10 = _t9*dy
-    _t11 = 2*dphi
-    _t12 = _t11*dy
-    _t13 = dphi**2
-    _t14 = cphi*d
-    _t15 = _t13*_t14
-    _t16 = 1/cth
-    _t17 = _t16*sth
-    _t18 = _t14*_t9
-    _t19 = _t18*dphi
-    _t20 = _t14*ddphi
-    _t21 = _t3*ddphi
-    _t22 = (dalpha + dphi)**2
-    _t23 = 2*_t22
-    _t24 = _t17*_t23
-    _t25 = _t3*_t9
-    _t26 = _t14*_t25
-    _t27 = 2*_t3
-    _t28 = sth**3/cth**3
-    _t29 = _t23*_t28
-    _t30 = -_t0*_t21 - _t0*_t24 - _t0*_t29 - _t10*_t3 - _t10 - _t12*_t3 - _t12 + _t13*_t16*d*sphi*sth - _t15*_t27 - _t15 - _t17*_t20 - _t17*ddy - _t19 - _t24*y - _t26*dphi - _t29*y - _t3*_t8 - _t8 - ddx
-    _t31 = _t3 + 1
-    _t32 = _t30/_t6**2
-    _t33 = _t11*_t3
-    _t34 = _t11 + _t9
-    _t35 = _t14*_t3
-    _t36 = _t17*(_t27 + 2)
-    _t37 = _t0*_t36 + _t36*y
-    _t38 = _t23*_t31
-    _t39 = 3*_t3 + 3
-    _t40 = _t0*_t22*_t27*_t39 + _t0*_t36*ddphi + _t0*_t38 + _t10*_t36 + _t12*_t36 - _t13*_t31*d*sphi + 2*_t15*_t36 + _t19*_t36 + _t20*_t31 + _t23*_t39*_t4 + _t31*ddy + _t36*_t8 + _t38*y
-    _t41 = 2*dy
-    _t42 = 2*_t34
-    _t43 = _t42*y
-    _t44 = _t0*_t42
-    _t45 = _t11*_t14 + _t17*_t43 + _t17*_t44 + _t28*_t43 + _t28*_t44 + _t3*_t41 + _t41
+    _t1 = _t0 + y
+    _t2 = 1/_t1
+    _t3 = 2*dphi
+    _t4 = _t3 + 2*dalpha
+    _t5 = cphi*d
+    _t6 = dalpha + dphi
+    _t7 = _t1*_t6
+    _t8 = sth/cth
+    _t9 = _t7*_t8
+    _t10 = dphi**2
+    _t11 = -_t0*_t10 + _t5*ddphi
+    _t12 = _t11 + ddy
+    _t13 = _t0*ddphi + _t10*_t5
+    _t14 = -_t13 + ddx
+    _t15 = _t12*sth + _t14*cth
+    _t16 = -_t15*cth - _t4*(_t5*dphi + _t9 + dy)
+    _t17 = _t6*_t8
+    _t18 = _t16/_t1**2
+    _t19 = -_t15*sth
+    _t20 = cth**2
+    _t21 = _t7*(1 + sth**2/_t20)
+    _t22 = _t12*cth - _t14*sth
+    _t23 = _t3*_t5
+    _t24 = _t1*_t8
+    _t25 = _t23 + 2*_t9 + 2*dy
+    _t26 = _t2*cth
     return (
-        _t30*_t7,
+        _t16*_t2 - ddphi,
         0,
-        -_t31*_t32 + _t7*(-_t21 - _t24 - _t29 - ddphi),
-        _t7*(-_t25 - _t33 - _t34),
-        _t32*(-_t14 - _t35 - _t37) + _t7*(2*_t1*_t13*_t2*d*sphi + 2*_t1*_t2*d*dalpha*dphi*sphi + _t13*_t16*cphi*d*sth + _t13*d*sphi - _t14*_t21 - _t14*_t24 - _t14*_t29 + _t16*d*ddphi*sphi*sth - _t40 + 2*d*dalpha*dphi*sphi),
-        _t7*(2*_t16*d*dphi*sphi*sth - _t18 - _t26 - 4*_t35*dphi - _t45),
-        -_t32*_t37 - _t40*_t7,
-        _t7*(-_t14*_t33 - _t45),
-        -_t7,
-        -_t17*_t7,
-        _t7*(-_t14*_t17 - _t5),
+        -_t17*_t2*_t4 - _t18,
+        -_t2*_t4,
+        -_t18*_t5 + _t2*(-_t19 - _t4*(-_t0*dphi + _t17*_t5 + _t21) - cth*(-_t11*cth - _t13*sth + _t22)),
+        _t2*(-_t25 - _t4*(_t24 + _t5) - cth*(-_t0*_t3*sth - _t23*cth)),
+        _t2*(-_t19 - _t21*_t4 - _t22*cth),
+        _t2*(-_t24*_t4 - _t25),
+        -_t2*_t20,
+        -_t26*sth,
+        -_t26*(-_t0*cth + _t5*sth) - 1,
     )
 
 

@@ -98,7 +98,7 @@ def specs() -> tuple:
         (
             "stance_acc",
             [s["dx"], s["y"], s["dy"], *tr, s["dphi"], s["dalpha"], *acc, d],
-            [_p(D.stance_acceleration())],
+            [_p(D.stance_acceleration_compact())],
             [s[n] for n in "dx y dy phi dphi alpha dalpha".split()] + acc,
             "Stance leg angular acceleration from the second derivative of the foot-fixed constraint.",
         ),

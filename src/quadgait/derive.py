@@ -150,6 +150,23 @@ def stance_acceleration(offset=d, angle=alpha) -> sp.Expr:
     return sp.solve(c, angle.diff(t, 2))[0]
 
 
+def stance_acceleration_compact(offset=d, angle=alpha) -> sp.Expr:
+    """:func:`stance_acceleration` in the compact form of eq. `stance`, which the code generator compiles.
+
+    With ``theta = phi + alpha`` and the joint at ``(x_j, y_j)``, the second
+    derivative of :func:`stance_constraint` vanishes when
+    ``theta'' = -(cos(theta) (x_j'' cos(theta) + y_j'' sin(theta)) + 2 theta' (y_j' + y_j theta' tan(theta))) / y_j``;
+    then ``alpha'' = theta'' - phi''``. The same function as SymPy's solution
+    (the tests compare them at random states), with two divisions instead of five.
+    """
+    jx, jy = joint_position(offset)
+    th = phi + angle
+    w = th.diff(t)
+    c, s = sp.cos(th), sp.sin(th)
+    num = c * (jx.diff(t, 2) * c + jy.diff(t, 2) * s) + 2 * w * (jy.diff(t) + jy * w * sp.tan(th))
+    return -num / jy - phi.diff(t, 2)
+
+
 def leg_length(offset=d, angle=alpha) -> sp.Expr:
     """Length of a stance leg whose foot is on the ground: joint height over ``cos(phi+alpha)``."""
     return joint_position(offset)[1] / sp.cos(phi + angle)
