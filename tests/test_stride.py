@@ -255,6 +255,27 @@ def test_jacobian_at_coincident_events_one_sided(which, hop, pronking):
     assert np.abs(J - Jm).max() < 1e-5 * max(1.0, np.abs(J).max())
 
 
+@pytest.mark.parametrize("gap", [0.0, 3e-16, 0.5 * qg.stride.DT_EULER, 2 * qg.stride.DT_EULER])
+def test_paired_events_a_rounding_apart_give_the_same_stride(gap, pronking):
+    """Paired legs' events a few 1e-16 apart (an Euler step) or exactly equal (no step) or just beyond DT_EULER
+    (a DOP853 step): the residual and Jacobian agree with those of the exactly paired gait to rounding."""
+    z = pronking[3.0].copy()
+    z[13:21:2] = z[13]  # all touchdowns at one time, all lift-offs at another
+    z[14:21:2] = z[14]
+    R0, J0 = qg.residual_and_jacobian(z)
+    zg = z.copy()
+    zg[[15, 19]] += gap  # the front touchdowns a little later
+    zg[[16, 18]] += 2 * gap  # and two lift-offs
+    R, J = qg.residual_and_jacobian(zg)
+    assert np.abs(R - R0).max() < 1e-13 + 1e3 * gap
+    assert np.abs(J - J0).max() < 1e-11 * np.abs(J0).max() + 1e5 * gap
+    # the discrete map stays continuous where the Euler step hands over to DOP853
+    za, zb = z.copy(), z.copy()
+    za[[15, 19]] += 0.999 * qg.stride.DT_EULER
+    zb[[15, 19]] += 1.001 * qg.stride.DT_EULER
+    assert np.abs(qg.residual(za) - qg.residual(zb)).max() < 1e-13
+
+
 def test_jacobian_has_rank_21_on_a_solution(pronking):
     s = np.linalg.svd(qg.jacobian(pronking[3.0]), compute_uv=False)
     assert s[-1] < 1e-8 * s[0]

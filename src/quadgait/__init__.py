@@ -30,7 +30,7 @@ this list (``tests/test_layers.py`` reads every import and checks it):
 1. ``params``
 2. ``derive``, ``_generated``, ``kinematics``
 3. ``codegen``, ``dynamics``
-4. ``scipy_backend``, ``_flight``
+4. ``scipy_backend``, ``_flight``, ``_steps``
 5. ``stride``
 6. ``trajectory``
 7. ``gaits``, ``eventdriven``, ``ground``

@@ -27,13 +27,13 @@ _NS = _dop853.N_STAGES
 _OM2, _L0, _D = 8, 10, 4  # entries of the packed parameters (quadgait.params.Params.to_array)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _flight_acc(a, dphi, d, P):
     """A swinging leg's angular acceleration in flight (the one formula of :func:`quadgait.dynamics.accelerations`)."""
     return swing_acc(0.0, 1.0, 0.0, math.cos(a), a, dphi, 0.0, -1.0, 0.0, d, P[_OM2], P[_L0])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _parabola(s, dt):
     """The torso's flight over ``dt``: ``x``, ``y``, ``phi`` along a parabola, ``dy`` down by ``dt`` (in place)."""
     s[0] += s[7] * dt
@@ -42,7 +42,18 @@ def _parabola(s, dt):
     s[2] += s[9] * dt
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _advance_legs(s, KL, h):
+    """The end of one step of length ``h`` for the legs: their angles and rates plus the weighted stages ``KL``."""
+    for j in range(_NS):
+        b = h * _B[j]
+        if b != 0.0:
+            for leg in range(4):
+                s[3 + leg] += b * KL[j, leg]
+                s[10 + leg] += b * KL[j, 4 + leg]
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def flight(s, dt, n, P, KL):
     """``n`` DOP853 steps over a flight of length ``dt``, in place (module docstring).
 
@@ -62,16 +73,11 @@ def flight(s, dt, n, P, KL):
                         da += c * KL[j, 4 + leg]
                 KL[i, leg] = da
                 KL[i, 4 + leg] = _flight_acc(a, dphi, P[_D + leg], P)
-        for j in range(_NS):
-            b = h * _B[j]
-            if b != 0.0:
-                for leg in range(4):
-                    s[3 + leg] += b * KL[j, leg]
-                    s[10 + leg] += b * KL[j, 4 + leg]
+        _advance_legs(s, KL, h)
     _parabola(s, dt)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def flight_var(s, S, dt, n, P, KL, KM, M, TM):
     """:func:`flight` and the sensitivities ``S`` (14, 22) carried through it, in place.
 
@@ -109,12 +115,11 @@ def flight_var(s, S, dt, n, P, KL, KM, M, TM):
                     KM[i, leg, 0, c] = TM[1, c]
                     KM[i, leg, 1, c] = f_a * TM[0, c]
                 KM[i, leg, 1, 2] += f_w
+        _advance_legs(s, KL, h)
         for j in range(_NS):
             b = h * _B[j]
             if b != 0.0:
                 for leg in range(4):
-                    s[3 + leg] += b * KL[j, leg]
-                    s[10 + leg] += b * KL[j, 4 + leg]
                     for c in range(3):
                         M[leg, 0, c] += b * KM[j, leg, 0, c]
                         M[leg, 1, c] += b * KM[j, leg, 1, c]

@@ -38,8 +38,8 @@ _NAMES.update({("F", "G"): "F", ("H", "G"): "G"})
 #: Modules whose code decides the atlas's contents; a change in any of them changes :func:`build_id`.
 SOURCES = (
     "atlas.py", "builder.py", "bodies.py", "branching.py", "engine.py", "problems.py", "symmetry.py", "solve.py",
-    "stability.py", "gaits.py", "seeds.py", "stride.py", "_flight.py", "dynamics.py", "_generated.py", "_dop853.py",
-    "layout.py", "params.py", "eventdriven.py", "trajectory.py", "kinematics.py",
+    "stability.py", "gaits.py", "seeds.py", "stride.py", "_steps.py", "_flight.py", "dynamics.py", "_generated.py",
+    "_dop853.py", "layout.py", "params.py", "eventdriven.py", "trajectory.py", "kinematics.py",
 )  # fmt: skip
 
 

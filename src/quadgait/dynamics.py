@@ -26,7 +26,7 @@ from .params import Params, as_params, packed
 # Packed parameter layout (Params.to_array).
 _K, _D, _OM2, _J, _L0 = 0, 4, 8, 9, 10
 
-_jit = njit(cache=True, error_model="numpy")
+_jit = njit(cache=True, error_model="numpy", fastmath={"contract"})
 stance_force = _jit(_g.stance_force)
 stance_force_d = _jit(_g.stance_force_d)
 swing_acc = _jit(_g.swing_acc)
@@ -40,14 +40,14 @@ foot_height_d = _jit(_g.foot_height_d)
 torso_energy = _jit(_g.torso_energy)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _leg_trig(s, i):
     """``sin`` and ``cos`` of leg ``i``'s absolute angle ``theta = phi + alpha_i``."""
     th = s[2] + s[3 + i]
     return math.sin(th), math.cos(th)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _legs_trig(s):
     """``sin`` and ``cos`` of all four absolute leg angles, as tuples (no heap allocation)."""
     t0, t1, t2, t3 = s[2] + s[3], s[2] + s[4], s[2] + s[5], s[2] + s[6]
@@ -57,9 +57,9 @@ def _legs_trig(s):
     )
 
 
-@njit(cache=True, error_model="numpy")
-def accelerations(s, stance, P, out):
-    """Write the 7 accelerations ``(xdd, ydd, phidd, a_LH'', ...)`` into ``out``.
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def accelerations(s, stance, P, out, o=0):
+    """Write the 7 accelerations ``(xdd, ydd, phidd, a_LH'', ...)`` into ``out[o:o + 7]``.
 
     Torso (eq. `torso`): ``xdd = sum fx``, ``ydd = sum fy - 1``,
     ``phidd = sum tau / J`` over the stance legs (``M = g = 1``); then each
@@ -75,11 +75,11 @@ def accelerations(s, stance, P, out):
     cosines instead of ten trigonometric calls.
     """
     if stance[0] + stance[1] + stance[2] + stance[3] == 0:
-        out[0] = 0.0
-        out[1] = -1.0
-        out[2] = 0.0
+        out[o + 0] = 0.0
+        out[o + 1] = -1.0
+        out[o + 2] = 0.0
         for i in range(4):
-            out[3 + i] = swing_acc(
+            out[o + 3 + i] = swing_acc(
                 0.0, 1.0, 0.0, math.cos(s[3 + i]), s[3 + i], s[9], 0.0, -1.0, 0.0, P[_D + i], P[_OM2], P[_L0]
             )
         return
@@ -95,36 +95,41 @@ def accelerations(s, stance, P, out):
     xdd = fx
     ydd = fy - 1.0
     phidd = tau / P[_J]
-    out[0] = xdd
-    out[1] = ydd
-    out[2] = phidd
+    out[o + 0] = xdd
+    out[o + 1] = ydd
+    out[o + 2] = phidd
     for i in range(4):
         if stance[i]:
-            out[3 + i] = stance_acc(
+            out[o + 3 + i] = stance_acc(
                 s[7], s[1], s[8], sphi, cphi, sth[i], cth[i], s[9], s[10 + i], xdd, ydd, phidd, P[_D + i]
             )
         else:
-            out[3 + i] = swing_acc(
+            out[o + 3 + i] = swing_acc(
                 sphi, cphi, sth[i], cth[i], s[3 + i], s[9], xdd, ydd, phidd, P[_D + i], P[_OM2], P[_L0]
             )
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def rhs(s, stance, P, ds):
     """Right-hand side ``ds = f(s)`` of the flow in a fixed contact configuration."""
     for i in range(7):
         ds[i] = s[7 + i]
-    accelerations(s, stance, P, ds[7:])
+    accelerations(s, stance, P, ds, 7)
 
 
-@njit(cache=True, error_model="numpy")
-def accelerations_d(s, stance, P, out, A):
-    """Accelerations (into ``out``, shape (7,)) and their state Jacobian (into ``A``, shape (7, 14)).
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def accelerations_d(s, stance, P, out, A, o=0):
+    """Accelerations (into ``out[o:o + 7]``) and their state Jacobian (into ``A``, shape (7, 14)).
 
-    ``A[r, c] = d out[r] / d s[c]``, by the chain rule through the torso's
+    ``A[r, c] = d out[o + r] / d s[c]``, by the chain rule through the torso's
     accelerations, which depend on the positions of the stance legs only.
+    The offset ``o`` lets a caller write into a row of a larger array
+    without taking a view of it (a view costs more than this function's
+    arithmetic).
     """
-    A[:, :] = 0.0
+    for r in range(7):
+        for c in range(14):
+            A[r, c] = 0.0
     sphi, cphi = math.sin(s[2]), math.cos(s[2])
     sth, cth = _legs_trig(s)
     fx = fy = tau = 0.0
@@ -145,14 +150,14 @@ def accelerations_d(s, stance, P, out, A):
     xdd = fx
     ydd = fy - 1.0
     phidd = tau * invJ
-    out[0] = xdd
-    out[1] = ydd
-    out[2] = phidd
+    out[o] = xdd
+    out[o + 1] = ydd
+    out[o + 2] = phidd
     for i in range(4):
         row = 3 + i
         if stance[i]:
             r = stance_acc_d(s[7], s[1], s[8], sphi, cphi, sth[i], cth[i], s[9], s[10 + i], xdd, ydd, phidd, P[_D + i])
-            out[row] = r[0]
+            out[o + row] = r[0]
             # direct partials w.r.t. dx, y, dy, phi, dphi, alpha, dalpha
             A[row, 7] += r[1]
             A[row, 1] += r[2]
@@ -164,7 +169,7 @@ def accelerations_d(s, stance, P, out, A):
             g0, g1, g2 = r[8], r[9], r[10]
         else:
             r = swing_acc_d(sphi, cphi, sth[i], cth[i], s[3 + i], s[9], xdd, ydd, phidd, P[_D + i], P[_OM2], P[_L0])
-            out[row] = r[0]
+            out[o + row] = r[0]
             A[row, 2] += r[1]
             A[row, 3 + i] += r[2]
             A[row, 9] += r[3]
@@ -174,14 +179,14 @@ def accelerations_d(s, stance, P, out, A):
             A[row, c] += g0 * A[0, c] + g1 * A[1, c] + g2 * A[2, c]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def touchdown(s, leg, P):
     """Apply the touchdown reset of ``leg`` to ``s`` in place (eq. `reset`): only its rate jumps."""
     sth, cth = _leg_trig(s, leg)
     s[10 + leg] = touchdown_rate(s[7], s[1], s[8], math.sin(s[2]), math.cos(s[2]), sth, cth, s[9], P[_D + leg])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def touchdown_d(s, leg, P, G):
     """Touchdown reset in place, with its Jacobian ``G`` (14, 14) w.r.t. the pre-event state."""
     sth, cth = _leg_trig(s, leg)
@@ -200,21 +205,21 @@ def touchdown_d(s, leg, P, G):
     s[row] = r[0]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def leg_height(s, leg, P):
     """Height of ``leg``'s foot at rest length (the event condition)."""
     sth, cth = _leg_trig(s, leg)
     return foot_height(s[1], math.sin(s[2]), math.cos(s[2]), sth, cth, P[_D + leg], P[_L0])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def leg_height_d(s, leg, P):
     """:func:`leg_height` and its partials w.r.t. ``(y, phi, alpha_leg)``."""
     sth, cth = _leg_trig(s, leg)
     return foot_height_d(s[1], math.sin(s[2]), math.cos(s[2]), sth, cth, P[_D + leg], P[_L0])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def leg_length_force(s, leg, P):
     """Length ``l`` and ground reaction force ``(Fx, Fy)`` of a stance leg."""
     sth, cth = _leg_trig(s, leg)
@@ -222,7 +227,7 @@ def leg_length_force(s, leg, P):
     return ln, fx, fy
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def energy_kernel(s, stance, P):
     """Total energy of one state (eq. `energy`)."""
     e = torso_energy(s[7], s[8], s[9], s[1], P[_J])

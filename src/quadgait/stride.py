@@ -40,20 +40,28 @@ Flight
 ------
 Intervals with no foot on the ground are integrated for the legs alone,
 with the same steps (``quadgait._flight``).
+
+Coinciding events
+-----------------
+Legs paired by a gait's symmetry touch down and lift off together, so their
+event times agree up to rounding and the intervals between them last a few
+1e-16. Such an interval (shorter than :data:`DT_EULER`) takes one Euler step
+instead of a DOP853 step: the same result to rounding, at the cost of one
+right-hand side instead of twelve.
 """
 
 from __future__ import annotations
 
-import functools
 import math
 
 import numpy as np
 from numba import njit
 
-from . import _dop853, layout
+from . import layout
 from ._flight import flight, flight_var
 from ._interrupt import check as check_interrupt
-from .dynamics import accelerations_d, leg_height, leg_height_d, rhs, touchdown, touchdown_d
+from ._steps import _NS, _euler, _left_multiply, _step, _step_var
+from .dynamics import leg_height, leg_height_d, rhs, touchdown, touchdown_d
 from .layout import DPHI, DX, EVENTS, PERIOD, S_DY, Z_NAMES, ZIDX, Y, check_z
 from .params import as_params, packed
 
@@ -66,21 +74,22 @@ MAX_STEPS = 200_000
 MAX_WRAPS = 1e4
 #: Largest magnitude of an apex-state entry of ``Z`` (speeds, height, angles, rates; model units).
 MAX_ENTRY = 1e6
+#: Intervals shorter than this (in model time) take one Euler step instead of a DOP853 step. Legs paired by a
+#: gait's symmetry share their event times up to rounding (a few 1e-16 apart), where a full step is wasted work.
+#: The Euler step's error, about ``dt**2 |f'| |f|``, is below 1e-20 for a gait's rates (``|f'| |f|`` below 1e4).
+DT_EULER = 1e-12
 #: Step rule ``(C_STEP, weight of |dx0|/min(y0, l0) in stance, weight of |dx0| in flight)``.
 STEP_RULE = np.array([C_STEP, 4.0, 0.4])
-_A = np.ascontiguousarray(_dop853.A)
-_B = np.ascontiguousarray(_dop853.B)
-_NS = _dop853.N_STAGES
 #: First event entry of ``Z`` and ``R`` (a plain int, so that numba compiles it as a constant).
 _E0 = EVENTS.start
 #: :func:`quadgait.layout.stance_at_start`, compiled for the kernels.
-_stance_at_start = njit(cache=True, error_model="numpy")(layout.stance_at_start)
+_stance_at_start = njit(cache=True, error_model="numpy", fastmath={"contract"})(layout.stance_at_start)
 
 
 # --------------------------------------------------------------------------- planning
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _plan(z):
     """Wrapped event times, their wrap counts, processing order and the contacts at t = 0.
 
@@ -104,7 +113,7 @@ def _plan(z):
     return tau, nwrap, order, _stance_at_start(tau)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _nsteps(dt, stance, z, P, rule):
     """Number of equal DOP853 steps for an interval of length ``dt`` (module docstring).
 
@@ -125,97 +134,10 @@ def _nsteps(dt, stance, z, P, rule):
     return max(1, int(math.ceil(dt * rate / rule[0])))
 
 
-# --------------------------------------------------------------------------- steps
-
-
-@njit(cache=True, error_model="numpy")
-def _step(s, h, stance, P, K, tmp):
-    """One DOP853 step of the flow, in place."""
-    for i in range(_NS):
-        for c in range(14):
-            tmp[c] = s[c]
-        for j in range(i):
-            a = h * _A[i, j]
-            if a != 0.0:
-                for c in range(14):
-                    tmp[c] += a * K[j, c]
-        rhs(tmp, stance, P, K[i])
-    for j in range(_NS):
-        b = h * _B[j]
-        if b != 0.0:
-            for c in range(14):
-                s[c] += b * K[j, c]
-
-
-@njit(cache=True, error_model="numpy")
-def _step_var(s, Phi, h, stance, P, K, KP, tmp, tmpP, Aj):
-    """One DOP853 step of the flow and of its state-transition matrix ``Phi`` (14, 14), in place.
-
-    The stages of ``Phi`` use the Jacobian at the stages of ``s``, so the
-    result is the exact derivative of the discrete step.
-    """
-    for i in range(_NS):
-        for c in range(14):
-            tmp[c] = s[c]
-        for r in range(14):
-            for c in range(14):
-                tmpP[r, c] = Phi[r, c]
-        for j in range(i):
-            a = h * _A[i, j]
-            if a != 0.0:
-                for c in range(14):
-                    tmp[c] += a * K[j, c]
-                for r in range(14):
-                    for c in range(14):
-                        tmpP[r, c] += a * KP[j, r, c]
-        for c in range(7):
-            K[i, c] = tmp[7 + c]
-        accelerations_d(tmp, stance, P, K[i, 7:], Aj)
-        # d/dt Phi = [[0, I], [A_q, A_v]] Phi
-        for r in range(7):
-            for c in range(14):
-                KP[i, r, c] = tmpP[7 + r, c]
-        for r in range(7):
-            for c in range(14):
-                KP[i, 7 + r, c] = 0.0
-            for m in range(1, 14):
-                a = Aj[r, m]
-                if a != 0.0:
-                    for c in range(14):
-                        KP[i, 7 + r, c] += a * tmpP[m, c]
-    for j in range(_NS):
-        b = h * _B[j]
-        if b != 0.0:
-            for c in range(14):
-                s[c] += b * K[j, c]
-            for r in range(14):
-                for c in range(14):
-                    Phi[r, c] += b * KP[j, r, c]
-
-
 # --------------------------------------------------------------------------- stride
 
 
-@njit(cache=True, error_model="numpy")
-def _left_multiply(M, S, work):
-    """``S <- M @ S`` for ``M`` (14, 14) and ``S`` (14, 22), using ``work`` (>= 14 x 14) as scratch.
-
-    Written out so that the kernels need no BLAS."""
-    ncol = S.shape[1]
-    for c0 in range(0, ncol, 14):
-        c1 = min(ncol, c0 + 14)
-        for r in range(14):
-            for c in range(c0, c1):
-                acc = 0.0
-                for m in range(14):
-                    acc += M[r, m] * S[m, c]
-                work[r, c - c0] = acc
-        for r in range(14):
-            for c in range(c0, c1):
-                S[r, c] = work[r, c - c0]
-
-
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _stride(z, P, want_jac, cstep):
     """Residual (22,) and, if ``want_jac``, its Jacobian (22, 22) of one stride."""
     T = z[PERIOD]
@@ -261,7 +183,9 @@ def _stride(z, P, want_jac, cstep):
         t_next = T if q == 8 else tau[order[q]]
         dt = t_next - t
         n = _nsteps(dt, stance, z, P, cstep)
-        if n > 0 and stance[0] + stance[1] + stance[2] + stance[3] == 0:
+        if 0.0 < dt < DT_EULER:
+            _euler(s, S, dt, stance, P, want_jac, K, Phi, Aj, G)
+        elif n > 0 and stance[0] + stance[1] + stance[2] + stance[3] == 0:
             if want_jac:
                 flight_var(s, S, dt, n, P, KL, KM, M, TM)
             else:
@@ -338,20 +262,42 @@ def _stride(z, P, want_jac, cstep):
 # --------------------------------------------------------------------------- public API
 
 
-@functools.lru_cache(maxsize=64)
-def _body_rates(params) -> tuple:
-    """The parts of the step rule that depend on the body only: ``(omega, stance spring rate, l0)``."""
-    k, dmax = sum(params.leg_stiffness()), max(abs(d) for d in params.joint_offsets())
-    return math.sqrt(params.omega2), math.sqrt(k * (1.0 + dmax * dmax / params.J)), params.l0
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _step_bound(z, P, rule):
+    """:func:`step_bound` for the packed parameters ``P``."""
+    dmax = max(abs(P[4]), abs(P[5]))
+    springs = math.sqrt((P[0] + P[1] + P[2] + P[3]) * (1.0 + dmax * dmax / P[9]))
+    base = math.sqrt(P[8]) + abs(z[DPHI]) + 1.0
+    flight = base + rule[2] * abs(z[DX])
+    stance = base + rule[1] * abs(z[DX]) / min(abs(z[Y]), P[10]) + springs
+    return z[PERIOD] * max(flight, stance) / rule[0] + 9.0
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _limits(z, P, rule):
+    """The first limit of :func:`check_stride` that ``z`` breaks, as ``(code, index, steps)``; code 0: none.
+
+    Codes: 1 the height ``z[1]`` is not positive, 2 entry ``index`` of the
+    apex state is beyond :data:`MAX_ENTRY`, 3 event ``index`` lies beyond
+    :data:`MAX_WRAPS` periods, 4 more than :data:`MAX_STEPS` steps.
+    """
+    if not z[Y] > 0:
+        return 1, Y, 0.0
+    for i in range(_E0):
+        if abs(z[i]) > MAX_ENTRY:
+            return 2, i, 0.0
+    for i in range(_E0, PERIOD):
+        if abs(z[i]) > MAX_WRAPS * z[PERIOD]:
+            return 3, i, 0.0
+    n = _step_bound(z, P, rule)
+    if not n <= MAX_STEPS:
+        return 4, 0, n
+    return 0, 0, n
 
 
 def step_bound(z, params) -> float:
     """An upper bound of the integration steps of the stride of ``Z`` (the step rule with all legs in stance)."""
-    om, springs, l0 = _body_rates(as_params(params))
-    base = om + abs(z[DPHI]) + 1.0
-    flight = base + STEP_RULE[2] * abs(z[DX])
-    stance = base + STEP_RULE[1] * abs(z[DX]) / min(abs(z[Y]), l0) + springs
-    return z[PERIOD] * max(flight, stance) / C_STEP + 9.0
+    return float(_step_bound(np.asarray(z, dtype=float), packed(as_params(params)), STEP_RULE))
 
 
 def check_stride(z, params=None) -> np.ndarray:
@@ -369,27 +315,22 @@ def check_stride(z, params=None) -> np.ndarray:
         far outside any gait's).
     """
     z = check_z(z)
-    if not z[Y] > 0:
+    code, i, n = _limits(z, packed(as_params(params)), STEP_RULE)
+    if code == 0:
+        return z
+    if code == 1:
         raise ValueError(f"the apex height y = Z[1] must be > 0 (the torso above the ground), got {z[Y]!r}")
-    a = np.abs(z)
-    big = a[: EVENTS.start] > MAX_ENTRY
-    if big.any():
-        i = int(np.argmax(big))
+    if code == 2:
         raise ValueError(f"Z[{i}] ({Z_NAMES[i]}) = {z[i]!r} is beyond {MAX_ENTRY:g}, far outside any gait's")
-    far = a[EVENTS] > MAX_WRAPS * z[PERIOD]
-    if far.any():
+    if code == 3:
         raise ValueError(
-            f"event times must lie within {MAX_WRAPS:g} periods of t = 0; Z[{EVENTS.start + int(np.argmax(far))}] = "
-            f"{z[EVENTS][far][0]!r} with T = {z[PERIOD]!r}"
+            f"event times must lie within {MAX_WRAPS:g} periods of t = 0; Z[{i}] = {z[i]!r} with T = {z[PERIOD]!r}"
         )
-    n = step_bound(z, params)
-    if not n <= MAX_STEPS:
-        raise ValueError(
-            f"this Z would take about {n:.3g} integration steps per stride (at most {MAX_STEPS} are allowed): "
-            f"T = {z[PERIOD]:.4g}, apex speed {z[DX]:.4g}, pitch rate {z[DPHI]:.4g}, height {z[Y]:.4g} are far "
-            "outside any gait's"
-        )
-    return z
+    raise ValueError(  # code 4
+        f"this Z would take about {n:.3g} integration steps per stride (at most {MAX_STEPS} are allowed): "
+        f"T = {z[PERIOD]:.4g}, apex speed {z[DX]:.4g}, pitch rate {z[DPHI]:.4g}, height {z[Y]:.4g} are far "
+        "outside any gait's"
+    )
 
 
 def residual(z, params=None, backend: str = "numba") -> np.ndarray:
@@ -459,6 +400,7 @@ def jacobian(z, params=None) -> np.ndarray:
 
 __all__ = [
     "C_STEP",
+    "DT_EULER",
     "MAX_ENTRY",
     "MAX_STEPS",
     "MAX_WRAPS",
