@@ -17,6 +17,17 @@ def test_one_touchdown_reproduces_every_atlas_point(atlas):
             assert np.abs(tr.state[-1][ZIDX] - z[:13]).max() < 1e-8, (lab, z[0])
 
 
+@pytest.mark.parametrize("rate", [-1e-11, 0.0, 1e-11])
+def test_legs_at_rest_land_whatever_the_sign_of_their_rounding(rate):
+    """Hopping in place: the legs do not swing, and a leg rate of 1e-11 either way must not turn the touchdown
+    into a swing-through (the stride would fall through the ground)."""
+    z = qg.hopping_in_place(1.2)
+    z[[6, 8, 10, 12]] = rate
+    tr = qg.replay(z)
+    assert abs(tr.T - z[21]) < 1e-8
+    assert np.abs(tr.event_times - np.mod(z[13:21], z[21])).max() < 1e-8
+
+
 def test_two_strides_return_twice(atlas):
     z = atlas.point("HE")
     tr = qg.replay(z, strides=2)

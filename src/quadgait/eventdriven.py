@@ -13,8 +13,10 @@ Events
   through the vertical is not a touchdown; the foot comes back up and lands
   on its next descent, with the leg swinging back. In the replay this is the
   causal test "a descending ground crossing counts only while the leg's
-  absolute angle ``theta = phi + alpha`` is decreasing"; on every gait of
-  the atlas the forward swing-through crossings have ``theta' > 0`` and the
+  absolute angle ``theta = phi + alpha`` is not increasing" (``theta'`` at
+  most :data:`SWING_RATE`, so that legs at rest, as in hopping in place,
+  where ``theta'`` is zero up to rounding, land); on every gait of the
+  atlas the forward swing-through crossings have ``theta' > 0`` and the
   prescribed touchdowns ``theta' <= 0`` (tested).
 
   ``"any-crossing"``: touchdown at any descending ground crossing of a
@@ -78,6 +80,11 @@ def _at_event(s, leg, stance, P, l0, tol=1e-9) -> bool:
     g0 = leg_height(s, leg, P)
     g1 = leg_height(s + h * ds, leg, P)
     return abs(g0) < tol and g1 < g0
+
+
+#: A descending foot whose leg's absolute angle grows faster than this (rad per unit time) swings through below
+#: the ground (rule ``"one-touchdown"``); at or below it, it lands. Zero but for rounding at hopping in place.
+SWING_RATE = 1e-8
 
 
 class _Events:
@@ -156,7 +163,7 @@ def _apply_events(s, k, stance, touched, rule, P, l0):
             applied.append(2 * leg + 1)
             continue
         theta_dot = pre[9] + pre[10 + leg]
-        if rule == "one-touchdown" and (touched[leg] or theta_dot > 0):
+        if rule == "one-touchdown" and (touched[leg] or theta_dot > SWING_RATE):
             continue  # swinging through below the ground, or landed already this stride
         touchdown(s, leg, P)
         stance[leg] = 1
@@ -286,4 +293,4 @@ def replay(
     return assemble(t_arr, np.array(rec.s), np.array(rec.c, dtype=bool), rec.ev_times, rec.ev_states, t_arr[-1], p)
 
 
-__all__ = ["MAX_STRIDES", "RULES", "replay"]
+__all__ = ["MAX_STRIDES", "RULES", "SWING_RATE", "replay"]
