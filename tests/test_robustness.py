@@ -8,6 +8,7 @@ checks what it does now.
 import os
 import threading
 import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -308,7 +309,14 @@ def _interrupt_cli(tmp_path, argv, delay, numba_cache=None):
     p = subprocess.Popen(
         [sys.executable, "-m", "quadgait", *argv], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
-    time.sleep(delay)
+    if delay == "worker":  # as soon as the command has started a worker process (Linux: its children list)
+        children = Path(f"/proc/{p.pid}/task/{p.pid}/children")
+        t0 = time.monotonic()
+        while p.poll() is None and time.monotonic() - t0 < 60 and not children.read_text().strip():
+            time.sleep(0.02)
+        time.sleep(0.1)
+    else:
+        time.sleep(delay)
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=120)
     return p.returncode, err
@@ -318,8 +326,8 @@ def _interrupt_cli(tmp_path, argv, delay, numba_cache=None):
     "argv, delay",
     [
         (["atlas", "--quiet"], 0.3),  # during the imports
-        (["atlas", "--quiet"], 1.8),  # inside the build
-        (["atlas", "--quiet", "--jobs", "2"], 2.6),  # with worker processes
+        (["atlas", "--quiet"], 1.3),  # inside the build
+        (["atlas", "--quiet", "--jobs", "2"], "worker"),  # with worker processes
         (["pronking", "--dx", "3"], 0.5),
     ],
     ids=["atlas-imports", "atlas-build", "atlas-workers", "pronking"],
