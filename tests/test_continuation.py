@@ -209,6 +209,23 @@ def test_secant_search_steps_across_a_root_near_an_end_when_given_the_width():
     assert across <= 12
 
 
+class KeepingCircle(Circle):
+    def point_data(self, u):
+        return float(u[0])
+
+
+def test_point_data_is_kept_through_joins_and_prepends():
+    opts = ContinuationOptions(step=0.1, max_points=6)
+    assert continuation(Circle(), [1.0, 0.0], [0.0, 1.0], opts).data is None  # nothing kept by default
+    up = continuation(KeepingCircle(), [1.0, 0.0], [0.0, 1.0], opts)
+    down = continuation(KeepingCircle(), [1.0, 0.0], [0.0, -1.0], opts)
+    assert up.data == list(up.points[:, 0])
+    both = join_branches(down, up)
+    assert both.data == list(both.points[:, 0]) and len(both.data) == len(both.points)
+    longer = prepend_point(up, KeepingCircle(), np.array([np.cos(-0.05), np.sin(-0.05)]))
+    assert longer.data == list(longer.points[:, 0]) and len(longer.data) == len(up.data) + 1
+
+
 def test_join_and_prepend():
     opts = ContinuationOptions(step=0.1, max_points=6)
     up = continuation(Circle(), [1.0, 0.0], [0.0, 1.0], opts)

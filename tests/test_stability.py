@@ -116,3 +116,20 @@ def test_nudged_stable_and_unstable_gaits(atlas):
     tr = nudged_replay(slow, eps=0.05, strides=2)
     assert tr.T == pytest.approx(2 * slow[21], rel=0.05)
     assert tr.state[0, 9] == pytest.approx(slow[4] + 0.05)  # the nudge is to the apex pitch rate
+
+
+def test_kept_jacobians_give_the_same_multipliers_as_recomputing_them(atlas):
+    """The builder takes every point's multipliers from the Jacobians its continuation kept (Branch.data)."""
+    from quadgait.stability import floquet, floquet_many
+
+    for lab in ("PF", "BG", "HE", "GG"):
+        pts = atlas.families[lab][:: max(1, len(atlas.families[lab]) // 5)]
+        want = np.array([floquet(z, atlas.params) for z in pts])
+        jac = [qg.jacobian(z, atlas.params) for z in pts]
+        np.testing.assert_array_equal(floquet_many(pts, atlas.params, jac), want)
+        np.testing.assert_array_equal(floquet_many(pts, atlas.params), want)
+        k = int(np.flatnonzero((atlas.families[lab] == pts[1]).all(axis=1))[0])
+        np.testing.assert_array_equal(atlas.multipliers[lab][k], want[1])  # what the builder stored
+    # a wrong Jacobian gives other multipliers, so the comparison can fail
+    bad = [J + 1e-3 * np.eye(22) for J in jac]
+    assert np.abs(floquet_many(pts, atlas.params, bad) - want).max() > 1e-6

@@ -65,7 +65,7 @@ from .layout import DX, Y
 from .params import as_params, balanced_kr, is_balanced
 from .problems import GaitProblem
 from .seeds import hopping_in_place
-from .stability import floquet, mark_changes, unlocated_reason
+from .stability import floquet_many, mark_changes, unlocated_reason
 from .stride import residual
 from .symmetry import images, is_near, near_polyline, symmetry_of_label
 
@@ -377,10 +377,13 @@ class AtlasBuilder:
         p = self.params
         branches = [t.branch for t in self.traced]
         junctions = _distinct(self.junctions)
+        kept = [br.data for br in branches]  # the Jacobians kept at every point (GaitProblem.point_data) ...
+        for br in branches:
+            br.data = None  # ... are used here, then freed
         if not stability:  # a reference body, used only for its branches
             families, segments, _ = _split_families(branches)
             return Atlas(families, segments, self.hopping, junctions, p, build_id(), branches)
-        mults = [np.array([floquet(z, p) for z in br.points]) for br in branches]
+        mults = [floquet_many(br.points, p, J) for br, J in zip(branches, kept, strict=True)]
         families, segments, multipliers = _split_families(branches, mults)
         atlas = Atlas(families, segments, self.hopping, junctions, p, build_id(), branches, multipliers=multipliers)
         _check_points(atlas)

@@ -39,7 +39,7 @@ A problem is its equations and nothing else. What one run must remember
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -155,9 +155,7 @@ class Problem:
 
     def parameter_gradient(self, u):
         """Gradient of :meth:`parameter` (unit vector along the first coordinate by default)."""
-        g = np.zeros(len(u))
-        g[0] = 1.0
-        return g
+        return np.eye(len(u))[0]
 
     def project(self, u):
         """Applied to every Newton iterate (identity by default)."""
@@ -170,6 +168,9 @@ class Problem:
     def label(self, u) -> str:
         """A label per point (empty by default)."""
         return ""
+
+    def point_data(self, u):
+        """Anything to keep with each accepted point, in ``Branch.data`` (``None`` by default: nothing kept)."""
 
 
 class Kind(enum.StrEnum):
@@ -215,7 +216,7 @@ class SpecialPoint:
 
     def shifted(self, index: int) -> SpecialPoint:
         """The same special point at another index (when branches are joined)."""
-        return SpecialPoint(self.kind, index, self.u, self.z, self.info)
+        return replace(self, index=index)
 
 
 @dataclass
@@ -237,6 +238,8 @@ class Branch:
     tests : ndarray, shape (n, len(test_names))
         Test-function values.
     special_points : list of SpecialPoint
+    data : list or None
+        :meth:`Problem.point_data` of each point, if the problem keeps any.
     """
 
     points: np.ndarray
@@ -246,6 +249,7 @@ class Branch:
     residuals: np.ndarray
     tests: np.ndarray
     special_points: list
+    data: list | None = None
 
     def of_kind(self, kind: str) -> list:
         """Special points of one kind."""
@@ -268,11 +272,8 @@ def locate_branch_point(problem, u_a, t_a, s_b, which, tau_a, tau_b, opts: Conti
     Points between are found by correcting ``u_a + s t_a`` in the hyperplane
     orthogonal to ``t_a``; ``s`` is narrowed by the safeguarded secant search
     (:func:`quadgait.solve.secant_search`) until the two corrected points
-    that bracket the change are at most ``opts.bp_tol`` apart.
-
-    Returns
-    -------
-    (u, width) : the located point and the final bracket width in ``u``.
+    that bracket the change are at most ``opts.bp_tol`` apart. Returns
+    ``(u, width)``: the located point and the final bracket width in ``u``.
     """
 
     def at(s):
@@ -293,9 +294,8 @@ def locate_branch_point(problem, u_a, t_a, s_b, which, tau_a, tau_b, opts: Conti
 def _land_on_bound(problem, u, u_out, opts):
     """Correct a last point exactly onto the bound of ``p`` crossed between ``u`` and ``u_out``.
 
-    ``p`` is assumed linear (a coordinate, as for the gait problem), so the
-    hyperplane ``p = bound`` is the correction plane. Returns
-    ``(Correction, tangent)`` or ``None`` if it does not converge.
+    ``p`` is assumed linear (a coordinate), so the hyperplane ``p = bound`` is the correction plane.
+    Returns ``(Correction, tangent)`` or ``None`` if it does not converge.
     """
     s0, s1 = problem.parameter(u), problem.parameter(u_out)
     bound = opts.p_max if s1 > opts.p_max else opts.p_min
@@ -304,9 +304,7 @@ def _land_on_bound(problem, u, u_out, opts):
     u_pred = u + (bound - s0) / (s1 - s0) * (u_out - u)
     grad = problem.parameter_gradient(u_pred)
     c = correct(problem.evaluate, u_pred, grad, opts.tol, opts.max_iterations, problem.project)
-    if not c.converged:
-        return None
-    return c, orient(problem.tangent(c.u, c.J), c.u - u)
+    return (c, orient(problem.tangent(c.u, c.J), c.u - u)) if c.converged else None
 
 
 class _Run:
@@ -314,9 +312,8 @@ class _Run:
 
     def __init__(self, problem, opts, c, t):
         self.problem, self.opts = problem, opts
-        self.coords, self.points, self.tangents, self.labels, self.res, self.tests = [], [], [], [], [], []
-        self.special = []
-        self.last_dp = None
+        self.coords, self.points, self.tangents, self.labels, self.res, self.tests, self.data = ([] for _ in range(7))
+        self.special, self.last_dp = [], None
         self.accept(c, t, problem.test_functions(c.u, c.J, t))
 
     @property
@@ -330,6 +327,7 @@ class _Run:
         self.labels.append(self.problem.label(c.u))
         self.res.append(c.residual)
         self.tests.append(tau)
+        self.data.append(self.problem.point_data(c.u))
 
     def add(self, kind, index, u, info=None):
         self.special.append(SpecialPoint(kind, index, u, self.problem.embed(u), info or {}))
@@ -361,6 +359,7 @@ class _Run:
             residuals=np.array(self.res),
             tests=np.array(self.tests).reshape(n, -1),
             special_points=self.special,
+            data=None if all(d is None for d in self.data) else self.data,
         )
 
 
@@ -404,9 +403,7 @@ def continuation(
         )
     p0 = problem.parameter(c.u)
     if not opts.p_min <= p0 <= opts.p_max:  # the branch would store a point outside its bounds
-        raise ContinuationError(
-            f"continuation: the starting point has p = {p0:.6g}, outside [{opts.p_min:g}, {opts.p_max:g}]"
-        )
+        raise ContinuationError(f"continuation: the start has p = {p0:.6g}, outside [{opts.p_min:g}, {opts.p_max:g}]")
     run = _Run(problem, opts, c, orient(problem.tangent(c.u, c.J), np.asarray(direction, float)))
     ds, steps = opts.step, 0
     while True:
@@ -468,6 +465,7 @@ def join_branches(first: Branch, second: Branch | None = None) -> Branch:
         residuals=np.concatenate([b.residuals[k] for b, k, _ in parts]),
         tests=np.vstack([b.tests[k] for b, k, _ in parts]),
         special_points=head + tail,
+        data=None if any(b.data is None for b, _, _ in parts) else [d for b, k, _ in parts for d in b.data[k]],
     )
 
 
@@ -483,6 +481,7 @@ def prepend_point(branch: Branch, problem: Problem, u) -> Branch:
         residuals=np.append(np.abs(F).max(), branch.residuals),
         tests=np.vstack([problem.test_functions(u, J, t), branch.tests]),
         special_points=[s.shifted(s.index + 1) for s in branch.special_points],
+        data=None if branch.data is None else [problem.point_data(u), *branch.data],
     )
 
 

@@ -128,6 +128,11 @@ class GaitProblem(Problem):
     def label(self, u):
         return classify(self.embed(u), check=False)  # the engine labels corrected points only
 
+    def point_data(self, u):
+        """The full Jacobian (22, 22) at an accepted point (the corrector's last evaluation, kept): its
+        Floquet multipliers need nothing else (:func:`quadgait.stability.map_jacobian`)."""
+        return self.full(u)[1]
+
 
 def check_parameter(name: str) -> str:
     """``name`` if it is a body parameter that can be continued (:data:`quadgait.params.BODY_PARAMETERS`)."""

@@ -81,6 +81,18 @@ def floquet(z, params=None) -> np.ndarray:
     return multipliers(return_map_jacobian(z, params))
 
 
+def floquet_many(points, params=None, jacobians=None) -> np.ndarray:
+    """:func:`floquet` of every gait in ``points``, shape (n, 12).
+
+    ``jacobians``: the full Jacobians at those points if they are known
+    already (a continuation of gaits keeps them, ``Branch.data``), which
+    saves computing them again; the result is the same.
+    """
+    if jacobians is None:
+        return np.array([floquet(z, params) for z in points]).reshape(-1, 12)
+    return np.array([multipliers(map_jacobian(J)) for J in jacobians]).reshape(-1, 12)
+
+
 def multipliers(M) -> np.ndarray:
     """Eigenvalues of a return-map Jacobian, sorted by decreasing modulus."""
     mult = np.linalg.eigvals(M)
@@ -404,6 +416,7 @@ __all__ = [
     "apex_deviations",
     "difference_jacobian",
     "floquet",
+    "floquet_many",
     "is_stable",
     "locate_change",
     "map_jacobian",
