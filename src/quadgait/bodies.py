@@ -101,7 +101,7 @@ def continue_parameter(z, params, name: str, value: float, symmetry: str = "both
     u0 = prob.start(z)
     direction = np.zeros(len(u0))
     direction[-1] = np.sign(value - start)
-    br = continuation(prob, u0, direction, options or range_options(start, value, stop_at_fold=True))
+    br = continuation(prob, u0, direction, options or range_options(start, value, stop_at_fold=True, step_max=0.25))
     reached = br.coords[-1, -1]
     if abs(reached - value) > 1e-12:
         low, high = br.coords[:, -1].min(), br.coords[:, -1].max()
