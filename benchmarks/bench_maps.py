@@ -1,7 +1,7 @@
 """Benchmark: body maps (issue 15): an unbalanced body's atlas on one core, and bodies per second on 1 and 2 workers.
 
 Run with ``make bench`` (or ``python benchmarks/bench_maps.py``). The
-bodies are six unbalanced ones from the map's default ranges. Their
+bodies are twelve unbalanced ones from the map's default ranges. Their
 reference atlases (the balanced body of each ``lb``, shared by a grid row)
 are built first, in an empty cache, and reported on their own line; the
 bodies are then computed as :func:`quadgait.morphology.body_map` does,
@@ -17,7 +17,9 @@ import sys
 import tempfile
 import time
 
-GRID = {"lb": [0.4, 0.5, 0.6], "kr": [0.75, 1.5]}
+#: Twelve unbalanced bodies: with fewer, the two-worker run waits at its end for the last body alone and the
+#: ratio measures that wait more than the throughput of a sweep.
+GRID = {"lb": [0.4, 0.5, 0.6], "kr": [0.75, 1.25, 1.5, 1.75]}
 
 
 def main() -> int:
