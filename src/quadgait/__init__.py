@@ -26,7 +26,8 @@ How the package is built
 Layers, lowest first. A module imports only from the layers above it in
 this list (``tests/test_layers.py`` reads every import and checks it):
 
-0. ``_version``, ``errors``, ``_checks``, ``_files``, ``_progress``, ``_dop853``, ``_interrupt``, ``layout``
+0. ``_version``, ``errors``, ``_checks``, ``_files``, ``_progress``, ``_dop853``, ``_interrupt``, ``layout``,
+   ``_kernel_cache``
 1. ``params``
 2. ``derive``, ``_generated``, ``kinematics``
 3. ``codegen``, ``dynamics``
@@ -56,7 +57,10 @@ file) re-exports the public names.
 
 import importlib
 
+from ._kernel_cache import check as _check_kernel_cache
 from ._version import __version__
+
+_check_kernel_cache()  # numba's cache of the kernels, from the current sources (quadgait._kernel_cache)
 
 #: Where each public name lives. They are imported on first use (PEP 562), so that ``python -m quadgait``
 #: can take Ctrl-C from its first moment (``quadgait._interrupt``) and ``import quadgait`` stays quick.
