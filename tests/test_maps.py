@@ -127,6 +127,19 @@ def test_a_body_keeps_ranges_stable_speeds_and_each_junction_once_by_speed():
     assert list(out["junction_child"][:2]) == ["BG", "HG"] and list(out["junction_name"][:2]) == ["A", "B"]
 
 
+def test_a_body_with_many_junctions_keeps_them_all():
+    """An unbalanced body of the 31 x 31 map has 36 junction places: more than the first cap of 32 (it failed)."""
+    atlas = _hand_built_atlas()
+    atlas.junctions = [Junction("BG", "HG", "switch", np.r_[1 + 0.01 * k, np.zeros(21)], "") for k in range(40)]
+    out = mapfile.summarize(atlas)
+    assert np.isfinite(out["junction_speed"]).sum() == 40 and out["junction_speed"][39] == pytest.approx(1.39)
+    atlas.junctions = [
+        Junction("BG", "HG", "switch", np.r_[1 + 0.01 * k, np.zeros(21)], "") for k in range(mapfile.MAX_JUNCTIONS + 1)
+    ]
+    with pytest.raises(ValueError, match=f"keeps at most {mapfile.MAX_JUNCTIONS}"):
+        mapfile.summarize(atlas)
+
+
 def test_a_failed_body_keeps_one_line():
     out = mapfile.failed("ContinuationError: no gait\n  of the balanced body")
     assert out["status"] == mapfile.FAILED and out["reason"] == "ContinuationError: no gait of the balanced body"

@@ -55,8 +55,8 @@ from .params import Params
 
 #: Format of a map store (attribute ``quadgait_map_format``).
 MAP_FORMAT = 1
-#: Junction places per body (a body of the default ranges has at most about 20).
-MAX_JUNCTIONS = 32
+#: Junction places per body. On the 31 x 31 map of the default ranges a body has 11 at the median and up to 36.
+MAX_JUNCTIONS = 64
 #: The values of ``status``.
 STATUS = {0: "pending", 1: "done", 2: "failed"}
 PENDING, DONE, FAILED = 0, 1, 2
