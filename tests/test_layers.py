@@ -24,7 +24,8 @@ def _layers() -> dict:
     """``module -> layer number`` from the package docstring's numbered list."""
     block = quadgait.__doc__.split("How the package is built")[1]
     out = {}
-    for number, names in re.findall(r"^(\d+)\. (.+)$", block, flags=re.M):
+    # an entry may go on over indented lines
+    for number, names in re.findall(r"^(\d+)\. (.+(?:\n {3}.+)*)$", block, flags=re.M):
         for name in re.findall(r"``(\w+)``", names):
             out[name] = int(number)
     return out

@@ -147,7 +147,13 @@ def test_a_failed_body_keeps_one_line():
 
 # -- the map
 def test_every_body_of_the_map_is_its_atlas_summarized(reference):
-    assert dict(reference.sizes) == {"lb": 1, "kr": 1, "J": 3, "family": len(qg.FAMILIES), "junction": 32}
+    assert dict(reference.sizes) == {
+        "lb": 1,
+        "kr": 1,
+        "J": 3,
+        "family": len(qg.FAMILIES),
+        "junction": mapfile.MAX_JUNCTIONS,
+    }
     assert (reference["status"] == mapfile.DONE).all()
     assert reference.attrs["quadgait_map_format"] == mapfile.MAP_FORMAT
     assert reference.attrs["quadgait_version"] == qg.__version__ and reference.attrs["max_speed"] == 5.0
