@@ -1,6 +1,7 @@
 """Compiled integration steps of the stride in one contact configuration (:mod:`quadgait.stride`).
 
-One DOP853 step of the flow (:func:`_step`), the same step with the
+One DOP853 step of the flow (:func:`_step`, from :func:`_stage_state` and
+:func:`_advance`), the same step with the
 state-transition matrix (:func:`_step_var`), one Euler step for an interval
 of rounding length (:func:`_euler`), and the product that carries the
 sensitivities across an interval (:func:`_left_multiply`). The state and
@@ -21,6 +22,30 @@ _NS = _dop853.N_STAGES
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _stage_state(s, K, h, i, tmp):
+    """Stage ``i`` of a step of length ``h``: ``tmp = s + h sum_j a_ij K_j``, and its rates into ``K[i, :7]``."""
+    for c in range(14):
+        tmp[c] = s[c]
+    for j in range(i):
+        a = h * _A[i, j]
+        if a != 0.0:
+            for c in range(14):
+                tmp[c] += a * K[j, c]
+    for c in range(7):
+        K[i, c] = tmp[7 + c]
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _advance(s, K, h):
+    """The end of a step of length ``h``: ``s += h sum_j b_j K_j``."""
+    for j in range(_NS):
+        b = h * _B[j]
+        if b != 0.0:
+            for c in range(14):
+                s[c] += b * K[j, c]
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _step(s, h, stance, P, K, tmp):
     """One DOP853 step of the flow, in place.
 
@@ -29,21 +54,9 @@ def _step(s, h, stance, P, K, tmp):
     """
     Kf = K.reshape(_NS * 14)
     for i in range(_NS):
-        for c in range(14):
-            tmp[c] = s[c]
-        for j in range(i):
-            a = h * _A[i, j]
-            if a != 0.0:
-                for c in range(14):
-                    tmp[c] += a * K[j, c]
-        for c in range(7):
-            K[i, c] = tmp[7 + c]
+        _stage_state(s, K, h, i, tmp)
         accelerations(tmp, stance, P, Kf, 14 * i + 7)
-    for j in range(_NS):
-        b = h * _B[j]
-        if b != 0.0:
-            for c in range(14):
-                s[c] += b * K[j, c]
+    _advance(s, K, h)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
@@ -60,19 +73,14 @@ def _step_var(s, Phi, h, stance, P, K, KP, tmp, tmpP, Aj):
     KPf = KP.reshape((_NS, 196))
     Kf = K.reshape(_NS * 14)
     for i in range(_NS):
-        for c in range(14):
-            tmp[c] = s[c]
+        _stage_state(s, K, h, i, tmp)
         for rc in range(196):
             tPf[rc] = Pf[rc]
         for j in range(i):
             a = h * _A[i, j]
             if a != 0.0:
-                for c in range(14):
-                    tmp[c] += a * K[j, c]
                 for rc in range(196):
                     tPf[rc] += a * KPf[j, rc]
-        for c in range(7):
-            K[i, c] = tmp[7 + c]
         accelerations_d(tmp, stance, P, Kf, Aj, 14 * i + 7)
         # d/dt Phi = [[0, I], [A_q, A_v]] Phi
         for rc in range(98):
@@ -86,11 +94,10 @@ def _step_var(s, Phi, h, stance, P, K, KP, tmp, tmpP, Aj):
                 if a != 0.0:
                     for c in range(14):
                         KPf[i, o + c] += a * tPf[14 * m + c]
+    _advance(s, K, h)
     for j in range(_NS):
         b = h * _B[j]
         if b != 0.0:
-            for c in range(14):
-                s[c] += b * K[j, c]
             for rc in range(196):
                 Pf[rc] += b * KPf[j, rc]
 
