@@ -63,6 +63,7 @@ parts:
           - file: book/api/branching
           - file: book/api/bodies
           - file: book/api/stability
+          - file: book/api/multiple
           - file: book/api/atlas
           - file: book/api/builder
           - file: book/api/atlasfile
