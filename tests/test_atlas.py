@@ -58,12 +58,16 @@ def test_switching_at_a_lands_on_bg_and_be(atlas):
 
 
 def test_all_nine_families_and_every_point_converged(atlas):
-    assert set(atlas.families) == set(qg.FAMILIES)
+    assert set(atlas.families) == set(qg.FAMILIES) | {"GP"}  # the paper's nine, and the pace from A
     for lab, pts in atlas.families.items():
         assert len(pts) >= 5, lab
         for z in pts:
             assert np.abs(qg.residual(z)).max() <= 1e-9
-            assert qg.classify(z) == lab
+            if lab in qg.FAMILIES:
+                assert qg.classify(z) == lab
+    # the pace has the coarse label of a gallop, whose suspension letter the pitch at rest leaves to rounding
+    assert {qg.classify(z) for z in atlas.families["GP"]} <= {"GG", "GE"}
+    assert np.abs(atlas.families["GP"][:, 3:5]).max() < 1e-9
 
 
 def test_junction_table_matches_the_papers_map(atlas):
@@ -72,22 +76,17 @@ def test_junction_table_matches_the_papers_map(atlas):
         j = atlas.junction(name)  # the switch onto the new family (G is where GE ends on HE)
         assert j.parent in parents and j.child in children, (name, j.parent, j.child)
         assert abs(j.z[0] - speed) < 0.15, (name, j.z[0], speed)
+    # every family through the multiple point A is started there (quadgait.multiple), the gallops at F
     switches = {(j.parent, j.child) for j in atlas.junctions if j.kind == "switch"}
-    assert switches == {
-        ("PF", "BG"),
-        ("PF", "BE"),
-        ("BG", "HG"),
-        ("BG", "FG"),
-        ("BE", "FE"),
-        ("BE", "HE"),
-        ("FG", "GG"),
-    }
+    assert switches == {("PF", lab) for lab in ("BG", "BE", "FG", "FE", "HG", "HE", "GP")} | {("FG", "GG")}
+    a = atlas.junction("A").z
+    assert all(np.linalg.norm(j.z - a) < 1e-12 for j in atlas.junctions if j.kind == "switch" and j.parent == "PF")
+    assert all(j.name == "A" for j in atlas.junctions if j.parent == "PF")
     for j in atlas.junctions:
         assert np.abs(qg.residual(j.z)).max() <= 1e-9
-    # the half-bounds run from a bounding branch back to the multiple point on pronking
-    a = atlas.junction("A").z
-    ends = {j.child for j in atlas.junctions if j.kind == "end" and np.linalg.norm(j.z - a) < 1e-6}
-    assert ends == {"HG", "HE", "FG", "FE"}
+    # the half-bounds run from A to where they meet bounding: B to E
+    ends = {(j.name, j.parent, j.child) for j in atlas.junctions if j.kind == "end"}
+    assert ends == {("B", "BG", "HG"), ("C", "BE", "HE"), ("D", "BG", "FG"), ("E", "BE", "FE"), ("G", "HE", "GE")}
 
 
 @pytest.mark.slow
@@ -200,12 +199,12 @@ def test_plot_branches(atlas):
     fig, ax = plt.subplots()
     arts = qp.plot_branches(atlas, ax=ax)
     colours = {line.get_color() for line in ax.get_lines() if line.get_linestyle() in ("-", "--")}
-    assert set(qp.FAMILY_COLORS.values()) <= colours
+    assert {qp.FAMILY_COLORS[lab] for lab in qg.FAMILIES} <= colours
     # the families are named on their curves; the legend explains the two line styles and the stable band
     assert ax.get_legend() is not None and len(ax.get_legend().get_texts()) == 2 + 1
     ax.cla()
     qp.plot_branches(atlas, ax=ax, labels=False)  # without names on the curves, the legend lists the families
-    assert len(ax.get_legend().get_texts()) == 9 + 1
+    assert len(ax.get_legend().get_texts()) == 9 + 1  # the paper's nine (chapter 13 draws the pace too)
     assert arts
     plt.close(fig)
 

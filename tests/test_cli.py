@@ -42,7 +42,7 @@ def test_atlas_command(tmp_path, capsys, monkeypatch):
     assert "junction" in text and "GE" in text and "ms per point" in text
     import quadgait as qg
 
-    assert set(qg.load_atlas(out).families) == set(qg.FAMILIES)
+    assert set(qg.load_atlas(out).families) == set(qg.ATLAS_FAMILIES)
     # bad arguments
     with pytest.raises(SystemExit):
         main(["atlas", "--out", str(out), "--jobs", "0"])

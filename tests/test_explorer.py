@@ -40,7 +40,7 @@ def test_every_gait_is_a_point_with_its_numbers(atlas, page):
 def test_the_page_is_self_contained(page):
     assert not re.search(r"""(?:src|href)=["']?(?:https?:)?//""", page)
     assert "<script>" in page and "@media print" in page
-    assert page.count("qg-flabel") - 1 == len(qg.FAMILIES)  # each family named on its curve (and one CSS rule)
+    assert page.count("qg-flabel") - 1 == len(qg.ATLAS_FAMILIES)  # each family named on its curve (and one CSS rule)
 
 
 def test_bad_axes_are_refused(atlas):

@@ -3,8 +3,11 @@
 import numpy as np
 import pytest
 
+import quadgait as qg
 from quadgait import multiple
+from quadgait.branching import switch, switch_direction
 from quadgait.builder import default_options
+from quadgait.gaits import FAMILIES
 from quadgait.layout import DX, LIFTOFF, PHI, TOUCHDOWN, canonical
 from quadgait.problems import GaitProblem
 from quadgait.symmetry import images, polyline_distance
@@ -23,7 +26,7 @@ def at_a(atlas):
 @pytest.fixture(scope="module")
 def started(at_a, atlas):
     """Every branch from A; the half-bounds end on the junctions B-E (found as branch points of bounding)."""
-    targets = [j for j in atlas.junctions if j.name in "BCDE" and j.kind == "switch"]
+    targets = [j for j in atlas.junctions if j.name and j.name in "BCDE"]
     free = multiple.follow(at_a, options=default_options(), names=("bounding", "pace", "trot"))
     bounded = multiple.follow(
         at_a, options=default_options(), targets=[j.z for j in targets], names=("half-bound F", "half-bound H")
@@ -73,22 +76,27 @@ def _distance(points, family):
     return max(min(polyline_distance(w, fam) for w in images(z)) for z in points)
 
 
-def _located_bps(atlas, family):
-    """The cleanly located branch points inside the atlas's branches of ``family`` (not at A, not at their ends)."""
-    out = []
-    for br in atlas.branches:
-        for s in br.of_kind("bp"):
-            i = min(s.index, len(br.labels) - 1)
-            if br.labels[i] == family and s.info["du"] <= 1e-5 and 0 < s.index < len(br.points) - 2:
-                out.append(s.z[DX])
-    return out
+def _from_junction(atlas, name):
+    """The half-bound switched onto at junction ``name`` (B-E) on a bounding branch, the way the atlas once
+    reached the half-bounds, followed until it ends on A."""
+    j = next(j for j in atlas.junctions if j.name == name)
+    br, s = next((b, s) for b in atlas.branches for s in b.of_kind("bp") if np.linalg.norm(s.z - j.z) < 1e-9)
+    prob = GaitProblem(symmetry="both")
+    sw = switch_direction(prob, s.z, prob.embed(br.tangents[s.index]), s.info["test"])
+    return switch(sw, options=default_options(), targets=[atlas.junction("A").z])
+
+
+def _farthest(br, dx_a):
+    """The apex speed farthest from A's on a branch (its points and its located special points)."""
+    dx = np.r_[br.points[:, DX], [s.z[DX] for s in br.special_points if s.kind in ("bp", "fold")]]
+    return dx[np.argmax(np.abs(dx - dx_a))]
 
 
 @pytest.mark.parametrize(
     ("name", "sense", "family", "end"),
     [
-        ("bounding", 1, "BE", ""),
-        ("bounding", -1, "BG", ""),
+        ("bounding", 1, "BG", ""),
+        ("bounding", -1, "BE", ""),
         ("half-bound F", 1, "FG", "D"),
         ("half-bound F", -1, "FE", "E"),
         ("half-bound H", 1, "HG", "B"),
@@ -98,25 +106,23 @@ def _located_bps(atlas, family):
 def test_branches_from_a_are_the_families_reached_through_b_to_e(started, atlas, name, sense, family, end):
     branches, names = started
     br = next(b for d, s, b in branches if d.name == name and s == sense)
-    if end:  # it ends on the junction where the atlas's family branches off bounding
-        assert br.end_reason.startswith("reached junction")
-        assert names[int(br.end_reason.split()[-1])] == end
-    else:
-        assert br.end_reason == "parameter bound"
     assert max(set(br.labels), key=br.labels.count) == family
-    # the same speed farthest from A (a fold, to the spacing of unlocated folds, or the bound) ...
-    dx_a = br.points[0, DX]
-
-    def farthest(P):
-        lo, hi = P[:, DX].min(), P[:, DX].max()
-        return lo if abs(lo - dx_a) > abs(hi - dx_a) else hi
-
-    located = [s.z for s in br.special_points if s.kind in ("bp", "fold")]  # a fold may fall between points
-    assert farthest(np.vstack([br.points, *located])) == pytest.approx(farthest(atlas.families[family]), abs=5e-3)
-    # ... and the same branch points on the way
-    mine = [s.z[DX] for s in br.of_kind("bp")]
-    for dx in _located_bps(atlas, family):
-        assert min(abs(np.array(mine) - dx)) < 1e-5
+    dx_a = atlas.junction("A").z[DX]
+    if not end:
+        assert br.end_reason == "parameter bound"
+        assert _farthest(br, dx_a) == pytest.approx(10.0)
+        return
+    # it ends on the junction where its family meets bounding ...
+    assert br.end_reason.startswith("reached junction")
+    assert names[int(br.end_reason.split()[-1])] == end
+    # ... and the branch switched onto there runs back to A: the same curve, with the same special points
+    back = _from_junction(atlas, end)
+    assert back.end_reason.startswith("reached junction") and max(set(back.labels), key=back.labels.count) == family
+    assert _farthest(br, dx_a) == pytest.approx(_farthest(back, dx_a), abs=5e-3)  # a fold, to the point spacing
+    located = [s.z[DX] for s in back.of_kind("bp") if s.info["du"] <= 1e-5 and s.index < len(back.points) - 2]
+    mine = np.array([s.z[DX] for s in br.of_kind("bp")])
+    for dx in located:
+        assert min(abs(mine - dx)) < 1e-5
 
 
 def test_the_gallops_from_a_are_a_pace_and_a_trot_with_the_pitch_at_rest(started, atlas):
@@ -129,4 +135,13 @@ def test_the_gallops_from_a_are_a_pace_and_a_trot_with_the_pitch_at_rest(started
         assert np.abs(P[:, TOUCHDOWN[LH]] - P[:, TOUCHDOWN[RH]]).max() > 0.1  # left and right apart
         assert P[:, DX].max() == pytest.approx(10.0) and P[:, DX].min() < P[0, DX] - 0.05  # slower first, then turns
         mid = P[len(P) // 2 : len(P) // 2 + 1]
-        assert min(_distance(mid, pts) for pts in atlas.families.values()) > 0.1  # none of the paper's nine
+        assert min(_distance(mid, atlas.families[lab]) for lab in FAMILIES) > 0.1  # none of the paper's nine
+        assert _distance(mid, atlas.families["GP"]) < 1e-6 if name == "pace" else True  # the atlas's GP
+
+
+def test_a_stiffer_body_switches_at_its_less_precisely_located_multiple_point():
+    # k = 15: the symmetric test's zero at A is bracketed to 1.1e-5, above builder.LOCATED; the analysis of
+    # the reduced equations (forbidden terms 1.5e-5 of the largest) shows the point is good enough
+    a = qg.build_atlas(qg.Params(k=15), max_speed=6.5, locate_changes=False)
+    assert {"BG", "BE", "FG", "FE", "HG", "HE", "GP"} <= set(a.families)
+    assert {j.child for j in a.junctions if j.name == "A" and j.kind == "switch"} >= {"BG", "FG", "HG", "GP"}

@@ -22,8 +22,8 @@ def traj():
 
 
 def test_each_family_has_its_own_colour():
-    assert set(qp.FAMILY_COLORS) == set(qg.FAMILIES)
-    assert len(set(qp.FAMILY_COLORS.values())) == len(qg.FAMILIES)
+    assert set(qp.FAMILY_COLORS) == set(qg.ATLAS_FAMILIES)
+    assert len(set(qp.FAMILY_COLORS.values())) == len(qg.ATLAS_FAMILIES)
 
 
 def test_drawing_functions_return_artists(traj):

@@ -234,11 +234,14 @@ def test_the_atlas_stores_only_located_stability_changes(atlas, tmp_path):
         assert c.located and not c.reason
         assert np.abs(qg.residual(c.z)).max() <= 1e-9, (c.label, c.dx)
         assert abs(abs(c.mu) - 1) <= 1e-4, (c.label, c.dx, abs(c.mu))
-    # the two crossings that were once stored as gaits: a blend of two points, and two multipliers meeting
+    # two crossings cannot be located: at a fold of a half-bound, where two real multipliers meet near +1
     kept_apart = {(c.label, c.kind): c for c in atlas.unlocated}
-    assert set(kept_apart) == {("HG", "complex"), ("FG", "+1")}
-    assert all(c.reason for c in atlas.unlocated)
-    assert np.abs(qg.residual(kept_apart["HG", "complex"].z)).max() > 1e-6  # not a gait: it is not stored as one
+    assert set(kept_apart) == {("FE", "+1"), ("HE", "+1")}
+    assert all("two multipliers meet" in c.reason for c in atlas.unlocated)
+    for c in atlas.unlocated:
+        br = next(b for b in atlas.branches if c.label in b.labels)
+        special = [s.z[0] for s in br.special_points if s.kind in ("fold", "bp")]
+        assert min(abs(np.array(special) - c.dx)) < 2e-3, (c.label, c.dx, special)
     back = qg.load_atlas(qg.save_atlas(atlas, tmp_path / "a.npz"))
     same = [(c.label, c.kind, c.reason) for c in atlas.unlocated]
     assert [(c.label, c.kind, c.reason) for c in back.unlocated] == same

@@ -79,7 +79,7 @@ def test_stability_changes_along_the_atlas(atlas):
 
 def test_plus_one_crossings_are_the_junctions(atlas):
     # a multiplier passes through +1 where a family branches off: located, it lands on the junctions
-    junctions = {j.name: j.z[0] for j in atlas.junctions if j.name and j.kind == "switch"}
+    junctions = {j.name: j.z[0] for j in atlas.junctions if j.name}
     plus_one = np.array([c.dx for c in atlas.stability if c.kind == "+1"])
     for name in "BCDEF":
         assert min(abs(plus_one - junctions[name])) < 1e-5, name

@@ -78,6 +78,7 @@ _EXPORTS = {
     "ContinuationError": "errors",
     "replay": "eventdriven",
     "FAMILIES": "gaits",
+    "ATLAS_FAMILIES": "gaits",
     "classify": "gaits",
     "footfall": "gaits",
     "clearance": "ground",

@@ -17,10 +17,12 @@ from pathlib import Path
 import numpy as np
 
 from ._version import __version__
-from .gaits import FAMILIES, check_label, footfall
+from .gaits import ATLAS_FAMILIES, FAMILIES, check_label, footfall
 from .layout import DPHI, DX
 from .params import Params
 from .stability import is_stable, nontrivial
+from .stride import residual
+from .symmetry import is_near
 
 #: The junctions of the seed paper, apex speeds read off its figures (rounded).
 PAPER_JUNCTIONS = {
@@ -39,7 +41,7 @@ _NAMES.update({("F", "G"): "F", ("H", "G"): "G"})
 SOURCES = (
     "atlas.py", "builder.py", "bodies.py", "branching.py", "engine.py", "problems.py", "symmetry.py", "solve.py",
     "stability.py", "gaits.py", "seeds.py", "stride.py", "_steps.py", "_flight.py", "dynamics.py", "_generated.py",
-    "_dop853.py", "layout.py", "params.py", "eventdriven.py", "trajectory.py", "kinematics.py",
+    "_dop853.py", "multiple.py", "layout.py", "params.py", "eventdriven.py", "trajectory.py", "kinematics.py",
 )  # fmt: skip
 
 
@@ -194,7 +196,9 @@ class Atlas:
         """A printable summary: families with point counts and speed ranges, then the junction table."""
         lines = [f"quadgait atlas ({self.version}), {self.n_points()} points, {self.params}"]
         lines.append(f"{'family':<7}{'points':>7}{'dx min':>9}{'dx max':>9}{'stable':>8}{'min |mu|max':>13}")
-        for lab in FAMILIES:
+        for lab in ATLAS_FAMILIES:
+            if lab not in self.families and lab not in FAMILIES:
+                continue  # a family beyond the paper's nine is listed only where it is found
             if lab not in self.families:
                 lines.append(f"{lab:<7}{0:>7}{'-':>9}{'-':>9}")
                 continue
@@ -215,4 +219,61 @@ class Atlas:
         return "\n".join(lines)
 
 
-__all__ = ["PAPER_JUNCTIONS", "SOURCES", "Atlas", "Junction", "build_id", "code_text", "junction_name"]
+def distinct_junctions(junctions, same_point: float = 1e-4):
+    """The junctions without repeats (same families and kind, same point within ``same_point`` up to the pair
+    exchanges)."""
+    out = []
+    for j in junctions:
+        if not any(
+            (o.parent, o.child, o.kind) == (j.parent, j.child, j.kind) and is_near(j.z, [o.z], same_point) for o in out
+        ):
+            out.append(j)
+    return out
+
+
+def split_families(branches, per_point=None):
+    """Points (and, if given, one aligned array per branch) split into labelled families in branch order."""
+    families: dict = {}
+    segments: dict = {}
+    extra: dict = {}
+    for b, br in enumerate(branches):
+        labels = br.labels
+        start = 0
+        for i in range(1, len(labels) + 1):
+            if i == len(labels) or labels[i] != labels[start]:
+                lab = labels[start]
+                pts = br.points[start:i]
+                prev = families.get(lab, np.zeros((0, 22)))
+                segments.setdefault(lab, []).append((len(prev), len(prev) + len(pts)))
+                families[lab] = np.vstack([prev, pts])
+                if per_point is not None:
+                    extra.setdefault(lab, []).append(per_point[b][start:i])
+                start = i
+    segments = {k: np.array(v, dtype=np.int64).reshape(-1, 2) for k, v in segments.items()}
+    order = {lab: i for i, lab in enumerate(ATLAS_FAMILIES)}
+    families = dict(sorted(families.items(), key=lambda kv: order.get(kv[0], 99)))
+    per_family = {lab: np.concatenate(extra[lab]) for lab in families} if per_point is not None else None
+    return families, segments, per_family
+
+
+def check_points(atlas: Atlas, limit: float = 1e-9):
+    """Measure every stored point's residual; refuse an atlas with a point above ``limit``."""
+    for lab, pts in atlas.families.items():
+        for k, z in enumerate(pts):
+            r = np.abs(residual(z, atlas.params)).max()
+            if not r <= limit:
+                raise RuntimeError(f"atlas point {lab}[{k}] has max|R| = {r:.2e} > {limit:g}; not stored")
+
+
+__all__ = [
+    "PAPER_JUNCTIONS",
+    "SOURCES",
+    "Atlas",
+    "Junction",
+    "build_id",
+    "check_points",
+    "code_text",
+    "distinct_junctions",
+    "junction_name",
+    "split_families",
+]

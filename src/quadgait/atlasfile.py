@@ -5,7 +5,7 @@ Atlas file (``.npz``, no pickle)
 - ``format``: the file format version (:data:`ATLAS_FORMAT`; files written
   before it existed, by version 0.1, have none and count as format 1);
 - ``<label>`` ``(n, 22)``: the points of each family found, in branch order
-  (labels of :data:`quadgait.gaits.FAMILIES`);
+  (labels of :data:`quadgait.gaits.ATLAS_FAMILIES`);
 - ``segments_<label>`` ``(k, 2)``: the ``[start, stop)`` rows of each branch piece;
 - ``<label>_multipliers`` ``(n, 12)`` complex: the Floquet multipliers of every
   point (:mod:`quadgait.stability`);
@@ -42,7 +42,7 @@ from ._files import atomic_savez, cache_dir, cached, load_npz
 from .atlas import PAPER_JUNCTIONS, Atlas, Junction, build_id
 from .bodies import JunctionPath
 from .builder import build_atlas
-from .gaits import FAMILIES
+from .gaits import ATLAS_FAMILIES
 from .params import Params, as_params, balanced_kr, is_balanced
 from .stability import CHANGE_KINDS, StabilityChange
 from .stride import residual
@@ -114,7 +114,7 @@ def save_atlas(atlas: Atlas, path) -> Path:
 def _families(data, need):
     """The families, their segments and multipliers of an atlas file."""
     fam, seg, mult = {}, {}, {}
-    for lab in FAMILIES:
+    for lab in ATLAS_FAMILIES:
         if lab not in data:
             continue
         a = data[lab]
@@ -142,8 +142,8 @@ def _junctions(data, need) -> list:
     m = len(jz)
     need(jl.shape == (m, 2) and jn.shape == (m,) and jk.shape == (m,), "junction arrays disagree in length")
     need(
-        set(jl.ravel().tolist()) <= set(FAMILIES),
-        f"unknown family labels in junction_labels: {sorted(set(jl.ravel().tolist()) - set(FAMILIES))}",
+        set(jl.ravel().tolist()) <= set(ATLAS_FAMILIES),
+        f"unknown family labels in junction_labels: {sorted(set(jl.ravel().tolist()) - set(ATLAS_FAMILIES))}",
     )
     need(
         set(jk.tolist()) <= {"switch", "end"}, f"unknown junction kinds {sorted(set(jk.tolist()) - {'switch', 'end'})}"
@@ -170,7 +170,7 @@ def _changes(data, need, keys, located) -> list:
     need(all(a.shape == (ns,) for a in (sl, sk, smu, reasons)), f"{keys[0].split('_')[0]} arrays disagree in length")
     need(smu.dtype.kind == "c" and np.isfinite(smu).all(), f"{keys[3]} must be finite complex")
     need(set(sk.tolist()) <= set(CHANGE_KINDS), f"unknown stability kinds {sorted(set(sk.tolist()))}")
-    need(set(sl.tolist()) <= set(FAMILIES), f"unknown family labels in {keys[0]}")
+    need(set(sl.tolist()) <= set(ATLAS_FAMILIES), f"unknown family labels in {keys[0]}")
     rows = zip(sl, sk, sz, smu, reasons, strict=True)
     return [
         StabilityChange(str(a), str(b), z.copy(), complex(m), located=located, reason=str(r)) for a, b, z, m, r in rows
@@ -217,8 +217,8 @@ def _load(path, data, params, version) -> Atlas:
     need = _Checker(path)
     for k in _REQUIRED:
         need(k in data, f"missing key {k!r}")
-    allowed = {"format", *_REQUIRED, *FAMILIES, *_STABILITY, *_UNLOCATED}
-    allowed |= {f"segments_{lab}" for lab in FAMILIES} | {f"{lab}_multipliers" for lab in FAMILIES}
+    allowed = {"format", *_REQUIRED, *ATLAS_FAMILIES, *_STABILITY, *_UNLOCATED}
+    allowed |= {f"segments_{lab}" for lab in ATLAS_FAMILIES} | {f"{lab}_multipliers" for lab in ATLAS_FAMILIES}
     unknown = sorted(set(data) - allowed)
     need(not unknown, f"unknown keys {unknown}")
     _format(data, need, ATLAS_FORMAT, "atlas")

@@ -55,24 +55,26 @@ from ._checks import jobs as check_jobs
 from ._checks import positive_float
 from ._interrupt import ignore_in_worker
 from ._progress import BranchProgress
-from .atlas import Atlas, Junction, build_id, junction_name
+from .atlas import Atlas, Junction, build_id, check_points, distinct_junctions, junction_name, split_families
 from .bodies import continue_parameter
 from .branching import Switch, gait_stop, switch, switch_direction
 from .engine import Branch, ContinuationOptions, SpecialPoint, continuation, join_branches, prepend_point
 from .errors import ContinuationError
-from .gaits import FAMILIES, classify
+from .gaits import classify
 from .layout import DX, Y
+from .multiple import analyse as analyse_multiple
 from .params import as_params, balanced_kr, is_balanced
 from .problems import GaitProblem
 from .seeds import hopping_in_place
 from .stability import floquet_many, mark_changes, unlocated_reason
-from .stride import residual
 from .symmetry import images, is_near, near_polyline, symmetry_of_label
 
 #: Tolerance (in ``Z``) under which two junctions are the same point.
 SAME_POINT = 1e-4
 #: Branch points located less precisely than this (near the multiple point) are not switched.
 LOCATED = 1e-5
+#: A multiple point whose reduced equations keep terms that symmetry forbids above this (relative) is not used.
+FORBIDDEN = 1e-3
 #: The largest apex speed an atlas may reach (the default is 10; gaits there need a few hundred steps a stride).
 MAX_SPEED = 50.0
 #: Where along each symmetric family of the balanced body (fractions of its points) seeds are taken.
@@ -98,6 +100,7 @@ class _Candidate:
 
     parent: _Traced
     point: SpecialPoint
+    multiple: bool = False
 
     @property
     def parent_label(self) -> str:
@@ -113,6 +116,8 @@ class _Task:
     sign: int
     targets: list
     candidate: _Candidate
+    family: str = ""  # the key of a family found by how it is started (gaits.NEW_FAMILIES), not by its labels
+    through_multiple: bool = False
 
 
 def _run_switch(args, progress=None):
@@ -170,6 +175,7 @@ class AtlasBuilder:
         self.hopping = np.zeros((0, 22))
         self.n_primaries = 0
         self.level_candidates: list[_Candidate] = []
+        self.pending: list = []  # multiple points analysed, whose other branches the next level follows
 
     # -- the first branches
     def from_hopping(self) -> list:
@@ -264,15 +270,15 @@ class AtlasBuilder:
                     continue  # the multiple point: only the symmetric direction is taken
                 if not is_multiple and is_near(s.z, self.multiple, 1e-2):
                     continue  # a poorly located echo of the multiple point
-                if s.info["du"] > LOCATED:
-                    continue  # not a cleanly located simple branch point
+                if s.info["du"] > LOCATED and not is_multiple:
+                    continue  # not a cleanly located simple branch point (a multiple one is checked by its analysis)
                 if s.info["test"] == "sym" and not any(tr is q for q in primaries):
                     continue  # a symmetric crossing off pronking is a return to a parent family
                 if is_near(s.z, self.reached, 1e-3) or is_near(s.z, [j.z for j in self.junctions], SAME_POINT):
                     continue  # reached already, or found twice
                 if is_near(s.z, [c.point.z for c in cands], SAME_POINT):
                     continue
-                cands.append(_Candidate(tr, s))
+                cands.append(_Candidate(tr, s, is_multiple))
         return cands
 
     def tasks(self, cands) -> list:
@@ -282,10 +288,41 @@ class AtlasBuilder:
         for c in cands:
             prob = GaitProblem(self.params, c.parent.symmetry)
             s = c.point
-            sw = switch_direction(prob, s.z, prob.embed(c.parent.branch.tangents[s.index]), s.info["test"])
+            t_old = prob.embed(c.parent.branch.tangents[s.index])
+            sw = self._at_multiple(c, t_old) if c.multiple else None
+            sw = sw or switch_direction(prob, s.z, t_old, s.info["test"])
             targets = [z for z in stops if not is_near(z, [s.z], 1e-3)]
             for sign in (1, -1) if s.info["test"] == "sym" else (1,):
                 tasks.append(_Task(sw, sign, targets, c))
+        return tasks
+
+    def _at_multiple(self, c: _Candidate, t_old):
+        """The bounding switch at a multiple point of pronking's kind (:func:`quadgait.multiple.analyse`), its
+        other branches kept for the next level; ``None`` (a switch in the symmetric block only) if it is not one."""
+        try:
+            mp = analyse_multiple(c.point.z, t_old, self.params)
+        except ValueError:
+            return None
+        if mp.forbidden() > FORBIDDEN:
+            return None  # too poorly located for its reduced equations
+        self.pending.append((c, mp))
+        return Switch(c.point.z, "both", mp.directions[0].vector, "sym")
+
+    def through_multiple(self, cands) -> list:
+        """The branches through the multiple points analysed on the last level, other than bounding: each
+        half-bound line in both senses, the pace in one (the other arm is its mirror image, and the trot its
+        image under ``S_H``). They end on this level's branch points (where the half-bounds meet bounding)."""
+        stops = [j.z for j in self.junctions] + [x.point.z for x in cands]
+        tasks = []
+        for c, mp in self.pending:
+            targets = [z for z in stops if not is_near(z, [c.point.z], 1e-3)]
+            for d in mp.directions[1:]:
+                if d.name == "trot":
+                    continue
+                sw = Switch(mp.z, d.symmetry, d.vector, d.name)
+                family = "GP" if d.name == "pace" else ""
+                tasks += [_Task(sw, sense, targets, c, family, True) for sense in d.senses]
+        self.pending = []
         return tasks
 
     def follow(self, tasks) -> list:
@@ -305,6 +342,8 @@ class AtlasBuilder:
         if nb is None or len(nb.points) < 2:
             return None
         s, sw = task.candidate.point, task.switch
+        if task.family:
+            nb.labels[:] = [task.family] * len(nb.labels)
         reason = nb.end_reason
         target = _closest(nb.points[-1], task.targets) if reason.startswith("reached junction") else None
         # the same branch again, from its other end (or mirrored): keep the first
@@ -316,18 +355,23 @@ class AtlasBuilder:
             return None  # it retraces a branch found already (reached through another of its junctions)
         parent = task.candidate.parent_label
         child = _first_own_label(nb, sw.symmetry)
-        self.junctions.append(Junction(parent, child, "switch", s.z.copy(), junction_name(parent, child)))
+        start = (self._name_of(s.z) if task.through_multiple else "") or junction_name(parent, child)
+        self.junctions.append(Junction(parent, child, "switch", s.z.copy(), start))
         if target is not None:
             self.reached.append(target)
             last = nb.labels[-2] if len(nb.labels) > 1 else nb.labels[-1]
             host = self._host_label(target)
-            # an end is named by the host's first letter only: "BG" ending on "H*" is not junction B
-            name = self._name_of(target) or junction_name(host[0], last)
+            # an end is named by the host's first letter only ("BG" ending on "H*" elsewhere is not junction B),
+            # unless the branch comes from the multiple point: it ends where its family meets bounding
+            name = self._name_of(target) or junction_name(host if task.through_multiple else host[0], last)
             self.junctions.append(Junction(host, last, "end", target.copy(), name))
         self.ends.append((s.z, target))
         traced = _Traced(nb, sw.symmetry)
         self.traced.append(traced)
         return traced
+
+    def _record_all(self, tasks, results) -> list:
+        return [t for t in (self.record(task, nb) for task, nb in zip(tasks, results, strict=True)) if t]
 
     def _host_label(self, z) -> str:
         """The family on which the junction ``z`` lies (pronking for the multiple point)."""
@@ -363,11 +407,13 @@ class AtlasBuilder:
         level = list(self.traced)
         while level:
             self.level_candidates = self.candidates(level)
-            if not self.level_candidates:
-                break
+            extra = []
+            if self.pending:  # first the branches through a multiple point, which end on this level's junctions
+                tasks = self.through_multiple(self.level_candidates)
+                extra = self._record_all(tasks, self.follow(tasks))
+                self.level_candidates = self.candidates(level)
             tasks = self.tasks(self.level_candidates)
-            results = self.follow(tasks)
-            level = [t for t in (self.record(task, nb) for task, nb in zip(tasks, results, strict=True)) if t]
+            level = extra + self._record_all(tasks, self.follow(tasks))
         self.bar.done()
         atlas = self._assemble(stability, locate_changes)
         atlas.seconds = time.perf_counter() - t_start
@@ -376,17 +422,17 @@ class AtlasBuilder:
     def _assemble(self, stability: bool, locate_changes: bool = True) -> Atlas:
         p = self.params
         branches = [t.branch for t in self.traced]
-        junctions = _distinct(self.junctions)
+        junctions = distinct_junctions(self.junctions, SAME_POINT)
         kept = [br.data for br in branches]  # the Jacobians kept at every point (GaitProblem.point_data) ...
         for br in branches:
             br.data = None  # ... are used here, then freed
         if not stability:  # a reference body, used only for its branches
-            families, segments, _ = _split_families(branches)
+            families, segments, _ = split_families(branches)
             return Atlas(families, segments, self.hopping, junctions, p, build_id(), branches)
         mults = [floquet_many(br.points, p, J) for br, J in zip(branches, kept, strict=True)]
-        families, segments, multipliers = _split_families(branches, mults)
+        families, segments, multipliers = split_families(branches, mults)
         atlas = Atlas(families, segments, self.hopping, junctions, p, build_id(), branches, multipliers=multipliers)
-        _check_points(atlas)
+        check_points(atlas)
         if not locate_changes:
             return atlas
         changes = [mark_changes(t.branch, p, t.symmetry, m) for t, m in zip(self.traced, mults, strict=True)]
@@ -394,51 +440,6 @@ class AtlasBuilder:
             reason = unlocated_reason(c, p)
             (atlas.unlocated if reason else atlas.stability).append(replace(c, z=c.z.copy(), reason=reason))
         return atlas
-
-
-def _distinct(junctions):
-    """The junctions without repeats (same families and kind, same point up to the pair exchanges)."""
-    out = []
-    for j in junctions:
-        if not any(
-            (o.parent, o.child, o.kind) == (j.parent, j.child, j.kind) and is_near(j.z, [o.z], SAME_POINT) for o in out
-        ):
-            out.append(j)
-    return out
-
-
-def _split_families(branches, per_point=None):
-    """Points (and, if given, one aligned array per branch) split into labelled families in branch order."""
-    families: dict = {}
-    segments: dict = {}
-    extra: dict = {}
-    for b, br in enumerate(branches):
-        labels = br.labels
-        start = 0
-        for i in range(1, len(labels) + 1):
-            if i == len(labels) or labels[i] != labels[start]:
-                lab = labels[start]
-                pts = br.points[start:i]
-                prev = families.get(lab, np.zeros((0, 22)))
-                segments.setdefault(lab, []).append((len(prev), len(prev) + len(pts)))
-                families[lab] = np.vstack([prev, pts])
-                if per_point is not None:
-                    extra.setdefault(lab, []).append(per_point[b][start:i])
-                start = i
-    segments = {k: np.array(v, dtype=np.int64).reshape(-1, 2) for k, v in segments.items()}
-    order = {lab: i for i, lab in enumerate(FAMILIES)}
-    families = dict(sorted(families.items(), key=lambda kv: order.get(kv[0], 99)))
-    per_family = {lab: np.concatenate(extra[lab]) for lab in families} if per_point is not None else None
-    return families, segments, per_family
-
-
-def _check_points(atlas: Atlas, limit: float = 1e-9):
-    """Measure every stored point's residual; refuse an atlas with a point above ``limit``."""
-    for lab, pts in atlas.families.items():
-        for k, z in enumerate(pts):
-            r = np.abs(residual(z, atlas.params)).max()
-            if not r <= limit:
-                raise RuntimeError(f"atlas point {lab}[{k}] has max|R| = {r:.2e} > {limit:g}; not stored")
 
 
 def build_atlas(

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from .gaits import FAMILIES, footfall
+from .gaits import ATLAS_FAMILIES, footfall
 from .kinematics import joints
 from .layout import DPHI, DX, PERIOD, Y
 from .params import LEGS, as_params
@@ -57,7 +57,7 @@ def _poses(z, params):
 
 def _data(atlas, params, ix, iy, sx, sy):
     points = []
-    for lab in FAMILIES:
+    for lab in ATLAS_FAMILIES:
         if lab not in atlas.families:
             continue
         pts = atlas.families[lab]
@@ -116,7 +116,7 @@ def atlas_explorer(atlas, params=None, x="dx", y="dphi", id="qg-atlas") -> str:
         return _H - _BOTTOM - (v - y0) / (y1 - y0) * (_H - _TOP - _BOTTOM)
 
     svg = [_axes(x0, x1, y0, y1, sx, sy, xlabel, ylabel)]
-    drawn = [lab for lab in FAMILIES if lab in atlas.families]
+    drawn = [lab for lab in ATLAS_FAMILIES if lab in atlas.families]
     spots = _label_spots(atlas, drawn, ix, iy)
     for lab in drawn:
         svg.append(_family(atlas, lab, ix, iy, sx, sy, spots[lab]))

@@ -9,6 +9,13 @@ from .stride import residual
 
 #: The nine gait families of the model.
 FAMILIES = ("PF", "BG", "BE", "FG", "FE", "HG", "HE", "GG", "GE")
+#: Families the atlas finds beyond the paper's nine, keyed by how they are found, not by :func:`classify`
+#: (whose nine labels stay the coarse level). ``"GP"``: the *pace* that leaves the multiple point A, left
+#: legs together and right legs together, the pitch at rest (:mod:`quadgait.multiple`); :func:`classify`
+#: calls its points ``GG`` or ``GE`` by the sign of a pitch rate that is zero up to rounding.
+NEW_FAMILIES = ("GP",)
+#: Every family key an atlas may hold, in the order atlases list them.
+ATLAS_FAMILIES = FAMILIES + NEW_FAMILIES
 #: Default tolerance (time units) under which two touchdown times count as equal.
 TD_TOL = 1e-6
 
@@ -89,9 +96,9 @@ def classify(z, tol: float = TD_TOL, params=None, check: bool = True) -> str:
 
 
 def check_label(label: str) -> str:
-    """Return ``label`` if it names one of :data:`FAMILIES`, else raise ``ValueError``."""
-    if label not in FAMILIES:
-        raise ValueError(f"unknown gait label {label!r}; allowed: {', '.join(FAMILIES)}")
+    """Return ``label`` if it names one of :data:`ATLAS_FAMILIES`, else raise ``ValueError``."""
+    if label not in ATLAS_FAMILIES:
+        raise ValueError(f"unknown gait label {label!r}; allowed: {', '.join(ATLAS_FAMILIES)}")
     return label
 
 
@@ -155,7 +162,9 @@ def describe(z, params=None) -> str:
 
 
 __all__ = [
+    "ATLAS_FAMILIES",
     "FAMILIES",
+    "NEW_FAMILIES",
     "NOT_A_GAIT",
     "TD_TOL",
     "check_gait",

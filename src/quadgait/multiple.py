@@ -71,7 +71,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .branching import Switch, switch
-from .layout import Y
+from .layout import DPHI, Y
 from .params import as_params
 from .stride import residual_and_jacobian
 from .symmetry import symmetry_basis
@@ -253,7 +253,10 @@ def directions(C, Phi) -> list:
     """
     Cs, Ch, Cf = C
     t, b, h, f = range(4)
-    out = [_unit([-Cs[b, b], 2 * Cs[t, b], 0, 0], Phi, "bounding", "both")]
+    bounding = np.array([-Cs[b, b], 2 * Cs[t, b], 0, 0])
+    if (Phi @ bounding)[DPHI] < 0:
+        bounding = -bounding  # sense +1 leaves towards gathered suspension (BG), -1 towards extended (BE)
+    out = [_unit(bounding, Phi, "bounding", "both")]
     for name, symmetry, k, (Ck, split) in (("half-bound F", "hind", f, (Cf, f)), ("half-bound H", "front", h, (Ch, h))):
         a_, b_ = -Ck[b, split], Ck[t, split]
         sq = -(2 * Cs[t, b] * a_ * b_ + Cs[b, b] * b_**2) / Cs[k, k]
