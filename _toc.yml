@@ -65,6 +65,7 @@ parts:
           - file: book/api/stability
           - file: book/api/multiple
           - file: book/api/atlas
+          - file: book/api/special
           - file: book/api/builder
           - file: book/api/atlasfile
           - file: book/api/mapfile

@@ -17,12 +17,12 @@ from pathlib import Path
 import numpy as np
 
 from ._version import __version__
-from .gaits import ATLAS_FAMILIES, FAMILIES, check_label, footfall
+from .gaits import ATLAS_FAMILIES, FAMILIES, MIRRORS, check_label, fine_label, footfall, mirror_key
 from .layout import DPHI, DX
 from .params import Params
 from .stability import is_stable, nontrivial
 from .stride import residual
-from .symmetry import is_near
+from .symmetry import is_near, swap
 
 #: The junctions of the seed paper, apex speeds read off its figures (rounded).
 PAPER_JUNCTIONS = {
@@ -41,7 +41,8 @@ _NAMES.update({("F", "G"): "F", ("H", "G"): "G"})
 SOURCES = (
     "atlas.py", "builder.py", "bodies.py", "branching.py", "engine.py", "problems.py", "symmetry.py", "solve.py",
     "stability.py", "gaits.py", "seeds.py", "stride.py", "_steps.py", "_flight.py", "dynamics.py", "_generated.py",
-    "_dop853.py", "multiple.py", "layout.py", "params.py", "eventdriven.py", "trajectory.py", "kinematics.py",
+    "_dop853.py", "multiple.py", "special.py", "layout.py", "params.py", "eventdriven.py", "trajectory.py",
+    "kinematics.py",
 )  # fmt: skip
 
 
@@ -119,6 +120,14 @@ class Atlas:
     unlocated : list of StabilityChange
         Crossings found between two points but not located (each with its
         ``reason``); their ``z`` is not a gait, only where to look.
+    mirrors : dict
+        ``"<label>~<pair>" -> ndarray (n, 22)``: each family's image under
+        every pair exchange that does not fix it (:data:`quadgait.gaits.MIRRORS`,
+        :func:`mirror_families`), point for point; the same dynamics and
+        multipliers, another footfall order (:meth:`fine_labels`).
+    special : list of Special
+        Every special point of every branch with its category and
+        explanation (:func:`quadgait.special.explain`).
     """
 
     families: dict
@@ -132,6 +141,24 @@ class Atlas:
     multipliers: dict = field(default_factory=dict)
     stability: list = field(default_factory=list)
     unlocated: list = field(default_factory=list)
+    mirrors: dict = field(default_factory=dict)
+    special: list = field(default_factory=list)
+
+    def gaits(self, key: str) -> np.ndarray:
+        """The points of a family (``"FG"``) or of a mirror image (``"FG~F"``)."""
+        if key in self.families:
+            return self.families[key]
+        if key in self.mirrors:
+            return self.mirrors[key]
+        raise ValueError(f"no family or mirror image {key!r} in this atlas; it has {', '.join(self.keys())}")
+
+    def keys(self) -> list:
+        """Every family key, then every mirror key."""
+        return [*self.families, *self.mirrors]
+
+    def fine_labels(self, key: str) -> list:
+        """The fine label (:func:`quadgait.gaits.fine_label`, footfall order) of every point of a family or mirror."""
+        return [fine_label(z) for z in self.gaits(key)]
 
     def stable(self, label: str) -> np.ndarray:
         """Stability flag (bool, one per point) of a family, from its Floquet multipliers."""
@@ -216,6 +243,16 @@ class Atlas:
             paper = f"{PAPER_JUNCTIONS[j.name][2]:.1f}" if default and j.name in PAPER_JUNCTIONS else ""
             fam = f"{j.parent}-{j.child}"
             lines.append(f"{j.name or '-':<9}{j.kind:<8}{fam:<12}{j.z[DX]:>9.4f}{j.z[DPHI]:>9.4f}{paper:>10}")
+        if self.mirrors:
+            lines += ["", f"{'mirror':<8}{'points':>7}  footfall order (fine labels)"]
+            for key in self.mirrors:
+                fine = sorted(set(self.fine_labels(key)), key=self.fine_labels(key).count, reverse=True)
+                lines.append(f"{key:<8}{len(self.mirrors[key]):>7}  {', '.join(fine)}")
+        if self.special:
+            lines += ["", f"{'family':<7}{'kind':<10}{'test':<9}{'dx':>9}  {'category':<16}explanation"]
+            for s in self.special:
+                test = s.test if len(s.test) <= 8 else ""
+                lines.append(f"{s.label:<7}{s.kind:<10}{test:<9}{s.dx:>9.4f}  {s.category:<16}{s.note}")
         return "\n".join(lines)
 
 
@@ -256,9 +293,34 @@ def split_families(branches, per_point=None):
     return families, segments, per_family
 
 
+def assemble(branches, hopping, junctions, params, multipliers=None) -> Atlas:
+    """The atlas of continued ``branches``: their points split into labelled families, with their mirror images.
+
+    With ``multipliers`` (one array per branch, aligned with its points) the
+    atlas has them per family, and every stored point (families and mirror
+    images) is checked to be a gait (:func:`check_points`); without, it is
+    a reference body's, used only for its branches.
+    """
+    families, segments, per_family = split_families(branches, multipliers)
+    atlas = Atlas(families, segments, hopping, junctions, params, build_id(), branches, multipliers=per_family or {})
+    if multipliers is not None:
+        atlas.mirrors = mirror_families(families)
+        check_points(atlas)
+    return atlas
+
+
+def mirror_families(families: dict) -> dict:
+    """The images of every family under the pair exchanges that do not fix it: ``{"<label>~<pair>": points}``."""
+    out = {}
+    for key, pts in families.items():
+        for pair in MIRRORS[key[0]]:
+            out[mirror_key(key, pair)] = np.array([swap(z, pair) for z in pts], dtype=float).reshape(-1, 22)
+    return out
+
+
 def check_points(atlas: Atlas, limit: float = 1e-9):
-    """Measure every stored point's residual; refuse an atlas with a point above ``limit``."""
-    for lab, pts in atlas.families.items():
+    """Measure every stored point's residual (families and mirror images); refuse an atlas with one above ``limit``."""
+    for lab, pts in {**atlas.families, **atlas.mirrors}.items():
         for k, z in enumerate(pts):
             r = np.abs(residual(z, atlas.params)).max()
             if not r <= limit:
@@ -270,10 +332,12 @@ __all__ = [
     "SOURCES",
     "Atlas",
     "Junction",
+    "assemble",
     "build_id",
     "check_points",
     "code_text",
     "distinct_junctions",
     "junction_name",
+    "mirror_families",
     "split_families",
 ]

@@ -9,6 +9,10 @@ Atlas file (``.npz``, no pickle)
 - ``segments_<label>`` ``(k, 2)``: the ``[start, stop)`` rows of each branch piece;
 - ``<label>_multipliers`` ``(n, 12)`` complex: the Floquet multipliers of every
   point (:mod:`quadgait.stability`);
+- ``<label>~<pair>`` ``(n, 22)`` (format 4): the family's image under the
+  pair exchange ``pair`` (``H``, ``F``, ``LR``; :data:`quadgait.gaits.MIRRORS`),
+  point for point; checked on load to be exactly that image, and computed
+  for older files;
 - ``hopping`` ``(n, 22)``: the hopping-in-place points;
 - ``junction_labels`` ``(m, 2)`` strings (parent, child); ``junction_names``
   ``(m,)`` (the paper's letters A to G where they apply); ``junction_kinds``
@@ -17,6 +21,10 @@ Atlas file (``.npz``, no pickle)
 - ``stability_labels``, ``stability_kinds`` (``"+1"``, ``"-1"``,
   ``"complex"``), ``stability_z`` ``(k, 22)`` and ``stability_mu`` ``(k,)``:
   the located stability changes;
+- ``special_labels``, ``special_kinds``, ``special_tests``,
+  ``special_categories``, ``special_notes`` ``(k,)`` strings and ``special_z``
+  ``(k, 22)`` (format 4): every special point of the branches, explained
+  (:mod:`quadgait.special`);
 - ``params``: the seven parameters in :class:`quadgait.Params` order;
 - ``version``: the package version and a hash of the code that built it
   (:func:`quadgait.atlas.build_id`).
@@ -39,22 +47,24 @@ from pathlib import Path
 import numpy as np
 
 from ._files import atomic_savez, cache_dir, cached, load_npz
-from .atlas import PAPER_JUNCTIONS, Atlas, Junction, build_id
+from .atlas import PAPER_JUNCTIONS, Atlas, Junction, build_id, mirror_families
 from .bodies import JunctionPath
 from .builder import build_atlas
-from .gaits import ATLAS_FAMILIES
+from .gaits import ATLAS_FAMILIES, MIRRORS, mirror_key
 from .params import Params, as_params, balanced_kr, is_balanced
+from .special import CATEGORIES, Special
 from .stability import CHANGE_KINDS, StabilityChange
 from .stride import residual
 
 #: Format version written into every atlas file (3 keeps the stability changes that could not be located
-#: apart, in ``unlocated_*``).
-ATLAS_FORMAT = 3
+#: apart, in ``unlocated_*``; 4 adds the mirror images ``<label>~<pair>`` and the families beyond the nine).
+ATLAS_FORMAT = 4
 #: Format version written into every junction-path file.
 PATH_FORMAT = 1
 _REQUIRED = ("hopping", "junction_labels", "junction_names", "junction_kinds", "junction_z", "params", "version")
 _STABILITY = ("stability_labels", "stability_kinds", "stability_z", "stability_mu")
 _UNLOCATED = ("unlocated_labels", "unlocated_kinds", "unlocated_z", "unlocated_mu", "unlocated_reasons")
+_SPECIAL = ("special_labels", "special_kinds", "special_tests", "special_categories", "special_notes", "special_z")
 _PATH_KEYS = ("format", "parameter", "value", "dx", "z", "residual", "reached", "version")
 
 
@@ -91,6 +101,8 @@ def save_atlas(atlas: Atlas, path) -> Path:
         data[lab] = np.asarray(pts, dtype=float)
         data[f"segments_{lab}"] = atlas.segments[lab]
         data[f"{lab}_multipliers"] = np.asarray(atlas.multipliers[lab], dtype=complex)
+    for key, pts in atlas.mirrors.items():
+        data[key] = np.asarray(pts, dtype=float)
     data["hopping"] = np.asarray(atlas.hopping, dtype=float)
     data["junction_labels"] = atlas.junction_labels
     data["junction_names"] = np.array([j.name for j in atlas.junctions], dtype=str)
@@ -106,6 +118,9 @@ def save_atlas(atlas: Atlas, path) -> Path:
     data["unlocated_z"] = np.array([c.z for c in unlocated], dtype=float).reshape(-1, 22)
     data["unlocated_mu"] = np.array([c.mu for c in unlocated], dtype=complex)
     data["unlocated_reasons"] = np.array([c.reason for c in unlocated], dtype=str)
+    for key, attr in zip(_SPECIAL[:5], ("label", "kind", "test", "category", "note"), strict=True):
+        data[key] = np.array([getattr(sp, attr) for sp in atlas.special], dtype=str)
+    data["special_z"] = np.array([sp.z for sp in atlas.special], dtype=float).reshape(-1, 22)
     data["params"] = np.array([getattr(atlas.params, f.name) for f in fields(Params)], dtype=float)
     data["version"] = np.array(atlas.version)
     return atomic_savez(path, data)
@@ -177,6 +192,25 @@ def _changes(data, need, keys, located) -> list:
     ]
 
 
+def _special(data, need) -> list:
+    """The explained special points (format 4; none in older files)."""
+    if not any(k in data for k in _SPECIAL):
+        return []
+    need(all(k in data for k in _SPECIAL), f"needs all of {list(_SPECIAL)} or none")
+    *text, z = (data[k] for k in _SPECIAL)
+    ok = z.dtype.kind == "f" and z.ndim == 2 and z.shape[1] == 22 and np.isfinite(z).all()
+    need(ok, "special_z must be a finite float (m, 22) array")
+    need(all(a.shape == (len(z),) and a.dtype.kind == "U" for a in text), "special arrays disagree in length or type")
+    need(set(text[0].tolist()) <= set(ATLAS_FAMILIES), "unknown family labels in special_labels")
+    need(
+        set(text[3].tolist()) <= set(CATEGORIES),
+        f"unknown categories {sorted(set(text[3].tolist()) - set(CATEGORIES))}",
+    )
+    return [
+        Special(str(a), str(b), str(c), w.copy(), str(d), str(e)) for a, b, c, d, e, w in zip(*text, z, strict=True)
+    ]
+
+
 def _file_params(data, need, path) -> Params:
     pv = data["params"]
     ok = pv.dtype.kind == "f" and pv.shape == (len(fields(Params)),) and np.isfinite(pv).all()
@@ -217,8 +251,9 @@ def _load(path, data, params, version) -> Atlas:
     need = _Checker(path)
     for k in _REQUIRED:
         need(k in data, f"missing key {k!r}")
-    allowed = {"format", *_REQUIRED, *ATLAS_FAMILIES, *_STABILITY, *_UNLOCATED}
+    allowed = {"format", *_REQUIRED, *ATLAS_FAMILIES, *_STABILITY, *_UNLOCATED, *_SPECIAL}
     allowed |= {f"segments_{lab}" for lab in ATLAS_FAMILIES} | {f"{lab}_multipliers" for lab in ATLAS_FAMILIES}
+    allowed |= {mirror_key(lab, pair) for lab in ATLAS_FAMILIES for pair in MIRRORS[lab[0]]}
     unknown = sorted(set(data) - allowed)
     need(not unknown, f"unknown keys {unknown}")
     _format(data, need, ATLAS_FORMAT, "atlas")
@@ -237,8 +272,25 @@ def _load(path, data, params, version) -> Atlas:
     unlocated = _changes(data, need, _UNLOCATED, located=False)
     atlas = Atlas(fam, seg, hz, junctions, file_params, file_version, multipliers=mult, stability=stability)
     atlas.unlocated = unlocated
+    atlas.mirrors = _mirrors(data, fam, need)
+    atlas.special = _special(data, need)
     _check_sample(atlas, need)
     return atlas
+
+
+def _mirrors(data, families, need) -> dict:
+    """The mirror images of the families: computed, and compared with the file's where it has them (files
+    written before format 4 have none)."""
+    mirrors = mirror_families(families)
+    for key, pts in mirrors.items():
+        if key in data:
+            a = data[key]
+            ok = a.dtype.kind == "f" and a.shape == pts.shape and np.isfinite(a).all()
+            need(ok, f"{key} must be a finite float array {pts.shape}, got {a.dtype} {a.shape}")
+            need(np.array_equal(a, pts), f"{key} is not the image of {key.split('~')[0]} under its pair exchange")
+    stray = [k for k in data if "~" in k and k not in mirrors]
+    need(not stray, f"mirror images of families the file does not have: {stray}")
+    return mirrors
 
 
 def _check_sample(atlas: Atlas, need) -> None:

@@ -55,7 +55,7 @@ from ._checks import jobs as check_jobs
 from ._checks import positive_float
 from ._interrupt import ignore_in_worker
 from ._progress import BranchProgress
-from .atlas import Atlas, Junction, build_id, check_points, distinct_junctions, junction_name, split_families
+from .atlas import Atlas, Junction, assemble, distinct_junctions, junction_name
 from .bodies import continue_parameter
 from .branching import Switch, gait_stop, switch, switch_direction
 from .engine import Branch, ContinuationOptions, SpecialPoint, continuation, join_branches, prepend_point
@@ -66,7 +66,8 @@ from .multiple import analyse as analyse_multiple
 from .params import as_params, balanced_kr, is_balanced
 from .problems import GaitProblem
 from .seeds import hopping_in_place
-from .stability import floquet_many, mark_changes, unlocated_reason
+from .special import explain
+from .stability import floquet_many, locate_folds, mark_changes, unlocated_reason
 from .symmetry import images, is_near, near_polyline, symmetry_of_label
 
 #: Tolerance (in ``Z``) under which two junctions are the same point.
@@ -427,18 +428,17 @@ class AtlasBuilder:
         for br in branches:
             br.data = None  # ... are used here, then freed
         if not stability:  # a reference body, used only for its branches
-            families, segments, _ = split_families(branches)
-            return Atlas(families, segments, self.hopping, junctions, p, build_id(), branches)
+            return assemble(branches, self.hopping, junctions, p)
         mults = [floquet_many(br.points, p, J) for br, J in zip(branches, kept, strict=True)]
-        families, segments, multipliers = split_families(branches, mults)
-        atlas = Atlas(families, segments, self.hopping, junctions, p, build_id(), branches, multipliers=multipliers)
-        check_points(atlas)
-        if not locate_changes:
-            return atlas
-        changes = [mark_changes(t.branch, p, t.symmetry, m) for t, m in zip(self.traced, mults, strict=True)]
-        for c in (c for found in changes for c in found):
-            reason = unlocated_reason(c, p)
-            (atlas.unlocated if reason else atlas.stability).append(replace(c, z=c.z.copy(), reason=reason))
+        atlas = assemble(branches, self.hopping, junctions, p, mults)
+        if locate_changes:
+            for t in self.traced:
+                locate_folds(t.branch, p, t.symmetry)
+            changes = [mark_changes(t.branch, p, t.symmetry, m) for t, m in zip(self.traced, mults, strict=True)]
+            for c in (c for found in changes for c in found):
+                reason = unlocated_reason(c, p)
+                (atlas.unlocated if reason else atlas.stability).append(replace(c, z=c.z.copy(), reason=reason))
+        atlas.special = explain(branches, junctions, self.multiple[0] if self.multiple else None)
         return atlas
 
 

@@ -95,6 +95,104 @@ def classify(z, tol: float = TD_TOL, params=None, check: bool = True) -> str:
     return base + ("G" if z[DPHI] > 0 else "E")
 
 
+#: The pair exchanges whose images of a family are other gaits (``"H"``: the hind legs swapped, ``"F"``: the
+#: front legs, ``"LR"``: both, the left/right mirror), by the first letter of its key. Pronking and bounding
+#: are their own images; an atlas stores each family's images under ``"<key>~<pair>"`` (:func:`mirror_key`).
+MIRRORS = {"P": (), "B": (), "F": ("F",), "H": ("H",), "G": ("H", "F", "LR")}
+#: What the letters of a fine label's order say (:func:`fine_label`).
+ORDER_CODES = {
+    "L": "the left leg of the split pair lands first",
+    "R": "the right leg of the split pair lands first",
+    "T": "transverse gallop: the first legs of the hind and the front pair are on the same side",
+    "X": "rotary gallop: they are on opposite sides (the sequence goes round the body)",
+    "A": "a pair split by half a stride: neither of its legs leads",
+}
+#: Fine labels of the gallop patterns whose hind and front legs land in pairs across the body: ``GP`` (pace,
+#: the legs of each side together) and ``GT`` (trot, the diagonal legs together). Their pitch is at rest in
+#: this model, so the suspension letter gives way to the pairing.
+PAIRED_GALLOPS = {"GP": ((0, 1), (2, 3)), "GT": ((0, 3), (2, 1))}
+
+
+def mirror_key(key: str, pair: str) -> str:
+    """The atlas key of the image of family ``key`` under the exchange ``pair`` (:data:`MIRRORS`)."""
+    if pair not in MIRRORS[check_label(key)[0]]:
+        raise ValueError(f"family {key!r} has no image under {pair!r}; its images: {MIRRORS[key[0]] or 'none'}")
+    return f"{key}~{pair}"
+
+
+def _first(t_left: float, t_right: float, T: float, tol: float) -> str:
+    """Which leg of a split pair leads: the one the other follows within less than half a stride."""
+    d = (t_right - t_left) % T
+    if abs(d - 0.5 * T) <= tol:
+        return "A"
+    return "L" if d < 0.5 * T else "R"
+
+
+def fine_label(z, tol: float = TD_TOL) -> str:
+    """The gait label with its footfall order: ``"<label>.<order>"`` (:data:`ORDER_CODES`).
+
+    The nine labels of :func:`classify` are the coarse level; the order tells
+    apart gaits that share a label but not their sequence of footfalls
+    (mirror images under the pair exchanges, :data:`MIRRORS`):
+
+    - ``PF``, ``BG``, ``BE``: no split pair, no order (the label alone);
+    - ``F*``, ``H*``: which leg of the split pair (front, hind) lands first,
+      ``L`` or ``R``, e.g. ``"FG.L"``;
+    - ``G*``: ``T`` (transverse) or ``X`` (rotary), then the side of the hind
+      pair's first leg, e.g. ``"GG.TL"``; when the legs of each side land
+      together the label is ``"GP.<side>"`` (pace), when the diagonal legs do
+      ``"GT.<side>"`` (trot): :data:`PAIRED_GALLOPS`;
+    - ``"<label>.A"``: a pair is split by half a stride, so that it has no first leg
+      (for ``F*``/``H*``: ``A`` in place of the side).
+
+    "First" is cyclic: the leg that the other one of its pair follows
+    within less than half a stride. Touchdowns count as simultaneous within
+    ``tol`` (:func:`classify`). The label is of any ``Z`` (no residual check).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> z = np.zeros(22); z[21] = 1.0; z[13:21] = [0.1, 0.2, 0.3, 0.4, 0.2, 0.3, 0.35, 0.45]  # LH RH LF RF
+    >>> fine_label(z)
+    'GE.TL'
+    """
+    z = check_z(z)
+    label = classify(z, tol, check=False)
+    T = z[PERIOD]
+    td = np.mod(z[TOUCHDOWN], T)  # LH, LF, RH, RF
+    hind, front = _first(td[0], td[2], T, tol), _first(td[1], td[3], T, tol)
+    if label[0] in "PB":
+        return label
+    if label[0] == "F":
+        return f"{label}.{front}"
+    if label[0] == "H":
+        return f"{label}.{hind}"
+    for name, pairs in PAIRED_GALLOPS.items():
+        if all(_circular_gap(td[a], td[b], T) <= tol for a, b in pairs):
+            return f"{name}.{hind}"
+    if "A" in (hind, front):
+        return f"{label}.A"
+    return f"{label}.{'T' if hind == front else 'X'}{hind}"
+
+
+def footfall_sequence(z, tol: float = TD_TOL) -> str:
+    """The order of the four touchdowns in one stride, from the hind pair's first leg: e.g. ``"LH RH LF RF"``
+    (simultaneous ones joined by ``+``, as ``"LH+LF RH+RF"`` for a pace)."""
+    z = check_z(z)
+    T = z[PERIOD]
+    td = np.mod(z[TOUCHDOWN], T)
+    names = ("LH", "LF", "RH", "RF")
+    start = td[0] if _first(td[0], td[2], T, tol) in "LA" else td[2]
+    after = np.mod(td - start + tol, T) - tol  # the start leg (and any leg within tol of it) first
+    groups: list = []
+    for i in np.argsort(after, kind="stable"):
+        if groups and abs(after[i] - after[groups[-1][-1]]) <= tol:
+            groups[-1].append(i)
+        else:
+            groups.append([i])
+    return " ".join("+".join(names[i] for i in g) for g in groups)
+
+
 def check_label(label: str) -> str:
     """Return ``label`` if it names one of :data:`ATLAS_FAMILIES`, else raise ``ValueError``."""
     if label not in ATLAS_FAMILIES:
@@ -172,5 +270,11 @@ __all__ = [
     "check_label",
     "classify",
     "describe",
+    "fine_label",
     "footfall",
+    "footfall_sequence",
+    "mirror_key",
+    "MIRRORS",
+    "ORDER_CODES",
+    "PAIRED_GALLOPS",
 ]

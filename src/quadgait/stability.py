@@ -338,6 +338,54 @@ def locate_change(change: StabilityChange, params, z_a, z_b, mu_a, symmetry: str
     return StabilityChange(change.label, change.kind, z, complex(mu), change.index, True, (b.hi - b.lo) * length)
 
 
+def locate_fold(params, z_a, z_b, symmetry: str = "both", tol: float = 1e-6):
+    """The fold of a gait branch between its points ``z_a`` and ``z_b`` (on either side of it), or ``None``.
+
+    Points between them are corrected onto the branch as in
+    :func:`locate_change`; the fold is where the apex-speed component of the
+    branch's tangent (oriented along the chord) changes sign, narrowed by
+    :func:`quadgait.solve.secant_search` to ``tol`` in the chord parameter.
+    The engine marks a fold at the last point before it; this is the fold
+    itself, where a multiplier passes +1.
+    """
+    prob = GaitProblem(as_params(params), symmetry)
+    ua, ub = prob.reduce(z_a), prob.reduce(z_b)
+    chord = ub - ua
+    t = chord / float(np.linalg.norm(chord))
+
+    def f(s):
+        c = correct(prob.evaluate, ua + s * chord, t, 1e-10, 8, prob.project)
+        if not c.converged:
+            return None
+        tan = prob.tangent(c.u, c.J)
+        return float(tan[DX] * np.sign(tan @ t)), prob.embed(c.u)
+
+    ends = f(0.0), f(1.0)
+    if None in ends or ends[0][0] * ends[1][0] > 0:
+        return None
+    b = secant_search(f, 0.0, 1.0, ends[0][0], ends[1][0], lambda b, v: b.hi - b.lo <= tol, 0.02, width=tol)
+    return None if b.failed or b.last is None else b.last
+
+
+def locate_folds(branch, params, symmetry: str = "both") -> int:
+    """Move every fold of ``branch`` from the point before it to the located fold (:func:`locate_fold`);
+    ``info["located"]`` says which were. Returns how many were located."""
+    prob = GaitProblem(as_params(params), symmetry)
+    n = 0
+    for sp in branch.special_points:
+        if sp.kind != Kind.FOLD or sp.index + 1 >= len(branch.points):
+            continue
+        z = None
+        for i in (sp.index, sp.index - 1, sp.index + 1):  # the turn lies next to the point marked
+            if z is None and 0 <= i < len(branch.points) - 1:
+                z = locate_fold(params, branch.points[i], branch.points[i + 1], symmetry)
+        sp.info["located"] = z is not None
+        if z is not None:
+            sp.z, sp.u = z, prob.reduce(z)
+            n += 1
+    return n
+
+
 #: A located change is kept when its multiplier is this close to the unit circle (else two multipliers met there).
 ON_CIRCLE = 1e-4
 

@@ -1,0 +1,192 @@
+"""Every special point of an atlas's branches, with what causes it (:func:`explain`).
+
+The continuation marks four kinds of special point on a branch
+(:class:`quadgait.engine.SpecialPoint`): folds (the apex speed turns back),
+branch points (a test function of :mod:`quadgait.problems` changes sign),
+stability changes (a Floquet multiplier crosses the unit circle,
+:mod:`quadgait.stability`) and the branch's ends. :func:`explain` gives
+each one a category and a sentence:
+
+==================  ==========================================================
+category            meaning
+==================  ==========================================================
+``fold``            the family turns back in apex speed
+``multiple point``  junction A, where every family through it is started
+                    (:mod:`quadgait.multiple`)
+``junction``        a branch point or end at a junction of the atlas (switched
+                    there, or where a switched branch ends)
+``crossing``        a symmetric test (``"sym"``) changes sign where another
+                    followed branch of the same symmetry passes: two families
+                    cross, both are in the atlas
+``echo``            a poorly located repeat of a nearby junction or multiple
+                    point (the test functions of a branch that ends there)
+``at a fold``       a multiplier through +1 at a fold of the same branch
+``at a branch pt``  a multiplier through +1 at a branch point or junction
+``period doubling`` a multiplier through -1 (no branch point in this
+                    problem: the period-two orbits are not followed)
+``torus``           a complex pair through the unit circle (a torus
+                    bifurcation; not followed)
+``bound``           the branch reaches the speed bound
+``end``             the branch ends on a known junction, back on a more
+                    symmetric family, or closes a loop
+``budget``          the branch used up its point budget
+``failed``          the corrector failed (step below ``step_min``): the
+                    cause is not yet investigated
+``unexplained``     none of the above: listed so that it is not hidden
+==================  ==========================================================
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .layout import DX
+from .symmetry import images, is_near, near_polyline
+
+#: Two special points closer than this in apex speed are at the same place (a located change and its cause).
+SAME_SPEED = 2e-3
+#: Branch points bracketed wider than this are not cleanly located (as :data:`quadgait.builder.LOCATED`).
+LOCATED = 1e-5
+#: Categories of :func:`explain` (module docstring).
+CATEGORIES = (
+    "fold",
+    "multiple point",
+    "junction",
+    "crossing",
+    "echo",
+    "at a fold",
+    "at a branch pt",
+    "period doubling",
+    "torus",
+    "bound",
+    "end",
+    "budget",
+    "failed",
+    "unexplained",
+)
+
+
+@dataclass
+class Special:
+    """One special point of an atlas branch and its explanation.
+
+    Attributes
+    ----------
+    label : str
+        The family at the point.
+    kind : str
+        ``"fold"``, ``"bp"``, ``"stability"`` or ``"end"``.
+    test : str
+        The test function of a branch point (``"sym"``, ``"hind"``, ``"front"``), the change of a stability
+        point (``"+1"``, ``"-1"``, ``"complex"``), the reason of an end; empty for a fold.
+    z : ndarray (22,)
+    category : str
+        One of :data:`CATEGORIES`.
+    note : str
+        The explanation, one sentence.
+    """
+
+    label: str
+    kind: str
+    test: str
+    z: np.ndarray
+    category: str
+    note: str
+
+    @property
+    def dx(self) -> float:
+        return float(self.z[DX])
+
+
+def _junction_at(z, junctions, tol=1e-3):
+    return next((j for j in junctions if is_near(z, [j.z], tol)), None)
+
+
+def _name(j) -> str:
+    return f"junction {j.name or '-'} ({j.parent}-{j.child})"
+
+
+def _bp(s, label, branch, others, junctions, multiple):
+    test, du = s.info.get("test", ""), s.info.get("du", 0.0)
+    if multiple is not None and is_near(s.z, [multiple], 1e-3):
+        return "multiple point", "junction A: the null space is four-dimensional; every family through it starts there"
+    j = _junction_at(s.z, junctions)
+    if j is not None and du <= LOCATED:
+        return "junction", f"{_name(j)}, {'switched here' if j.kind == 'switch' else 'where a branch ends'}"
+    j = _junction_at(s.z, junctions, max(1e-3, 3 * du))
+    if j is not None and test == "sym":  # a half-bound meeting bounding: a pitchfork at its own fold
+        return "junction", f"{_name(j)}: this family meets the more symmetric one (located to |du| = {du:.1e})"
+    if j is not None or (multiple is not None and is_near(s.z, [multiple], 1e-2)):
+        return "echo", f"{test} test, located to |du| = {du:.1e}: a repeat of the junction or multiple point nearby"
+    crossing = [o for o in others if near_polyline(s.z, o.points, 0.02)]
+    if test == "sym" and crossing:
+        labels = sorted({lab for o in crossing for lab in o.labels})
+        return "crossing", f"sym test: the branch crosses the followed branch of {'/'.join(labels)}"
+    return "unexplained", f"{test} test (|du| = {du:.1e}) with no junction or crossing branch here; not followed"
+
+
+def _stability(s, label, branch):
+    change = s.info.get("change", "")
+    if change == "-1":
+        return "period doubling", "a multiplier through -1: period-two gaits branch off (not followed)"
+    if change == "complex":
+        return "torus", "a complex pair crosses the unit circle (torus bifurcation, not followed)"
+    near = [o for o in branch.special_points if o.kind in ("fold", "bp") and abs(o.z[DX] - s.z[DX]) < SAME_SPEED]
+    if abs(s.z[DX] - branch.points[0, DX]) < SAME_SPEED and s.index == 0:
+        return "at a branch pt", "a real multiplier through +1 where the branch leaves the family it branches off"
+    if any(o.kind == "fold" for o in near):
+        return "at a fold", "a real multiplier through +1 at the fold of the branch"
+    if near:
+        return "at a branch pt", f"a real multiplier through +1 at the branch point ({near[0].info.get('test')} test)"
+    return "unexplained", "a real multiplier through +1 with no fold or branch point within 2e-3 in apex speed"
+
+
+def _end(s, junctions):
+    reason = s.info.get("reason", "")
+    if reason == "parameter bound":
+        return "bound", "the branch reaches the bound of apex speed"
+    if reason == "max_points":
+        return "budget", "the branch used up its point budget"
+    if reason.startswith(("reached junction", "rejoined", "closed loop")):
+        j = min(junctions, key=lambda j: min(np.linalg.norm(w - j.z) for w in images(s.z)), default=None)
+        j = j if j is not None and is_near(s.z, [j.z], 0.3) else None
+        where = f" ({_name(j)})" if j is not None and reason.startswith("reached") else ""
+        return "end", f"{reason}{where}"
+    if reason.startswith("step below step_min"):
+        return "failed", f"the corrector failed: {reason} (cause not investigated)"
+    return "unexplained", reason or "no reason recorded"
+
+
+def explain(branches, junctions, multiple=None) -> list:
+    """Every special point of ``branches`` with its category and explanation (module docstring).
+
+    ``junctions`` are the atlas's; ``multiple`` the gait at the multiple
+    point (junction A), if there is one. Starts of branches (where they
+    leave their junction) are not listed: the junction is.
+    """
+    out = []
+    for b, br in enumerate(branches):
+        others = [o for k, o in enumerate(branches) if k != b]
+        for s in br.special_points:
+            label = br.labels[min(s.index, len(br.labels) - 1)]
+            kind = str(s.kind.value if hasattr(s.kind, "value") else s.kind)
+            if kind == "end" and s.index == 0:
+                continue  # the start of a branch joined from two halves: its other end is listed
+            if kind == "fold":
+                cat, note, test = "fold", "the family turns back in apex speed", ""
+            elif kind == "bp":
+                cat, note = _bp(s, label, br, others, junctions, multiple)
+                test = s.info.get("test", "")
+            elif kind == "stability":
+                cat, note = _stability(s, label, br)
+                test = s.info.get("change", "")
+            else:
+                cat, note = _end(s, junctions)
+                test = s.info.get("reason", "")
+            out.append(Special(label, kind, test, np.asarray(s.z, dtype=float).copy(), cat, note))
+    return out
+
+
+__all__ = ["CATEGORIES", "LOCATED", "SAME_SPEED", "Special", "explain"]

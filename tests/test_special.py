@@ -1,0 +1,70 @@
+"""Every special point of the atlas explained (quadgait.special), folds located, and the table in the summary."""
+
+import numpy as np
+
+import quadgait as qg
+from quadgait.atlasfile import load_atlas, save_atlas
+from quadgait.layout import DX
+from quadgait.problems import GaitProblem
+from quadgait.special import CATEGORIES, SAME_SPEED
+from quadgait.symmetry import symmetry_of_label
+
+
+def test_every_special_point_of_the_default_atlas_is_explained(atlas):
+    assert atlas.special
+    cats = {s.category for s in atlas.special}
+    assert cats <= set(CATEGORIES)
+    assert not cats & {"unexplained", "failed", "budget"}, [s for s in atlas.special if s.category == "unexplained"]
+    n = sum(len(br.special_points) for br in atlas.branches)
+    starts = sum(1 for br in atlas.branches for s in br.special_points if s.kind == "end" and s.index == 0)
+    assert len(atlas.special) == n - starts  # every special point of every branch, none left out
+
+
+def test_every_plus_one_crossing_sits_on_its_cause(atlas):
+    # a real multiplier through +1 happens at a fold or a branch point: located, they coincide
+    causes = {s.label: [] for s in atlas.special}
+    for s in atlas.special:
+        if s.kind in ("fold", "bp"):
+            causes[s.label].append(s.dx)
+    for s in atlas.special:
+        if s.kind == "stability" and s.test == "+1" and s.category != "at a branch pt":
+            assert s.category == "at a fold", s
+            assert min(abs(np.array(causes[s.label]) - s.dx)) < SAME_SPEED, s
+
+
+def test_the_gallop_stability_change_near_5_71_is_at_its_located_fold(atlas):
+    folds = [s for s in atlas.special if s.label == "GG" and s.kind == "fold" and 5.6 < s.dx < 5.8]
+    change = [s for s in atlas.special if s.label == "GG" and s.kind == "stability" and 5.6 < s.dx < 5.8]
+    assert len(folds) == len(change) == 1
+    assert abs(folds[0].dx - change[0].dx) < 1e-4  # once 0.018 apart: the fold was marked at the point before
+
+
+def test_located_folds_have_no_speed_component_in_their_tangent(atlas):
+    folds = [(br, s) for br in atlas.branches for s in br.of_kind("fold")]
+    assert folds and all(s.info["located"] for _, s in folds)
+    for br, s in folds:
+        lab = br.labels[min(s.index, len(br.labels) - 1)]
+        prob = GaitProblem(symmetry=symmetry_of_label(lab))
+        u = prob.reduce(s.z)
+        assert np.abs(qg.residual(s.z)).max() <= 1e-9
+        t = prob.tangent(u, prob.evaluate(u)[1])
+        assert abs(t[DX]) < 1e-4, (lab, s.z[DX], t[DX])
+
+
+def test_the_crossing_of_the_pace_and_the_gallop_is_seen_from_both(atlas):
+    cross = [s for s in atlas.special if s.category == "crossing"]
+    assert {s.label for s in cross} >= {"GP"}
+    gp = next(s for s in cross if s.label == "GP")
+    other = [s for s in cross if s.label in ("GG", "GE")]
+    assert other and abs(other[0].dx - gp.dx) < 1e-3
+
+
+def test_the_summary_and_the_file_keep_the_table(atlas, tmp_path):
+    text = atlas.summary()
+    assert "explanation" in text and "multiple point" in text and "crossing" in text
+    back = load_atlas(save_atlas(atlas, tmp_path / "a.npz"))
+    assert [(s.label, s.kind, s.category, s.note) for s in back.special] == [
+        (s.label, s.kind, s.category, s.note) for s in atlas.special
+    ]
+    assert np.array_equal(np.array([s.z for s in back.special]), np.array([s.z for s in atlas.special]))
+    assert "explanation" in back.summary()
