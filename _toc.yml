@@ -64,6 +64,7 @@ parts:
           - file: book/api/bodies
           - file: book/api/stability
           - file: book/api/multiple
+          - file: book/api/admissible
           - file: book/api/atlas
           - file: book/api/special
           - file: book/api/builder

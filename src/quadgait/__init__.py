@@ -40,7 +40,7 @@ this list (``tests/test_layers.py`` reads every import and checks it):
 10. ``engine``, ``symmetry``
 11. ``problems``
 12. ``branching``, ``bodies``
-13. ``stability``, ``multiple``
+13. ``stability``, ``multiple``, ``admissible``
 14. ``atlas``, ``special``
 15. ``builder``
 16. ``atlasfile``, ``mapfile``

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ._version import __version__
+from .admissible import table as admissibility_table
 from .gaits import ATLAS_FAMILIES, FAMILIES, MIRRORS, check_label, fine_label, footfall, mirror_key
 from .layout import DPHI, DX
 from .params import Params
@@ -41,8 +42,8 @@ _NAMES.update({("F", "G"): "F", ("H", "G"): "G"})
 SOURCES = (
     "atlas.py", "builder.py", "bodies.py", "branching.py", "engine.py", "problems.py", "symmetry.py", "solve.py",
     "stability.py", "gaits.py", "seeds.py", "stride.py", "_steps.py", "_flight.py", "dynamics.py", "_generated.py",
-    "_dop853.py", "multiple.py", "special.py", "layout.py", "params.py", "eventdriven.py", "trajectory.py",
-    "kinematics.py",
+    "_dop853.py", "multiple.py", "special.py", "admissible.py", "layout.py", "params.py", "eventdriven.py",
+    "trajectory.py", "kinematics.py",
 )  # fmt: skip
 
 
@@ -128,6 +129,9 @@ class Atlas:
     special : list of Special
         Every special point of every branch with its category and
         explanation (:func:`quadgait.special.explain`).
+    admissibility : list of Admissibility
+        Per family: stance forces, leg lengths, swing-foot clearance and the
+        one-touchdown replay (:func:`quadgait.admissible.admissibility`).
     """
 
     families: dict
@@ -143,6 +147,7 @@ class Atlas:
     unlocated: list = field(default_factory=list)
     mirrors: dict = field(default_factory=dict)
     special: list = field(default_factory=list)
+    admissibility: list = field(default_factory=list)
 
     def gaits(self, key: str) -> np.ndarray:
         """The points of a family (``"FG"``) or of a mirror image (``"FG~F"``)."""
@@ -248,6 +253,8 @@ class Atlas:
             for key in self.mirrors:
                 fine = sorted(set(self.fine_labels(key)), key=self.fine_labels(key).count, reverse=True)
                 lines.append(f"{key:<8}{len(self.mirrors[key]):>7}  {', '.join(fine)}")
+        if self.admissibility:
+            lines += ["", admissibility_table(self.admissibility)]
         if self.special:
             lines += ["", f"{'family':<7}{'kind':<10}{'test':<9}{'dx':>9}  {'category':<16}explanation"]
             for s in self.special:

@@ -25,6 +25,9 @@ Atlas file (``.npz``, no pickle)
   ``special_categories``, ``special_notes`` ``(k,)`` strings and ``special_z``
   ``(k, 22)`` (format 4): every special point of the branches, explained
   (:mod:`quadgait.special`);
+- ``admissibility_labels`` ``(f,)`` and ``admissibility_values`` ``(f, 11)``
+  (format 4): per family, the numbers of :class:`quadgait.admissible.Admissibility`
+  in its field order;
 - ``params``: the seven parameters in :class:`quadgait.Params` order;
 - ``version``: the package version and a hash of the code that built it
   (:func:`quadgait.atlas.build_id`).
@@ -47,6 +50,7 @@ from pathlib import Path
 import numpy as np
 
 from ._files import atomic_savez, cache_dir, cached, load_npz
+from .admissible import N_VALUES, Admissibility
 from .atlas import PAPER_JUNCTIONS, Atlas, Junction, build_id, mirror_families
 from .bodies import JunctionPath
 from .builder import build_atlas
@@ -64,6 +68,7 @@ PATH_FORMAT = 1
 _REQUIRED = ("hopping", "junction_labels", "junction_names", "junction_kinds", "junction_z", "params", "version")
 _STABILITY = ("stability_labels", "stability_kinds", "stability_z", "stability_mu")
 _UNLOCATED = ("unlocated_labels", "unlocated_kinds", "unlocated_z", "unlocated_mu", "unlocated_reasons")
+_ADMISSIBLE = ("admissibility_labels", "admissibility_values")
 _SPECIAL = ("special_labels", "special_kinds", "special_tests", "special_categories", "special_notes", "special_z")
 _PATH_KEYS = ("format", "parameter", "value", "dx", "z", "residual", "reached", "version")
 
@@ -121,6 +126,10 @@ def save_atlas(atlas: Atlas, path) -> Path:
     for key, attr in zip(_SPECIAL[:5], ("label", "kind", "test", "category", "note"), strict=True):
         data[key] = np.array([getattr(sp, attr) for sp in atlas.special], dtype=str)
     data["special_z"] = np.array([sp.z for sp in atlas.special], dtype=float).reshape(-1, 22)
+    data["admissibility_labels"] = np.array([a.label for a in atlas.admissibility], dtype=str)
+    data["admissibility_values"] = np.array([a.values() for a in atlas.admissibility], dtype=float).reshape(
+        -1, N_VALUES
+    )
     data["params"] = np.array([getattr(atlas.params, f.name) for f in fields(Params)], dtype=float)
     data["version"] = np.array(atlas.version)
     return atomic_savez(path, data)
@@ -192,6 +201,18 @@ def _changes(data, need, keys, located) -> list:
     ]
 
 
+def _admissibility(data, need) -> list:
+    """The admissibility rows (format 4; none in older files)."""
+    if not any(k in data for k in _ADMISSIBLE):
+        return []
+    need(all(k in data for k in _ADMISSIBLE), f"needs all of {list(_ADMISSIBLE)} or none")
+    labels, values = (data[k] for k in _ADMISSIBLE)
+    ok = values.dtype.kind == "f" and values.shape == (len(labels), N_VALUES) and np.isfinite(values).all()
+    need(ok, f"admissibility_values must be a finite float ({len(labels)}, {N_VALUES}) array")
+    need(set(labels.tolist()) <= set(ATLAS_FAMILIES), "unknown family labels in admissibility_labels")
+    return [Admissibility.from_values(str(lab), v) for lab, v in zip(labels, values, strict=True)]
+
+
 def _special(data, need) -> list:
     """The explained special points (format 4; none in older files)."""
     if not any(k in data for k in _SPECIAL):
@@ -251,7 +272,7 @@ def _load(path, data, params, version) -> Atlas:
     need = _Checker(path)
     for k in _REQUIRED:
         need(k in data, f"missing key {k!r}")
-    allowed = {"format", *_REQUIRED, *ATLAS_FAMILIES, *_STABILITY, *_UNLOCATED, *_SPECIAL}
+    allowed = {"format", *_REQUIRED, *ATLAS_FAMILIES, *_STABILITY, *_UNLOCATED, *_SPECIAL, *_ADMISSIBLE}
     allowed |= {f"segments_{lab}" for lab in ATLAS_FAMILIES} | {f"{lab}_multipliers" for lab in ATLAS_FAMILIES}
     allowed |= {mirror_key(lab, pair) for lab in ATLAS_FAMILIES for pair in MIRRORS[lab[0]]}
     unknown = sorted(set(data) - allowed)
@@ -274,6 +295,7 @@ def _load(path, data, params, version) -> Atlas:
     atlas.unlocated = unlocated
     atlas.mirrors = _mirrors(data, fam, need)
     atlas.special = _special(data, need)
+    atlas.admissibility = _admissibility(data, need)
     _check_sample(atlas, need)
     return atlas
 

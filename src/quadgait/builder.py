@@ -55,6 +55,7 @@ from ._checks import jobs as check_jobs
 from ._checks import positive_float
 from ._interrupt import ignore_in_worker
 from ._progress import BranchProgress
+from .admissible import admissibility
 from .atlas import Atlas, Junction, assemble, distinct_junctions, junction_name
 from .bodies import continue_parameter
 from .branching import Switch, gait_stop, switch, switch_direction
@@ -438,6 +439,7 @@ class AtlasBuilder:
             for c in (c for found in changes for c in found):
                 reason = unlocated_reason(c, p)
                 (atlas.unlocated if reason else atlas.stability).append(replace(c, z=c.z.copy(), reason=reason))
+            atlas.admissibility = admissibility(atlas.families, p)
         atlas.special = explain(branches, junctions, self.multiple[0] if self.multiple else None)
         return atlas
 
