@@ -67,6 +67,7 @@ parts:
           - file: book/api/admissible
           - file: book/api/atlas
           - file: book/api/special
+          - file: book/api/primaries
           - file: book/api/builder
           - file: book/api/atlasfile
           - file: book/api/mapfile

@@ -32,10 +32,15 @@ def test_every_family_has_its_row_and_the_book_s_facts_hold(atlas):
         assert a.points == len(atlas.families[lab]) and a.replayed >= min(8, a.points)
         assert a.pulling == 0 and a.force_min == 0.0, lab  # no leg of the default atlas pulls on the ground
         assert 0.5 < a.length_min < a.length_max <= 1.0 + 1e-9
-        assert a.reproduced == a.replayed, lab  # the one-touchdown replay reproduces every gait sampled
-    # only (slow) pronking keeps its swinging feet above the ground; every other family swings them through it
-    assert rows["PF"].clear > 0 and rows["PF"].clearance_max == pytest.approx(0.0, abs=1e-9)
-    assert all(a.clear == 0 and a.clearance_max < 0 for lab, a in rows.items() if lab != "PF")
+        if lab != "P2":
+            assert a.reproduced == a.replayed, lab  # the one-touchdown replay reproduces every gait sampled
+    # the second pronking family lands its feet from below the ground: the replay reproduces almost none
+    assert rows["P2"].reproduced <= rows["P2"].replayed // 4
+    # only the pronking families keep their swinging feet above the ground (when slow); all others swing them
+    # through it
+    for lab in ("PF", "P2"):
+        assert rows[lab].clear > 0 and rows[lab].clearance_max == pytest.approx(0.0, abs=1e-9)
+    assert all(a.clear == 0 and a.clearance_max < 0 for lab, a in rows.items() if lab[0] != "P")
     again = family_admissibility("GE", atlas.families["GE"])
     assert np.array_equal(again.values(), rows["GE"].values())
 

@@ -58,7 +58,7 @@ def test_switching_at_a_lands_on_bg_and_be(atlas):
 
 
 def test_all_nine_families_and_every_point_converged(atlas):
-    assert set(atlas.families) == set(qg.FAMILIES) | {"GP"}  # the paper's nine, and the pace from A
+    assert set(atlas.families) == set(qg.FAMILIES) | {"GP", "P2"}  # the nine, the pace from A, the 2nd pronking
     for lab, pts in atlas.families.items():
         assert len(pts) >= 5, lab
         for z in pts:
@@ -71,17 +71,20 @@ def test_all_nine_families_and_every_point_converged(atlas):
 
 
 def test_junction_table_matches_the_papers_map(atlas):
-    assert {j.name for j in atlas.junctions} == set(PAPER)  # every junction has the paper's letter
+    # every junction has the paper's letter, but where P2 leaves hopping in place (the paper has no P2)
+    assert {j.name for j in atlas.junctions if j.child != "P2"} == set(PAPER)
     for name, (parents, children, speed) in PAPER.items():
         j = atlas.junction(name)  # the switch onto the new family (G is where GE ends on HE)
         assert j.parent in parents and j.child in children, (name, j.parent, j.child)
         assert abs(j.z[0] - speed) < 0.15, (name, j.z[0], speed)
     # every family through the multiple point A is started there (quadgait.multiple), the gallops at F
     switches = {(j.parent, j.child) for j in atlas.junctions if j.kind == "switch"}
-    assert switches == {("PF", lab) for lab in ("BG", "BE", "FG", "FE", "HG", "HE", "GP")} | {("FG", "GG")}
+    assert switches == {("PF", lab) for lab in ("BG", "BE", "FG", "FE", "HG", "HE", "GP", "P2")} | {("FG", "GG")}
     a = atlas.junction("A").z
-    assert all(np.linalg.norm(j.z - a) < 1e-12 for j in atlas.junctions if j.kind == "switch" and j.parent == "PF")
-    assert all(j.name == "A" for j in atlas.junctions if j.parent == "PF")
+    at_a = [j for j in atlas.junctions if j.parent == "PF" and j.child != "P2"]
+    assert all(np.linalg.norm(j.z - a) < 1e-12 and j.name == "A" for j in at_a)
+    p2 = next(j for j in atlas.junctions if j.child == "P2")  # the second branch point of hopping in place
+    assert abs(p2.z[0]) < 1e-9 and 1.0 < p2.z[1] < atlas.families["PF"][0, 1] and not p2.name
     for j in atlas.junctions:
         assert np.abs(qg.residual(j.z)).max() <= 1e-9
     # the half-bounds run from A to where they meet bounding: B to E

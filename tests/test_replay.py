@@ -4,17 +4,31 @@ import numpy as np
 import pytest
 
 import quadgait as qg
+from quadgait.admissible import reproduces
 from quadgait.layout import ZIDX
 
 
 def test_one_touchdown_reproduces_every_atlas_point(atlas):
     for lab, pts in atlas.families.items():
+        if lab == "P2":
+            continue  # its feet touch down from below the ground (next test)
         for z in pts:
             tr = qg.replay(z)
             tau = np.mod(z[13:21], z[21])
             assert np.abs(tr.event_times - tau).max() < 1e-8, (lab, z[0])
             assert abs(tr.T - z[21]) < 1e-8, (lab, z[0])
             assert np.abs(tr.state[-1][ZIDX] - z[:13]).max() < 1e-8, (lab, z[0])
+
+
+def test_the_second_pronking_family_lands_its_feet_from_below_the_ground(atlas):
+    # P2's swinging foot dips below the ground and touches down on its way back up: a solution of the
+    # periodic-orbit problem, but no foot that lands from above does so, and the one-touchdown replay does not
+    z = atlas.point("P2", 4.0)
+    tr = qg.simulate(z, samples=400)
+    td = np.mod(z[13], z[21])
+    before = tr.foot[(tr.t < td - 1e-9) & (tr.t > td - 0.05), 0, 1]
+    assert before.max() < 0 and np.all(np.diff(before) > 0)  # just before touchdown: below the ground, rising
+    assert not reproduces(z)
 
 
 @pytest.mark.parametrize("rate", [-1e-11, 0.0, 1e-11])

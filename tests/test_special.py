@@ -5,6 +5,7 @@ import numpy as np
 import quadgait as qg
 from quadgait.atlasfile import load_atlas, save_atlas
 from quadgait.layout import DX
+from quadgait.primaries import hopping_branch
 from quadgait.problems import GaitProblem
 from quadgait.special import CATEGORIES, SAME_SPEED
 from quadgait.symmetry import symmetry_of_label
@@ -15,9 +16,21 @@ def test_every_special_point_of_the_default_atlas_is_explained(atlas):
     cats = {s.category for s in atlas.special}
     assert cats <= set(CATEGORIES)
     assert not cats & {"unexplained", "failed", "budget"}, [s for s in atlas.special if s.category == "unexplained"]
-    n = sum(len(br.special_points) for br in atlas.branches)
-    starts = sum(1 for br in atlas.branches for s in br.special_points if s.kind == "end" and s.index == 0)
+    hop = hopping_branch(atlas.params)  # explained with the branches: its end and its two branch points
+    branches = [*atlas.branches, hop]
+    n = sum(len(br.special_points) for br in branches)
+    starts = sum(1 for br in branches for s in br.special_points if s.kind == "end" and s.index == 0)
     assert len(atlas.special) == n - starts  # every special point of every branch, none left out
+    assert [s.kind for s in hop.special_points] == ["bp", "bp", "end"]
+
+
+def test_the_ends_of_hopping_in_place_are_explained(atlas):
+    hop = [s for s in atlas.special if s.label == "PF" and abs(s.dx) < 1e-9 and s.kind in ("bp", "end")]
+    notes = [s.note for s in hop]
+    assert any("where PF branches off" in n for n in notes) and any("where P2 branches off" in n for n in notes)
+    end = next(s for s in hop if s.kind == "end")
+    # hopping in place ends where the apex reaches one leg length: a lift-off meets the apex
+    assert end.category == "non-smooth" and "meets the apex" in end.note and abs(end.z[1] - 1.0) < 1e-6
 
 
 def test_every_plus_one_crossing_sits_on_its_cause(atlas):

@@ -41,7 +41,7 @@ this list (``tests/test_layers.py`` reads every import and checks it):
 11. ``problems``
 12. ``branching``, ``bodies``
 13. ``stability``, ``multiple``, ``admissible``
-14. ``atlas``, ``special``
+14. ``atlas``, ``special``, ``primaries``
 15. ``builder``
 16. ``atlasfile``, ``mapfile``
 17. ``morphology``

@@ -42,8 +42,8 @@ _NAMES.update({("F", "G"): "F", ("H", "G"): "G"})
 SOURCES = (
     "atlas.py", "builder.py", "bodies.py", "branching.py", "engine.py", "problems.py", "symmetry.py", "solve.py",
     "stability.py", "gaits.py", "seeds.py", "stride.py", "_steps.py", "_flight.py", "dynamics.py", "_generated.py",
-    "_dop853.py", "multiple.py", "special.py", "admissible.py", "layout.py", "params.py", "eventdriven.py",
-    "trajectory.py", "kinematics.py",
+    "_dop853.py", "multiple.py", "special.py", "admissible.py", "primaries.py", "layout.py", "params.py",
+    "eventdriven.py", "trajectory.py", "kinematics.py",
 )  # fmt: skip
 
 

@@ -4,26 +4,32 @@
 
 1. **Hopping in place** (closed form, :func:`quadgait.hopping_in_place` at
    apex height 1.2) is continued to lower apex heights inside the fully
-   symmetric subspace until the first branch point; there forward pronking
-   branches off.
-2. **Pronking** (``PF``) is continued in the sense of increasing apex speed
-   up to ``max_speed``, recording its branch points.
+   symmetric subspace until the apex reaches one leg length
+   (:mod:`quadgait.primaries`). At each of its first two branch points a
+   family of forward gaits branches off: pronking (``PF``) and a second
+   pronking family (``P2``).
+2. Both are continued in the sense of increasing apex speed up to
+   ``max_speed``, recording their branch points.
 3. **Switching and recursion**, level by level: at every simple branch point
    of a branch of the previous level the new branch is followed
-   (:func:`quadgait.branching.switch`). At the multiple point on pronking
-   only the symmetric (bounding) direction is taken, in both senses
-   (``BG`` and ``BE``); see :mod:`quadgait.branching`. A symmetry-breaking
+   (:func:`quadgait.branching.switch`). At the **multiple point** on
+   pronking (junction A, :mod:`quadgait.multiple`) the null space is
+   analysed and every family through it is started there: bounding in both
+   senses (``BG``, ``BE``) on the same level; on the next, both half-bound
+   lines in both senses (``FG``, ``FE``, ``HG``, ``HE``, each ending where
+   it meets bounding, at B to E) and the pace (``GP``). A symmetry-breaking
    switch is followed in one sense: the other is its image under the pair
-   exchange that the switch breaks (for a half-bound, the left/right
-   mirror), the same family.
-4. A new branch ends when it reaches a junction already known (for example
-   the half-bounds, which run from a bounding branch back to the multiple
-   point on pronking), comes back to a more symmetric family, leaves the
-   speed range or uses up its point budget (:func:`quadgait.branching.gait_stop`).
-   A switch at a junction that an earlier branch has reached, or whose
-   branch reproduces an earlier one, is not repeated.
+   exchange that the switch breaks, the same family mirrored.
+4. A new branch ends when it reaches a junction already known, comes back
+   to a more symmetric family, leaves the speed range or uses up its point
+   budget (:func:`quadgait.branching.gait_stop`). A switch at a junction
+   that an earlier branch has reached, or whose branch reproduces an earlier
+   one, is not repeated; every branch point not switched at is kept with
+   the reason (``AtlasBuilder.skipped``).
 5. Every point is **classified** (:func:`quadgait.classify`) and the branches
-   are split into the nine labelled families.
+   are split into labelled families (the pace and ``P2`` under their own
+   keys, :data:`quadgait.gaits.NEW_FAMILIES`), with every family's **mirror
+   images** under the pair exchanges (``Atlas.mirrors``).
 
 On a body that is not fore-aft balanced (``lb * kr != 1 - lb``,
 :func:`quadgait.params.is_balanced`) there is no hopping in place and no
@@ -32,15 +38,17 @@ from the balanced body with the same ``lb`` (continuation in ``kr`` at
 fixed apex speed, :func:`quadgait.bodies.continue_parameter`), each
 continued from ``dx = 0`` to ``max_speed``; steps 3 to 5 are the same.
 
-6. Every point gets its **Floquet multipliers**; where one crosses the unit
-   circle between two points of a branch, the change is located on the
-   branch (:func:`quadgait.stability.mark_changes`) and added to the
-   branch's special points (kind ``"stability"``) and to
-   ``Atlas.stability``.
+6. Every point gets its **Floquet multipliers**. With ``locate_changes``
+   (the default) the folds are located (:func:`quadgait.stability.locate_folds`),
+   every multiplier crossing the unit circle between two points is located
+   (:func:`quadgait.stability.mark_changes`, ``Atlas.stability``), and each
+   family's **admissibility** is measured (:mod:`quadgait.admissible`).
+7. Every **special point** of every branch gets its explanation
+   (:mod:`quadgait.special`, ``Atlas.special``).
 
 Every stored point was accepted by the corrector at ``max |R| <= 1e-10`` and
-is checked again (``<= 1e-9``) when the atlas is assembled. The file format
-is in :mod:`quadgait.atlasfile`.
+is checked again (``<= 1e-9``) when the atlas is assembled, mirror images
+included. The file format is in :mod:`quadgait.atlasfile`.
 """
 
 from __future__ import annotations
@@ -57,16 +65,13 @@ from ._interrupt import ignore_in_worker
 from ._progress import BranchProgress
 from .admissible import admissibility
 from .atlas import Atlas, Junction, assemble, distinct_junctions, junction_name
-from .bodies import continue_parameter
-from .branching import Switch, gait_stop, switch, switch_direction
-from .engine import Branch, ContinuationOptions, SpecialPoint, continuation, join_branches, prepend_point
+from .branching import Switch, switch, switch_direction
+from .engine import Branch, ContinuationOptions, SpecialPoint
 from .errors import ContinuationError
-from .gaits import classify
-from .layout import DX, Y
 from .multiple import analyse as analyse_multiple
 from .params import as_params, balanced_kr, is_balanced
+from .primaries import SEED_FRACTIONS, from_balanced_body, from_hopping, reference_params
 from .problems import GaitProblem
-from .seeds import hopping_in_place
 from .special import explain
 from .stability import floquet_many, locate_folds, mark_changes, unlocated_reason
 from .symmetry import images, is_near, near_polyline, symmetry_of_label
@@ -79,8 +84,6 @@ LOCATED = 1e-5
 FORBIDDEN = 1e-3
 #: The largest apex speed an atlas may reach (the default is 10; gaits there need a few hundred steps a stride).
 MAX_SPEED = 50.0
-#: Where along each symmetric family of the balanced body (fractions of its points) seeds are taken.
-SEED_FRACTIONS = (0.1, 0.3, 0.5, 0.7, 0.9)
 
 
 def default_options(max_speed: float = 10.0) -> ContinuationOptions:
@@ -175,91 +178,16 @@ class AtlasBuilder:
         self.reached: list[np.ndarray] = []
         self.ends: list = []
         self.hopping = np.zeros((0, 22))
+        self.hop = None  # the hopping-in-place branch (balanced bodies)
         self.n_primaries = 0
         self.level_candidates: list[_Candidate] = []
         self.pending: list = []  # multiple points analysed, whose other branches the next level follows
-
-    # -- the first branches
-    def from_hopping(self) -> list:
-        """Steps 1 and 2 on a balanced body: hopping in place down to its first branch point, then pronking."""
-        p = self.params
-        sym = GaitProblem(p, "both")
-        up = np.zeros(sym.B.shape[1])
-        up[Y] = 1.0
-        hop_opts = ContinuationOptions(step=0.02, step_max=0.05, max_points=200, stop_at_bp=True)
-        hop = continuation(sym, sym.reduce(hopping_in_place(1.2, p)), -up, hop_opts, stop=gait_stop("both"))
-        bps = hop.of_kind("bp")
-        if not bps:
-            raise ContinuationError("no branch point on hopping in place between apex height 1.2 and 1: no pronking")
-        bp0 = bps[0]
-        sw0 = switch_direction(sym, bp0.z, sym.embed(hop.tangents[bp0.index]), bp0.info["test"])
-        try:
-            pf = switch(sw0, p, self.options, sign=1 if sw0.direction[DX] > 0 else -1, progress=self.bar.tick("PF"))
-        except ContinuationError as exc:
-            raise ContinuationError(f"could not switch from hopping in place onto pronking ({exc})") from None
-        self.bar.done()
-        self.hopping = hop.points.copy()
-        return [prepend_point(pf, sym, bp0.u)]  # pronking starts where it leaves hopping in place, at dx = 0
-
-    def from_balanced_body(self) -> list:
-        """The symmetric branches of an unbalanced body, carried over from the balanced body with the same ``lb``.
-
-        Points of the balanced body's pronking and bounding families
-        (:data:`SEED_FRACTIONS`) are continued in ``kr`` at fixed apex speed
-        to the target body; each one that arrives and is not on a branch
-        found already is continued in apex speed both ways, from ``dx = 0``
-        to ``max_speed``.
-        """
-        p = self.params
-        ref = self.reference
-        if ref is None:
-            ref = AtlasBuilder(replace(p, kr=balanced_kr(p.lb)), self.options).build(stability=False)
-        found: list[Branch] = []
-        for lab in ("PF", "BG", "BE"):
-            pts = ref.families.get(lab)
-            if pts is None:
-                continue
-            for frac in SEED_FRACTIONS:
-                z0 = pts[int(round(frac * (len(pts) - 1)))]
-                if not self.options.p_min <= z0[DX] <= self.options.p_max:
-                    continue  # a seed faster than this atlas goes (the reference's range may be wider)
-                try:
-                    z = continue_parameter(z0, ref.params, "kr", p.kr, "both").z
-                except ContinuationError:
-                    continue  # this gait does not reach the target body at its speed
-                if any(near_polyline(z, br.points) for br in found):
-                    continue
-                found.append(self.both_ways(z))
-        if not found:
-            raise ContinuationError(
-                f"no gait of the balanced body (kr = {balanced_kr(p.lb):.6g}) could be continued to kr = {p.kr:g}"
-            )
-        return found
-
-    def both_ways(self, z) -> Branch:
-        """The branch of symmetric gaits through ``z``, continued down and up in apex speed, as one branch."""
-        prob = GaitProblem(self.params, "both")
-        u = prob.reduce(z)
-        t = prob.forward_tangent(u)
-        halves = []
-        for sense in (-t, t):
-            halves.append(
-                continuation(
-                    prob,
-                    u,
-                    sense,
-                    self.options,
-                    stop=gait_stop("both"),
-                    progress=self.bar.tick(classify(z, check=False)),
-                )
-            )
-            self.bar.done()
-        return join_branches(*halves)
+        self.skipped: list = []  # (branch point, why it was not switched at, or why its switch was not kept)
 
     # -- one level
     def candidates(self, level) -> list:
-        """The branch points of this level's branches at which to switch (the module docstring's rules)."""
-        primaries = self.traced[: self.n_primaries]
+        """The branch points of this level's branches at which to switch (the module docstring's rules); the
+        others are kept in :attr:`skipped` with the reason."""
         cands: list[_Candidate] = []
         for tr in level:
             bpl = tr.branch.of_kind("bp")
@@ -268,20 +196,28 @@ class AtlasBuilder:
                 is_multiple = any(o.info["test"] != s.info["test"] for o in others)
                 if is_multiple and not is_near(s.z, self.multiple, 1e-3):
                     self.multiple.append(s.z)
-                if is_multiple and s.info["test"] != "sym":
-                    continue  # the multiple point: only the symmetric direction is taken
-                if not is_multiple and is_near(s.z, self.multiple, 1e-2):
-                    continue  # a poorly located echo of the multiple point
-                if s.info["du"] > LOCATED and not is_multiple:
-                    continue  # not a cleanly located simple branch point (a multiple one is checked by its analysis)
-                if s.info["test"] == "sym" and not any(tr is q for q in primaries):
-                    continue  # a symmetric crossing off pronking is a return to a parent family
-                if is_near(s.z, self.reached, 1e-3) or is_near(s.z, [j.z for j in self.junctions], SAME_POINT):
-                    continue  # reached already, or found twice
-                if is_near(s.z, [c.point.z for c in cands], SAME_POINT):
-                    continue
-                cands.append(_Candidate(tr, s, is_multiple))
+                why = self._skip_reason(s, tr, is_multiple, cands)
+                if why:
+                    self.skipped.append((s.z, why))
+                else:
+                    cands.append(_Candidate(tr, s, is_multiple))
         return cands
+
+    def _skip_reason(self, s, tr, is_multiple, cands) -> str:
+        test = s.info["test"]
+        if is_multiple and test != "sym":
+            return "the multiple point, analysed at its symmetric test"
+        if not is_multiple and is_near(s.z, self.multiple, 1e-2):
+            return "a poorly located echo of the multiple point"
+        if s.info["du"] > LOCATED and not is_multiple:  # a multiple one is checked by its analysis
+            return f"not a cleanly located simple branch point (|du| = {s.info['du']:.1e})"
+        if test == "sym" and not any(tr is q for q in self.traced[: self.n_primaries]):
+            return "a symmetric branch point off the first branches (switched on those only)"
+        if is_near(s.z, self.reached, 1e-3) or is_near(s.z, [j.z for j in self.junctions], SAME_POINT):
+            return "a junction reached already"
+        if is_near(s.z, [c.point.z for c in cands], SAME_POINT):
+            return "the same point as another branch point of this level"
+        return ""
 
     def tasks(self, cands) -> list:
         """The switches to follow from the candidates (symmetric ones in both senses)."""
@@ -342,6 +278,7 @@ class AtlasBuilder:
     def record(self, task: _Task, nb: Branch | None):
         """Keep a new branch and its junctions, unless it retraces one found already; returns it traced or ``None``."""
         if nb is None or len(nb.points) < 2:
+            self.skipped.append((task.candidate.point.z, "the switch found no branch (no point could be corrected)"))
             return None
         s, sw = task.candidate.point, task.switch
         if task.family:
@@ -352,9 +289,11 @@ class AtlasBuilder:
         if target is not None and any(
             e is not None and is_near(target, [st], 1e-3) and is_near(s.z, [e], 1e-3) for st, e in self.ends
         ):
+            self.skipped.append((s.z, "switched: the new branch is one found already, from its other end"))
             return None
         if any(near_polyline(nb.points[min(2, len(nb.points) - 1)], t.branch.points) for t in self.traced):
-            return None  # it retraces a branch found already (reached through another of its junctions)
+            self.skipped.append((s.z, "switched: the new branch retraces one found already"))
+            return None
         parent = task.candidate.parent_label
         child = _first_own_label(nb, sw.symmetry)
         start = (self._name_of(s.z) if task.through_multiple else "") or junction_name(parent, child)
@@ -399,11 +338,15 @@ class AtlasBuilder:
         located too (``Atlas.stability``).
         """
         t_start = time.perf_counter()
-        if is_balanced(self.params):
-            primaries = self.from_hopping()
+        p = self.params
+        if is_balanced(p):
+            primaries, self.hop, extra = from_hopping(p, self.options, self.bar)
+            self.hopping = self.hop.points.copy()
+            self.junctions += [Junction(a, b, "switch", z, "") for a, b, z in extra]
         else:
             self.options = replace(self.options, p_min=max(self.options.p_min, 0.0))  # forward gaits only
-            primaries = self.from_balanced_body()
+            ref = self.reference or AtlasBuilder(reference_params(p), self.options).build(stability=False)
+            primaries = from_balanced_body(p, self.options, self.bar, ref)
         self.traced = [_Traced(br, "both") for br in primaries]
         self.n_primaries = len(primaries)
         level = list(self.traced)
@@ -440,7 +383,8 @@ class AtlasBuilder:
                 reason = unlocated_reason(c, p)
                 (atlas.unlocated if reason else atlas.stability).append(replace(c, z=c.z.copy(), reason=reason))
             atlas.admissibility = admissibility(atlas.families, p)
-        atlas.special = explain(branches, junctions, self.multiple[0] if self.multiple else None)
+        hop = [self.hop] if self.hop is not None else []
+        atlas.special = explain(branches, junctions, self.multiple[0] if self.multiple else None, hop, self.skipped)
         return atlas
 
 

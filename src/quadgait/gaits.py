@@ -12,8 +12,10 @@ FAMILIES = ("PF", "BG", "BE", "FG", "FE", "HG", "HE", "GG", "GE")
 #: Families the atlas finds beyond the paper's nine, keyed by how they are found, not by :func:`classify`
 #: (whose nine labels stay the coarse level). ``"GP"``: the *pace* that leaves the multiple point A, left
 #: legs together and right legs together, the pitch at rest (:mod:`quadgait.multiple`); :func:`classify`
-#: calls its points ``GG`` or ``GE`` by the sign of a pitch rate that is zero up to rounding.
-NEW_FAMILIES = ("GP",)
+#: calls its points ``GG`` or ``GE`` by the sign of a pitch rate that is zero up to rounding. ``"P2"``: the
+#: second pronking family from hopping in place (:mod:`quadgait.primaries`), all four legs together like
+#: ``PF`` (which :func:`classify` calls it), its legs tilted back at the apex.
+NEW_FAMILIES = ("P2", "GP")
 #: Every family key an atlas may hold, in the order atlases list them.
 ATLAS_FAMILIES = FAMILIES + NEW_FAMILIES
 #: Default tolerance (time units) under which two touchdown times count as equal.

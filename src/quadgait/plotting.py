@@ -48,10 +48,11 @@ FAMILY_COLORS = {
     "HE": "#74bdf0",  # light
     "GG": "#8e3b82",  # gallop: reddish purple, dark
     "GE": "#dc94c8",  # light
+    "P2": "#777777",  # the second pronking family: grey, dotted
     "GP": "#9a7d00",  # the pace from A (no pitching, so no suspension kind): dark yellow, dash-dotted
 }
 #: Line style by suspension, from the last letter of the label (gathered and pronking solid, extended dashed).
-SUSPENSION_DASHES = {"G": "-", "E": (0, (5.0, 2.5)), "F": "-", "P": (0, (6.0, 2.0, 1.5, 2.0))}
+SUSPENSION_DASHES = {"G": "-", "E": (0, (5.0, 2.5)), "F": "-", "P": (0, (6.0, 2.0, 1.5, 2.0)), "2": (0, (1.5, 1.5))}
 #: How the stable stretch of a family is marked (a wide pale band under its line).
 STABLE_BAND = {"lw": 8.0, "alpha": 0.28, "solid_capstyle": "round"}
 #: Colours of the four legs in time-series plots (LH, LF, RH, RF).
@@ -62,7 +63,7 @@ SERIES_COLORS = ("#333333", "#888888", "#b8860b", "#5d3a9b")
 
 def family_linestyle(label: str):
     """The line style of a family: solid for gathered suspension and pronking, dashed for extended, dash-dotted
-    for the pace (``GP``), which does not pitch."""
+    for the pace (``GP``), which does not pitch, dotted for the second pronking family (``P2``)."""
     if label not in FAMILY_COLORS:
         raise ValueError(f"unknown gait family {label!r}: one of {', '.join(FAMILY_COLORS)}")
     return SUSPENSION_DASHES[label[-1]]

@@ -20,6 +20,8 @@ category            meaning
                     cross, both are in the atlas
 ``echo``            a poorly located repeat of a nearby junction or multiple
                     point (the test functions of a branch that ends there)
+``not followed``    a branch point the builder did not switch at, or whose
+                    new branch it did not keep, with its reason
 ``at a fold``       a multiplier through +1 at a fold of the same branch
 ``at a branch pt``  a multiplier through +1 at a branch point or junction
 ``period doubling`` a multiplier through -1 (no branch point in this
@@ -30,8 +32,11 @@ category            meaning
 ``end``             the branch ends on a known junction, back on a more
                     symmetric family, or closes a loop
 ``budget``          the branch used up its point budget
-``failed``          the corrector failed (step below ``step_min``): the
-                    cause is not yet investigated
+``non-smooth``      the corrector failed (step below ``step_min``) where two
+                    events of the stride meet, or an event meets the apex
+                    (:func:`diagnose` names them): the order of events, and
+                    with it the form of the equations, changes there
+``failed``          the corrector failed and no such cause is in sight
 ``unexplained``     none of the above: listed so that it is not hidden
 ==================  ==========================================================
 """
@@ -42,7 +47,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .layout import DX
+from .layout import DX, EVENTS, PERIOD, Z_NAMES
 from .symmetry import images, is_near, near_polyline
 
 #: Two special points closer than this in apex speed are at the same place (a located change and its cause).
@@ -56,6 +61,7 @@ CATEGORIES = (
     "junction",
     "crossing",
     "echo",
+    "not followed",
     "at a fold",
     "at a branch pt",
     "period doubling",
@@ -63,6 +69,7 @@ CATEGORIES = (
     "bound",
     "end",
     "budget",
+    "non-smooth",
     "failed",
     "unexplained",
 )
@@ -108,8 +115,12 @@ def _name(j) -> str:
     return f"junction {j.name or '-'} ({j.parent}-{j.child})"
 
 
-def _bp(s, label, branch, others, junctions, multiple):
+def _bp(s, label, branch, others, junctions, multiple, skipped):
     test, du = s.info.get("test", ""), s.info.get("du", 0.0)
+    starts = [o for o in others if np.linalg.norm(o.points[0] - s.z) < 1e-6]
+    if starts and not (multiple is not None and is_near(s.z, [multiple], 1e-3)):
+        j = _junction_at(s.z, junctions, 1e-6)
+        return "junction", f"where {starts[0].labels[0]} branches off" + (f" ({_name(j)})" if j else "")
     if multiple is not None and is_near(s.z, [multiple], 1e-3):
         return "multiple point", "junction A: the null space is four-dimensional; every family through it starts there"
     j = _junction_at(s.z, junctions)
@@ -124,6 +135,9 @@ def _bp(s, label, branch, others, junctions, multiple):
     if test == "sym" and crossing:
         labels = sorted({lab for o in crossing for lab in o.labels})
         return "crossing", f"sym test: the branch crosses the followed branch of {'/'.join(labels)}"
+    why = next((w for z, w in skipped if np.linalg.norm(np.asarray(z) - s.z) < 1e-9), "")
+    if why:
+        return "not followed", f"{test} test: {why}"
     return "unexplained", f"{test} test (|du| = {du:.1e}) with no junction or crossing branch here; not followed"
 
 
@@ -143,6 +157,36 @@ def _stability(s, label, branch):
     return "unexplained", "a real multiplier through +1 with no fold or branch point within 2e-3 in apex speed"
 
 
+#: Two events closer than this fraction of the stride count as meeting (:func:`diagnose`).
+MEET = 0.01
+#: Events closer than this (a fraction of the stride) are the same event, paired by the gait's symmetry.
+SAME_EVENT = 1e-9
+
+
+def diagnose(z, meet: float = MEET) -> str:
+    """The events of the stride ``z`` that meet (closer than ``meet`` of the period), or ``""``.
+
+    The eight touchdown and lift-off times and the apex (``t = 0``, the
+    section) are compared on the circle of the stride; a leg whose stance
+    shrinks to nothing or fills the stride shows as its own touchdown and
+    lift-off meeting. Events closer than :data:`SAME_EVENT` are the same
+    event (legs that a symmetry pairs). The closest pair is named, e.g. ``"td_LH meets the
+    apex (gap 2.1e-04 of the stride)"``.
+    """
+    z = np.asarray(z, dtype=float)
+    T = z[PERIOD]
+    names = [*Z_NAMES[EVENTS], "the apex"]
+    times = np.append(np.mod(z[EVENTS], T), 0.0)
+    best = (np.inf, "")
+    for i in range(len(times)):
+        for j in range(i + 1, len(times)):
+            d = abs(times[i] - times[j]) % T
+            gap = min(d, T - d) / T
+            if gap < best[0] and gap > SAME_EVENT:  # events the gait's symmetry pairs are one event
+                best = (gap, f"{names[i]} meets {names[j]} (gap {gap:.1e} of the stride)")
+    return best[1] if best[0] < meet else ""
+
+
 def _end(s, junctions):
     reason = s.info.get("reason", "")
     if reason == "parameter bound":
@@ -155,20 +199,27 @@ def _end(s, junctions):
         where = f" ({_name(j)})" if j is not None and reason.startswith("reached") else ""
         return "end", f"{reason}{where}"
     if reason.startswith("step below step_min"):
-        return "failed", f"the corrector failed: {reason} (cause not investigated)"
+        cause = diagnose(s.z)
+        if cause:
+            return "non-smooth", f"the corrector failed ({reason}) where {cause}"
+        return "failed", f"the corrector failed: {reason}; no two events meet there"
     return "unexplained", reason or "no reason recorded"
 
 
-def explain(branches, junctions, multiple=None) -> list:
+def explain(branches, junctions, multiple=None, hopping=(), skipped=()) -> list:
     """Every special point of ``branches`` with its category and explanation (module docstring).
 
     ``junctions`` are the atlas's; ``multiple`` the gait at the multiple
-    point (junction A), if there is one. Starts of branches (where they
-    leave their junction) are not listed: the junction is.
+    point (junction A), if there is one; ``hopping`` the hopping-in-place
+    branch, explained too (its points are labelled ``PF``); ``skipped`` the
+    builder's ``(branch point, reason)`` pairs for those it did not follow. Starts of
+    branches (where they leave their junction) are not listed: the junction
+    is.
     """
     out = []
-    for b, br in enumerate(branches):
-        others = [o for k, o in enumerate(branches) if k != b]
+    everything = [*branches, *hopping]
+    for b, br in enumerate(everything):
+        others = [o for k, o in enumerate(everything) if k != b]
         for s in br.special_points:
             label = br.labels[min(s.index, len(br.labels) - 1)]
             kind = str(s.kind.value if hasattr(s.kind, "value") else s.kind)
@@ -177,7 +228,7 @@ def explain(branches, junctions, multiple=None) -> list:
             if kind == "fold":
                 cat, note, test = "fold", "the family turns back in apex speed", ""
             elif kind == "bp":
-                cat, note = _bp(s, label, br, others, junctions, multiple)
+                cat, note = _bp(s, label, br, others, junctions, multiple, skipped)
                 test = s.info.get("test", "")
             elif kind == "stability":
                 cat, note = _stability(s, label, br)
@@ -189,4 +240,4 @@ def explain(branches, junctions, multiple=None) -> list:
     return out
 
 
-__all__ = ["CATEGORIES", "LOCATED", "SAME_SPEED", "Special", "explain"]
+__all__ = ["CATEGORIES", "LOCATED", "MEET", "SAME_SPEED", "Special", "diagnose", "explain"]
