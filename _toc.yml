@@ -34,6 +34,7 @@ parts:
   - caption: "Part 3: beyond the paper"
     chapters:
       - file: notebooks/12_stability_morphology
+      - file: notebooks/13_complete_atlas
       - file: notebooks/14_body_map
   - caption: "Reference"
     chapters:

@@ -125,7 +125,9 @@ class Atlas:
         ``"<label>~<pair>" -> ndarray (n, 22)``: each family's image under
         every pair exchange that does not fix it (:data:`quadgait.gaits.MIRRORS`,
         :func:`mirror_families`), point for point; the same dynamics and
-        multipliers, another footfall order (:meth:`fine_labels`).
+        multipliers, another footfall order (:meth:`fine_labels`). Made,
+        and every point's residual checked (``<= 1e-9``), when first asked
+        for (a body map never does).
     special : list of Special
         Every special point of every branch with its category and
         explanation (:func:`quadgait.special.explain`).
@@ -145,9 +147,21 @@ class Atlas:
     multipliers: dict = field(default_factory=dict)
     stability: list = field(default_factory=list)
     unlocated: list = field(default_factory=list)
-    mirrors: dict = field(default_factory=dict)
+    _mirrors: dict | None = field(default=None, repr=False)
     special: list = field(default_factory=list)
     admissibility: list = field(default_factory=list)
+
+    @property
+    def mirrors(self) -> dict:
+        if self._mirrors is None:
+            images = mirror_families(self.families)
+            check_points(self.params, images)
+            self._mirrors = images
+        return self._mirrors
+
+    @mirrors.setter
+    def mirrors(self, value: dict):
+        self._mirrors = dict(value)
 
     def gaits(self, key: str) -> np.ndarray:
         """The points of a family (``"FG"``) or of a mirror image (``"FG~F"``)."""
@@ -301,18 +315,17 @@ def split_families(branches, per_point=None):
 
 
 def assemble(branches, hopping, junctions, params, multipliers=None) -> Atlas:
-    """The atlas of continued ``branches``: their points split into labelled families, with their mirror images.
+    """The atlas of continued ``branches``: their points split into labelled families (mirror images made when asked).
 
     With ``multipliers`` (one array per branch, aligned with its points) the
     atlas has them per family, and every stored point (families and mirror
-    images) is checked to be a gait (:func:`check_points`); without, it is
-    a reference body's, used only for its branches.
+    images, when they are made) is checked to be a gait (:func:`check_points`);
+    without, it is a reference body's, used only for its branches.
     """
     families, segments, per_family = split_families(branches, multipliers)
     atlas = Atlas(families, segments, hopping, junctions, params, build_id(), branches, multipliers=per_family or {})
     if multipliers is not None:
-        atlas.mirrors = mirror_families(families)
-        check_points(atlas)
+        check_points(params, families)
     return atlas
 
 
@@ -325,11 +338,11 @@ def mirror_families(families: dict) -> dict:
     return out
 
 
-def check_points(atlas: Atlas, limit: float = 1e-9):
-    """Measure every stored point's residual (families and mirror images); refuse an atlas with one above ``limit``."""
-    for lab, pts in {**atlas.families, **atlas.mirrors}.items():
+def check_points(params, families: dict, limit: float = 1e-9):
+    """Measure the residual of every point of ``families`` (``key -> points``); refuse one above ``limit``."""
+    for lab, pts in families.items():
         for k, z in enumerate(pts):
-            r = np.abs(residual(z, atlas.params)).max()
+            r = np.abs(residual(z, params)).max()
             if not r <= limit:
                 raise RuntimeError(f"atlas point {lab}[{k}] has max|R| = {r:.2e} > {limit:g}; not stored")
 
