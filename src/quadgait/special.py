@@ -24,6 +24,9 @@ category            meaning
                     new branch it did not keep, with its reason
 ``at a fold``       a multiplier through +1 at a fold of the same branch
 ``at a branch pt``  a multiplier through +1 at a branch point or junction
+``at its end``      a multiplier through +1 within 2e-3 in speed of the end
+                    of a branch that ends because the corrector failed (see
+                    ``non-smooth``)
 ``period doubling`` a multiplier through -1 (no branch point in this
                     problem: the period-two orbits are not followed)
 ``torus``           a complex pair through the unit circle (a torus
@@ -64,6 +67,7 @@ CATEGORIES = (
     "not followed",
     "at a fold",
     "at a branch pt",
+    "at its end",
     "period doubling",
     "torus",
     "bound",
@@ -148,10 +152,13 @@ def _stability(s, label, branch):
     if change == "complex":
         return "torus", "a complex pair crosses the unit circle (torus bifurcation, not followed)"
     near = [o for o in branch.special_points if o.kind in ("fold", "bp") and abs(o.z[DX] - s.z[DX]) < SAME_SPEED]
-    if abs(s.z[DX] - branch.points[0, DX]) < SAME_SPEED and s.index == 0:
-        return "at a branch pt", "a real multiplier through +1 where the branch leaves the family it branches off"
     if any(o.kind == "fold" for o in near):
         return "at a fold", "a real multiplier through +1 at the fold of the branch"
+    if abs(s.z[DX] - branch.points[0, DX]) < SAME_SPEED and s.index == 0:
+        return "at a branch pt", "a real multiplier through +1 where the branch leaves the family it branches off"
+    end = branch.of_kind("end")[-1]
+    if abs(s.z[DX] - branch.points[-1, DX]) < SAME_SPEED and end.info.get("reason", "").startswith("step below"):
+        return "at its end", "a real multiplier through +1 next to where the branch ends (the corrector failed there)"
     if near:
         return "at a branch pt", f"a real multiplier through +1 at the branch point ({near[0].info.get('test')} test)"
     return "unexplained", "a real multiplier through +1 with no fold or branch point within 2e-3 in apex speed"
