@@ -27,7 +27,7 @@ def main():
     for jobs in (1, 2):
         t0 = time.perf_counter()
         atlas = qg.build_atlas(jobs=jobs)
-        assert atlas.mirrors  # the mirror images, residuals checked, are part of the complete atlas
+        assert atlas.mirrors and atlas.admissibility  # made when first asked for: part of the complete atlas
         dt = time.perf_counter() - t0
         atlases[jobs] = atlas
         rows.append((jobs, atlas.n_points(), dt))

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ._version import __version__
+from .admissible import admissibility
 from .admissible import table as admissibility_table
 from .gaits import ATLAS_FAMILIES, FAMILIES, MIRRORS, check_label, fine_label, footfall, mirror_key
 from .layout import DPHI, DX
@@ -134,6 +135,8 @@ class Atlas:
     admissibility : list of Admissibility
         Per family: stance forces, leg lengths, swing-foot clearance and the
         one-touchdown replay (:func:`quadgait.admissible.admissibility`).
+        Measured when first asked for (about a second for the default atlas),
+        and kept in the atlas file once measured.
     """
 
     families: dict
@@ -149,7 +152,7 @@ class Atlas:
     unlocated: list = field(default_factory=list)
     _mirrors: dict | None = field(default=None, repr=False)
     special: list = field(default_factory=list)
-    admissibility: list = field(default_factory=list)
+    _admissibility: list | None = field(default=None, repr=False)
 
     @property
     def mirrors(self) -> dict:
@@ -162,6 +165,16 @@ class Atlas:
     @mirrors.setter
     def mirrors(self, value: dict):
         self._mirrors = dict(value)
+
+    @property
+    def admissibility(self) -> list:
+        if self._admissibility is None:
+            self._admissibility = admissibility(self.families, self.params)
+        return self._admissibility
+
+    @admissibility.setter
+    def admissibility(self, value):
+        self._admissibility = None if value is None else list(value)
 
     def gaits(self, key: str) -> np.ndarray:
         """The points of a family (``"FG"``) or of a mirror image (``"FG~F"``)."""
@@ -267,7 +280,7 @@ class Atlas:
             for key in self.mirrors:
                 fine = sorted(set(self.fine_labels(key)), key=self.fine_labels(key).count, reverse=True)
                 lines.append(f"{key:<8}{len(self.mirrors[key]):>7}  {', '.join(fine)}")
-        if self.admissibility:
+        if self.families:
             lines += ["", admissibility_table(self.admissibility)]
         if self.special:
             lines += ["", f"{'family':<7}{'kind':<10}{'test':<9}{'dx':>9}  {'category':<16}explanation"]

@@ -26,8 +26,8 @@ Atlas file (``.npz``, no pickle)
   ``(k, 22)`` (format 4): every special point of the branches, explained
   (:mod:`quadgait.special`);
 - ``admissibility_labels`` ``(f,)`` and ``admissibility_values`` ``(f, 11)``
-  (format 4): per family, the numbers of :class:`quadgait.admissible.Admissibility`
-  in its field order;
+  (format 4, once measured): per family, the numbers of
+  :class:`quadgait.admissible.Admissibility` in its field order;
 - ``params``: the seven parameters in :class:`quadgait.Params` order;
 - ``version``: the package version and a hash of the code that built it
   (:func:`quadgait.atlas.build_id`).
@@ -126,10 +126,10 @@ def save_atlas(atlas: Atlas, path) -> Path:
     for key, attr in zip(_SPECIAL[:5], ("label", "kind", "test", "category", "note"), strict=True):
         data[key] = np.array([getattr(sp, attr) for sp in atlas.special], dtype=str)
     data["special_z"] = np.array([sp.z for sp in atlas.special], dtype=float).reshape(-1, 22)
-    data["admissibility_labels"] = np.array([a.label for a in atlas.admissibility], dtype=str)
-    data["admissibility_values"] = np.array([a.values() for a in atlas.admissibility], dtype=float).reshape(
-        -1, N_VALUES
-    )
+    if atlas._admissibility is not None:  # kept once measured (it is measured when first asked for)
+        rows = atlas._admissibility
+        data["admissibility_labels"] = np.array([a.label for a in rows], dtype=str)
+        data["admissibility_values"] = np.array([a.values() for a in rows], dtype=float).reshape(-1, N_VALUES)
     data["params"] = np.array([getattr(atlas.params, f.name) for f in fields(Params)], dtype=float)
     data["version"] = np.array(atlas.version)
     return atomic_savez(path, data)
@@ -201,10 +201,10 @@ def _changes(data, need, keys, located) -> list:
     ]
 
 
-def _admissibility(data, need) -> list:
-    """The admissibility rows (format 4; none in older files)."""
+def _admissibility(data, need):
+    """The admissibility rows (format 4), or ``None`` if the file has none (older files, or not yet measured)."""
     if not any(k in data for k in _ADMISSIBLE):
-        return []
+        return None
     need(all(k in data for k in _ADMISSIBLE), f"needs all of {list(_ADMISSIBLE)} or none")
     labels, values = (data[k] for k in _ADMISSIBLE)
     ok = values.dtype.kind == "f" and values.shape == (len(labels), N_VALUES) and np.isfinite(values).all()
@@ -295,7 +295,7 @@ def _load(path, data, params, version) -> Atlas:
     atlas.unlocated = unlocated
     atlas.mirrors = _mirrors(data, fam, need)
     atlas.special = _special(data, need)
-    atlas.admissibility = _admissibility(data, need)
+    atlas.admissibility = _admissibility(data, need)  # None if the file has none: measured when asked for
     _check_sample(atlas, need)
     return atlas
 

@@ -40,9 +40,10 @@ continued from ``dx = 0`` to ``max_speed``; steps 3 to 5 are the same.
 
 6. Every point gets its **Floquet multipliers**. With ``locate_changes``
    (the default) the folds are located (:func:`quadgait.stability.locate_folds`),
-   every multiplier crossing the unit circle between two points is located
-   (:func:`quadgait.stability.mark_changes`, ``Atlas.stability``), and each
-   family's **admissibility** is measured (:mod:`quadgait.admissible`).
+   and every multiplier crossing the unit circle between two points is
+   located (:func:`quadgait.stability.mark_changes`, ``Atlas.stability``).
+   Each family's **admissibility** (:mod:`quadgait.admissible`) and the
+   mirror images are made when first asked for.
 7. Every **special point** of every branch gets its explanation
    (:mod:`quadgait.special`, ``Atlas.special``).
 
@@ -63,7 +64,6 @@ from ._checks import jobs as check_jobs
 from ._checks import positive_float
 from ._interrupt import ignore_in_worker
 from ._progress import BranchProgress
-from .admissible import admissibility
 from .atlas import Atlas, Junction, assemble, distinct_junctions, junction_name
 from .branching import Switch, switch, switch_direction
 from .engine import Branch, ContinuationOptions, SpecialPoint
@@ -382,7 +382,6 @@ class AtlasBuilder:
             for c in (c for found in changes for c in found):
                 reason = unlocated_reason(c, p)
                 (atlas.unlocated if reason else atlas.stability).append(replace(c, z=c.z.copy(), reason=reason))
-            atlas.admissibility = admissibility(atlas.families, p)
         hop = [self.hop] if self.hop is not None else []
         atlas.special = explain(branches, junctions, self.multiple[0] if self.multiple else None, hop, self.skipped)
         return atlas
