@@ -30,6 +30,21 @@ Test functions of the gait problem
 Each changes sign at its own kind of branch point only, so the three are
 clean, separate indicators; determinants of small blocks are cheap.
 
+Which tests a family has depends on the pair exchanges left in its group:
+
+- pronking and bounding (``both``): ``sym``, ``hind``, ``front``;
+- ``F*`` (``hind``: the hind pair together) and ``H*`` (``front``): ``sym``
+  and the test of the pair still together. The split pair has no block of
+  its own: its differences are coordinates of ``Fix(G)`` there;
+- gallops (``none``: no exchange left): ``sym`` only. ``Fix(G)`` is the whole
+  space, so the Jacobian has no blocks and the bordered determinant of the
+  full Jacobian is the only test. Its zeros are where another branch crosses
+  a gallop branch; on the default body, the pace ``GP`` crosses the gallops
+  at apex speed 4.94 (:mod:`quadgait.special` lists it as a crossing).
+
+At the multiple point A all three tests of pronking vanish together; its
+branches come from :mod:`quadgait.multiple`, not from a single test.
+
 Derivatives in the body parameter are central differences of the exact
 residual, those of the junction test function forward differences of the
 exact Jacobian; the corrector still converges to ``max |R| <= 1e-10``
