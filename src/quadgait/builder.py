@@ -164,6 +164,9 @@ class AtlasBuilder:
         Known junctions that a branch has ended on.
     ends : list
         ``(start junction, end junction or None)`` of every switched branch.
+    skipped : list
+        ``(branch point, reason)`` for every branch point not switched at, and every switch whose new branch
+        was not kept (:func:`quadgait.special.explain` lists them).
     """
 
     def __init__(self, params, options: ContinuationOptions, jobs: int = 1, progress: bool = False, reference=None):
@@ -187,7 +190,7 @@ class AtlasBuilder:
     # -- one level
     def candidates(self, level) -> list:
         """The branch points of this level's branches at which to switch (the module docstring's rules); the
-        others are kept in :attr:`skipped` with the reason."""
+        others are kept in ``skipped`` with the reason."""
         cands: list[_Candidate] = []
         for tr in level:
             bpl = tr.branch.of_kind("bp")

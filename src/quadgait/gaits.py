@@ -109,9 +109,9 @@ ORDER_CODES = {
     "X": "rotary gallop: they are on opposite sides (the sequence goes round the body)",
     "A": "a pair split by half a stride: neither of its legs leads",
 }
-#: Fine labels of the gallop patterns whose hind and front legs land in pairs across the body: ``GP`` (pace,
-#: the legs of each side together) and ``GT`` (trot, the diagonal legs together). Their pitch is at rest in
-#: this model, so the suspension letter gives way to the pairing.
+#: The fine labels of gallop patterns whose hind and front legs land in pairs across the body. ``GP`` is the
+#: pace (the legs of each side together) and ``GT`` the trot (the diagonal legs together). Their pitch is at
+#: rest in this model, so the suspension letter gives way to the pairing.
 PAIRED_GALLOPS = {"GP": ((0, 1), (2, 3)), "GT": ((0, 3), (2, 1))}
 
 

@@ -7,41 +7,43 @@ stability changes (a Floquet multiplier crosses the unit circle,
 :mod:`quadgait.stability`) and the branch's ends. :func:`explain` gives
 each one a category and a sentence:
 
-==================  ==========================================================
-category            meaning
-==================  ==========================================================
-``fold``            the family turns back in apex speed
-``multiple point``  junction A, where every family through it is started
-                    (:mod:`quadgait.multiple`)
-``junction``        a branch point or end at a junction of the atlas (switched
-                    there, or where a switched branch ends)
-``crossing``        a symmetric test (``"sym"``) changes sign where another
-                    followed branch of the same symmetry passes: two families
-                    cross, both are in the atlas
-``echo``            a poorly located repeat of a nearby junction or multiple
-                    point (the test functions of a branch that ends there)
-``not followed``    a branch point the builder did not switch at, or whose
-                    new branch it did not keep, with its reason
-``at a fold``       a multiplier through +1 at a fold of the same branch
-``at a branch pt``  a multiplier through +1 at a branch point or junction
-``at its end``      a multiplier through +1 within 2e-3 in speed of the end
-                    of a branch that ends because the corrector failed (see
-                    ``non-smooth``)
-``period doubling`` a multiplier through -1 (no branch point in this
-                    problem: the period-two orbits are not followed)
-``torus``           a complex pair through the unit circle (a torus
-                    bifurcation; not followed)
-``bound``           the branch reaches the speed bound
-``end``             the branch ends on a known junction, back on a more
-                    symmetric family, or closes a loop
-``budget``          the branch used up its point budget
-``non-smooth``      the corrector failed (step below ``step_min``) where two
-                    events of the stride meet, or an event meets the apex
-                    (:func:`diagnose` names them): the order of events, and
-                    with it the form of the equations, changes there
-``failed``          the corrector failed and no such cause is in sight
-``unexplained``     none of the above: listed so that it is not hidden
-==================  ==========================================================
+=====================  ==========================================================
+category               meaning
+=====================  ==========================================================
+``fold``               the family turns back in apex speed
+``multiple point``     junction A, where every family through it is started
+                       (:mod:`quadgait.multiple`)
+``junction``           a branch point or end at a junction of the atlas (switched
+                       there, or where a switched branch ends)
+``crossing``           a symmetric test (``"sym"``) changes sign where another
+                       followed branch of the same symmetry passes: two families
+                       cross, both are in the atlas
+``echo``               a poorly located repeat of a nearby junction or multiple
+                       point (the test functions of a branch that ends there)
+``not followed``       a branch point the builder did not switch at, or whose
+                       new branch it did not keep, with its reason
+``at a fold``          a multiplier through +1 at a fold of the same branch
+                       (within 2e-3 in apex speed, or between the same two points)
+``at a branch pt``     a multiplier through +1 at a branch point or junction
+                       (the same)
+``at its end``         a multiplier through +1 within 2e-3 in speed of the end
+                       of a branch that ends because the corrector failed (see
+                       ``non-smooth``)
+``period doubling``    a multiplier through -1 (no branch point in this
+                       problem: the period-two orbits are not followed)
+``torus``              a complex pair through the unit circle (a torus
+                       bifurcation; not followed)
+``bound``              the branch reaches the speed bound
+``end``                the branch ends on a known junction, back on a more
+                       symmetric family, or closes a loop
+``budget``             the branch used up its point budget
+``non-smooth``         the corrector failed (step below ``step_min``) where two
+                       events of the stride meet, or an event meets the apex
+                       (:func:`diagnose` names them): the order of events, and
+                       with it the form of the equations, changes there
+``failed``             the corrector failed and no such cause is in sight
+``unexplained``        none of the above: listed so that it is not hidden
+=====================  ==========================================================
 """
 
 from __future__ import annotations
@@ -151,7 +153,13 @@ def _stability(s, label, branch):
         return "period doubling", "a multiplier through -1: period-two gaits branch off (not followed)"
     if change == "complex":
         return "torus", "a complex pair crosses the unit circle (torus bifurcation, not followed)"
-    near = [o for o in branch.special_points if o.kind in ("fold", "bp") and abs(o.z[DX] - s.z[DX]) < SAME_SPEED]
+    # a fold or branch point within SAME_SPEED, or between the same two points of the branch (a change whose
+    # location stopped short of its cause is still between the points that bracket it)
+    near = [
+        o
+        for o in branch.special_points
+        if o.kind in ("fold", "bp") and (abs(o.z[DX] - s.z[DX]) < SAME_SPEED or o.index == s.index)
+    ]
     if any(o.kind == "fold" for o in near):
         return "at a fold", "a real multiplier through +1 at the fold of the branch"
     if abs(s.z[DX] - branch.points[0, DX]) < SAME_SPEED and s.index == 0:
@@ -247,4 +255,4 @@ def explain(branches, junctions, multiple=None, hopping=(), skipped=()) -> list:
     return out
 
 
-__all__ = ["CATEGORIES", "LOCATED", "MEET", "SAME_SPEED", "Special", "diagnose", "explain"]
+__all__ = ["CATEGORIES", "LOCATED", "MEET", "SAME_EVENT", "SAME_SPEED", "Special", "diagnose", "explain"]

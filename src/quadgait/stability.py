@@ -467,6 +467,8 @@ __all__ = [
     "floquet_many",
     "is_stable",
     "locate_change",
+    "locate_fold",
+    "locate_folds",
     "map_jacobian",
     "mark_changes",
     "multipliers",
