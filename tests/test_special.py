@@ -7,7 +7,7 @@ from quadgait.atlasfile import load_atlas, save_atlas
 from quadgait.layout import DX
 from quadgait.primaries import hopping_branch
 from quadgait.problems import GaitProblem
-from quadgait.special import CATEGORIES, SAME_SPEED
+from quadgait.special import CATEGORIES, SAME_SPEED, diagnose
 from quadgait.symmetry import symmetry_of_label
 
 
@@ -81,3 +81,22 @@ def test_the_summary_and_the_file_keep_the_table(atlas, tmp_path):
     ]
     assert np.array_equal(np.array([s.z for s in back.special]), np.array([s.z for s in atlas.special]))
     assert "explanation" in back.summary()
+
+
+def _events(td, lo, T=1.0):
+    z = np.zeros(22)
+    z[21] = T
+    z[[13, 15, 17, 19]] = td
+    z[[14, 16, 18, 20]] = lo
+    return z
+
+
+def test_diagnose_names_the_events_that_meet():
+    # hand-built strides: a touchdown close to the apex; a stance shrinking to nothing; nothing close
+    assert diagnose(_events([0.002, 0.3, 0.5, 0.7], [0.2, 0.45, 0.65, 0.85])).startswith("td_LH meets the apex")
+    assert diagnose(_events([0.1, 0.3, 0.5, 0.7], [0.2, 0.3004, 0.65, 0.85])).startswith("td_LF meets lo_LF")
+    assert diagnose(_events([0.1, 0.3, 0.5, 0.7], [0.2, 0.45, 0.65, 0.85])) == ""
+    # events that a symmetry pairs (the two hind legs together) are one event, not a meeting
+    assert diagnose(_events([0.1, 0.3, 0.1, 0.7], [0.2, 0.45, 0.2, 0.85])) == ""
+    # wrapped times: a lift-off just before the end of the stride meets the apex at t = 0
+    assert "lo_RF meets the apex" in diagnose(_events([0.1, 0.3, 0.5, 0.7], [0.2, 0.45, 0.65, 0.9995]))
