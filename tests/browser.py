@@ -160,7 +160,9 @@ def explorer_problems(b, path, width=WIDE) -> list:
             return found + [f"only {points.count()} gaits in the interactive atlas"]
         point = points.nth(points.count() // 2)
         point.scroll_into_view_if_needed()
-        point.hover()
+        # families that share a curve (pronking, P2 and the pace all lie at zero pitch rate) overlap: the hover
+        # goes to whichever gait is drawn on top there, as a reader's pointer would
+        point.hover(force=True)
         tip = page.locator(".qg-explorer .qg-tip")
         text = tip.inner_text(timeout=2000) if tip.is_visible() else ""
         for word in ("apex speed", "period", "duty factors", "largest multiplier"):
