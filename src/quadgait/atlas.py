@@ -278,7 +278,8 @@ class Atlas:
         if self.mirrors:
             lines += ["", f"{'mirror':<8}{'points':>7}  footfall order (fine labels)"]
             for key in self.mirrors:
-                fine = sorted(set(self.fine_labels(key)), key=self.fine_labels(key).count, reverse=True)
+                labels = self.fine_labels(key)
+                fine = sorted(set(labels), key=labels.count, reverse=True)
                 lines.append(f"{key:<8}{len(self.mirrors[key]):>7}  {', '.join(fine)}")
         if self.families:
             lines += ["", admissibility_table(self.admissibility)]

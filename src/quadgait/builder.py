@@ -69,6 +69,7 @@ from .branching import Switch, switch, switch_direction
 from .engine import Branch, ContinuationOptions, SpecialPoint
 from .errors import ContinuationError
 from .multiple import analyse as analyse_multiple
+from .multiple import switches as multiple_switches
 from .params import as_params, balanced_kr, is_balanced
 from .primaries import SEED_FRACTIONS, from_balanced_body, from_hopping, reference_params
 from .problems import GaitProblem
@@ -257,12 +258,8 @@ class AtlasBuilder:
         tasks = []
         for c, mp in self.pending:
             targets = [z for z in stops if not is_near(z, [c.point.z], 1e-3)]
-            for d in mp.directions[1:]:
-                if d.name == "trot":
-                    continue
-                sw = Switch(mp.z, d.symmetry, d.vector, d.name)
-                family = "GP" if d.name == "pace" else ""
-                tasks += [_Task(sw, sense, targets, c, family, True) for sense in d.senses]
+            for d, sense, sw in multiple_switches(mp, skip=("bounding", "trot")):
+                tasks.append(_Task(sw, sense, targets, c, "GP" if d.name == "pace" else "", True))
         self.pending = []
         return tasks
 

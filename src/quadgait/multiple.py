@@ -275,22 +275,43 @@ def directions(C, Phi) -> list:
     return out
 
 
+def switches(mp: MultiplePoint, names=None, skip=()) -> list:
+    """The switches onto every branch through the multiple point: ``(direction, sense, Switch)`` triples.
+
+    One per sense of each direction (:attr:`Direction.senses`); ``names``
+    picks directions by :attr:`Direction.name` (default all), ``skip`` leaves
+    some out.
+    """
+    out = []
+    for d in mp.directions:
+        if (names is not None and d.name not in names) or d.name in skip:
+            continue
+        sw = Switch(mp.z, d.symmetry, d.vector, d.name)
+        out += [(d, sense, sw) for sense in d.senses]
+    return out
+
+
 def follow(mp: MultiplePoint, params=None, options=None, targets=(), names=None) -> list:
     """Every branch through the multiple point, started there: ``(direction, sense, Branch)`` triples.
 
     Each branch is :func:`quadgait.branching.switch`'s (first point
     ``z + ds * sense * vector`` corrected in the direction's fixed
-    subspace, then continued with ``targets`` as junctions to end on).
-    ``names`` picks directions by :attr:`Direction.name` (default all).
+    subspace, then continued with ``targets`` as junctions to end on), for
+    the switches of :func:`switches`.
     """
-    out = []
-    for d in mp.directions:
-        if names is not None and d.name not in names:
-            continue
-        sw = Switch(mp.z, d.symmetry, d.vector, "multiple")
-        for sense in d.senses:
-            out.append((d, sense, switch(sw, params, options, sign=sense, targets=targets)))
-    return out
+    return [
+        (d, sense, switch(sw, params, options, sign=sense, targets=targets)) for d, sense, sw in switches(mp, names)
+    ]
 
 
-__all__ = ["H_SECOND", "KERNEL_NAMES", "KERNEL_TOL", "Direction", "MultiplePoint", "analyse", "directions", "follow"]
+__all__ = [
+    "H_SECOND",
+    "KERNEL_NAMES",
+    "KERNEL_TOL",
+    "Direction",
+    "MultiplePoint",
+    "analyse",
+    "directions",
+    "follow",
+    "switches",
+]

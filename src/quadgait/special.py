@@ -123,11 +123,12 @@ def _name(j) -> str:
 
 def _bp(s, label, branch, others, junctions, multiple, skipped):
     test, du = s.info.get("test", ""), s.info.get("du", 0.0)
+    at_a = multiple is not None and is_near(s.z, [multiple], 1e-3)
     starts = [o for o in others if np.linalg.norm(o.points[0] - s.z) < 1e-6]
-    if starts and not (multiple is not None and is_near(s.z, [multiple], 1e-3)):
+    if starts and not at_a:
         j = _junction_at(s.z, junctions, 1e-6)
         return "junction", f"where {starts[0].labels[0]} branches off" + (f" ({_name(j)})" if j else "")
-    if multiple is not None and is_near(s.z, [multiple], 1e-3):
+    if at_a:
         return "multiple point", "junction A: the null space is four-dimensional; every family through it starts there"
     j = _junction_at(s.z, junctions)
     if j is not None and du <= LOCATED:
@@ -137,8 +138,8 @@ def _bp(s, label, branch, others, junctions, multiple, skipped):
         return "junction", f"{_name(j)}: this family meets the more symmetric one (located to |du| = {du:.1e})"
     if j is not None or (multiple is not None and is_near(s.z, [multiple], 1e-2)):
         return "echo", f"{test} test, located to |du| = {du:.1e}: a repeat of the junction or multiple point nearby"
-    crossing = [o for o in others if near_polyline(s.z, o.points, 0.02)]
-    if test == "sym" and crossing:
+    crossing = [o for o in others if near_polyline(s.z, o.points, 0.02)] if test == "sym" else []
+    if crossing:
         labels = sorted({lab for o in crossing for lab in o.labels})
         return "crossing", f"sym test: the branch crosses the followed branch of {'/'.join(labels)}"
     why = next((w for z, w in skipped if np.linalg.norm(np.asarray(z) - s.z) < 1e-9), "")
@@ -209,8 +210,10 @@ def _end(s, junctions):
     if reason == "max_points":
         return "budget", "the branch used up its point budget"
     if reason.startswith(("reached junction", "rejoined", "closed loop")):
-        j = min(junctions, key=lambda j: min(np.linalg.norm(w - j.z) for w in images(s.z)), default=None)
-        j = j if j is not None and is_near(s.z, [j.z], 0.3) else None
+        ws = images(s.z)
+        dist = {id(j): min(np.linalg.norm(w - j.z) for w in ws) for j in junctions}
+        j = min(junctions, key=lambda j: dist[id(j)], default=None)
+        j = j if j is not None and dist[id(j)] < 0.3 else None
         where = f" ({_name(j)})" if j is not None and reason.startswith("reached") else ""
         return "end", f"{reason}{where}"
     if reason.startswith("step below step_min"):

@@ -289,6 +289,22 @@ def stability_changes(points, params=None, multipliers=None, symmetry: str | Non
     return out
 
 
+def _chord(prob, z_a, z_b):
+    """``(on_chord, length)``: ``on_chord(s)`` corrects ``(1 - s) z_a + s z_b`` onto the branch of ``prob`` in the
+    hyperplane orthogonal to the chord (the :class:`quadgait.solve.Correction`, ``None`` if it does not converge);
+    ``length`` is the chord's, in the problem's coordinates."""
+    ua = prob.reduce(z_a)
+    chord = prob.reduce(z_b) - ua
+    length = float(np.linalg.norm(chord))
+    t = chord / length
+
+    def on_chord(s):
+        c = correct(prob.evaluate, ua + s * chord, t, 1e-10, 8, prob.project)
+        return c if c.converged else None
+
+    return on_chord, length
+
+
 def locate_change(change: StabilityChange, params, z_a, z_b, mu_a, symmetry: str = "both", tol: float = 1e-6):
     """Locate a stability change between the gaits ``z_a`` and ``z_b`` of one branch.
 
@@ -302,14 +318,11 @@ def locate_change(change: StabilityChange, params, z_a, z_b, mu_a, symmetry: str
     cannot be corrected, ``change`` is returned as it was.
     """
     prob = GaitProblem(as_params(params), symmetry)
-    ua, ub = prob.reduce(z_a), prob.reduce(z_b)
-    chord = ub - ua
-    length = float(np.linalg.norm(chord))
-    t = chord / length
+    on_chord, length = _chord(prob, z_a, z_b)
 
     def at(s, prev):
-        c = correct(prob.evaluate, ua + s * chord, t, 1e-10, 8, prob.project)
-        if not c.converged:
+        c = on_chord(s)
+        if c is None:
             return None
         _, J = prob.full(c.u)  # evaluated (and kept) by the corrector's last step
         m = nontrivial(multipliers(map_jacobian(J)))
@@ -349,13 +362,12 @@ def locate_fold(params, z_a, z_b, symmetry: str = "both", tol: float = 1e-6):
     itself, where a multiplier passes +1.
     """
     prob = GaitProblem(as_params(params), symmetry)
-    ua, ub = prob.reduce(z_a), prob.reduce(z_b)
-    chord = ub - ua
-    t = chord / float(np.linalg.norm(chord))
+    on_chord, _ = _chord(prob, z_a, z_b)
+    t = prob.reduce(z_b) - prob.reduce(z_a)  # the chord's direction, to orient the tangent along it
 
     def f(s):
-        c = correct(prob.evaluate, ua + s * chord, t, 1e-10, 8, prob.project)
-        if not c.converged:
+        c = on_chord(s)
+        if c is None:
             return None
         tan = prob.tangent(c.u, c.J)
         return float(tan[DX] * np.sign(tan @ t)), prob.embed(c.u)
