@@ -162,7 +162,9 @@ def test_every_body_of_the_map_is_its_atlas_summarized(reference):
     for key, value in expected.items():
         got = body[key].values
         assert np.array_equal(got, value, equal_nan=got.dtype.kind == "f"), key
-    assert body["exists"].sel(family="HG") and not body["exists"].sel(family="GG")
+    assert body["exists"].sel(family="HG")
+    # the gallops start at F and G above 5 here; below 5 they are reached where the pace crosses them (4.94)
+    assert 4.9 < body["speed_min"].sel(family="GG") < body["speed_max"].sel(family="GG") <= 5.0
     assert 0 < body["speed_min"].sel(family="HG") < body["speed_max"].sel(family="HG") <= 5.0
 
 

@@ -14,25 +14,47 @@ The multiple point on pronking
 ------------------------------
 At the first junction on pronking (apex speed about 4.43) all three test
 functions vanish together: the full Jacobian has a four-dimensional null
-space (tangent, bounding, two half-bound directions). Inside ``Fix(S_H,
-S_F)`` it is a simple branch point, so the atlas switches there with the
-null vector of the symmetric block only, which gives the two halves ``BG``
-and ``BE`` of the bounding branch. It does not switch onto half-bounds at
-the multiple point (their directions mix with the others and a null vector
-alone sends the corrector astray); it reaches them through the simple
-junctions on the bounding branches instead. :mod:`quadgait.atlas` applies
-that rule.
+space. A null vector alone does not say which directions branches leave
+in there; :mod:`quadgait.multiple` solves the reduced equations, and the
+builder switches with its directions (:class:`Switch` objects like the
+ones made here).
+
+Through the apex
+----------------
+The stride starts at the apex, and each leg's rate there is an unknown:
+the swing rate for a leg in the air, the rate its fixed foot dictates for a
+leg on the ground. Where a touchdown moves across the apex the gait changes
+smoothly but that unknown jumps, so a continuation step across it is
+refused (:meth:`quadgait.problems.GaitProblem.same_chart`) and
+:func:`gait_continuation` crosses on purpose (:func:`across_apex`). Every
+gait branch is continued that way, by :func:`switch` and by
+:mod:`quadgait.primaries`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .engine import ContinuationOptions, continuation
+from .dynamics import touchdown
+from .engine import Branch, ContinuationOptions, Kind, SpecialPoint, continuation
 from .errors import ContinuationError
-from .layout import DX, canonical
+from .layout import (
+    DX,
+    LIFTOFF,
+    PERIOD,
+    RATE,
+    TOUCHDOWN,
+    Z_NAMES,
+    ZIDX,
+    apex_offsets,
+    apex_state,
+    canonical,
+    event_times,
+    stance_at_start,
+)
+from .params import packed
 from .problems import GaitProblem
 from .seeds import find_pronking
 from .solve import correct
@@ -124,6 +146,120 @@ def gait_stop(symmetry: str, targets=(), join_radius: float = 0.05):
     return stop
 
 
+#: A touchdown closer to the apex than this (a fraction of the stride) is on the section (:func:`across_apex`).
+AT_APEX = 1e-5
+#: How far past the apex the first point after a crossing is predicted (a fraction of the stride).
+PAST_APEX = 1e-4
+#: Crossings of the apex one branch may make (:func:`gait_continuation`).
+MAX_CROSSINGS = 8
+
+
+def _apex_offsets(z, t):
+    """Signed distance of each touchdown from the nearest apex (:func:`quadgait.layout.apex_offsets`) and its rate
+    along ``t``."""
+    d, n = apex_offsets(z)
+    return d, t[TOUCHDOWN] - n * t[PERIOD]
+
+
+def across_apex(problem: GaitProblem, u, t, options: ContinuationOptions):
+    """The first point past the apex when the branch at ``u`` (tangent ``t``) ends with touchdowns on it.
+
+    The stride starts at the apex, and a leg's rate at ``t = 0`` is an
+    unknown. When a touchdown moves across the apex, the leg is on the
+    ground at the start of the stride on one side and in the air on the
+    other: its rate unknown jumps (to the rate the touchdown sets, or back
+    to the swing rate), while the gait itself changes smoothly. So the
+    continuation's corrector fails there. This predicts past the apex by
+    :data:`PAST_APEX` of the stride, sets each crossing leg's rate (the
+    touchdown reset at ``t = 0`` for a leg now on the ground, the rate the
+    stride ends with for a leg now in the air) and corrects.
+
+    Returns ``(u, direction, legs)`` (the corrected point, the direction to go on in, the crossing legs'
+    indices) or ``None`` if no touchdown crosses the apex here or the point does not converge.
+    """
+    z, tz = problem.embed(u), problem.embed(t)
+    d, dd = _apex_offsets(z, tz)
+    T = z[PERIOD]
+    legs = np.flatnonzero(np.abs(d) < AT_APEX * T)
+    lift = np.abs(z[LIFTOFF[legs]] - np.round(z[LIFTOFF[legs]] / T) * T)  # the legs' lift-offs from the apex
+    if not len(legs) or np.any(d[legs] * dd[legs] >= 0) or np.any(lift < 10 * PAST_APEX * T):
+        return None  # no touchdown on the apex, one moving away, or a stance or flight shrinking to nothing
+    zp = z + np.max((np.abs(d[legs]) + PAST_APEX * T) / np.abs(dd[legs])) * tz
+    on_ground = stance_at_start(event_times(zp))
+    s = apex_state(zp)
+    R = problem.full(problem.reduce(zp))[0]
+    for leg in legs:
+        if on_ground[leg]:
+            touchdown(s, int(leg), packed(problem.params))  # the rate the foot-fixed leg must have
+            zp[RATE[leg]] = s[ZIDX[RATE[leg]]]
+        else:
+            zp[RATE[leg]] += R[RATE[leg]]  # the rate the swinging leg ends the stride with
+    tz[RATE[legs]] = 0.0
+    v = problem.reduce(tz)
+    v /= np.linalg.norm(v)
+    c = correct(problem.evaluate, problem.reduce(zp), v, options.tol, options.max_iterations, problem.project)
+    if not c.converged or np.any(_apex_offsets(problem.embed(c.u), tz)[0][legs] * d[legs] >= 0):
+        return None
+    t_new = problem.tangent(c.u, c.J)  # oriented to go on moving the touchdowns the same way
+    return c.u, t_new * np.sign(_apex_offsets(problem.embed(c.u), problem.embed(t_new))[1][legs[0]] * dd[legs[0]]), legs
+
+
+def _continued(first: Branch, second: Branch, info: dict) -> Branch:
+    """``first`` followed by ``second``, which starts just past its end: its end becomes a :attr:`Kind.SECTION`."""
+    n = len(first.points)
+    end = first.of_kind(Kind.END)[-1]
+    mark = SpecialPoint(Kind.SECTION, n - 1, first.coords[-1].copy(), first.points[-1].copy(), info)
+    both = (first, second)
+    return Branch(
+        points=np.vstack([b.points for b in both]),
+        coords=np.vstack([b.coords for b in both]),
+        tangents=np.vstack([b.tangents for b in both]),
+        labels=[*first.labels, *second.labels],
+        residuals=np.concatenate([b.residuals for b in both]),
+        tests=np.vstack([b.tests for b in both]),
+        special_points=[*(s for s in first.special_points if s is not end), mark]
+        + [s.shifted(s.index + n) for s in second.special_points],
+        data=None if first.data is None or second.data is None else [*first.data, *second.data],
+    )
+
+
+def gait_continuation(problem: GaitProblem, u0, direction, options: ContinuationOptions, stop=None, progress=None):
+    """:func:`quadgait.engine.continuation` of a gait branch, continued through touchdowns crossing the apex.
+
+    Where the corrector fails because touchdowns meet the apex
+    (:func:`across_apex`), the branch goes on past it, up to
+    :data:`MAX_CROSSINGS` times (then it ends with the reason ``"crossing
+    budget"``) and within the point budget of ``options``; each crossing is a special point of kind
+    :attr:`quadgait.engine.Kind.SECTION` whose ``info`` names the legs.
+    The stop rule sees the whole branch.
+    """
+    br = continuation(problem, u0, direction, options, stop=stop, progress=progress)
+    for k in range(MAX_CROSSINGS + 1):
+        room = options.max_points - len(br.points)
+        if not br.end_reason.startswith("step below") or room < 2:
+            break
+        past = across_apex(problem, br.coords[-1], br.tangents[-1], options)
+        if past is None:
+            break
+        if k == MAX_CROSSINGS:
+            br.of_kind(Kind.END)[-1].info["reason"] = f"crossing budget ({MAX_CROSSINGS} crossings of the apex)"
+            break
+        u, v, legs = past
+        head = br
+
+        def whole(points, labels, head=head):
+            return stop([*head.points, *points], [*head.labels, *labels]) if stop is not None else None
+
+        try:
+            nxt = continuation(problem, u, v, replace(options, max_points=room), stop=whole, progress=progress)
+        except ContinuationError:
+            break
+        names = " ".join(Z_NAMES[int(TOUCHDOWN[leg])] for leg in legs)
+        into = stance_at_start(event_times(nxt.points[0]))[legs[0]]
+        br = _continued(br, nxt, {"events": names, "into": "stance" if into else "flight"})
+    return br
+
+
 def switch(
     sw: Switch, params=None, options: ContinuationOptions | None = None, sign: int = 1, progress=None, targets=()
 ):
@@ -154,7 +290,7 @@ def switch(
         c = correct(prob.evaluate, u_bp + ds * v, v, opts.tol, opts.max_iterations, prob.project)
         # accept only a point that moved off the old branch along the new direction
         if c.converged and (c.u - u_bp) @ v > 0.5 * ds:
-            return continuation(prob, c.u, v, opts, stop=gait_stop(sw.symmetry, targets), progress=progress)
+            return gait_continuation(prob, c.u, v, opts, stop=gait_stop(sw.symmetry, targets), progress=progress)
         ds *= opts.shrink
     raise ContinuationError(
         f"switch at dx = {sw.z[DX]:.6f} ({sw.test}): no point could be corrected onto the new branch"
@@ -183,9 +319,14 @@ def first_pronking_branch_point(params=None, start: float = 1.0, p_max: float = 
 
 
 __all__ = [
+    "AT_APEX",
+    "MAX_CROSSINGS",
+    "PAST_APEX",
     "Switch",
+    "across_apex",
     "crossing_direction",
     "first_pronking_branch_point",
+    "gait_continuation",
     "gait_stop",
     "switch",
     "switch_direction",

@@ -19,10 +19,14 @@
    lines in both senses (``FG``, ``FE``, ``HG``, ``HE``, each ending where
    it meets bounding, at B to E) and the pace (``GP``). A symmetry-breaking
    switch is followed in one sense: the other is its image under the pair
-   exchange that the switch breaks, the same family mirrored.
+   exchange that the switch breaks, the same family mirrored. A symmetric
+   branch point off the first branches (two families of one symmetry
+   crossing) is switched at last, when no level is left, unless a branch
+   followed by then passes through it: then it is that crossing.
 4. A new branch ends when it reaches a junction already known, comes back
    to a more symmetric family, leaves the speed range or uses up its point
-   budget (:func:`quadgait.branching.gait_stop`). A switch at a junction
+   budget (:func:`quadgait.branching.gait_stop`); where its touchdowns cross
+   the apex it goes on (:func:`quadgait.branching.gait_continuation`). A switch at a junction
    that an earlier branch has reached, or whose branch reproduces an earlier
    one, is not repeated; every branch point not switched at is kept with
    the reason (``AtlasBuilder.skipped``).
@@ -83,6 +87,12 @@ SAME_POINT = 1e-4
 LOCATED = 1e-5
 #: A multiple point whose reduced equations keep terms that symmetry forbids above this (relative) is not used.
 FORBIDDEN = 1e-3
+#: A symmetric branch point this close (in ``Z``) to another followed branch is where they cross.
+CROSSING = 0.05
+#: What :meth:`AtlasBuilder._skip_reason` says of a branch point to be switched at when no level is left.
+DEFER = "deferred"
+#: Why a switch is not kept whose new branch comes back onto the branch it left (no other branch crosses there).
+OWN = "runs back onto the branch it left (no other branch crosses there)"
 #: The largest apex speed an atlas may reach (the default is 10; gaits there need a few hundred steps a stride).
 MAX_SPEED = 50.0
 
@@ -187,6 +197,8 @@ class AtlasBuilder:
         self.level_candidates: list[_Candidate] = []
         self.pending: list = []  # multiple points analysed, whose other branches the next level follows
         self.skipped: list = []  # (branch point, why it was not switched at, or why its switch was not kept)
+        self.deferred: list[_Candidate] = []  # symmetric branch points off the first branches, switched last
+        self.late = False  # whether the deferred ones are being switched at
 
     # -- one level
     def candidates(self, level) -> list:
@@ -201,10 +213,32 @@ class AtlasBuilder:
                 if is_multiple and not is_near(s.z, self.multiple, 1e-3):
                     self.multiple.append(s.z)
                 why = self._skip_reason(s, tr, is_multiple, cands)
-                if why:
+                if why == DEFER:
+                    self.deferred.append(_Candidate(tr, s))
+                elif why:
                     self.skipped.append((s.z, why))
                 else:
                     cands.append(_Candidate(tr, s, is_multiple))
+        return cands
+
+    def late_candidates(self) -> list:
+        """The deferred symmetric branch points off the first branches, once no level is left: those where another
+        followed branch of the same symmetry crosses are that crossing (both families are in the atlas); the others
+        are switched at like any branch point."""
+        cands: list[_Candidate] = []
+        self.late = True
+        for c in self.deferred:
+            s = c.point
+            crossing = [
+                t for t in self.traced if t is not c.parent and near_polyline(s.z, t.branch.points, CROSSING)
+            ]  # fmt: skip
+            why = f"where the followed branch of {crossing[0].branch.labels[0]} crosses" if crossing else ""
+            why = why or self._skip_reason(s, c.parent, False, cands)
+            if why:
+                self.skipped.append((s.z, why))
+            else:
+                cands.append(c)
+        self.deferred, self.late = [], False
         return cands
 
     def _skip_reason(self, s, tr, is_multiple, cands) -> str:
@@ -215,8 +249,8 @@ class AtlasBuilder:
             return "a poorly located echo of the multiple point"
         if s.info["du"] > LOCATED and not is_multiple:  # a multiple one is checked by its analysis
             return f"not a cleanly located simple branch point (|du| = {s.info['du']:.1e})"
-        if test == "sym" and not any(tr is q for q in self.traced[: self.n_primaries]):
-            return "a symmetric branch point off the first branches (switched on those only)"
+        if test == "sym" and not any(tr is q for q in self.traced[: self.n_primaries]) and not self.late:
+            return DEFER  # switched when no level is left, unless a branch followed by then crosses there
         if is_near(s.z, self.reached, 1e-3) or is_near(s.z, [j.z for j in self.junctions], SAME_POINT):
             return "a junction reached already"
         if is_near(s.z, [c.point.z for c in cands], SAME_POINT):
@@ -291,8 +325,10 @@ class AtlasBuilder:
         ):
             self.skipped.append((s.z, "switched: the new branch is one found already, from its other end"))
             return None
-        if any(near_polyline(nb.points[min(2, len(nb.points) - 1)], t.branch.points) for t in self.traced):
-            self.skipped.append((s.z, "switched: the new branch retraces one found already"))
+        hits = [t for t in self.traced if near_polyline(nb.points[min(2, len(nb.points) - 1)], t.branch.points)]
+        if hits:
+            own = any(t is task.candidate.parent for t in hits)
+            self.skipped.append((s.z, f"switched: the new branch {OWN if own else 'retraces one found already'}"))
             return None
         parent = task.candidate.parent_label
         child = _first_own_label(nb, sw.symmetry)
@@ -359,6 +395,10 @@ class AtlasBuilder:
                 self.level_candidates = self.candidates(level)
             tasks = self.tasks(self.level_candidates)
             level = extra + self._record_all(tasks, self.follow(tasks))
+            if not level and self.deferred:
+                self.level_candidates = self.late_candidates()
+                tasks = self.tasks(self.level_candidates)
+                level = self._record_all(tasks, self.follow(tasks))
         self.bar.done()
         atlas = self._assemble(stability, locate_changes)
         atlas.seconds = time.perf_counter() - t_start
@@ -383,7 +423,8 @@ class AtlasBuilder:
                 reason = unlocated_reason(c, p)
                 (atlas.unlocated if reason else atlas.stability).append(replace(c, z=c.z.copy(), reason=reason))
         hop = [self.hop] if self.hop is not None else []
-        atlas.special = explain(branches, junctions, self.multiple[0] if self.multiple else None, hop, self.skipped)
+        a = self.multiple[0] if self.multiple else None
+        atlas.special = explain(branches, junctions, a, hop, self.skipped, p)
         return atlas
 
 

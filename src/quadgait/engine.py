@@ -16,7 +16,7 @@ One step (the paper's Fig. 2, with its fixed secant step made adaptive):
 3. the new **tangent** is the null vector of the new Jacobian, oriented so
    that it does not turn back: ``t_new . (u_new - u) > 0``, the paper's
    eq. (8c);
-4. **step control**: on failure halve ``ds`` and retry (down to
+4. **step control**: on failure (or a step :meth:`Problem.same_chart` refuses) halve ``ds`` and retry (down to
    ``step_min``); after a quick convergence (at most ``fast_iterations``
    Newton steps) grow it by ``grow`` (up to ``step_max``).
 
@@ -172,18 +172,19 @@ class Problem:
     def point_data(self, u):
         """Anything to keep with each accepted point, in ``Branch.data`` (``None`` by default: nothing kept)."""
 
+    def same_chart(self, u, v) -> bool:
+        """Whether a step from ``u`` to the corrected ``v`` may be taken (always, by default)."""
+        return True
+
 
 class Kind(enum.StrEnum):
     """Kinds of special points (they compare equal to their strings: ``Kind.BP == "bp"``)."""
 
-    #: A branch point, where a test function changes sign (``info`` has ``"test"`` and ``"du"``).
-    BP = "bp"
-    #: A fold, where the parameter turns back.
-    FOLD = "fold"
-    #: The end of the branch (``info`` has ``"reason"``).
-    END = "end"
-    #: A Floquet multiplier crossing the unit circle (added by :mod:`quadgait.stability`).
-    STABILITY = "stability"
+    BP = "bp"  #: A branch point, where a test function changes sign (``info`` has ``"test"`` and ``"du"``).
+    FOLD = "fold"  #: A fold, where the parameter turns back.
+    END = "end"  #: The end of the branch (``info`` has ``"reason"``).
+    STABILITY = "stability"  #: A Floquet multiplier crossing the unit circle (added by :mod:`quadgait.stability`).
+    SECTION = "section"  #: A touchdown crossing the apex, continued through (``quadgait.branching``).
 
 
 @dataclass
@@ -349,8 +350,8 @@ class _Run:
             self.last_dp = dp
 
     def finish(self, reason) -> Branch:
-        self.add(Kind.END, len(self.coords) - 1, self.u.copy(), {"reason": reason})
         n = len(self.coords)
+        self.add(Kind.END, n - 1, self.u.copy(), {"reason": reason})
         return Branch(
             points=np.array(self.points),
             coords=np.array(self.coords),
@@ -411,7 +412,7 @@ def continuation(
             return run.finish("max_points")
         u, t = run.u, run.tangents[-1]
         c = correct(problem.evaluate, u + ds * t, t, opts.tol, opts.max_iterations, problem.project)
-        if not c.converged or (c.u - u) @ t <= 0:
+        if not c.converged or (c.u - u) @ t <= 0 or not problem.same_chart(u, c.u):
             ds *= opts.shrink
             if ds < opts.step_min:
                 return run.finish(f"step below step_min ({c.reason})")

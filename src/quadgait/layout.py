@@ -102,6 +102,15 @@ def event_times(z) -> np.ndarray:
     return np.mod(z[EVENTS], z[PERIOD])
 
 
+def apex_offsets(z) -> tuple:
+    """Each touchdown's signed distance from the nearest apex (``t = 0`` modulo ``T``), and that apex's index.
+
+    Returns ``(d, n)``, both (4,) in leg order: ``Z[TOUCHDOWN] = n*T + d`` with ``|d| <= T/2``.
+    """
+    n = np.round(z[TOUCHDOWN] / z[PERIOD])
+    return z[TOUCHDOWN] - n * z[PERIOD], n
+
+
 def canonical(z) -> np.ndarray:
     """``z`` (or each row of an ``(n, 22)`` array) with its event times wrapped into ``[0, T)``.
 
@@ -138,6 +147,7 @@ def apex_state(z) -> np.ndarray:
 
 __all__ = [
     "ANGLE",
+    "apex_offsets",
     "APEX",
     "DPHI",
     "DX",

@@ -24,7 +24,7 @@ from dataclasses import replace
 import numpy as np
 
 from .bodies import continue_parameter
-from .branching import gait_stop, switch, switch_direction
+from .branching import gait_continuation, gait_stop, switch, switch_direction
 from .engine import Branch, ContinuationOptions, continuation, join_branches, prepend_point
 from .errors import ContinuationError
 from .gaits import classify
@@ -120,7 +120,7 @@ def both_ways(params, options, bar, z) -> Branch:
     halves = []
     for sense in (-t, t):
         stop = gait_stop("both")
-        halves.append(continuation(prob, u, sense, options, stop=stop, progress=bar.tick(classify(z, check=False))))
+        halves.append(gait_continuation(prob, u, sense, options, stop, bar.tick(classify(z, check=False))))
         bar.done()
     return join_branches(*halves)
 

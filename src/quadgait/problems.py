@@ -59,7 +59,7 @@ import numpy as np
 
 from .engine import Problem
 from .gaits import classify
-from .layout import DX, Y, check_z
+from .layout import DX, PERIOD, Y, apex_offsets, check_z
 from .params import BODY_PARAMETERS, Params, as_params
 from .stride import residual, residual_and_jacobian
 from .symmetry import SYMMETRIES, fixed_basis, symmetry_basis
@@ -147,6 +147,18 @@ class GaitProblem(Problem):
         """The full Jacobian (22, 22) at an accepted point (the corrector's last evaluation, kept): its
         Floquet multipliers need nothing else (:func:`quadgait.stability.map_jacobian`)."""
         return self.full(u)[1]
+
+    def same_chart(self, u, v) -> bool:
+        """Whether no touchdown crosses the apex between ``u`` and ``v``.
+
+        A leg's rate at ``t = 0`` is its swing rate on one side of such a
+        crossing and the rate its stance sets on the other: the unknown
+        jumps there. A step across it is refused;
+        :func:`quadgait.branching.gait_continuation` crosses on purpose.
+        """
+        a, b = self.embed(u), self.embed(v)
+        (da, _), (db, _) = apex_offsets(a), apex_offsets(b)
+        return not np.any((np.sign(da) != np.sign(db)) & (np.abs(da) + np.abs(db) < 0.5 * a[PERIOD]))
 
 
 def check_parameter(name: str) -> str:

@@ -23,9 +23,12 @@ category               meaning
 ``not followed``       a branch point the builder did not switch at, or whose
                        new branch it did not keep, with its reason
 ``at a fold``          a multiplier through +1 at a fold of the same branch
-                       (within 2e-3 in apex speed, or between the same two points)
+                       (within 2e-3 in apex speed, or between the same two points),
+                       or where the family's energy turns back: in a
+                       conservative system a multiplier passes +1 at a fold in
+                       energy, which need not be a fold in apex speed
 ``at a branch pt``     a multiplier through +1 at a branch point or junction
-                       (the same)
+                       (the same), or where the branch ends on a junction
 ``at its end``         a multiplier through +1 within 2e-3 in speed of the end
                        of a branch that ends because the corrector failed (see
                        ``non-smooth``)
@@ -36,7 +39,11 @@ category               meaning
 ``bound``              the branch reaches the speed bound
 ``end``                the branch ends on a known junction, back on a more
                        symmetric family, or closes a loop
-``budget``             the branch used up its point budget
+``budget``             the branch used up its point budget, or its budget of
+                       crossings of the apex
+``through the apex``   touchdowns cross the apex, the start of the stride: the
+                       branch is continued through
+                       (:func:`quadgait.branching.across_apex`)
 ``non-smooth``         the corrector failed (step below ``step_min``) where two
                        events of the stride meet, or an event meets the apex
                        (:func:`diagnose` names them): the order of events, and
@@ -52,7 +59,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .layout import DX, EVENTS, PERIOD, Z_NAMES
+from .dynamics import energy
+from .layout import DX, EVENTS, PERIOD, Z_NAMES, apex_state, event_times, stance_at_start
 from .symmetry import images, is_near, near_polyline
 
 #: Two special points closer than this in apex speed are at the same place (a located change and its cause).
@@ -75,6 +83,7 @@ CATEGORIES = (
     "bound",
     "end",
     "budget",
+    "through the apex",
     "non-smooth",
     "failed",
     "unexplained",
@@ -148,7 +157,16 @@ def _bp(s, label, branch, others, junctions, multiple, skipped):
     return "unexplained", f"{test} test (|du| = {du:.1e}) with no junction or crossing branch here; not followed"
 
 
-def _stability(s, label, branch):
+def _energy_turns(branch, index, params) -> bool:
+    """Whether the energy of the family turns back at the point ``index`` or next to it (a fold in energy)."""
+    pts = branch.points[max(0, index - 1) : index + 3]
+    if params is None or len(pts) < 3:
+        return False
+    e = [float(energy(apex_state(z), params, stance_at_start(event_times(z)).astype(bool))) for z in pts]
+    return bool(np.any(np.diff(np.sign(np.diff(e))) != 0))
+
+
+def _stability(s, label, branch, params=None):
     change = s.info.get("change", "")
     if change == "-1":
         return "period doubling", "a multiplier through -1: period-two gaits branch off (not followed)"
@@ -163,11 +181,20 @@ def _stability(s, label, branch):
     ]
     if any(o.kind == "fold" for o in near):
         return "at a fold", "a real multiplier through +1 at the fold of the branch"
+    if _energy_turns(branch, s.index, params):
+        return "at a fold", "a real multiplier through +1 where the family's energy turns back (a fold in energy)"
+    if any(o.kind == "section" and abs(o.index - s.index) <= 1 for o in branch.special_points):
+        return (
+            "through the apex",
+            "a real multiplier through +1 where touchdowns cross the apex (the start of the stride)",
+        )
     if abs(s.z[DX] - branch.points[0, DX]) < SAME_SPEED and s.index == 0:
         return "at a branch pt", "a real multiplier through +1 where the branch leaves the family it branches off"
-    end = branch.of_kind("end")[-1]
-    if abs(s.z[DX] - branch.points[-1, DX]) < SAME_SPEED and end.info.get("reason", "").startswith("step below"):
+    end = branch.of_kind("end")[-1].info.get("reason", "")
+    if abs(s.z[DX] - branch.points[-1, DX]) < SAME_SPEED and end.startswith("step below"):
         return "at its end", "a real multiplier through +1 next to where the branch ends (the corrector failed there)"
+    if abs(s.z[DX] - branch.points[-1, DX]) < SAME_SPEED and end.startswith(("reached junction", "rejoined")):
+        return "at a branch pt", "a real multiplier through +1 where the branch ends on a junction (a branch point)"
     if near:
         return "at a branch pt", f"a real multiplier through +1 at the branch point ({near[0].info.get('test')} test)"
     return "unexplained", "a real multiplier through +1 with no fold or branch point within 2e-3 in apex speed"
@@ -199,7 +226,16 @@ def diagnose(z, meet: float = MEET) -> str:
             d = abs(times[i] - times[j]) % T
             gap = min(d, T - d) / T
             if gap < best[0] and gap > SAME_EVENT:  # events the gait's symmetry pairs are one event
-                best = (gap, f"{names[i]} meets {names[j]} (gap {gap:.1e} of the stride)")
+                what = f"{names[i]} meets {names[j]} (gap {gap:.1e} of the stride)"
+                if j == i + 1 and i % 2 == 0:  # a leg's own touchdown and lift-off
+                    leg = names[i][3:]
+                    short = (times[j] - times[i]) % T < T / 2
+                    what += (
+                        f": the stance of {leg} shrinks to nothing (a grazing touchdown)"
+                        if short
+                        else (f": the flight of {leg} shrinks to nothing (the leg stays on the ground)")
+                    )
+                best = (gap, what)
     return best[1] if best[0] < meet else ""
 
 
@@ -209,6 +245,8 @@ def _end(s, junctions):
         return "bound", "the branch reaches the bound of apex speed"
     if reason == "max_points":
         return "budget", "the branch used up its point budget"
+    if reason.startswith("crossing budget"):
+        return "budget", f"the branch used up its {reason} ({diagnose(s.z) or 'touchdowns on the apex'})"
     if reason.startswith(("reached junction", "rejoined", "closed loop")):
         ws = images(s.z)
         dist = {id(j): min(np.linalg.norm(w - j.z) for w in ws) for j in junctions}
@@ -224,13 +262,14 @@ def _end(s, junctions):
     return "unexplained", reason or "no reason recorded"
 
 
-def explain(branches, junctions, multiple=None, hopping=(), skipped=()) -> list:
+def explain(branches, junctions, multiple=None, hopping=(), skipped=(), params=None) -> list:
     """Every special point of ``branches`` with its category and explanation (module docstring).
 
     ``junctions`` are the atlas's; ``multiple`` the gait at the multiple
     point (junction A), if there is one; ``hopping`` the hopping-in-place
     branch, explained too (its points are labelled ``PF``); ``skipped`` the
-    builder's ``(branch point, reason)`` pairs for those it did not follow. Starts of
+    builder's ``(branch point, reason)`` pairs for those it did not follow; ``params`` the body, for the
+    energy along a branch (a multiplier through +1 where the energy turns back is at a fold in energy). Starts of
     branches (where they leave their junction) are not listed: the junction
     is.
     """
@@ -248,8 +287,11 @@ def explain(branches, junctions, multiple=None, hopping=(), skipped=()) -> list:
             elif kind == "bp":
                 cat, note = _bp(s, label, br, others, junctions, multiple, skipped)
                 test = s.info.get("test", "")
+            elif kind == "section":
+                cat, test = "through the apex", s.info.get("events", "")
+                note = f"{test} cross the apex: the legs are in {s.info.get('into', '?')} at t = 0 beyond; continued"
             elif kind == "stability":
-                cat, note = _stability(s, label, br)
+                cat, note = _stability(s, label, br, params)
                 test = s.info.get("change", "")
             else:
                 cat, note = _end(s, junctions)

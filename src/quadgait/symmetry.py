@@ -132,8 +132,8 @@ def polyline_distance(p, pts) -> float:
 
 
 def is_near(z, points, tol: float) -> bool:
-    """Whether ``z``, or one of its :func:`images`, is within ``tol`` of one of ``points``."""
-    return any(np.linalg.norm(w - p) < tol for p in points for w in images(z))
+    """Whether ``z``, or one of its :func:`images`, is within ``tol`` of one of ``points`` (in canonical form)."""
+    return any(np.linalg.norm(w - canonical(p)) < tol for p in points for w in images(z))
 
 
 def near_polyline(z, pts, radius: float = 0.05) -> bool:

@@ -1,0 +1,126 @@
+"""Branches continued through touchdowns that cross the apex (quadgait.branching.across_apex, gait_continuation).
+
+The stride starts at the apex, and each leg's rate there is an unknown: the
+swing rate for a leg in the air, the rate the foot-fixed stance sets for a
+leg on the ground. Where a touchdown moves across the apex that unknown
+jumps, so the continuation refuses such a step (GaitProblem.same_chart) and
+crosses on purpose. On the body with soft hind legs (kr = 0.75) bounding
+used to end at dx 0.807 this way; it now goes on, into BE.
+"""
+
+import numpy as np
+import pytest
+
+import quadgait as qg
+import quadgait.branching as branching
+from quadgait.builder import build_atlas, default_options
+from quadgait.dynamics import touchdown
+from quadgait.engine import Kind
+from quadgait.layout import DX, PERIOD, RATE, TOUCHDOWN, ZIDX, apex_offsets, apex_state, event_times, stance_at_start
+from quadgait.params import packed
+from quadgait.problems import GaitProblem
+from quadgait.special import diagnose, explain
+
+
+@pytest.fixture(scope="module")
+def soft(unbalanced):
+    """The soft hind body's atlas with its branches (a cached file holds none)."""
+    return unbalanced if unbalanced.branches else build_atlas(unbalanced.params)
+
+
+def _crossings(atlas):
+    return [(br, s) for br in atlas.branches for s in br.of_kind(Kind.SECTION)]
+
+
+def _legs(names: str) -> list:
+    return [("LH", "LF", "RH", "RF").index(n[3:]) for n in names.split()]
+
+
+def test_same_chart_refuses_a_step_across_the_apex(atlas):
+    prob = GaitProblem(atlas.params, "none")
+    z = atlas.families["GG"][3].copy()
+    T = z[PERIOD]
+    before, after = z.copy(), z.copy()
+    before[TOUCHDOWN[0]], after[TOUCHDOWN[0]] = 1e-4 * T, -1e-4 * T
+    assert not prob.same_chart(prob.reduce(before), prob.reduce(after))
+    assert prob.same_chart(prob.reduce(before), prob.reduce(before + 1e-6))
+    # far from the apex, the nearest apex changing (d from +T/2 to -T/2) is no crossing
+    far1, far2 = z.copy(), z.copy()
+    far1[TOUCHDOWN[0]], far2[TOUCHDOWN[0]] = 0.4999 * T, 0.5001 * T
+    assert prob.same_chart(prob.reduce(far1), prob.reduce(far2))
+
+
+def test_bounding_of_the_soft_hind_body_goes_on_through_the_apex(soft):
+    # it ended at dx 0.8074 (step below step_min, a hind touchdown on the apex) before the crossing was made
+    first = soft.branches[0]
+    secs = first.of_kind(Kind.SECTION)
+    assert secs and abs(secs[0].z[DX] - 0.8074) < 1e-3
+    assert first.end_reason == "parameter bound" and first.points[:, DX].max() > 6.0
+    assert {"BG", "BE"} <= set(first.labels)
+
+
+def test_every_crossing_is_continuous_in_the_gait_and_jumps_only_in_the_legs_rates(soft):
+    crossings = _crossings(soft)
+    assert len(crossings) >= 10
+    p = soft.params
+    P = packed(p)
+    for br, s in crossings:
+        a, b = br.points[s.index], br.points[s.index + 1]
+        assert max(np.abs(qg.residual(a, p)).max(), np.abs(qg.residual(b, p)).max()) <= 1e-9
+        legs = _legs(s.info["events"])
+        da, db = apex_offsets(a)[0], apex_offsets(b)[0]
+        T = a[PERIOD]
+        assert all(da[leg] * db[leg] < 0 and abs(db[leg]) < 2e-3 * T for leg in legs)  # just across the apex
+        others = np.ones(22, bool)
+        others[RATE[legs]] = False
+        assert np.abs(b - a)[others].max() < default_options().step_max  # at most one continuation step apart
+        on_ground = stance_at_start(event_times(b))
+        assert all(bool(on_ground[leg]) == (s.info["into"] == "stance") for leg in legs)
+        for leg in legs:
+            if on_ground[leg]:  # the rate at t = 0 is the one the touchdown sets
+                st = apex_state(b)
+                touchdown(st, leg, P)
+                assert abs(st[ZIDX[RATE[leg]]] - b[RATE[leg]]) < 1e-9
+            assert abs(b[RATE[leg]] - a[RATE[leg]]) > 1e-3  # the unknown does jump
+
+
+def test_the_crossings_are_explained_and_nothing_on_the_body_is_unexplained(unbalanced):
+    cats = {s.category for s in unbalanced.special}
+    assert "through the apex" in cats and not cats & {"unexplained", "failed"}
+    ends = [s for s in unbalanced.special if s.kind == "end" and s.category == "non-smooth"]
+    # what is left is a grazing touchdown: a stance that shrinks to nothing cannot be crossed
+    assert ends and all("grazing" in s.note for s in ends)
+    assert not [s for s in unbalanced.special if s.category == "non-smooth" and "meets the apex" in s.note]
+
+
+def test_a_multiplier_through_plus_one_at_an_energy_fold_is_explained_there(unbalanced):
+    # BE near dx 0.104 on this body: no fold in apex speed, but the energy turns back there
+    s = next(s for s in unbalanced.special if s.kind == "stability" and s.label == "BE" and abs(s.dx - 0.1037) < 2e-3)
+    assert s.category == "at a fold" and "energy" in s.note
+
+
+def test_a_branch_out_of_crossings_ends_on_its_budget(soft, monkeypatch):
+    monkeypatch.setattr(branching, "MAX_CROSSINGS", 0)
+    first = soft.branches[0]
+    sec = first.of_kind(Kind.SECTION)[0]
+    k = sec.index - 3  # three points before bounding's first crossing
+    prob = GaitProblem(soft.params, "both")
+    br = branching.gait_continuation(prob, first.coords[k], first.tangents[k], default_options())
+    assert br.end_reason == "crossing budget (0 crossings of the apex)" and not br.of_kind(Kind.SECTION)
+    assert abs(br.points[-1, DX] - sec.z[DX]) < 1e-3
+    end = next(s for s in explain([br], []) if s.kind == "end")
+    assert end.category == "budget" and "td_LH meets the apex" in end.note
+
+
+@pytest.mark.parametrize(
+    ("td", "lo", "words"),
+    [
+        ([0.1, 0.3, 0.5, 0.7], [0.2, 0.3004, 0.65, 0.85], "the stance of LF shrinks to nothing"),
+        ([0.1, 0.3, 0.5, 0.7], [0.2, 0.2996, 0.65, 0.85], "the flight of LF shrinks to nothing"),
+    ],
+)
+def test_diagnose_says_a_stance_or_a_flight_shrinks(td, lo, words):
+    z = np.zeros(22)
+    z[21] = 1.0
+    z[[13, 15, 17, 19]], z[[14, 16, 18, 20]] = td, lo
+    assert words in diagnose(z)
