@@ -8,28 +8,29 @@ crosses on purpose. On the body with soft hind legs (kr = 0.75) bounding
 used to end at dx 0.807 this way; it now goes on, into BE.
 """
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 import quadgait as qg
 import quadgait.branching as branching
-from quadgait.builder import build_atlas, default_options
+from quadgait._progress import BranchProgress
+from quadgait.builder import default_options
 from quadgait.dynamics import touchdown
 from quadgait.engine import Kind
 from quadgait.layout import DX, PERIOD, RATE, TOUCHDOWN, ZIDX, apex_offsets, apex_state, event_times, stance_at_start
 from quadgait.params import packed
+from quadgait.primaries import from_balanced_body
 from quadgait.problems import GaitProblem
 from quadgait.special import diagnose, explain
 
 
 @pytest.fixture(scope="module")
-def soft(unbalanced):
-    """The soft hind body's atlas with its branches (a cached file holds none)."""
-    return unbalanced if unbalanced.branches else build_atlas(unbalanced.params)
-
-
-def _crossings(atlas):
-    return [(br, s) for br in atlas.branches for s in br.of_kind(Kind.SECTION)]
+def bounding(atlas):
+    """The soft hind body's bounding branch, carried over from the paper's body as the builder does it."""
+    opts = replace(default_options(), p_min=0.0)
+    return from_balanced_body(qg.Params(kr=0.75), opts, BranchProgress(False), atlas)[0]
 
 
 def _legs(names: str) -> list:
@@ -50,19 +51,20 @@ def test_same_chart_refuses_a_step_across_the_apex(atlas):
     assert prob.same_chart(prob.reduce(far1), prob.reduce(far2))
 
 
-def test_bounding_of_the_soft_hind_body_goes_on_through_the_apex(soft):
+def test_bounding_of_the_soft_hind_body_goes_on_through_the_apex(bounding, unbalanced):
     # it ended at dx 0.8074 (step below step_min, a hind touchdown on the apex) before the crossing was made
-    first = soft.branches[0]
+    first = bounding
     secs = first.of_kind(Kind.SECTION)
     assert secs and abs(secs[0].z[DX] - 0.8074) < 1e-3
     assert first.end_reason == "parameter bound" and first.points[:, DX].max() > 6.0
     assert {"BG", "BE"} <= set(first.labels)
+    assert len(unbalanced.families["BG"]) + len(unbalanced.families["BE"]) >= len(first.points)  # in the atlas
 
 
-def test_every_crossing_is_continuous_in_the_gait_and_jumps_only_in_the_legs_rates(soft):
-    crossings = _crossings(soft)
-    assert len(crossings) >= 10
-    p = soft.params
+def test_every_crossing_is_continuous_in_the_gait_and_jumps_only_in_the_legs_rates(bounding):
+    crossings = [(bounding, s) for s in bounding.of_kind(Kind.SECTION)]
+    assert len(crossings) == 2  # into stance at dx 0.807, back into flight at 0.904
+    p = qg.Params(kr=0.75)
     P = packed(p)
     for br, s in crossings:
         a, b = br.points[s.index], br.points[s.index + 1]
@@ -99,12 +101,12 @@ def test_a_multiplier_through_plus_one_at_an_energy_fold_is_explained_there(unba
     assert s.category == "at a fold" and "energy" in s.note
 
 
-def test_a_branch_out_of_crossings_ends_on_its_budget(soft, monkeypatch):
+def test_a_branch_out_of_crossings_ends_on_its_budget(bounding, monkeypatch):
     monkeypatch.setattr(branching, "MAX_CROSSINGS", 0)
-    first = soft.branches[0]
+    first = bounding
     sec = first.of_kind(Kind.SECTION)[0]
     k = sec.index - 3  # three points before bounding's first crossing
-    prob = GaitProblem(soft.params, "both")
+    prob = GaitProblem(qg.Params(kr=0.75), "both")
     br = branching.gait_continuation(prob, first.coords[k], first.tangents[k], default_options())
     assert br.end_reason == "crossing budget (0 crossings of the apex)" and not br.of_kind(Kind.SECTION)
     assert abs(br.points[-1, DX] - sec.z[DX]) < 1e-3

@@ -104,7 +104,7 @@ def test_stance_torque_is_offset_times_axial_force():
 
 
 def test_compiled_stance_form_is_sympys_solution_of_the_constraint():
-    """The compact eq. `stance` (compiled) and SymPy's solve of the constraint's second derivative agree."""
+    """The compact eq. `stance` (compiled) and the constraint's second derivative solved for alpha'' agree."""
     solved, compact = D.plain(D.stance_acceleration()), D.plain(D.stance_acceleration_compact())
     syms = sorted(solved.free_symbols | compact.free_symbols, key=str)
     f, g = (sp.lambdify(syms, e, "math") for e in (solved, compact))

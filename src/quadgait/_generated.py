@@ -2,13 +2,13 @@
 
 Generator: python -m quadgait.codegen (src/quadgait/codegen.py)
 SymPy version: 1.14.0
-Derivation hash (sha256 of derive.py, codegen.py, params.py): b0ad7e632eb83f979e32b713cffa786012d39087802c6e51faa6d75ec7a2786b
+Derivation hash (sha256 of derive.py, codegen.py, params.py): fbc933e1971bc6e00ddae601c1f5fdc20861db8c48d30f0224c50aed513927d3
 """
 
 import math
 
 SYMPY_VERSION = '1.14.0'
-DERIVATION_HASH = 'b0ad7e632eb83f979e32b713cffa786012d39087802c6e51faa6d75ec7a2786b'
+DERIVATION_HASH = 'fbc933e1971bc6e00ddae601c1f5fdc20861db8c48d30f0224c50aed513927d3'
 
 
 def stance_force(y, sphi, cphi, sth, cth, d, k_leg, l0):

@@ -58,7 +58,15 @@ from .params import packed
 from .problems import GaitProblem
 from .seeds import find_pronking
 from .solve import correct
-from .symmetry import broken_by, images, segment_distance, segment_distances, symmetry_of_label
+from .symmetry import (
+    broken_by,
+    images,
+    near_polyline,
+    polyline_distance,
+    segment_distance,
+    segment_distances,
+    symmetry_of_label,
+)
 
 
 def crossing_direction(J, t_old) -> np.ndarray:
@@ -105,7 +113,11 @@ def switch_direction(problem: GaitProblem, z_bp, t_old_z, test: str) -> Switch:
     return Switch(np.asarray(z_bp, float), new_sym, v / np.linalg.norm(v), test)
 
 
-def gait_stop(symmetry: str, targets=(), join_radius: float = 0.05):
+#: A branch back within a fifth of a join radius of a point this many points before is going round a loop again.
+LOOP_LAG = 20
+
+
+def gait_stop(symmetry: str, targets=(), join_radius: float = 0.05, known=()):
     """The stop rule of a gait branch continued in ``Fix(G)`` of ``symmetry``, for :func:`quadgait.engine.continuation`.
 
     The branch ends when
@@ -118,22 +130,35 @@ def gait_stop(symmetry: str, targets=(), join_radius: float = 0.05):
       (``"closed loop"``);
     - it comes back to a more symmetric family: pronking again after another
       family on a ``"both"`` branch, or a family of another symmetry after
-      its own (``"rejoined ..."``).
+      its own (``"rejoined ..."``);
+    - it comes back onto its own earlier points (more than :data:`LOOP_LAG`
+      points back, within a fifth of a join radius): a loop entered away from
+      its first point, which it would go round again (``"closed loop, entered
+      from a branch point"``);
+    - its third point lies on one of the branches ``known`` (arrays of
+      points, :func:`quadgait.symmetry.near_polyline`): it retraces a branch
+      found already (``"retraces a known branch"``), and following it
+      further would only repeat that branch.
 
     Returns ``stop(points, labels)``, which depends on nothing but its
     arguments: the same rule can serve any number of runs.
     """
-    known = np.array([w for z in targets for w in images(z)]).reshape(-1, 22)
+    marks = np.array([w for z in targets for w in images(z)]).reshape(-1, 22)
 
     def stop(points, labels):
+        if len(points) == 3 and any(near_polyline(points[2], k) for k in known):
+            return "retraces a known branch"
         if len(points) >= 3:  # the start (points[0]) is never tested, as a branch may start at a junction
             z, prev, first = canonical(points[-1]), canonical(points[-2]), canonical(points[1])
-            near = np.flatnonzero(segment_distances(known, prev, z) < join_radius)
+            near = np.flatnonzero(segment_distances(marks, prev, z) < join_radius)
             if len(near):
                 return f"reached junction {int(near[0]) // 4}"
             far = float(np.linalg.norm(canonical(np.asarray(points[1:])) - first, axis=1).max())
             if far > 10 * join_radius and segment_distance(first, prev, z) < join_radius:
                 return "closed loop"
+            if len(points) > LOOP_LAG + 2:  # back on itself further on: a loop that does not pass its start
+                if polyline_distance(z, canonical(np.asarray(points[1:-LOOP_LAG]))) < join_radius / 5:
+                    return "closed loop, entered from a branch point"
         label = labels[-1]
         if symmetry == "both":
             other = next((lab for lab in labels if lab != "PF"), None)
@@ -261,14 +286,20 @@ def gait_continuation(problem: GaitProblem, u0, direction, options: Continuation
 
 
 def switch(
-    sw: Switch, params=None, options: ContinuationOptions | None = None, sign: int = 1, progress=None, targets=()
+    sw: Switch,
+    params=None,
+    options: ContinuationOptions | None = None,
+    sign: int = 1,
+    progress=None,
+    targets=(),
+    known=(),
 ):
     """Follow the new branch of a :class:`Switch` in the sense ``sign * direction``.
 
     The first point is ``z_bp + ds * direction`` corrected in the hyperplane
     orthogonal to the direction; from there, ordinary continuation with the
     stop rule :func:`gait_stop` (``targets``: known junctions at which the
-    branch ends).
+    branch ends; ``known``: branches found already, whose retrace it stops at once).
 
     Returns
     -------
@@ -290,7 +321,8 @@ def switch(
         c = correct(prob.evaluate, u_bp + ds * v, v, opts.tol, opts.max_iterations, prob.project)
         # accept only a point that moved off the old branch along the new direction
         if c.converged and (c.u - u_bp) @ v > 0.5 * ds:
-            return gait_continuation(prob, c.u, v, opts, stop=gait_stop(sw.symmetry, targets), progress=progress)
+            stop = gait_stop(sw.symmetry, targets, known=known)
+            return gait_continuation(prob, c.u, v, opts, stop=stop, progress=progress)
         ds *= opts.shrink
     raise ContinuationError(
         f"switch at dx = {sw.z[DX]:.6f} ({sw.test}): no point could be corrected onto the new branch"
@@ -320,6 +352,7 @@ def first_pronking_branch_point(params=None, start: float = 1.0, p_max: float = 
 
 __all__ = [
     "AT_APEX",
+    "LOOP_LAG",
     "MAX_CROSSINGS",
     "PAST_APEX",
     "Switch",

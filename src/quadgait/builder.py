@@ -138,9 +138,9 @@ class _Task:
 
 def _run_switch(args, progress=None):
     """Follow one switch (picklable arguments, for the process pool); ``None`` if it finds no branch."""
-    sw, params, opts, sign, targets = args
+    sw, params, opts, sign, targets, known = args
     try:
-        return switch(sw, params, opts, sign=sign, targets=targets, progress=progress)
+        return switch(sw, params, opts, sign=sign, targets=targets, progress=progress, known=known)
     except ContinuationError:
         return None
 
@@ -299,7 +299,8 @@ class AtlasBuilder:
 
     def follow(self, tasks) -> list:
         """The new branch of every task (``None`` where a switch finds none), in parallel when ``jobs > 1``."""
-        args = [(t.switch, self.params, self.options, t.sign, t.targets) for t in tasks]
+        known = [t.branch.points for t in self.traced]  # a new branch that retraces one of these stops at once
+        args = [(t.switch, self.params, self.options, t.sign, t.targets, known) for t in tasks]
         if self.jobs > 1 and len(tasks) > 1:
             with ProcessPoolExecutor(max_workers=self.jobs, initializer=ignore_in_worker) as ex:
                 return list(ex.map(_run_switch, args))

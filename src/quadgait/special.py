@@ -32,6 +32,10 @@ category               meaning
 ``at its end``         a multiplier through +1 within 2e-3 in speed of the end
                        of a branch that ends because the corrector failed (see
                        ``non-smooth``)
+``not located``        the number of multipliers outside the unit circle changes
+                       between two points, but the location finds no gait between
+                       them with a multiplier on the circle (two multipliers meet
+                       off it; :func:`quadgait.stability.unlocated_reason`)
 ``period doubling``    a multiplier through -1 (no branch point in this
                        problem: the period-two orbits are not followed)
 ``torus``              a complex pair through the unit circle (a torus
@@ -61,6 +65,7 @@ import numpy as np
 
 from .dynamics import energy
 from .layout import DX, EVENTS, PERIOD, Z_NAMES, apex_state, event_times, stance_at_start
+from .stability import ON_CIRCLE
 from .symmetry import images, is_near, near_polyline
 
 #: Two special points closer than this in apex speed are at the same place (a located change and its cause).
@@ -78,6 +83,7 @@ CATEGORIES = (
     "at a fold",
     "at a branch pt",
     "at its end",
+    "not located",
     "period doubling",
     "torus",
     "bound",
@@ -197,6 +203,12 @@ def _stability(s, label, branch, params=None):
         return "at a branch pt", "a real multiplier through +1 where the branch ends on a junction (a branch point)"
     if near:
         return "at a branch pt", f"a real multiplier through +1 at the branch point ({near[0].info.get('test')} test)"
+    mu = complex(s.info.get("mu", 1.0))
+    if not s.info.get("located", True) or abs(abs(mu) - 1.0) > ON_CIRCLE:
+        return "not located", (
+            f"the count of multipliers outside the unit circle changes between two points, but no gait between them "
+            f"has one on it (|mu| = {abs(mu):.1e} where the location ends): not a single crossing of +1"
+        )
     return "unexplained", "a real multiplier through +1 with no fold or branch point within 2e-3 in apex speed"
 
 
