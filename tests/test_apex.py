@@ -5,7 +5,8 @@ swing rate for a leg in the air, the rate the foot-fixed stance sets for a
 leg on the ground. Where a touchdown moves across the apex that unknown
 jumps, so the continuation refuses such a step (GaitProblem.same_chart) and
 crosses on purpose. On the body with soft hind legs (kr = 0.75) bounding
-used to end at dx 0.807 this way; it now goes on, into BE.
+used to end at dx 0.807 this way; it now goes on, into BE. (That body's
+special-point table is checked in test_morphology, with its atlas.)
 """
 
 from dataclasses import replace
@@ -51,14 +52,13 @@ def test_same_chart_refuses_a_step_across_the_apex(atlas):
     assert prob.same_chart(prob.reduce(far1), prob.reduce(far2))
 
 
-def test_bounding_of_the_soft_hind_body_goes_on_through_the_apex(bounding, unbalanced):
+def test_bounding_of_the_soft_hind_body_goes_on_through_the_apex(bounding):
     # it ended at dx 0.8074 (step below step_min, a hind touchdown on the apex) before the crossing was made
     first = bounding
     secs = first.of_kind(Kind.SECTION)
     assert secs and abs(secs[0].z[DX] - 0.8074) < 1e-3
     assert first.end_reason == "parameter bound" and first.points[:, DX].max() > 6.0
     assert {"BG", "BE"} <= set(first.labels)
-    assert len(unbalanced.families["BG"]) + len(unbalanced.families["BE"]) >= len(first.points)  # in the atlas
 
 
 def test_every_crossing_is_continuous_in_the_gait_and_jumps_only_in_the_legs_rates(bounding):
@@ -84,21 +84,6 @@ def test_every_crossing_is_continuous_in_the_gait_and_jumps_only_in_the_legs_rat
                 touchdown(st, leg, P)
                 assert abs(st[ZIDX[RATE[leg]]] - b[RATE[leg]]) < 1e-9
             assert abs(b[RATE[leg]] - a[RATE[leg]]) > 1e-3  # the unknown does jump
-
-
-def test_the_crossings_are_explained_and_nothing_on_the_body_is_unexplained(unbalanced):
-    cats = {s.category for s in unbalanced.special}
-    assert "through the apex" in cats and not cats & {"unexplained", "failed"}
-    ends = [s for s in unbalanced.special if s.kind == "end" and s.category == "non-smooth"]
-    # what is left is a grazing touchdown: a stance that shrinks to nothing cannot be crossed
-    assert ends and all("grazing" in s.note for s in ends)
-    assert not [s for s in unbalanced.special if s.category == "non-smooth" and "meets the apex" in s.note]
-
-
-def test_a_multiplier_through_plus_one_at_an_energy_fold_is_explained_there(unbalanced):
-    # BE near dx 0.104 on this body: no fold in apex speed, but the energy turns back there
-    s = next(s for s in unbalanced.special if s.kind == "stability" and s.label == "BE" and abs(s.dx - 0.1037) < 2e-3)
-    assert s.category == "at a fold" and "energy" in s.note
 
 
 def test_a_branch_out_of_crossings_ends_on_its_budget(bounding, monkeypatch):

@@ -63,17 +63,19 @@ def test_atlas_command(tmp_path, capsys, monkeypatch):
 
 
 @pytest.mark.slow
-def test_atlas_of_another_body(tmp_path, capsys, monkeypatch, unbalanced):
+def test_atlas_of_another_body(tmp_path, capsys, monkeypatch):
     # the build itself is tested once (test_morphology, with the run's cached atlas of this body);
     # here: the body the options ask for reaches the builder, and its atlas is written and summarised
+    # (a small atlas of the same body, up to apex speed 1.5, stands in for the one the builder would make)
+    small = qg.build_atlas(qg.Params(kr=0.75), max_speed=1.5)
     asked = []
-    monkeypatch.setattr("quadgait.cli.build_atlas", lambda p, **kw: asked.append((p, kw)) or unbalanced)
+    monkeypatch.setattr("quadgait.cli.build_atlas", lambda p, **kw: asked.append((p, kw)) or small)
     out = tmp_path / "lopsided.npz"
     assert main(["atlas", "--out", str(out), "--kr", "0.75", "--J", "2", "--quiet"]) == 0
     assert asked == [(qg.Params(kr=0.75), {"max_speed": 10.0, "jobs": 1, "progress": False})]
     a = qg.load_atlas(out)
     assert a.params == qg.Params(kr=0.75) and "PF" not in a.families
-    assert "BG" in capsys.readouterr().out
+    assert "BE" in capsys.readouterr().out
     assert main(["atlas", "--out", str(out), "--lb", "1.5", "--quiet"]) == 2
     assert "lb must satisfy 0 < lb < 1" in capsys.readouterr().err
 

@@ -93,6 +93,21 @@ def test_unbalanced_body_atlas(unbalanced):
     assert not [j for j in a.junctions if j.name == "A"]  # the pitchfork on pronking has unfolded
 
 
+def test_the_crossings_are_explained_and_nothing_on_the_body_is_unexplained(unbalanced):
+    cats = {s.category for s in unbalanced.special}
+    assert "through the apex" in cats and not cats & {"unexplained", "failed"}
+    ends = [s for s in unbalanced.special if s.kind == "end" and s.category == "non-smooth"]
+    # what is left is a grazing touchdown: a stance that shrinks to nothing cannot be crossed
+    assert ends and all("grazing" in s.note for s in ends)
+    assert not [s for s in unbalanced.special if s.category == "non-smooth" and "meets the apex" in s.note]
+
+
+def test_a_multiplier_through_plus_one_at_an_energy_fold_is_explained_there(unbalanced):
+    # BE near dx 0.104 on this body: no fold in apex speed, but the energy turns back there
+    s = next(s for s in unbalanced.special if s.kind == "stability" and s.label == "BE" and abs(s.dx - 0.1037) < 2e-3)
+    assert s.category == "at a fold" and "energy" in s.note
+
+
 def test_sweep_bodies():
     bodies = sweep_bodies((0.4, 0.5), (0.5, 1.0))
     assert [(b.lb, b.kr) for b in bodies] == [(0.4, 1.0), (0.5, 1.0), (0.5, 0.5)]
