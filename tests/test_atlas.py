@@ -7,7 +7,7 @@ import pytest
 
 import quadgait as qg
 from helpers import rewrite_npz
-from quadgait.atlasfile import ATLAS_FORMAT, cached_atlas, load_atlas, save_atlas
+from quadgait.atlasfile import ATLAS_FORMAT, cache_path, cached_atlas, load_atlas, save_atlas
 from quadgait.branching import switch, switch_direction
 from quadgait.problems import GaitProblem
 
@@ -176,6 +176,21 @@ def test_cached_atlas_rebuilds_a_corrupt_cache(tmp_path, monkeypatch, atlas):
     assert cached_atlas(path=path).n_points() == atlas.n_points()
     assert calls, "a corrupt cache must be rebuilt"
     assert load_atlas(path).n_points() == atlas.n_points()  # and rewritten
+
+
+def test_cached_atlas_of_an_unbalanced_body_takes_its_reference_from_the_cache_only(tmp_path, monkeypatch, atlas):
+    # the balanced body's atlas seeds an unbalanced one: used when cached, else the builder makes its branches alone
+    monkeypatch.setenv("QUADGAIT_CACHE", str(tmp_path))
+    given = []
+    monkeypatch.setattr(
+        "quadgait.atlasfile.build_atlas", lambda p, progress=False, reference=None: given.append(reference) or atlas
+    )
+    soft = qg.Params(kr=0.75)
+    cached_atlas(soft, path=tmp_path / "soft.npz")
+    assert given == [None] and not cache_path(qg.Params()).exists()  # no reference built and kept on the way
+    save_atlas(atlas, cache_path(qg.Params()))
+    cached_atlas(soft, path=tmp_path / "soft2.npz")
+    assert given[-1] is not None and given[-1].params == qg.Params()
 
 
 def test_build_atlas_checks_arguments(atlas):

@@ -351,13 +351,21 @@ def cached_atlas(params=None, path=None, rebuild: bool = False, progress: bool =
     the same parameters by the same code (:func:`quadgait.atlas.build_id`:
     the package version and a hash of the modules that build the atlas).
     For a body that is not balanced, the balanced body's atlas it starts
-    from comes from the cache too. Processes that ask for the same atlas at
+    from is taken from the cache when it is there; otherwise the builder
+    makes the branches it needs (without multipliers) and does not keep
+    them: the result is the same. Processes that ask for the same atlas at
     once build it once: the others wait for it (a lock file next to it).
     """
     p = as_params(params)
 
     def build():
-        reference = None if is_balanced(p) else cached_atlas(replace(p, kr=balanced_kr(p.lb)))
+        reference = None
+        if not is_balanced(p):
+            ref = replace(p, kr=balanced_kr(p.lb))
+            try:
+                reference = load_atlas(cache_path(ref), params=ref, version=build_id())
+            except (OSError, ValueError):
+                reference = None  # not cached (or stale): build_atlas seeds from the branches alone
         return build_atlas(p, progress=progress, reference=reference)
 
     def load(f):
