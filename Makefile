@@ -36,7 +36,8 @@ pdf: $(STAMP)
 	@test -f _build/html/index.html || $(MAKE) book
 	$(PY) book/_ext/pdf.py --html _build/html --out _build/pdf/quadgait.pdf
 
-# The two longest chapters start first, so that everything else fills the other process.
+# The two longest chapters start first, then the other chapters (each a long item), then the unit tests, which
+# fill in around them so that neither process idles at the end.
 NB_FIRST := notebooks/12_stability_morphology.ipynb notebooks/02_derivation.ipynb
 
 # Every test: unit tests, doctests of the package, and every notebook under nbmake, on $(JOBS) processes,
@@ -44,7 +45,7 @@ NB_FIRST := notebooks/12_stability_morphology.ipynb notebooks/02_derivation.ipyn
 # (conftest.py). Nothing is skipped; `slow` marks the longer ones. The checks of the built book and course
 # (markers `book`, `course`) run in .ci/run after `make book` and `make course`.
 test: $(STAMP)
-	$(PY) -m pytest -n $(JOBS) --dist loadfile -m "not course and not shipped" --nbmake $(NB_FIRST) tests src/quadgait notebooks
+	$(PY) -m pytest -n $(JOBS) --dist loadfile -m "not course and not shipped" --nbmake $(NB_FIRST) notebooks tests src/quadgait
 
 # Unit tests only, without the notebooks and the tests marked slow.
 test-fast: $(STAMP)
