@@ -206,7 +206,7 @@ def across_apex(problem: GaitProblem, u, t, options: ContinuationOptions):
     d, dd = _apex_offsets(z, tz)
     T = z[PERIOD]
     legs = np.flatnonzero(np.abs(d) < AT_APEX * T)
-    lift = np.abs(z[LIFTOFF[legs]] - np.round(z[LIFTOFF[legs]] / T) * T)  # the legs' lift-offs from the apex
+    lift = np.abs(apex_offsets(z, LIFTOFF[legs])[0])  # the legs' lift-offs from the apex
     if not len(legs) or np.any(d[legs] * dd[legs] >= 0) or np.any(lift < 10 * PAST_APEX * T):
         return None  # no touchdown on the apex, one moving away, or a stance or flight shrinking to nothing
     zp = z + np.max((np.abs(d[legs]) + PAST_APEX * T) / np.abs(dd[legs])) * tz
@@ -223,10 +223,11 @@ def across_apex(problem: GaitProblem, u, t, options: ContinuationOptions):
     v = problem.reduce(tz)
     v /= np.linalg.norm(v)
     c = correct(problem.evaluate, problem.reduce(zp), v, options.tol, options.max_iterations, problem.project)
-    if not c.converged or np.any(_apex_offsets(problem.embed(c.u), tz)[0][legs] * d[legs] >= 0):
+    zc = problem.embed(c.u)
+    if not c.converged or np.any(apex_offsets(zc)[0][legs] * d[legs] >= 0):
         return None
     t_new = problem.tangent(c.u, c.J)  # oriented to go on moving the touchdowns the same way
-    return c.u, t_new * np.sign(_apex_offsets(problem.embed(c.u), problem.embed(t_new))[1][legs[0]] * dd[legs[0]]), legs
+    return c.u, t_new * np.sign(_apex_offsets(zc, problem.embed(t_new))[1][legs[0]] * dd[legs[0]]), legs
 
 
 def _continued(first: Branch, second: Branch, info: dict) -> Branch:

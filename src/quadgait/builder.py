@@ -198,7 +198,6 @@ class AtlasBuilder:
         self.pending: list = []  # multiple points analysed, whose other branches the next level follows
         self.skipped: list = []  # (branch point, why it was not switched at, or why its switch was not kept)
         self.deferred: list[_Candidate] = []  # symmetric branch points off the first branches, switched last
-        self.late = False  # whether the deferred ones are being switched at
 
     # -- one level
     def candidates(self, level) -> list:
@@ -226,22 +225,21 @@ class AtlasBuilder:
         followed branch of the same symmetry crosses are that crossing (both families are in the atlas); the others
         are switched at like any branch point."""
         cands: list[_Candidate] = []
-        self.late = True
         for c in self.deferred:
             s = c.point
             crossing = [
                 t for t in self.traced if t is not c.parent and near_polyline(s.z, t.branch.points, CROSSING)
             ]  # fmt: skip
             why = f"where the followed branch of {crossing[0].branch.labels[0]} crosses" if crossing else ""
-            why = why or self._skip_reason(s, c.parent, False, cands)
+            why = why or self._skip_reason(s, c.parent, False, cands, defer=False)
             if why:
                 self.skipped.append((s.z, why))
             else:
                 cands.append(c)
-        self.deferred, self.late = [], False
+        self.deferred = []
         return cands
 
-    def _skip_reason(self, s, tr, is_multiple, cands) -> str:
+    def _skip_reason(self, s, tr, is_multiple, cands, defer: bool = True) -> str:
         test = s.info["test"]
         if is_multiple and test != "sym":
             return "the multiple point, analysed at its symmetric test"
@@ -249,7 +247,7 @@ class AtlasBuilder:
             return "a poorly located echo of the multiple point"
         if s.info["du"] > LOCATED and not is_multiple:  # a multiple one is checked by its analysis
             return f"not a cleanly located simple branch point (|du| = {s.info['du']:.1e})"
-        if test == "sym" and not any(tr is q for q in self.traced[: self.n_primaries]) and not self.late:
+        if defer and test == "sym" and not any(tr is q for q in self.traced[: self.n_primaries]):
             return DEFER  # switched when no level is left, unless a branch followed by then crosses there
         if is_near(s.z, self.reached, 1e-3) or is_near(s.z, [j.z for j in self.junctions], SAME_POINT):
             return "a junction reached already"

@@ -102,13 +102,14 @@ def event_times(z) -> np.ndarray:
     return np.mod(z[EVENTS], z[PERIOD])
 
 
-def apex_offsets(z) -> tuple:
-    """Each touchdown's signed distance from the nearest apex (``t = 0`` modulo ``T``), and that apex's index.
+def apex_offsets(z, events=TOUCHDOWN) -> tuple:
+    """Each event's signed distance from the nearest apex (``t = 0`` modulo ``T``), and that apex's index.
 
-    Returns ``(d, n)``, both (4,) in leg order: ``Z[TOUCHDOWN] = n*T + d`` with ``|d| <= T/2``.
+    ``events`` are indices into ``Z`` (default the touchdowns, :data:`TOUCHDOWN`; :data:`LIFTOFF` for the
+    lift-offs). Returns ``(d, n)`` in the order of ``events``: ``Z[events] = n*T + d`` with ``|d| <= T/2``.
     """
-    n = np.round(z[TOUCHDOWN] / z[PERIOD])
-    return z[TOUCHDOWN] - n * z[PERIOD], n
+    n = np.round(z[events] / z[PERIOD])
+    return z[events] - n * z[PERIOD], n
 
 
 def canonical(z) -> np.ndarray:
