@@ -105,7 +105,7 @@ def event_times(z) -> np.ndarray:
 def apex_offsets(z, events=TOUCHDOWN) -> tuple:
     """Each event's signed distance from the nearest apex (``t = 0`` modulo ``T``), and that apex's index.
 
-    ``events`` are indices into ``Z`` (default the touchdowns, :data:`TOUCHDOWN`; :data:`LIFTOFF` for the
+    ``events`` are indices into ``Z`` (default the touchdowns, ``TOUCHDOWN``; ``LIFTOFF`` for the
     lift-offs). Returns ``(d, n)`` in the order of ``events``: ``Z[events] = n*T + d`` with ``|d| <= T/2``.
     """
     n = np.round(z[events] / z[PERIOD])
