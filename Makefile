@@ -36,16 +36,19 @@ pdf: $(STAMP)
 	@test -f _build/html/index.html || $(MAKE) book
 	$(PY) book/_ext/pdf.py --html _build/html --out _build/pdf/quadgait.pdf
 
-# The two longest chapters start first, then the other chapters (each a long item), then the unit tests, which
-# fill in around them so that neither process idles at the end.
-NB_FIRST := notebooks/12_stability_morphology.ipynb notebooks/02_derivation.ipynb
+# The longest chapters start first (chapter 12 alone is about half of one process's share), then the other
+# chapters, then the unit tests, which fill in around them so that neither process idles at the end. Files are
+# named one by one (a folder would be collected in its own order) and xdist keeps that order
+# (--no-loadscope-reorder; by default it would start the files with the most tests first, the chapters last).
+NB_FIRST  := notebooks/12_stability_morphology.ipynb notebooks/10_reproducibility.ipynb notebooks/02_derivation.ipynb
+NOTEBOOKS := $(NB_FIRST) $(filter-out $(NB_FIRST),$(sort $(wildcard notebooks/*.ipynb)))
 
 # Every test: unit tests, doctests of the package, and every notebook under nbmake, on $(JOBS) processes,
 # a file at a time (so that a file's tests share what they compute); they share the run's own atlas cache
 # (conftest.py). Nothing is skipped; `slow` marks the longer ones. The checks of the built book and course
 # (markers `book`, `course`) run in .ci/run after `make book` and `make course`.
 test: $(STAMP)
-	$(PY) -m pytest -n $(JOBS) --dist loadfile -m "not course and not shipped" --nbmake $(NB_FIRST) notebooks tests src/quadgait
+	$(PY) -m pytest -n $(JOBS) --dist loadfile --no-loadscope-reorder -m "not course and not shipped" --nbmake $(NOTEBOOKS) tests src/quadgait
 
 # Unit tests only, without the notebooks and the tests marked slow.
 test-fast: $(STAMP)
