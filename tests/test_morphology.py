@@ -108,6 +108,19 @@ def test_a_multiplier_through_plus_one_at_an_energy_fold_is_explained_there(unba
     assert s.category == "at a fold" and "energy" in s.note
 
 
+@pytest.mark.slow
+def test_a_balanced_body_keeps_forward_gaits_only():
+    # on J = 1.5 the half-bounds run down to apex speed 0; going on through it, into backward gaits (mirror
+    # images of forward ones), spawned a branch point at dx = 0 on every crossing, 3096 points in all
+    a = qg.cached_atlas(qg.Params(J=1.5))  # chapter 12 draws its junctions: one build for both
+    for lab, pts in a.families.items():
+        assert pts[:, 0].min() > -1e-12, lab
+    he = [s for s in a.special if s.kind == "end" and s.label == "HE" and abs(s.dx) < 1e-12]
+    assert he and he[0].category == "bound"
+    assert a.n_points() < 1000
+    assert [j.name for j in a.junctions if j.name] == list("AAADAEAACABFGG")
+
+
 def test_sweep_bodies():
     bodies = sweep_bodies((0.4, 0.5), (0.5, 1.0))
     assert [(b.lb, b.kr) for b in bodies] == [(0.4, 1.0), (0.5, 1.0), (0.5, 0.5)]

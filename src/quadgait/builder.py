@@ -26,7 +26,11 @@
 4. A new branch ends when it reaches a junction already known, comes back
    to a more symmetric family, leaves the speed range or uses up its point
    budget (:func:`quadgait.branching.gait_stop`); where its touchdowns cross
-   the apex it goes on (:func:`quadgait.branching.gait_continuation`). A switch at a junction
+   the apex it goes on (:func:`quadgait.branching.gait_continuation`). The
+   speed range starts at ``dx = 0`` on every body: the atlas holds forward
+   gaits only, and a family that runs down to ``dx = 0`` ends there, at the
+   bound (going on would spawn backward gaits at every crossing of
+   ``dx = 0``). A switch at a junction
    that an earlier branch has reached, or whose branch reproduces an earlier
    one, is not repeated; every branch point not switched at is kept with
    the reason (``AtlasBuilder.skipped``).
@@ -374,12 +378,12 @@ class AtlasBuilder:
         """
         t_start = time.perf_counter()
         p = self.params
+        self.options = replace(self.options, p_min=max(self.options.p_min, 0.0))  # forward gaits (module doc)
         if is_balanced(p):
             primaries, self.hop, extra = from_hopping(p, self.options, self.bar)
             self.hopping = self.hop.points.copy()
             self.junctions += [Junction(a, b, "switch", z, "") for a, b, z in extra]
         else:
-            self.options = replace(self.options, p_min=max(self.options.p_min, 0.0))  # forward gaits only
             ref = self.reference or AtlasBuilder(reference_params(p), self.options).build(stability=False)
             primaries = from_balanced_body(p, self.options, self.bar, ref)
         self.traced = [_Traced(br, "both") for br in primaries]
