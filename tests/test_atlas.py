@@ -193,6 +193,16 @@ def test_cached_atlas_of_an_unbalanced_body_takes_its_reference_from_the_cache_o
     assert given[-1] is not None and given[-1].params == qg.Params()
 
 
+def test_every_body_has_a_cache_file_of_its_own():
+    # a grid made by linspace holds lb = 0.39999999999999997 next to a body given as 0.4: in 12 digits both were
+    # "lb0.4", so each one's atlas was rebuilt over the other's
+    grid = float(np.linspace(0.35, 0.65, 13)[2])
+    assert grid != 0.4
+    a, b = cache_path(qg.Params(lb=grid, kr=1.5)), cache_path(qg.Params(lb=0.4, kr=1.5))
+    assert a != b and b.name == "atlas_k10_omega220_J2_lb0.4_kr1.5_L1_l01.npz"
+    assert cache_path(qg.Params()).name == "atlas_k10_omega220_J2_lb0.5_kr1_L1_l01.npz"  # short names stay short
+
+
 def test_build_atlas_checks_arguments(atlas):
     with pytest.raises(ValueError, match="max_speed"):
         qg.build_atlas(max_speed=-1)

@@ -329,10 +329,20 @@ def _check_sample(atlas: Atlas, need) -> None:
         need(r <= 1e-9, f"{what} is not a gait of this body (max|R| = {r:.2e})")
 
 
+def _number_tag(v: float) -> str:
+    """``v`` in 12 significant digits, or in full (``repr``) where those would name another number too."""
+    short = f"{v:.12g}"
+    return short if float(short) == v else repr(float(v))
+
+
 def params_tag(params=None) -> str:
-    """The parameters written into a cache file name (``k10_omega220_J2_...``)."""
+    """The parameters written into a cache file name (``k10_omega220_J2_...``), one name per body.
+
+    Two bodies whose parameters differ in any bit get different names (``lb0.4`` and
+    ``lb0.39999999999999997``, as a grid made by ``linspace`` gives), so that neither rebuilds over the other.
+    """
     p = as_params(params)
-    return "_".join(f"{f.name}{getattr(p, f.name):.12g}" for f in fields(Params))
+    return "_".join(f"{f.name}{_number_tag(getattr(p, f.name))}" for f in fields(Params))
 
 
 def cache_path(params=None) -> Path:
