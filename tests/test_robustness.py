@@ -427,7 +427,7 @@ def test_every_cli_command_refuses_an_unknown_option_in_one_line(capsys):
 
 
 def test_a_tiny_max_speed_stores_nothing_beyond_it():
-    with pytest.raises(qg.ContinuationError, match=r"outside \[-0.5, 0.01\]"):
+    with pytest.raises(qg.ContinuationError, match=r"outside \[0, 0.01\]"):
         qg.build_atlas(max_speed=0.01)
 
 
