@@ -110,8 +110,8 @@ def test_a_multiplier_through_plus_one_at_an_energy_fold_is_explained_there(unba
 
 @pytest.mark.slow
 def test_a_balanced_body_keeps_forward_gaits_only():
-    # on J = 1.5 the half-bounds run down to apex speed 0; going on through it, into backward gaits (mirror
-    # images of forward ones), spawned a branch point at dx = 0 on every crossing, 3096 points in all
+    # on J = 1.5 the half-bounds run down to apex speed 0; going on through it, into backward gaits, spawned a
+    # branch point at dx = 0 on every crossing, 3096 points in all
     a = qg.cached_atlas(qg.Params(J=1.5))  # chapter 12 draws its junctions: one build for both
     for lab, pts in a.families.items():
         assert pts[:, 0].min() > -1e-12, lab
