@@ -44,7 +44,7 @@ the problem. The cache (:func:`cached_atlas`) rebuilds what does not load.
 
 from __future__ import annotations
 
-from dataclasses import fields, replace
+from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
@@ -55,7 +55,8 @@ from .atlas import PAPER_JUNCTIONS, Atlas, Junction, build_id, mirror_families
 from .bodies import JunctionPath
 from .builder import build_atlas
 from .gaits import ATLAS_FAMILIES, MIRRORS, mirror_key
-from .params import Params, as_params, balanced_kr, is_balanced
+from .params import Params, as_params, is_balanced
+from .primaries import reference_params
 from .special import CATEGORIES, Special
 from .stability import CHANGE_KINDS, StabilityChange
 from .stride import residual
@@ -371,7 +372,7 @@ def cached_atlas(params=None, path=None, rebuild: bool = False, progress: bool =
     def build():
         reference = None
         if not is_balanced(p):
-            ref = replace(p, kr=balanced_kr(p.lb))
+            ref = reference_params(p)
             try:
                 reference = load_atlas(cache_path(ref), params=ref, version=build_id())
             except (OSError, ValueError):

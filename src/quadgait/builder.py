@@ -78,7 +78,7 @@ from .engine import Branch, ContinuationOptions, SpecialPoint
 from .errors import ContinuationError
 from .multiple import analyse as analyse_multiple
 from .multiple import switches as multiple_switches
-from .params import as_params, balanced_kr, is_balanced
+from .params import as_params, is_balanced
 from .primaries import SEED_FRACTIONS, from_balanced_body, from_hopping, reference_params
 from .problems import GaitProblem
 from .special import explain
@@ -479,7 +479,7 @@ def build_atlas(
         raise ValueError(f"max_speed must be at most {MAX_SPEED:g} (apex speed in sqrt(g l0)), got {max_speed!r}")
     opts = options or default_options(10.0 if max_speed is None else float(max_speed))
     jobs = check_jobs(jobs)
-    if reference is not None and reference.params != replace(p, kr=balanced_kr(p.lb)):
+    if reference is not None and reference.params != reference_params(p):
         raise ValueError(f"reference must be the atlas of the balanced body with lb = {p.lb:g}, got {reference.params}")
     return AtlasBuilder(p, opts, jobs, progress, reference).build(locate_changes=bool(locate_changes))
 

@@ -30,7 +30,8 @@ from .builder import MAX_SPEED, build_atlas
 from .errors import ContinuationError
 from .layout import DX
 from .mapfile import AXES, create_map, failed, finished, grid_axis, open_map, summarize, write_body
-from .params import as_params, balanced_kr, is_balanced
+from .params import as_params, is_balanced
+from .primaries import reference_params
 from .problems import check_parameter, with_value
 
 #: The default morphology sweep, COM position at kr = 1 and stiffness ratio at lb = 0.5.
@@ -116,7 +117,7 @@ def map_body(params, max_speed: float | None = None) -> dict:
     """
     p = as_params(params)
     try:
-        reference = None if is_balanced(p) else cached_atlas(replace(p, kr=balanced_kr(p.lb)))
+        reference = None if is_balanced(p) else cached_atlas(reference_params(p))
         return summarize(build_atlas(p, max_speed=max_speed, reference=reference, locate_changes=False))
     except (ContinuationError, ValueError, RuntimeError) as exc:  # ContinuationError is a RuntimeError
         return failed(f"{type(exc).__name__}: {exc}")
