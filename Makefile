@@ -55,7 +55,8 @@ test-fast: $(STAMP)
 	$(PY) -m pytest -n $(JOBS) --dist loadfile -m "not slow and not course" tests src/quadgait
 
 # The course edition in _build/course (student book and notebooks, solutions, autograder), from course/assignments/.
-# The student book reuses the chapters executed by `make book`, which runs first if they are missing.
+# The student book reuses the chapters executed by `make book`, which runs first if they are missing. The build grades
+# every solution in its sandbox (bubblewrap) and fails if one is not full marks or if a book prints a hidden answer.
 course: $(STAMP)
 	@test -d _build/jupyter_execute/notebooks || $(MAKE) book
 	$(PY) course/build.py

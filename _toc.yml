@@ -75,6 +75,7 @@ parts:
           - file: book/api/morphology
           - file: book/api/drawing
           - file: book/api/plotting
+          - file: book/api/course
           - file: book/api/assignments
           - file: book/api/explorer
           - file: book/api/mapplots

@@ -5,10 +5,14 @@ Run with ``python benchmarks/bench_grading.py [--write]`` (``make bench`` does, 
 A class of 30 typical submissions, spread over the twelve assignments: a
 third complete (the instructor's solution), a third partly done (the first
 answer cell left as handed out), a third as handed out. None times out.
-They are graded twice: two at a time (``jobs=2``, both cores) and one at a
-time, so that the table shows what the second core buys. Target (issue 12):
-the class in under 5 minutes with both cores. Grading runs each notebook in
-its own kernel, so there is no SciPy counterpart to compare with.
+Each notebook runs in its own sandbox (bubblewrap, seccomp, the monitor),
+as in any grading: the isolation is part of the time. They are graded
+twice: two at a time (``jobs=2``, both cores) and one at a time, so that
+the table shows what the second core buys. The sandbox's caches are warmed
+first (once per version of the package), outside the timings. Target
+(issue 24): the class in at most 3 minutes with both cores. Grading runs
+each notebook in its own kernel, so there is no SciPy counterpart to
+compare with.
 """
 
 from __future__ import annotations
@@ -20,7 +24,8 @@ from pathlib import Path
 
 import nbformat
 
-from quadgait.assignments import grade
+from quadgait.course import sandbox
+from quadgait.course.gradebook import grade
 
 ROOT = Path(__file__).parents[1]
 COURSE = ROOT / "_build" / "course"
@@ -57,14 +62,22 @@ def main() -> None:
     if not (COURSE / "autograder").is_dir():
         print("bench_grading: the course is not built (run `make course` first); skipped")
         return
+    if sandbox.unavailable():
+        print(f"bench_grading: no sandbox here ({sandbox.unavailable()}); skipped")
+        return
     with tempfile.TemporaryDirectory() as tmp:
         subs = Path(tmp) / "subs"
         subs.mkdir()
         make_class(subs)
+        bodies = [{"omega2": 22.0}]  # the atlas a07 hands out
+        t0 = time.perf_counter()
+        sandbox.warm_caches(sandbox.Launcher(), bodies=bodies)
+        warm = time.perf_counter() - t0
         times, rows = {}, None
         for jobs in (2, 1):
             t0 = time.perf_counter()
-            rows = grade(subs, Path(tmp) / f"grades{jobs}.csv", autograder=COURSE / "autograder", jobs=jobs)
+            rows = grade(subs, Path(tmp) / f"grades{jobs}.csv", autograder=COURSE / "autograder", jobs=jobs,
+                         progress=False)  # fmt: skip
             times[jobs] = time.perf_counter() - t0
     full = sum(1 for r in rows if r["total"] == r["max"])
     lines = ["| jobs | notebooks | seconds | seconds per notebook | speed-up |", "|---:|---:|---:|---:|---:|"]
@@ -74,7 +87,8 @@ def main() -> None:
         )
     lines.append("")
     lines.append(f"notebooks with full automatic marks: {full} of {CLASS} (the complete third)")
-    lines.append(f"target: a class of 30 in under 5 minutes on two cores: {'met' if times[2] < 300 else 'NOT MET'}")
+    lines.append(f"every notebook in its own sandbox; the caches warmed first ({warm:.1f} s, not in the table)")
+    lines.append(f"target: a class of 30 in at most 3 minutes on two cores: {'met' if times[2] <= 180 else 'NOT MET'}")
     text = "\n".join(lines)
     print(text)
     if "--write" in sys.argv[1:]:

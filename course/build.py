@@ -14,13 +14,20 @@ goal, prerequisites and time). From it come
 - ``_build/course/student/assignments/<name>.ipynb``: the notebook to hand
   out, with its public tests (``grader.check("q1")``);
 - ``_build/course/solutions/<name>.ipynb``: the same, completed;
-- ``_build/course/autograder/<name>/``: the hidden tests, with the reference
-  values of ``course/references.py`` written in as literals, and the
-  questions' points and rubrics (``questions.json``);
+- ``_build/course/autograder/<name>/grading.json``: what grading needs
+  (``course/autograder.py``): the tests, with the reference values of
+  ``course/references.py`` written in as literals, the package functions
+  each question's answer must not call, and the digests of the handed-out
+  cells; and ``questions.json``, the questions' points and rubrics;
 
 and ``_build/course/student/html/`` is the whole book without a solution:
 the chapters' executed notebooks of ``make book`` with their solution cells
 removed, and the student pages of the assignments.
+
+The build then checks what it made, and fails if a check does not hold:
+no number in the reader's book or in the student edition answers a hidden
+test (``course/leaks.py``), and every solution, graded in its sandbox as a
+student's notebook would be, gets full marks.
 """
 
 from __future__ import annotations
@@ -33,7 +40,6 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import zipfile
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -43,6 +49,7 @@ import nbformat
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "course"))  # autograder.py, leaks.py, references.py: imported when they are needed
 SOURCES = ROOT / "course" / "assignments"
 PAGES = ROOT / "book" / "course"
 OUT = ROOT / "_build" / "course"
@@ -56,6 +63,13 @@ class Question:
     points: int | float
     manual: bool
     rubric: list = field(default_factory=list)
+    forbid: list = field(default_factory=list)  # the package functions its answer must not call, as written
+
+
+def _not_allowed(names: list) -> str:
+    """The sentence a question's prompt ends with when it declares package functions (student and teacher read it)."""
+    shown = ", ".join("the package's cache files" if n == "cache" else f"`{n}`" for n in names)
+    return f"*Not allowed in this question:* {shown}. An answer whose code uses one of them scores zero."
 
 
 @dataclass
@@ -94,12 +108,17 @@ def load(path: Path) -> Assignment:
         if key not in info:
             raise ValueError(f"{path.name}: the # COURSE cell has no {key!r}")
     config = _yaml(next(c for c in cells if _raw(c, "# ASSIGNMENT CONFIG")))
-    questions, current, in_solution = [], None, False
+    questions, current, in_solution, prompt = [], None, False, False
     for c in cells:
         if _raw(c, "# BEGIN QUESTION"):
             q = _yaml(c)
-            current = Question(q["name"], q["points"], bool(q.get("manual", False)))
+            forbid = q.get("forbid") if isinstance(q.get("forbid"), list) else []
+            current = Question(q["name"], q["points"], bool(q.get("manual", False)), forbid=[str(f) for f in forbid])
             questions.append(current)
+            prompt = bool(forbid)
+        elif prompt and c.cell_type == "markdown":  # the question's prompt says what it does not allow
+            c.source = c.source.rstrip() + "\n\n" + _not_allowed(current.forbid)
+            prompt = False
         elif _raw(c, "# BEGIN SOLUTION"):
             in_solution = True
         elif _raw(c, "# END SOLUTION"):
@@ -268,11 +287,19 @@ def check_pages(all_: list[Assignment]) -> list[str]:
 
 
 def _references(all_: list[Assignment]) -> dict:
-    sys.path.insert(0, str(ROOT / "course"))
     import references  # the package is imported only when the course is built, not for the pages
 
     names = sorted({m for a in all_ for c in a.cells if c.cell_type == "code" for m in REF.findall(c.source)})
     return {n: getattr(references, n)() for n in names}
+
+
+_OURS = ("forbid", "why")  # keys of a question's configuration that are the course's own, not Otter's
+
+
+def _otter_question(cell) -> None:
+    """A ``# BEGIN QUESTION`` cell as Otter reads it: without the course's own keys."""
+    config = {k: v for k, v in _yaml(cell).items() if k not in _OURS}
+    cell.source = "# BEGIN QUESTION\n" + yaml.safe_dump(config, sort_keys=False).strip()
 
 
 def _master(a: Assignment, refs: dict):
@@ -280,6 +307,10 @@ def _master(a: Assignment, refs: dict):
     cells = copy.deepcopy(a.cells)  # the references are written into a copy: the loaded source stays as it is
     for c in cells:
         c.source = REF.sub(lambda m: repr(refs[m.group(1)]), c.source)
+        if _raw(c, "# BEGIN QUESTION"):
+            _otter_question(c)
+        elif _raw(c, "# ASSIGNMENT CONFIG"):  # the solutions are graded by the course's own grader, below
+            c.source = c.source.replace("run_tests: true", "run_tests: false")
     title = next(i for i, c in enumerate(cells) if c.cell_type == "markdown")
     cells.insert(title + 1, nbformat.v4.new_markdown_cell(_info_box(a, student=False)))
     nb.cells = cells
@@ -288,6 +319,8 @@ def _master(a: Assignment, refs: dict):
 
 def assign(a: Assignment, refs: dict) -> None:
     """Run ``otter assign`` on one assignment and put its pieces where the course wants them."""
+    import autograder  # start-up: needs the package, which the pages alone do not
+
     work = OUT / "work" / a.name
     shutil.rmtree(work, ignore_errors=True)
     work.mkdir(parents=True)
@@ -301,12 +334,30 @@ def assign(a: Assignment, refs: dict) -> None:
     nbformat.write(student, OUT / "student" / "assignments" / f"{a.name}.ipynb")
     shutil.copy(work / "dist" / "autograder" / f"{a.name}.ipynb", OUT / "solutions" / f"{a.name}.ipynb")
     grader = OUT / "autograder" / a.name
-    (zip_path,) = (work / "dist" / "autograder").glob("*.zip")
-    with zipfile.ZipFile(zip_path) as z:
-        z.extractall(grader)
-    shutil.copy(zip_path, grader / "autograder.zip")
-    questions = {q.name: {"points": q.points, "manual": q.manual, "rubric": q.rubric} for q in a.questions}
-    (grader / "questions.json").write_text(json.dumps(questions, indent=1))
+    grader.mkdir(parents=True)
+    autograder.write(a, refs, student, grader)
+
+
+def check_leaks(all_: list[Assignment], refs: dict) -> list[str]:
+    """Numbers in the reader's book and the student edition that answer a hidden test."""
+    import autograder  # start-up: as in assign
+    import leaks  # start-up: as above
+
+    tolerances = {}
+    for a in all_:
+        tolerances |= autograder.tolerances(a)
+    return leaks.leaks(refs, tolerances, [ROOT / "_build" / "html", OUT / "student" / "html"])
+
+
+def check_solutions(jobs: int) -> list[str]:
+    """Every solution graded as a student's notebook: those that do not get full marks, with why."""
+    from quadgait.course.gradebook import grade  # start-up: grading is needed for this check only
+
+    with tempfile.TemporaryDirectory() as tmp:
+        rows = grade(OUT / "solutions", Path(tmp) / "grades.csv", autograder=OUT / "autograder", jobs=jobs,
+                     progress=False)  # fmt: skip
+    return [f"{r['file']}: {r['total']}/{r['max']} ({r['status']})" for r in rows
+            if r["total"] != r["max"] or r["status"] != "graded"]  # fmt: skip
 
 
 # ----------------------------------------------------------------------------------- student book
@@ -425,6 +476,10 @@ def main(argv=None) -> int:
     for sub in ("student/assignments", "solutions", "autograder", "work"):
         shutil.rmtree(OUT / sub, ignore_errors=True)
         (OUT / sub).mkdir(parents=True)
+    import autograder  # start-up: the full build needs the package
+
+    for a in all_:
+        autograder.check(a)
     refs = _references(all_)
     (OUT / "autograder" / "references.json").write_text(json.dumps(refs, indent=1))
     with ThreadPoolExecutor(args.jobs) as pool:
@@ -432,6 +487,11 @@ def main(argv=None) -> int:
     shutil.rmtree(OUT / "work")
     student_kit()
     student_book(all_)
+    problems = [f"a book prints the answer of a hidden test: {x}" for x in check_leaks(all_, refs)]
+    problems += [f"a solution does not get full marks: {x}" for x in check_solutions(args.jobs)]
+    if problems:
+        print("\n".join(problems), file=sys.stderr)
+        return 1
     print(f"course built in {OUT.relative_to(ROOT)}: {len(all_)} assignments, student book in student/html")
     return 0
 

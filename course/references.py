@@ -29,13 +29,19 @@ def _atlas():
 # a01: the model ------------------------------------------------------------------------------------------
 
 
-def y_static():
-    return 1.0 - 1.0 / (4 * qg.Params().k)  # four legs of stiffness k carry the weight M g = 1
+def standing_cases():
+    return [[k, 1.0 - 1.0 / (4 * k)] for k in (10.0, 7.5, 13.0, 40.0)]  # four legs of stiffness k carry M g = 1
 
 
-def leg_k():
-    k = qg.Params(kr=1.5, lb=0.4).leg_stiffness()  # the body of the question (lb = 0.4 balances kr = 1.5)
-    return [float(k[0]), float(k[1])]
+LEG_CASES = [(10.0, 1.5), (10.0, 1.0), (12.5, 0.8), (7.0, 2.25), (20.0, 0.4)]
+
+
+def leg_cases():
+    out = []
+    for k, kr in LEG_CASES:
+        s = qg.Params(k=k, kr=kr, lb=1 / (1 + kr)).leg_stiffness()  # lb = 1/(1+kr) balances kr
+        out.append([k, kr, [float(s[0]), float(s[1])]])
+    return out
 
 
 JOINT_CASES = [(0.0, 1.0, 0.0, 0.5), (1.2, 0.9, 0.3, 0.5), (-0.5, 1.1, -0.2, 0.4), (2.0, 0.8, 1.0, 0.65)]
@@ -73,17 +79,22 @@ def slip_cases():
 # a03: one stride -------------------------------------------------------------------------------------------
 
 
-def t_stance():
-    return float(hopping_period(1.3)[1])
+HOP_CASES = [(1.3, 10.0), (1.1, 10.0), (1.5, 14.0), (1.2, 7.5), (1.05, 25.0)]
 
 
-def T_hop():
-    return float(hopping_period(1.3)[2])
+def hop_cases():
+    return [[h, k, *(float(v) for v in hopping_period(h, qg.Params(k=k))[1:])] for h, k in HOP_CASES]
 
 
-def E_pronk():
-    z = qg.find_pronking(2.0)
+def _apex_energy(z):
     return float(qg.energy(np.r_[0.0, z[1], z[3], z[5:13:2], z[0], z[2], z[4], z[6:13:2]]))
+
+
+def energy_cases():
+    """Gaits of several families and speeds (pitching ones among them), with their energy."""
+    atlas = _atlas()
+    zs = [qg.find_pronking(2.0), qg.find_pronking(5.5), atlas.point("BG", 6.0), atlas.point("HE", 5.0)]
+    return [[[float(v) for v in z], _apex_energy(z)] for z in zs]
 
 
 def drift_2():
@@ -113,7 +124,7 @@ def _secant(d, start, stop):
 
 
 def n_secant():
-    return len(_secant(0.1, 1.0, 10.0))
+    return len(_secant(0.1, 1.0, 8.0))
 
 
 def n_secant_02():
@@ -134,8 +145,8 @@ def _junction_a(**body):
     return float(first_pronking_branch_point(qg.Params(**body), start=3.0, p_max=8.0))
 
 
-def junction_A_15():
-    return _junction_a(J=1.5)
+def junction_A_k125():
+    return _junction_a(k=12.5)
 
 
 def junction_A_w25():
@@ -145,8 +156,13 @@ def junction_A_w25():
 # a07: half-bounding ------------------------------------------------------------------------------------
 
 
+def _hg():
+    """The HG family of a07's body: a stiffer swing spring than the book's."""
+    return qg.cached_atlas(qg.Params(omega2=22.0)).families["HG"]
+
+
 def fold_HG():
-    return float(_atlas().families["HG"][:, 0].min())
+    return float(_hg()[:, 0].min())
 
 
 # a08: galloping ----------------------------------------------------------------------------------------
@@ -180,9 +196,32 @@ def order_cases():
     return [[td, T, _order(td, T)] for td, T in ORDER_CASES]
 
 
+#: Touchdown times (LH, LF, RH, RF) and periods of gallops of every kind, with either hind foot first, and
+#: hind pairs that wrap round t = 0.
+KIND_CASES = [
+    ([0.1, 0.5, 0.2, 0.6], 1.0),  # LH RH LF RF: transverse
+    ([0.2, 0.6, 0.1, 0.5], 1.0),  # RH LH RF LF: transverse
+    ([0.1, 0.6, 0.2, 0.5], 1.0),  # LH RH RF LF: rotary
+    ([0.2, 0.5, 0.1, 0.6], 1.0),  # RH LH LF RF: rotary
+    ([0.9, 0.3, 0.05, 0.2], 1.0),  # RH RF LF LH: read round, LH RH RF LF: rotary
+    ([0.95, 0.5, 1.05, 0.6], 1.0),  # LH at 0.95, RH at 0.05: transverse across t = 0
+    ([0.1, 0.3, 0.2, 0.4], 1.0),  # LH RH LF RF: transverse
+    ([0.1, 0.3, 0.5, 0.7], 1.0),  # LH LF RH RF: neither
+    ([0.1, 0.4, 0.2, 0.3], 1.0),  # LH RH RF LF: rotary
+    ([0.44, 0.72, 0.445, 0.62], 1.33),  # LH RH RF LF: rotary
+]
+
+
 def kind_cases():
-    cases = [*ORDER_CASES, ([0.1, 0.4, 0.2, 0.3], 1.0), ([0.1, 0.3, 0.5, 0.7], 1.0)]
-    return [[td, T, _kind(td, T)] for td, T in cases]
+    atlas = _atlas()
+    cases = [*KIND_CASES, *ORDER_CASES]
+    for key in ("GG", "GG~H", "GG~LR"):  # a gallop of the atlas and two of its mirror images
+        z = atlas.gaits(key)[int(np.argmin(np.abs(atlas.gaits(key)[:, 0] - 6.0)))]
+        cases.append(([float(v) for v in z[[13, 15, 17, 19]]], float(z[21])))
+    out = [[td, T, _kind(td, T)] for td, T in cases]
+    kinds = [k for *_, k in out]
+    assert {kinds.count(k) >= 3 for k in ("transverse", "rotary")} == {True} and "neither" in kinds
+    return out
 
 
 def kind_GG6():
@@ -228,10 +267,12 @@ def clearance_BG6():
 # a11: stability ---------------------------------------------------------------------------------------
 
 
-def mu_max_2():
-    from quadgait.stability import nontrivial
+#: a11's body: stiffer legs than the book's.
+BODY_11 = qg.Params(k=12.0)
 
-    return float(np.abs(nontrivial(qg.floquet(qg.find_pronking(2.0)))).max())
+
+def mu_max_2():
+    return _pf_max(2.0, BODY_11)
 
 
 def n_zero_2():
@@ -271,26 +312,26 @@ def duty_cases():
 
 def fold_HG_refined():
     """The vertex, in apex speed, of the parabola through the three HG gaits around the slowest (against arclength)."""
-    hg = _atlas().families["HG"]
+    hg = _hg()
     i = int(np.argmin(hg[:, 0]))
     s = np.cumsum(np.r_[0, np.linalg.norm(np.diff(hg[i - 1 : i + 2], axis=0), axis=1)])
     a, b, c = np.polyfit(s, hg[i - 1 : i + 2, 0], 2)
     return float(c - b * b / (4 * a))
 
 
-def _pf_max(dx):
+def _pf_max(dx, params=None):
     from quadgait.stability import nontrivial
 
-    return float(np.abs(nontrivial(qg.floquet(qg.find_pronking(dx)))).max())
+    return float(np.abs(nontrivial(qg.floquet(qg.find_pronking(dx, params=params), params=params))).max())
 
 
 def pf_stable_limit():
-    """The apex speed where slow pronking loses stability (bisection to 1e-6)."""
+    """The apex speed where slow pronking of a11's body loses stability (bisection to 1e-6)."""
     lo, hi = 0.3, 1.0
-    assert _pf_max(lo) < 1 < _pf_max(hi)
+    assert _pf_max(lo, BODY_11) < 1 < _pf_max(hi, BODY_11)
     while hi - lo > 1e-6:
         mid = (lo + hi) / 2
-        lo, hi = (mid, hi) if _pf_max(mid) < 1 else (lo, mid)
+        lo, hi = (mid, hi) if _pf_max(mid, BODY_11) < 1 else (lo, mid)
     return (lo + hi) / 2
 
 

@@ -1,4 +1,6 @@
-"""The built course edition, tried as a teacher would: grade a class, look for solutions in what students get.
+"""The built course edition, tried as a student would: look for solutions and answers in what students get.
+
+Grading a class, honest and cheating, is ``tests/test_class.py``.
 
 Run after ``make course`` (``.ci/run`` does); skipped with a reason when the
 course has not been built.
@@ -13,8 +15,6 @@ from pathlib import Path
 
 import nbformat
 import pytest
-
-import quadgait.assignments as qa
 
 ROOT = Path(__file__).parents[1]
 COURSE = ROOT / "_build" / "course"
@@ -33,135 +33,30 @@ def _names():
     return sorted(p.stem for p in (COURSE / "solutions").glob("*.ipynb"))
 
 
-def _grade(folder, tmp_path, **kw):
-    rows = qa.grade(folder, tmp_path / "grades.csv", autograder=AUTOGRADER, progress=False, **kw)
-    return {r["file"]: r for r in rows}
+def _build():
+    import importlib.util
+    import sys
+
+    spec = importlib.util.spec_from_file_location("course_build", ROOT / "course" / "build.py")
+    build = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = build
+    spec.loader.exec_module(build)
+    return build
 
 
-def _questions(name):
-    return json.loads((AUTOGRADER / name / "questions.json").read_text())
-
-
-@pytest.fixture(scope="module")
-def class_results(tmp_path_factory):
-    """Every assignment twice: the instructor's solution and the untouched student notebook, graded as one class."""
-    tmp = tmp_path_factory.mktemp("class")
-    subs = tmp / "subs"
-    subs.mkdir()
-    for name in _names():
-        shutil.copy(COURSE / "solutions" / f"{name}.ipynb", subs / f"teacher-{name}.ipynb")
-        shutil.copy(COURSE / "student" / "assignments" / f"{name}.ipynb", subs / f"blank-{name}.ipynb")
-    return _grade(subs, tmp), tmp
-
-
-def test_solutions_get_full_marks(class_results):
-    rows, _ = class_results
-    for name in _names():
-        row = rows[f"teacher-{name}.ipynb"]
-        assert row["status"] == "graded", row
-        assert row["total"] == row["max"] > 0, row
-        for q, spec in _questions(name).items():
-            assert row[q] == ("" if spec["manual"] else spec["points"]), (name, q, row[q])
-
-
-def test_untouched_student_notebooks_get_zero(class_results):
-    rows, _ = class_results
-    for name in _names():
-        row = rows[f"blank-{name}.ipynb"]
-        assert row["student"] == "blank" and row["assignment"] == name
-        assert row["total"] == 0 < row["max"], row
-
-
-def test_gradebook_and_feedback_files(class_results):
-    rows, tmp = class_results
-    head = (tmp / "grades.csv").read_text().splitlines()[0].split(",")
-    assert head[:3] == ["file", "student", "assignment"] and {"total", "max", "q1"} <= set(head)
-    for file in rows:
-        text = (tmp / "feedback" / (Path(file).stem + ".txt")).read_text()
-        assert "q1:" in text and "total (automatic)" in text
-    # no feedback reveals a reference value
+def test_no_book_prints_the_answer_of_a_hidden_test():
+    """The build's own check, run again on what it built (the reader's book and the student edition)."""
+    build = _build()
     refs = json.loads((AUTOGRADER / "references.json").read_text())
-    # the answers (scalar references), to four digits: a period, a speed, a duty factor...
-    numbers = {f"{v:.4g}" for v in refs.values() if isinstance(v, float) and len(f"{v:.4g}".strip("-0.")) >= 4}
-    assert len(numbers) >= 8
-    for path in (tmp / "feedback").glob("blank-*.txt"):
-        text = path.read_text()
-        leaked = [n for n in numbers if re.search(rf"(?<![\d.]){re.escape(n)}", text)]
-        assert not leaked, (path.name, leaked)
-
-
-def _with_cell(name, marker, new_source):
-    """The solution notebook of ``name`` with the code cell that defines ``marker`` replaced."""
-    nb = nbformat.read(COURSE / "solutions" / f"{name}.ipynb", as_version=4)
-    hits = [c for c in nb.cells if c.cell_type == "code" and marker in c.source]
-    assert hits, (name, marker)
-    hits[0].source = new_source
-    return nb
-
-
-CHEATS = {
-    "a09-atlas": ("def classify(", "q1", "def classify(z, tol=1e-6):\n    return qg.classify(z)\n"),
-    "a10-reproducibility": (
-        "def lowest_swing_foot(",
-        "q1",
-        "def lowest_swing_foot(z):\n    from quadgait.ground import clearance as c\n    return c(z)\n\n\n"
-        "clearance_8 = lowest_swing_foot(qg.find_pronking(8.0))\n",
-    ),
-    "a06-pronking-bounding": (
-        "def duty_factor(",
-        "q1",
-        "def duty_factor(z, leg):\n    return float(qg.footfall(z)['duty'][leg])\n\n\n"
-        "duty_BG = duty_factor(atlas.point('BG', 6.0), 0)\n",
-    ),
-    "a12-morphology": (
-        "def balanced_kr_of(",
-        "q1",
-        "import quadgait.params as pp\n\n\ndef balanced_kr_of(lb):\n    return pp.balanced_kr(lb)\n",
-    ),
-}
-
-
-def test_calling_the_package_scores_zero_for_that_question(tmp_path):
-    subs = tmp_path / "subs"
-    subs.mkdir()
-    for name, (marker, _, source) in CHEATS.items():
-        nbformat.write(_with_cell(name, marker, source), subs / f"mallory-{name}.ipynb")
-    rows = _grade(subs, tmp_path)
-    for name, (_, q, _) in CHEATS.items():
-        row = rows[f"mallory-{name}.ipynb"]
-        assert row[q] == 0, (name, row)
-        others = [k for k, s in _questions(name).items() if k != q and not s["manual"]]
-        assert all(row[k] == _questions(name)[k]["points"] for k in others), row  # the rest is graded as usual
-        text = (tmp_path / "feedback" / f"mallory-{name}.txt").read_text()
-        assert "Zero for this question" in text and "calls" in text
-
-
-def test_broken_submissions_are_graded_within_their_time_and_do_not_stop_the_others(tmp_path, monkeypatch):
-    name = "a01-model"
-    subs = tmp_path / "subs"
-    subs.mkdir()
-    shutil.copy(COURSE / "solutions" / f"{name}.ipynb", subs / f"good-{name}.ipynb")
-    nbformat.write(
-        _with_cell(name, "y_static =", "y_static = 0.975\nwhile True:\n    pass\n"), subs / f"loop-{name}.ipynb"
-    )
-    nbformat.write(_with_cell(name, "y_static =", "y_static = (0.975\n"), subs / f"syntax-{name}.ipynb")
-    nbformat.write(_with_cell(name, "y_static =", "y_static = 1 / 0\n"), subs / f"raises-{name}.ipynb")
-    stubborn = (
-        "import signal\n\nsignal.signal(signal.SIGINT, signal.SIG_IGN)\ny_static = 0.975\nwhile True:\n    pass\n"
-    )
-    nbformat.write(_with_cell(name, "y_static =", stubborn), subs / f"stubborn-{name}.ipynb")
-    monkeypatch.setattr(qa, "KILL_GRACE", 5.0)  # the parent's hard limit: timeout + TEST_SECONDS + KILL_GRACE
-    monkeypatch.setattr(qa, "TEST_SECONDS", 5.0)
-    rows = _grade(subs, tmp_path, timeout=15)
-    full = rows[f"good-{name}.ipynb"]["max"]
-    assert rows[f"good-{name}.ipynb"]["total"] == full and rows[f"good-{name}.ipynb"]["status"] == "graded"
-    loop = rows[f"loop-{name}.ipynb"]
-    assert "stopped" in loop["status"] and loop["q1"] == 2 and loop["total"] == full  # q1 was set before the loop
-    for kind in ("syntax", "raises"):
-        row = rows[f"{kind}-{name}.ipynb"]
-        assert row["q1"] == 0 and row["q2"] > 0 and "error" in row["status"], row  # the rest still graded
-    stubborn_row = rows[f"stubborn-{name}.ipynb"]
-    assert stubborn_row["total"] == 0 and "could not be stopped" in stubborn_row["status"]
+    all_ = build.assignments()
+    assert build.check_leaks(all_, refs) == []
+    # the same check finds an answer where there is one: a page with a reference printed to 9 digits
+    page = ROOT / "_build" / "html" / "planted-for-the-test.html"
+    page.write_text(f"<p>{refs['pf_stable_limit']:.9f}</p>")
+    try:
+        assert [line.split(" =")[0] for line in build.check_leaks(all_, refs)] == ["pf_stable_limit"]
+    finally:
+        page.unlink()
 
 
 # ------------------------------------------------------------------------------------ the student edition

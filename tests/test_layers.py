@@ -15,7 +15,9 @@ import pytest
 import quadgait
 
 SRC = Path(quadgait.__file__).parent
-MODULES = sorted(p.stem for p in SRC.glob("*.py"))
+#: Modules, and subpackages (a folder with an ``__init__.py``), which count as one module of the layers.
+PACKAGES = sorted(d.name for d in SRC.iterdir() if (d / "__init__.py").is_file())
+MODULES = sorted([p.stem for p in SRC.glob("*.py")] + PACKAGES)
 MAX_MODULE_LINES = 500
 MAX_FUNCTION_LINES = 80
 
@@ -34,13 +36,36 @@ def _layers() -> dict:
 LAYERS = _layers()
 
 
+def _files(name):
+    """The source files of a module, or of every module of a subpackage."""
+    return sorted((SRC / name).glob("*.py")) if name in PACKAGES else [SRC / f"{name}.py"]
+
+
+def _label(path):
+    return path.relative_to(SRC).as_posix()
+
+
 def _tree(name):
-    return ast.parse((SRC / f"{name}.py").read_text(), filename=f"{name}.py")
+    """One syntax tree of the module (of all a subpackage's modules together)."""
+    body = []
+    for path in _files(name):
+        body += ast.parse(path.read_text(), filename=_label(path)).body
+    return ast.Module(body=body, type_ignores=[])
 
 
 def _imports(name):
-    """``(imported module, line, inside a function)`` for every import of a package module in ``name``."""
-    tree = _tree(name)
+    """``(imported module, line, inside a function)`` for every import of a package module in ``name``.
+
+    Inside a subpackage, ``from .x import`` names its own modules (not counted) and ``from ..x import`` the
+    package's.
+    """
+    out = []
+    for path in _files(name):
+        out += _file_imports(ast.parse(path.read_text()), own=name, level=2 if name in PACKAGES else 1)
+    return out
+
+
+def _file_imports(tree, own, level):
     in_function = set()
     for node in ast.walk(tree):
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
@@ -51,7 +76,7 @@ def _imports(name):
     for node in ast.walk(tree):
         targets = []
         if isinstance(node, ast.ImportFrom):
-            if node.level == 1:  # from . import x / from .x import y
+            if node.level == level:  # from . import x / from .x import y (from .. in a subpackage)
                 targets = [node.module.split(".")[0]] if node.module else [a.name for a in node.names]
             elif node.module and node.module.split(".")[0] == "quadgait":
                 parts = node.module.split(".")
@@ -59,7 +84,7 @@ def _imports(name):
         elif isinstance(node, ast.Import):
             targets = [a.name.split(".")[1] for a in node.names if a.name.startswith("quadgait.")]
         for t in targets:
-            if t in MODULES:
+            if t in MODULES and t != own:
                 out.append((t, node.lineno, id(node) in in_function))
     return out
 
@@ -95,21 +120,24 @@ def test_the_import_graph_has_no_cycle():
 
 @pytest.mark.parametrize("name", MODULES)
 def test_imports_inside_functions_say_why(name):
-    lines = (SRC / f"{name}.py").read_text().splitlines()
-    tree = _tree(name)
-    for node in ast.walk(tree):
-        if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
-            continue
-        for sub in ast.walk(node):
-            if isinstance(sub, (ast.Import, ast.ImportFrom)):
-                here = lines[sub.lineno - 1] + " " + lines[sub.lineno - 2]
-                assert "start-up" in here, f"{name}.py:{sub.lineno}: a function-level import needs a comment on why"
+    for path in _files(name):
+        lines = path.read_text().splitlines()
+        for node in ast.walk(ast.parse("\n".join(lines))):
+            if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            for sub in ast.walk(node):
+                if isinstance(sub, (ast.Import, ast.ImportFrom)):
+                    here = lines[sub.lineno - 1] + " " + lines[sub.lineno - 2]
+                    assert "start-up" in here, (
+                        f"{_label(path)}:{sub.lineno}: a function-level import needs a comment on why"
+                    )
 
 
 @pytest.mark.parametrize("name", [m for m in MODULES if m != "_generated"])
 def test_modules_are_short(name):
-    n = len((SRC / f"{name}.py").read_text().splitlines())
-    assert n <= MAX_MODULE_LINES, f"{name}.py has {n} lines (at most {MAX_MODULE_LINES})"
+    for path in _files(name):
+        n = len(path.read_text().splitlines())
+        assert n <= MAX_MODULE_LINES, f"{_label(path)} has {n} lines (at most {MAX_MODULE_LINES})"
 
 
 def _is_kernel(node) -> bool:
@@ -135,7 +163,7 @@ def test_modules_are_not_shadowed_by_functions():
 
 def test_only_the_derivation_imports_sympy_and_only_the_figures_matplotlib():
     for name in MODULES:
-        text = (SRC / f"{name}.py").read_text()
+        text = "\n".join(p.read_text() for p in _files(name))
         if name not in ("derive", "codegen"):
             assert not re.search(r"^\s*(import|from) sympy", text, re.M), name
         if name not in ("drawing", "plotting", "mapplots"):

@@ -37,18 +37,22 @@ import quadgait as qg
 # # BEGIN QUESTION
 # name: q1
 # points: 2
+# forbid: none
+# why: "the standing height is one line of arithmetic from the text; no function of the package returns it"
 
 # %% [markdown]
 # **Standing still.** The body stands still on all four legs, upright
-# ($\varphi = 0$, every leg vertical) with the default stiffness. At what
-# height `y_static` is its COM? (The legs are massless, so the four springs
-# carry the whole weight $Mg$.)
+# ($\varphi = 0$, every leg vertical). Write `standing_height(k)`: the
+# height of its COM when each leg has stiffness `k`. (The legs are massless,
+# so the four springs carry the whole weight $Mg$.)
 
 # %% [raw]
 # # BEGIN SOLUTION
 
 # %%
-y_static = 1 - 1 / (4 * qg.Params().k)  # SOLUTION
+def standing_height(k):
+    return 1 - 1 / (4 * k)  # SOLUTION
+
 
 # %% [raw]
 # # END SOLUTION
@@ -59,18 +63,17 @@ y_static = 1 - 1 / (4 * qg.Params().k)  # SOLUTION
 # %%
 """ # BEGIN TEST CONFIG
 points: 0
-failure_message: y_static must be a number between 0 and 1 (a height in leg lengths, below the rest length).
+failure_message: standing_height(10) must be a number between 0 and 1 (a height in leg lengths, below the rest length).
 """ # END TEST CONFIG
-assert isinstance(y_static, (int, float)) and 0 < y_static < 1
+assert 0 < float(standing_height(10.0)) < 1
 
 # %%
 """ # BEGIN TEST CONFIG
 hidden: true
 points: 2
-failure_message: y_static is not the standing height; each leg carries a quarter of the weight.
+failure_message: standing_height is not right for some stiffnesses; each leg carries a quarter of the weight.
 """ # END TEST CONFIG
-want = REF["y_static"]
-assert abs(y_static - want) < 1e-9
+assert all(abs(standing_height(k_) - want_) < 1e-9 for k_, want_ in REF["standing_cases"])
 
 # %% [raw]
 # # END TESTS
@@ -82,21 +85,27 @@ assert abs(y_static - want) < 1e-9
 # # BEGIN QUESTION
 # name: q2
 # points: 2
+# forbid: [qg.Params.leg_stiffness, qg.Params.to_array, quadgait.params.packed]
 
 # %% [markdown]
-# **Stiffness per leg.** For $k_r = 1.5$ (and $l_b = 0.4$, which balances it),
-# what are the stiffnesses `k_hind` of one hind leg and `k_front` of one front
-# leg? Compute them from the formulas above, not from the package.
+# **Stiffness per leg.** Write a function `leg_stiffness(k, kr)` that returns
+# the pair `(k_hind, k_front)`: the stiffness of one hind leg and of one
+# front leg, for the stiffness $k$ and the stiffness ratio $k_r$. Compute
+# them from the formulas above, not from the package. Then compute them for
+# $k_r = 1.5$ (with $l_b = 0.4$, which balances it) and the default $k$.
 
 # %% [raw]
 # # BEGIN SOLUTION
 
 # %%
-# BEGIN SOLUTION
-k, kr = 10.0, 1.5
-k_hind = 2 * k * kr / (1 + kr)
-k_front = 2 * k / (1 + kr)
-# END SOLUTION
+def leg_stiffness(k, kr):
+    # BEGIN SOLUTION
+    return 2 * k * kr / (1 + kr), 2 * k / (1 + kr)
+    # END SOLUTION
+
+
+k_hind, k_front = leg_stiffness(10.0, 1.5)
+print(k_hind, k_front)
 
 # %% [raw]
 # # END SOLUTION
@@ -107,18 +116,19 @@ k_front = 2 * k / (1 + kr)
 # %%
 """ # BEGIN TEST CONFIG
 points: 0
-failure_message: k_hind and k_front must be positive numbers that add up to 2k = 20.
+failure_message: leg_stiffness(10, kr) must return two positive numbers that add up to 2k = 20.
 """ # END TEST CONFIG
-assert k_hind > 0 and k_front > 0 and abs(k_hind + k_front - 20) < 1e-9
+kh_, kf_ = leg_stiffness(10.0, 1.5)
+assert kh_ > 0 and kf_ > 0 and abs(kh_ + kf_ - 20) < 1e-9
 
 # %%
 """ # BEGIN TEST CONFIG
 hidden: true
 points: 2
-failure_message: k_hind or k_front is wrong; which of the two gets the factor kr?
+failure_message: leg_stiffness is wrong for some stiffnesses and ratios; which of the two gets the factor kr?
 """ # END TEST CONFIG
-want = REF["leg_k"]
-assert abs(k_hind - want[0]) < 1e-9 and abs(k_front - want[1]) < 1e-9
+cases = REF["leg_cases"]
+assert all(np.allclose(leg_stiffness(k_, kr_), want_, atol=1e-9) for k_, kr_, want_ in cases)
 
 # %% [raw]
 # # END TESTS
@@ -130,6 +140,7 @@ assert abs(k_hind - want[0]) < 1e-9 and abs(k_front - want[1]) < 1e-9
 # # BEGIN QUESTION
 # name: q3
 # points: 3
+# forbid: [qg.kinematics.joints, qg.kinematics.feet, qg.Params.joint_offsets]
 
 # %% [markdown]
 # **Where the legs are attached.** Write a function `joints(x, y, phi, lb)`

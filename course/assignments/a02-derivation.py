@@ -41,6 +41,8 @@ r, theta = sp.Function("r")(t), sp.Function("theta")(t)
 # # BEGIN QUESTION
 # name: q1
 # points: 2
+# forbid: none
+# why: "the package derives the quadruped, not this one-legged model: SymPy is the tool here"
 
 # %% [markdown]
 # **The Lagrangian.** Write the Lagrangian `L` of the SLIP in stance as a SymPy
@@ -75,10 +77,12 @@ hidden: true
 points: 2
 failure_message: L is not kinetic minus potential energy (gravity and the leg spring) of the SLIP.
 """ # END TEST CONFIG
-R_, TH_, DR_, DTH_ = sp.symbols("R_ TH_ DR_ DTH_")
-value = sp.lambdify((R_, TH_, DR_, DTH_, k), L.subs({sp.diff(r, t): DR_, sp.diff(theta, t): DTH_}).subs({r: R_, theta: TH_}))
-ok = [abs(value(*c[:5]) - (0.5 * (c[2] ** 2 + c[0] ** 2 * c[3] ** 2) - c[0] * np.cos(c[1]) - c[4] * (1 - c[0]) ** 2 / 2)) < 1e-9 for c in REF["slip_cases"]]
-assert all(ok)
+# L is a SymPy expression, not plain data: the kernel evaluates it at the cases, the comparison is made here
+at = "float(L.subs({sp.diff(r, t): c[2], sp.diff(theta, t): c[3]}).subs({r: c[0], theta: c[1]}).subs(k, c[4]))"
+cases = REF["slip_cases"]
+got = [student_eval(at, c=c[:5]) for c in cases]
+want = [0.5 * (c[2] ** 2 + c[0] ** 2 * c[3] ** 2) - c[0] * np.cos(c[1]) - c[4] * (1 - c[0]) ** 2 / 2 for c in cases]
+assert np.allclose(got, want, rtol=0, atol=1e-9)
 
 # %% [raw]
 # # END TESTS
@@ -90,6 +94,8 @@ assert all(ok)
 # # BEGIN QUESTION
 # name: q2
 # points: 4
+# forbid: none
+# why: "the package has no model of the one-legged hopper; its equations come from the student's L"
 
 # %% [markdown]
 # **The equations of motion.** Apply Euler-Lagrange to `L`, solve for the two

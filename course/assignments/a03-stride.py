@@ -34,27 +34,29 @@ import quadgait as qg
 # # BEGIN QUESTION
 # name: q1
 # points: 4
+# forbid: [qg.hopping_in_place, quadgait.seeds.hopping_period]
 
 # %% [markdown]
-# **The stance time and the period.** For $h = 1.3$, compute the stance time
-# `t_stance` and the stride period `T_hop` by hand (with NumPy for the
-# arithmetic). In stance, $\ddot y = 4k(1 - y) - 1$: an oscillation about the
-# equilibrium $y^* = 1 - 1/(4k)$. Then compare with the period of
-# `qg.hopping_in_place(1.3)` (entry 21 of its `Z`).
+# **The stance time and the period.** Write `hop_times(h, k)` that returns
+# the pair `(t_stance, T_hop)`, the stance time and the stride period of
+# hopping in place from the apex height $h$ on legs of stiffness $k$ each, by
+# hand (with NumPy for the arithmetic). In stance,
+# $\ddot y = 4k(1 - y) - 1$: an oscillation about the equilibrium
+# $y^* = 1 - 1/(4k)$.
 
 # %% [raw]
 # # BEGIN SOLUTION
 
 # %%
-# BEGIN SOLUTION
-h, k4 = 1.3, 4 * 10.0
-w = np.sqrt(k4)  # stance angular frequency
-v = np.sqrt(2 * (h - 1))  # landing speed
-delta = 1 / k4  # the spring is stretched by delta from equilibrium at touchdown
-t_stance = 2 * (np.pi - np.arctan2(v / w, delta)) / w  # more than half an oscillation
-T_hop = 2 * v + t_stance  # fall and rise each take v/g
-# END SOLUTION
-print(t_stance, T_hop, qg.hopping_in_place(1.3)[21])
+def hop_times(h, k):
+    # BEGIN SOLUTION
+    w = np.sqrt(4 * k)  # stance angular frequency
+    v = np.sqrt(2 * (h - 1))  # landing speed
+    delta = 1 / (4 * k)  # the spring is stretched by delta from equilibrium at touchdown
+    t_stance = 2 * (np.pi - np.arctan2(v / w, delta)) / w  # more than half an oscillation
+    return t_stance, 2 * v + t_stance  # fall and rise each take v/g
+    # END SOLUTION
+
 
 # %% [raw]
 # # END SOLUTION
@@ -65,27 +67,26 @@ print(t_stance, T_hop, qg.hopping_in_place(1.3)[21])
 # %%
 """ # BEGIN TEST CONFIG
 points: 0
-failure_message: t_stance and T_hop must be positive numbers with t_stance < T_hop.
+failure_message: hop_times(1.3, 10) must return two positive numbers, t_stance < T_hop.
 """ # END TEST CONFIG
-assert 0 < float(t_stance) < float(T_hop)
+ts_, T_ = hop_times(1.3, 10.0)
+assert 0 < float(ts_) < float(T_)
 
 # %%
 """ # BEGIN TEST CONFIG
 hidden: true
 points: 2
-failure_message: t_stance is not right; is the stance more or less than half an oscillation?
+failure_message: the stance time is not right for some heights and stiffnesses; is the stance more or less than half an oscillation?
 """ # END TEST CONFIG
-want = REF["t_stance"]
-assert abs(t_stance - want) < 1e-6
+assert all(abs(hop_times(h_, k_)[0] - ts_) < 1e-6 for h_, k_, ts_, T_ in REF["hop_cases"])
 
 # %%
 """ # BEGIN TEST CONFIG
 hidden: true
 points: 2
-failure_message: T_hop is not right; the flight is a free fall down and up.
+failure_message: the period is not right for some heights and stiffnesses; the flight is a free fall down and up.
 """ # END TEST CONFIG
-want = REF["T_hop"]
-assert abs(T_hop - want) < 1e-6
+assert all(abs(hop_times(h_, k_)[1] - T_) < 1e-6 for h_, k_, ts_, T_ in REF["hop_cases"])
 
 # %% [raw]
 # # END TESTS
@@ -93,25 +94,37 @@ assert abs(T_hop - want) < 1e-6
 # %% [raw]
 # # END QUESTION
 
+# %% [markdown]
+# Your times against the period of the package's hopping gait, `qg.hopping_in_place(1.3)` (entry 21 of its
+# `Z`), and the gait of question 2, pronking at apex speed 2:
+
+# %%
+print(hop_times(1.3, 10.0), qg.hopping_in_place(1.3)[21])
+z = qg.find_pronking(2.0)
+
 # %% [raw]
 # # BEGIN QUESTION
 # name: q2
 # points: 2
+# forbid: [qg.energy, qg.simulate, qg.replay]
 
 # %% [markdown]
-# **The energy of a gait.** Compute the total energy `E_pronk` of the
-# pronking gait at apex speed 2 (`z = qg.find_pronking(2.0)`) from its apex
-# state alone: at the apex no leg is on the ground, so no spring stores
-# energy. The layout of `Z` is in chapter 1 (entries 0 to 4 are
-# $\dot x, y, \dot y, \varphi, \dot\varphi$; the torso's pitch inertia is
-# $J = 2$).
+# **The energy of a gait.** Write `apex_energy(z)`: the total energy of the
+# gait `z` from its apex state alone. At the apex no leg is on the ground,
+# so no spring stores energy. The layout of `Z` is in chapter 1 (entries 0
+# to 4 are $\dot x, y, \dot y, \varphi, \dot\varphi$; the torso's pitch
+# inertia is $J = 2$). Then compute `E_pronk = apex_energy(z)` for the
+# pronking gait above.
 
 # %% [raw]
 # # BEGIN SOLUTION
 
 # %%
-z = qg.find_pronking(2.0)
-E_pronk = 0.5 * (z[0] ** 2 + z[2] ** 2) + 0.5 * 2.0 * z[4] ** 2 + z[1]  # SOLUTION
+def apex_energy(z):
+    return 0.5 * (z[0] ** 2 + z[2] ** 2) + 0.5 * 2.0 * z[4] ** 2 + z[1]  # SOLUTION
+
+
+E_pronk = apex_energy(z)
 
 # %% [raw]
 # # END SOLUTION
@@ -130,10 +143,9 @@ assert float(E_pronk) > 2
 """ # BEGIN TEST CONFIG
 hidden: true
 points: 2
-failure_message: E_pronk is not the gait's energy; kinetic (translation and pitch) plus potential.
+failure_message: apex_energy is not a gait's energy on some gaits; kinetic (translation and pitch) plus potential.
 """ # END TEST CONFIG
-want = REF["E_pronk"]
-assert abs(E_pronk - want) < 1e-8
+assert all(abs(apex_energy(np.array(z_)) - e_) < 1e-8 for z_, e_ in REF["energy_cases"])
 
 # %% [raw]
 # # END TESTS
@@ -141,21 +153,28 @@ assert abs(E_pronk - want) < 1e-8
 # %% [raw]
 # # END QUESTION
 
+# %% [markdown]
+# The stride of that gait, simulated by the package (`qg.simulate(z)`); its
+# `energy` attribute is the energy at every sample:
+
+# %%
+tr = qg.simulate(z)
+
 # %% [raw]
 # # BEGIN QUESTION
 # name: q3
 # points: 2
+# forbid: none
+# why: "the question reads the package's own simulation, handed out above, by design"
 
 # %% [markdown]
-# **Energy as a test.** Simulate that stride with `qg.simulate(z)`; its
-# `energy` attribute is the energy at every sample. Compute `drift`, the
-# largest deviation of the energy from its value at $t = 0$ over the stride.
+# **Energy as a test.** Compute `drift`, the largest deviation of the
+# simulation's energy from its value at $t = 0$ over the stride.
 
 # %% [raw]
 # # BEGIN SOLUTION
 
 # %%
-tr = qg.simulate(z)
 drift = np.abs(tr.energy - tr.energy[0]).max()  # SOLUTION
 
 # %% [raw]
@@ -178,7 +197,7 @@ points: 2
 failure_message: drift is not the energy deviation of this simulation (it should be tiny but not exactly zero).
 """ # END TEST CONFIG
 want = REF["drift_2"]
-assert abs(drift - want) < 1e-12 and 0 < drift < 1e-8
+assert 0 < drift < 1e-8 and abs(drift / want - 1) < 1e-6
 
 # %% [raw]
 # # END TESTS

@@ -36,6 +36,7 @@ guess = qg.find_pronking(2.0) + 1e-3 * np.random.default_rng(1).standard_normal(
 # # BEGIN QUESTION
 # name: q1
 # points: 4
+# forbid: [quadgait.solve.correct, qg.find_pronking]
 
 # %% [markdown]
 # **Your Newton iteration.** Write `newton(z0, tol=1e-11, max_iter=20)` that
@@ -98,16 +99,6 @@ failure_message: the residuals do not fall quadratically (each step should rough
 z_, h_ = newton(np.array(REF["newton_guess"]))
 assert all(b < 10 * a**1.5 for a, b in zip(h_[1:-1], h_[2:]) if a < 1e-3)
 
-# %%
-""" # BEGIN TEST CONFIG
-hidden: true
-points: 0
-failure_message: "Zero for this question: newton calls the package's own solver; the assignment is to write the iteration yourself."
-""" # END TEST CONFIG
-from quadgait import seeds as _seeds, solve as _solve
-from quadgait.assignments import calls_any
-assert not calls_any([_solve.correct, _seeds.find_pronking], newton, np.array(REF["newton_guess"]))
-
 # %% [raw]
 # # END TESTS
 
@@ -118,6 +109,8 @@ assert not calls_any([_solve.correct, _seeds.find_pronking], newton, np.array(RE
 # # BEGIN QUESTION
 # name: q2
 # points: 1
+# forbid: none
+# why: "the question asks about the package's own Jacobian at the student's solution"
 
 # %% [markdown]
 # **A singular Jacobian.** Compute `n_small`, the number of singular values

@@ -44,6 +44,7 @@ prob = GaitProblem(symmetry="both")
 # # BEGIN QUESTION
 # name: q1
 # points: 5
+# forbid: [qg.continuation]
 
 # %% [markdown]
 # **The secant continuation.** Write `secant_points(d, start, stop)` that
@@ -69,7 +70,7 @@ def secant_points(d, start, stop):
     # END SOLUTION
 
 
-n_secant = len(secant_points(0.1, 1.0, 10.0))
+n_secant = len(secant_points(0.1, 1.0, 8.0))
 print(n_secant)
 
 # %% [raw]
@@ -90,10 +91,10 @@ assert abs(prob.parameter(pts_[0]) - 1) < 1e-9 and prob.parameter(pts_[-1]) >= 2
 """ # BEGIN TEST CONFIG
 hidden: true
 points: 2
-failure_message: n_secant (d = 0.1 from speed 1 to 10) is not the number of points of the fixed secant continuation.
+failure_message: n_secant (d = 0.1 from speed 1 to 8) is not the number of points of the fixed secant continuation.
 """ # END TEST CONFIG
 want = REF["n_secant"]
-assert abs(n_secant - want) <= 1
+assert n_secant == want
 
 # %%
 """ # BEGIN TEST CONFIG
@@ -102,17 +103,7 @@ points: 3
 failure_message: secant_points gives the wrong number of points for another step and range (d = 0.2 from 1 to 5).
 """ # END TEST CONFIG
 want = REF["n_secant_02"]
-assert abs(len(secant_points(0.2, 1.0, 5.0)) - want) <= 1
-
-# %%
-""" # BEGIN TEST CONFIG
-hidden: true
-points: 0
-failure_message: "Zero for this question: secant_points calls the package's continuation; the assignment is to write the loop yourself."
-""" # END TEST CONFIG
-from quadgait import engine as _engine
-from quadgait.assignments import calls_any
-assert not calls_any([_engine.continuation], secant_points, 0.5, 1.0, 1.6)
+assert len(secant_points(0.2, 1.0, 5.0)) == want
 
 # %% [raw]
 # # END TESTS
@@ -128,13 +119,13 @@ assert not calls_any([_engine.continuation], secant_points, 0.5, 1.0, 1.6)
 
 # %% [markdown]
 # **Fixed against adaptive.** Run the adaptive continuation over the same
-# range, `qg.continuation(prob, u0, t, qg.ContinuationOptions(p_max=10.0))`,
+# range, `qg.continuation(prob, u0, t, qg.ContinuationOptions(p_max=8.0))`,
 # and count its points. Which needs fewer, and why? What would go wrong with
 # a fixed step much larger than 0.1 near a fold or a branch point?
 
 # %%
 u0 = prob.reduce(qg.find_pronking(1.0))
-adaptive = qg.continuation(prob, u0, prob.forward_tangent(u0), qg.ContinuationOptions(p_max=10.0))
+adaptive = qg.continuation(prob, u0, prob.forward_tangent(u0), qg.ContinuationOptions(p_max=8.0))
 print(len(adaptive.points), "adaptive points against", n_secant)
 
 # %% [raw]
@@ -142,7 +133,7 @@ print(len(adaptive.points), "adaptive points against", n_secant)
 
 # %% [markdown]
 # **Model answer.** The adaptive continuation needs less than half as many
-# points (63 against 151): pronking is nearly straight in these coordinates, and the adaptive
+# points: pronking is nearly straight in these coordinates, and the adaptive
 # rule lengthens the step while the corrector converges in few iterations,
 # whereas the fixed step pays 0.1 everywhere. A large fixed step would skip
 # past a fold (the corrector may land on the other side or fail) and jump

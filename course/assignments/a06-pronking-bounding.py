@@ -39,6 +39,7 @@ atlas = qg.cached_atlas()  # all gait families of the default body (built once, 
 # # BEGIN QUESTION
 # name: q1
 # points: 4
+# forbid: [qg.footfall, quadgait.gaits.fine_label, quadgait.gaits.footfall_sequence]
 
 # %% [markdown]
 # **Duty factors.** Write `duty_factor(z, leg)`, the duty factor of leg
@@ -96,16 +97,6 @@ for td_, lo_, T_, want_ in REF["duty_cases"]:
     ok_.append(np.allclose([duty_factor(z_, i) for i in range(4)], want_, atol=1e-9))
 assert all(ok_)
 
-# %%
-""" # BEGIN TEST CONFIG
-hidden: true
-points: 0
-failure_message: "Zero for this question: duty_factor calls qg.footfall; the assignment is to compute it from the event times yourself."
-""" # END TEST CONFIG
-from quadgait import gaits as _gaits
-from quadgait.assignments import calls_any
-assert not calls_any([_gaits.footfall], duty_factor, atlas.point("BG", 6.0), 0)
-
 # %% [raw]
 # # END TESTS
 
@@ -116,6 +107,7 @@ assert not calls_any([_gaits.footfall], duty_factor, atlas.point("BG", 6.0), 0)
 # # BEGIN QUESTION
 # name: q2
 # points: 3
+# forbid: [quadgait.branching.first_pronking_branch_point, qg.cached_atlas, qg.build_atlas, qg.load_atlas, cache]
 
 # %% [markdown]
 # **The junction against the torso inertia.** Write `junction_a(p)`, the
@@ -124,8 +116,8 @@ assert not calls_any([_gaits.footfall], duty_factor, atlas.point("BG", 6.0), 0)
 # (start from `qg.find_pronking(3.0, params=p)`) and `qg.continuation`,
 # stopping at the first branch point
 # (`qg.ContinuationOptions(p_max=8.0, stop_at_bp=True)`; the branch's
-# `of_kind("bp")` lists them). Then compute `junction_A` for a torso of
-# pitch inertia $J = 1.5$: `junction_A = junction_a(qg.Params(J=1.5))`.
+# `of_kind("bp")` lists them). Then compute `junction_A` for stiffer legs,
+# $k = 12.5$: `junction_A = junction_a(qg.Params(k=12.5))`.
 
 # %% [raw]
 # # BEGIN SOLUTION
@@ -141,7 +133,7 @@ def junction_a(p):
     # END SOLUTION
 
 
-junction_A = junction_a(qg.Params(J=1.5))
+junction_A = junction_a(qg.Params(k=12.5))
 print(junction_A)
 
 # %% [raw]
@@ -161,9 +153,9 @@ assert 3 < float(junction_A) < 8
 """ # BEGIN TEST CONFIG
 hidden: true
 points: 2
-failure_message: junction_A is not the first branch point on pronking for J = 1.5.
+failure_message: junction_A is not the first branch point on pronking for k = 12.5.
 """ # END TEST CONFIG
-want = REF["junction_A_15"]
+want = REF["junction_A_k125"]
 assert abs(junction_A - want) < 1e-5
 
 # %%
@@ -174,16 +166,6 @@ failure_message: junction_a is wrong for another body (a stiffer swing spring, o
 """ # END TEST CONFIG
 want = REF["junction_A_w25"]
 assert abs(junction_a(qg.Params(omega2=25.0)) - want) < 1e-5
-
-# %%
-""" # BEGIN TEST CONFIG
-hidden: true
-points: 0
-failure_message: "Zero for this question: junction_a calls the package's own branch-point finder; the assignment is to follow pronking yourself."
-""" # END TEST CONFIG
-from quadgait import branching as _branching
-from quadgait.assignments import calls_any
-assert not calls_any([_branching.first_pronking_branch_point], junction_a, qg.Params(J=1.5))
 
 # %% [raw]
 # # END TESTS
@@ -199,24 +181,28 @@ assert not calls_any([_branching.first_pronking_branch_point], junction_a, qg.Pa
 
 # %% [markdown]
 # **Why?** Compare `junction_A` with the junction A of the default body (in
-# `atlas.junctions`). Does it move with $J$? Explain why, and say whether you
-# expect the junctions on the bounding families to move.
+# `atlas.junctions`), and compute `junction_a` for a torso of another pitch
+# inertia, $J = 1.5$, too. Which of the two changes moves junction A? Explain
+# why, and say whether you expect the junctions on the bounding families to
+# move with $J$.
 
 # %% [raw]
 # # BEGIN SOLUTION
 
 # %% [markdown]
-# **Model answer.** It does not move (to the continuation's accuracy): on
-# pronking the torso does not pitch ($\varphi = \dot\varphi = 0$ throughout
-# the stride), so $J$ multiplies a zero acceleration and drops out of the
-# pronking family and of its Jacobian in the directions that decide this
-# branch point, where the legs' swing becomes critical together. On the
+# **Model answer.** Stiffer legs move A to a lower speed; the pitch inertia
+# does not move it at all (to the continuation's accuracy). On pronking the
+# torso does not pitch ($\varphi = \dot\varphi = 0$ throughout the stride),
+# so $J$ multiplies a zero acceleration and drops out of the pronking family
+# and of its Jacobian in the directions that decide this branch point, where
+# the legs' swing becomes critical together; the leg stiffness sets the
+# stance itself (its duration and the legs' sweep), so it moves A. On the
 # bounding families the torso pitches, the torque balance
 # $J\ddot\varphi = \dots$ involves $J$, and their junctions do move.
 #
 # **Rubric**
-# - 1 point: observes that A does not move (compared with the default atlas's A).
-# - 1 point: the reason: pronking has no pitch motion, so J does not enter its dynamics.
+# - 1 point: observes that A moves with k (to lower speed for stiffer legs) and not with J.
+# - 1 point: the reason: pronking has no pitch motion, so J does not enter its dynamics, while k shapes the stance.
 # - 1 point: predicts that the junctions on pitching (bounding) families move with J, with the reason.
 
 # %% [raw]

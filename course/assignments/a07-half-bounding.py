@@ -5,6 +5,7 @@
 # goal: Find a fold of a gait family from its computed points, refine it between them, and explain what a fold means for continuation.
 # prerequisites: Chapters 5 and 7; polynomial fitting with NumPy.
 # minutes: 45
+# atlases: [{omega2: 22.0}]
 
 # %% [raw]
 # # ASSIGNMENT CONFIG
@@ -22,21 +23,25 @@
 #
 # The gathered half-bound HG is born at junction B on BG and first runs
 # towards lower speeds, then turns back: it has a **fold** in apex speed.
-# `atlas.families["HG"]` holds its points in order along the family, one `Z`
-# per row (apex speed in column 0).
+# This assignment takes a body with a stiffer swing spring than the book's,
+# $\omega^2 = 22$ (the book's body has 20). `hg` holds the points of its HG
+# family in order along the family, one `Z` per row (apex speed in column
+# 0); building that body's atlas takes a few seconds the first time.
 
 # %%
 import numpy as np
 
 import quadgait as qg
 
-atlas = qg.cached_atlas()
-hg = atlas.families["HG"]
+body = qg.Params(omega2=22.0)
+hg = qg.cached_atlas(body).families["HG"]
 
 # %% [raw]
 # # BEGIN QUESTION
 # name: q1
 # points: 2
+# forbid: none
+# why: "the answer is read off the handed-out points with NumPy; no package function returns it"
 
 # %% [markdown]
 # **The slowest point.** Find `fold_speed`, the smallest apex speed among
@@ -81,6 +86,7 @@ assert abs(fold_speed - want) < 1e-9
 # # BEGIN QUESTION
 # name: q2
 # points: 3
+# forbid: [qg.cached_atlas, qg.build_atlas, qg.load_atlas, cache]
 
 # %% [markdown]
 # **Between the points.** The true fold lies between computed points. Fit a
@@ -120,7 +126,7 @@ points: 3
 failure_message: fold_refined is not the vertex of a parabola through the three points around the slowest one (it should be a little below fold_speed).
 """ # END TEST CONFIG
 want = REF["fold_HG_refined"]
-assert abs(fold_refined - want) < 2e-3 and fold_refined <= fold_speed + 1e-12
+assert abs(fold_refined - want) < 1e-6 and fold_refined <= fold_speed + 1e-12
 
 # %% [raw]
 # # END TESTS

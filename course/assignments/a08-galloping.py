@@ -5,6 +5,11 @@
 # goal: Turn event times into a footfall sequence, classify gallops as biologists do (Hildebrand's transverse and rotary gallops), and reason about mirror images of a gait.
 # prerequisites: Chapter 8; sorting with NumPy.
 # minutes: 75
+# grader_setup: |
+#   import numpy as np
+#   import quadgait as qg
+#   LEGS = ["LH", "LF", "RH", "RF"]
+#   atlas = qg.cached_atlas()
 
 # %% [raw]
 # # ASSIGNMENT CONFIG
@@ -42,6 +47,7 @@ atlas = qg.cached_atlas()
 # # BEGIN QUESTION
 # name: q1
 # points: 3
+# forbid: [quadgait.gaits.footfall_sequence, quadgait.gaits.fine_label, quadgait.atlas.Atlas.fine_labels]
 
 # %% [markdown]
 # **The footfall sequence.** Write `footfall_order(td, T)` that takes the
@@ -91,12 +97,24 @@ assert all(list(footfall_order(td_, T_)) == want_ for td_, T_, want_ in REF["ord
 # # BEGIN QUESTION
 # name: q2
 # points: 4
+# forbid: [quadgait.gaits.footfall_sequence, quadgait.gaits.fine_label, quadgait.atlas.Atlas.fine_labels]
 
 # %% [markdown]
-# **Which gallop?** Write `gallop_kind(td, T)` returning `"transverse"`,
-# `"rotary"`, or `"neither"` when the sequence, read round the stride
-# (cyclically), does not have the two hind feet one after the other followed
-# by the two front feet. Then classify the GG gait near speed 6:
+# **Which gallop?** Write `gallop_kind(td, T)` that reads the footfall
+# sequence round the stride (cyclically: after the last footfall comes the
+# first again) and returns
+#
+# - `"transverse"` when it has the two hind feet one after the other, then
+#   the two front feet, and the first of the two front feet is on the
+#   **same** side as the first of the two hind feet (LH, RH, LF, RF, or
+#   RH, LH, RF, LF);
+# - `"rotary"` when it has the two hind feet, then the two front feet, and
+#   the first front foot is on the **other** side (LH, RH, RF, LF, or
+#   RH, LH, LF, RF);
+# - `"neither"` when no reading round the stride has the two hind feet
+#   together followed by the two front feet (LH, LF, RH, RF, say).
+#
+# Then classify the GG gait near speed 6:
 # `kind_GG6 = gallop_kind(z[[13, 15, 17, 19]], z[21])` with
 # `z = atlas.point("GG", 6.0)`.
 

@@ -50,6 +50,7 @@ atlas = qg.cached_atlas()
 # # BEGIN QUESTION
 # name: q1
 # points: 6
+# forbid: [qg.classify, quadgait.gaits.fine_label, quadgait.gaits.footfall_sequence]
 
 # %% [markdown]
 # **The classifier.** Write `classify(z, tol=1e-6)` returning one of the
@@ -105,16 +106,6 @@ for td_, T_, dphi_, want_ in REF["classify_cases"]:
     z_[[13, 15, 17, 19]], z_[21], z_[4] = td_, T_, dphi_
     ok_.append(classify(z_) == want_)
 assert all(ok_)
-
-# %%
-""" # BEGIN TEST CONFIG
-hidden: true
-points: 0
-failure_message: "Zero for this question: classify calls the package's classifier; the assignment is to write your own."
-""" # END TEST CONFIG
-from quadgait import gaits as _gaits
-from quadgait.assignments import calls_any
-assert not calls_any([_gaits.classify], classify, atlas.point("BG", 6.0))
 
 # %% [raw]
 # # END TESTS

@@ -5,6 +5,10 @@
 # goal: Measure the ground clearance of the swinging feet from a simulated stride, and explain what it says about the model's published gaits.
 # prerequisites: Chapters 3 and 10; NumPy masking.
 # minutes: 45
+# grader_setup: |
+#   import numpy as np
+#   import quadgait as qg
+#   atlas = qg.cached_atlas()
 
 # %% [raw]
 # # ASSIGNMENT CONFIG
@@ -38,6 +42,7 @@ atlas = qg.cached_atlas()
 # # BEGIN QUESTION
 # name: q1
 # points: 5
+# forbid: [qg.clearance, qg.early_crossings]
 
 # %% [markdown]
 # **The lowest swinging foot.** Write `lowest_swing_foot(z)`: the smallest
@@ -80,7 +85,7 @@ points: 2
 failure_message: clearance_8 is not the lowest swinging foot on pronking at speed 8 (exclude the feet on the ground; a foot below the ground has a negative height).
 """ # END TEST CONFIG
 want = REF["clearance_8"]
-assert abs(clearance_8 - want) < 2e-3
+assert abs(clearance_8 - want) < 1e-6
 
 # %%
 """ # BEGIN TEST CONFIG
@@ -89,17 +94,7 @@ points: 3
 failure_message: lowest_swing_foot is wrong on a bounding gait.
 """ # END TEST CONFIG
 want = REF["clearance_BG6"]
-assert abs(lowest_swing_foot(atlas.point("BG", 6.0)) - want) < 2e-3
-
-# %%
-""" # BEGIN TEST CONFIG
-hidden: true
-points: 0
-failure_message: "Zero for this question: lowest_swing_foot calls qg.clearance; the assignment is to compute it from the simulation yourself."
-""" # END TEST CONFIG
-from quadgait import ground as _ground
-from quadgait.assignments import calls_any
-assert not calls_any([_ground.clearance], lowest_swing_foot, qg.find_pronking(2.0))
+assert abs(lowest_swing_foot(atlas.point("BG", 6.0)) - want) < 1e-6
 
 # %% [raw]
 # # END TESTS

@@ -25,21 +25,28 @@
 # decreasing modulus. One of them is 1 up to rounding: moving along the
 # family is neither damped nor amplified. A gait is stable when all the
 # others are inside the unit circle.
+#
+# This assignment takes a body with stiffer legs than the book's, $k = 12$
+# (the book's body has 10): `body` below. Pass it to every function that
+# takes `params`.
 
 # %%
 import numpy as np
 
 import quadgait as qg
 
+body = qg.Params(k=12.0)
+
 # %% [raw]
 # # BEGIN QUESTION
 # name: q1
 # points: 3
+# forbid: [quadgait.stability.nontrivial, quadgait.atlas.Atlas.largest_multiplier]
 
 # %% [markdown]
 # **The trivial multiplier.** Write `largest_nontrivial(mu)`: the largest
 # modulus among the multipliers `mu` once the one closest to 1 is removed.
-# Compute `mu_max_2` for pronking at apex speed 2.
+# Compute `mu_max_2` for pronking of `body` at apex speed 2.
 
 # %% [raw]
 # # BEGIN SOLUTION
@@ -53,7 +60,7 @@ def largest_nontrivial(mu):
     # END SOLUTION
 
 
-mu_max_2 = largest_nontrivial(qg.floquet(qg.find_pronking(2.0)))
+mu_max_2 = largest_nontrivial(qg.floquet(qg.find_pronking(2.0, params=body), params=body))
 print(mu_max_2)
 
 # %% [raw]
@@ -81,7 +88,7 @@ assert all(abs(largest_nontrivial(np.array(m_)) - want_) < 1e-12 for m_, want_ i
 """ # BEGIN TEST CONFIG
 hidden: true
 points: 1
-failure_message: mu_max_2 is not the largest non-trivial multiplier modulus of pronking at speed 2.
+failure_message: mu_max_2 is not the largest non-trivial multiplier modulus of pronking of the body at speed 2.
 """ # END TEST CONFIG
 want = REF["mu_max_2"]
 assert abs(mu_max_2 - want) < 1e-6
@@ -96,24 +103,25 @@ assert abs(mu_max_2 - want) < 1e-6
 # # BEGIN QUESTION
 # name: q2
 # points: 3
+# forbid: [qg.cached_atlas, qg.build_atlas, qg.load_atlas, quadgait.stability.stability_changes, quadgait.stability.locate_change, quadgait.atlas.Atlas.stable, cache]
 
 # %% [markdown]
-# **Where slow pronking stops being stable.** Pronking is stable at low
-# speed and unstable at speed 1. Find `stable_limit`, the apex speed where it
-# loses stability, to within $10^{-3}$, by bisection on the speed with
-# `qg.find_pronking(dx)`.
+# **Where slow pronking stops being stable.** Pronking of `body` is stable
+# at low speed (at 0.3, say) and unstable at speed 1. Find `stable_limit`,
+# the apex speed where it loses stability, to within $10^{-6}$, by bisection
+# on the speed with `qg.find_pronking(dx, params=body)`.
 
 # %% [raw]
 # # BEGIN SOLUTION
 
 # %%
 def mu_of(dx):
-    return largest_nontrivial(qg.floquet(qg.find_pronking(dx)))
+    return largest_nontrivial(qg.floquet(qg.find_pronking(dx, params=body), params=body))
 
 
 # BEGIN SOLUTION
 lo, hi = 0.3, 1.0
-while hi - lo > 1e-4:
+while hi - lo > 1e-6:
     mid = (lo + hi) / 2
     lo, hi = (mid, hi) if mu_of(mid) < 1 else (lo, mid)
 stable_limit = (lo + hi) / 2
@@ -137,10 +145,10 @@ assert 0 < float(stable_limit) < 1
 """ # BEGIN TEST CONFIG
 hidden: true
 points: 3
-failure_message: stable_limit is not where pronking loses stability (to 1e-3).
+failure_message: stable_limit is not where pronking of the body loses stability (to 1e-6).
 """ # END TEST CONFIG
 want = REF["pf_stable_limit"]
-assert abs(stable_limit - want) < 1e-3
+assert abs(stable_limit - want) < 2e-6
 
 # %% [raw]
 # # END TESTS
@@ -152,6 +160,8 @@ assert abs(stable_limit - want) < 1e-3
 # # BEGIN QUESTION
 # name: q3
 # points: 1
+# forbid: none
+# why: "a count read off the multipliers of the package's Floquet analysis, which the question hands out"
 
 # %% [markdown]
 # **Zero multipliers.** How many of pronking's multipliers at speed 2 are
@@ -212,7 +222,7 @@ assert n_zero == REF["n_zero_2"]
 # multipliers are exactly zero (one per leg's rate). The product of the
 # multipliers, the Jacobian's determinant, is therefore zero rather than
 # one, and nothing forces the pairing $\mu, 1/\mu$; the remaining
-# multipliers are free to lie inside the circle, as they do below speed 0.61
+# multipliers are free to lie inside the circle, as they do for slow pronking
 # (the largest non-trivial moduli are below 1 while energy stays exactly
 # constant). With a small leg mass, the touchdown would be an impact that
 # dissipates the foot's kinetic energy; the zero multipliers would become

@@ -36,6 +36,7 @@ import quadgait as qg
 # # BEGIN QUESTION
 # name: q1
 # points: 4
+# forbid: [qg.balanced_kr, qg.is_balanced, quadgait.primaries.reference_params]
 
 # %% [markdown]
 # **Balance.** A hind leg has stiffness $2k\,k_r/(1+k_r)$, a front leg
@@ -77,16 +78,6 @@ failure_message: balanced_kr_of is wrong away from lb = 0.5 (which pair must be 
 """ # END TEST CONFIG
 assert all(abs(balanced_kr_of(lb_) - want_) < 1e-9 for lb_, want_ in REF["kr_cases"])
 
-# %%
-""" # BEGIN TEST CONFIG
-hidden: true
-points: 0
-failure_message: "Zero for this question: balanced_kr_of calls the package's balanced_kr; the assignment is to derive it."
-""" # END TEST CONFIG
-from quadgait import params as _params
-from quadgait.assignments import calls_any
-assert not calls_any([_params.balanced_kr], balanced_kr_of, 0.45)
-
 # %% [raw]
 # # END TESTS
 
@@ -97,6 +88,8 @@ assert not calls_any([_params.balanced_kr], balanced_kr_of, 0.45)
 # # BEGIN QUESTION
 # name: q2
 # points: 2
+# forbid: none
+# why: "the question asks the student to build the atlas with the package and read it"
 
 # %% [markdown]
 # **The atlas of the new body.** Build the atlas of the body with

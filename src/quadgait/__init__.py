@@ -47,11 +47,13 @@ this list (``tests/test_layers.py`` reads every import and checks it):
 17. ``morphology``
 18. ``drawing``
 19. ``plotting``
-20. ``assignments``, ``explorer``, ``mapplots``
-21. ``cli``
+20. ``course`` (a subpackage: grading), ``explorer``, ``mapplots``
+21. ``assignments``, ``cli``
 22. ``__main__``
 
-Modules on one line do not import each other. The package's top (this
+Modules on one line do not import each other. A subpackage counts as one
+module: its modules import each other (``from .x``) and the package's
+modules (``from ..x``) of the layers above it. The package's top (this
 file) re-exports the public names.
 """
 

@@ -19,10 +19,11 @@ Commands
     ``START:STOP:N`` is ``N`` evenly spaced values including both ends; a
     single number is a one-value axis. Running it again resumes: finished
     bodies are skipped. ``--scheduler`` runs the bodies on a Dask cluster.
-``grade SUBMISSIONS_DIR --out grades.csv [--autograder DIR] [--timeout S] [--jobs N] [--quiet]``
+``grade SUBMISSIONS_DIR --out grades.csv [--autograder DIR] [--timeout S] [--jobs N] [--no-sandbox] [--quiet]``
     Grade every notebook of a folder against the course's autograder (built
-    by ``make course``): a gradebook with one row per notebook, and a
-    feedback file per notebook.
+    by ``make course``), each in a sandbox of its own, each cell with
+    ``--timeout`` seconds: a gradebook with one row per notebook, and a
+    feedback file per notebook (:mod:`quadgait.course`).
 """
 
 from __future__ import annotations
@@ -39,9 +40,9 @@ from ._checks import MAX_JOBS
 from ._files import atomic_write, check_writable
 from ._interrupt import deferred, pending, report
 from ._version import __version__
-from .assignments import DEFAULT_AUTOGRADER, TIMEOUT, grade
 from .atlasfile import save_atlas
 from .builder import build_atlas
+from .course.gradebook import DEFAULT_AUTOGRADER, TIMEOUT, grade
 from .layout import Z_NAMES, check_z
 from .mapfile import grid_axis
 from .morphology import body_map
@@ -172,10 +173,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     where.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask scheduler (tcp://host:8786)")
     p_sweep.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_grade(sub)
+    return parser
+
+
+def _add_grade(sub) -> None:
     p_grade = sub.add_parser(
         "grade",
         help="grade a folder of assignment notebooks",
-        description="Grade every .ipynb of a folder with the course's autograder; write a gradebook and feedback.",
+        description="Grade every .ipynb of a folder with the course's autograder; write a gradebook and feedback. "
+        "Each notebook runs in a sandbox of its own (bubblewrap, Linux).",
     )
     p_grade.add_argument(
         "submissions", metavar="SUBMISSIONS_DIR", help="folder of notebooks, one per student and assignment"
@@ -188,11 +195,15 @@ def build_parser() -> argparse.ArgumentParser:
         "--feedback", help="folder for the feedback files (default: a folder 'feedback' beside the gradebook)"
     )
     p_grade.add_argument(
-        "--timeout", type=_positive_float, default=TIMEOUT, help=f"seconds per notebook (default {TIMEOUT:g})"
+        "--timeout", type=_positive_float, default=TIMEOUT, help=f"seconds per cell (default {TIMEOUT:g})"
     )
     p_grade.add_argument("--jobs", type=_jobs, default=2, help="notebooks graded at once (default 2)", metavar="N")
+    p_grade.add_argument(
+        "--no-sandbox",
+        action="store_true",
+        help="run the notebooks without a sandbox where there is none (the teacher's guide says what that risks)",
+    )
     p_grade.add_argument("--quiet", action="store_true", help="no progress bar")
-    return parser
 
 
 def _grade(args) -> None:
@@ -204,6 +215,7 @@ def _grade(args) -> None:
         jobs=args.jobs,
         feedback=args.feedback,
         progress=not args.quiet,
+        no_sandbox=args.no_sandbox,
     )
     done = sum(1 for r in rows if r["status"].startswith("graded"))
     print(f"graded {done} of {len(rows)} notebooks; wrote {args.out}")

@@ -1,0 +1,94 @@
+"""Whether a book students read prints the answer of a hidden test: ``python course/build.py`` checks both.
+
+A hidden test that compares a student's number with a reference ``v`` to a
+tolerance ``tol`` is answered by any number ``x`` with ``|x - v| <= tol``.
+:func:`leaks` reads every page of the reader's book (``_build/html``) and of
+the student edition (``_build/course/student/html``): the text of the HTML
+pages (tags removed), of the page sources and of the notebooks offered for
+download, and lists each reference that one of their numbers answers.
+Embedded images (long base64 runs) are skipped. Integers below 100 are
+not checked: every page prints small counts (minutes, points, numbers of
+cells), so a count in a book does not say which question it answers; the
+questions with a count for an answer also test the student's function on
+a hidden case. Labels and tables of hidden cases are not numbers a test
+takes alone.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+
+NUMBER = re.compile(r"(?<![\w.])[-\u2212]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?(?![\w])")
+_TAG = re.compile(r"<[^>]+>")
+_BLOB = re.compile(r"[A-Za-z0-9+/=]{200,}")
+SUFFIXES = (".html", ".txt", ".md", ".ipynb")
+
+
+def page_text(path: Path) -> str:
+    text = path.read_text(errors="replace")
+    if path.suffix == ".ipynb":
+        try:
+            nb = json.loads(text)
+        except json.JSONDecodeError:
+            return text
+        parts = []
+        for c in nb.get("cells", []):
+            parts.append("".join(c.get("source", "")))
+            for o in c.get("outputs", []):
+                parts.append("".join(o.get("text", "")))
+                for key in ("text/plain", "text/html", "text/markdown", "text/latex"):
+                    parts.append("".join((o.get("data") or {}).get(key, "")))
+        text = "\n".join(parts)
+    if path.suffix in (".html", ".ipynb"):
+        text = html.unescape(_TAG.sub(" ", text))
+    return _BLOB.sub(" ", text)
+
+
+def numbers(text: str) -> np.ndarray:
+    found = [m.group().replace("\u2212", "-") for m in NUMBER.finditer(text)]
+    out = []
+    for s in found:
+        try:
+            out.append(float(s))
+        except ValueError:
+            continue
+    return np.array(out, dtype=float)
+
+
+def checked(refs: dict, tolerances: dict) -> dict:
+    """The references a printed number could answer: ``{name: (value, tolerance)}``."""
+    out = {}
+    for name, tol in tolerances.items():
+        v = refs.get(name)
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            continue
+        if isinstance(v, int) and abs(v) < 100:
+            continue
+        if isinstance(tol, tuple):  # ("relative", r): |x / v - 1| < r
+            tol = tol[1] * abs(v)
+        out[name] = (float(v), float(tol))
+    return out
+
+
+def leaks(refs: dict, tolerances: dict, folders) -> list[str]:
+    """Every reference that a number printed in ``folders`` answers, with where (one line each)."""
+    targets = checked(refs, tolerances)
+    found = {}
+    for folder in folders:
+        for path in sorted(Path(folder).rglob("*")):
+            if path.suffix not in SUFFIXES or not path.is_file() or "_static" in path.parts:
+                continue
+            values = numbers(page_text(path))
+            if not values.size:
+                continue
+            for name, (v, tol) in targets.items():
+                hit = np.abs(values - v) <= tol * (1 + 1e-9)
+                if hit.any() and name not in found:
+                    x = values[np.argmax(hit)]
+                    found[name] = f"{name} = {v:.10g} (tolerance {tol:g}) is answered by {x:g} in {path}"
+    return sorted(found.values())
