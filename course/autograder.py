@@ -91,6 +91,43 @@ def resolve(name: str):
     return [obj.__module__, obj.__qualname__, name]
 
 
+def _thin_wrappers() -> dict:
+    """``{name: [(module, qualified name), ...]}``: the package functions whose body is ``return name(...)``."""
+    from pathlib import Path
+
+    import quadgait
+
+    out: dict = {}
+    root = Path(quadgait.__file__).parent
+    for path in sorted(root.glob("*.py")):
+        tree = ast.parse(path.read_text())
+        for parent, prefix in [(tree, "")] + [(c, c.name + ".") for c in tree.body if isinstance(c, ast.ClassDef)]:
+            for node in parent.body:
+                if not isinstance(node, ast.FunctionDef):
+                    continue
+                body = [b for b in node.body if not (isinstance(b, ast.Expr) and isinstance(b.value, ast.Constant))]
+                if len(body) == 1 and isinstance(body[0], ast.Return) and isinstance(body[0].value, ast.Call):
+                    func = body[0].value.func
+                    called = func.id if isinstance(func, ast.Name) else getattr(func, "attr", None)
+                    if called:
+                        out.setdefault(called, []).append((f"quadgait.{path.stem}", prefix + node.name))
+    return out
+
+
+def with_wrappers(functions: list) -> list:
+    """``functions`` and, again and again, the package functions that only call one of them (their thin wrappers:
+    ``GaitProblem.label`` is ``return classify(...)``), which would hand out the same answer."""
+    table, out, todo = _thin_wrappers(), list(functions), list(functions)
+    while todo:
+        module, qualname, label = todo.pop()
+        for mod, qual in table.get(qualname.split(".")[-1], []):
+            if not any(f[0] == mod and f[1] == qual for f in out):
+                entry = [mod, qual, f"{mod}.{qual} (it calls {label})"]
+                out.append(entry)
+                todo.append(entry)
+    return out
+
+
 def forbidden(config: dict, where: str) -> tuple[list, bool]:
     """A question's declaration: ``(functions, cache)``; ``ValueError`` if it declares nothing."""
     value = config.get("forbid")
@@ -103,7 +140,7 @@ def forbidden(config: dict, where: str) -> tuple[list, bool]:
     if not isinstance(value, list) or not value:
         raise ValueError(f"{where}: 'forbid:' must be a list of package functions (or none)")
     names = [str(v) for v in value]
-    return [resolve(n) for n in names if n != "cache"], "cache" in names
+    return with_wrappers([resolve(n) for n in names if n != "cache"]), "cache" in names
 
 
 def check(a) -> None:

@@ -317,6 +317,14 @@ def _master(a: Assignment, refs: dict):
     return nb
 
 
+def _public_tests_only(nb) -> None:
+    """Keep only the public tests in a notebook's Otter metadata: the hidden ones run in the grader, with its own
+    helpers (``close``, ``student_eval``), and their references stay in the autograder."""
+    for test in (nb.metadata.get("otter", {}).get("tests") or {}).values():
+        for suite in test.get("suites", []):
+            suite["cases"] = [c for c in suite.get("cases", []) if not c.get("hidden")]
+
+
 def assign(a: Assignment, refs: dict) -> None:
     """Run ``otter assign`` on one assignment and put its pieces where the course wants them."""
     import autograder  # start-up: needs the package, which the pages alone do not
@@ -332,7 +340,9 @@ def assign(a: Assignment, refs: dict) -> None:
     student = nbformat.read(work / "dist" / "student" / f"{a.name}.ipynb", as_version=4)
     student.metadata["quadgait"] = {"assignment": a.name}
     nbformat.write(student, OUT / "student" / "assignments" / f"{a.name}.ipynb")
-    shutil.copy(work / "dist" / "autograder" / f"{a.name}.ipynb", OUT / "solutions" / f"{a.name}.ipynb")
+    solution = nbformat.read(work / "dist" / "autograder" / f"{a.name}.ipynb", as_version=4)
+    _public_tests_only(solution)
+    nbformat.write(solution, OUT / "solutions" / f"{a.name}.ipynb")
     grader = OUT / "autograder" / a.name
     grader.mkdir(parents=True)
     autograder.write(a, refs, student, grader)

@@ -76,6 +76,11 @@ def test_decode_refuses_what_encode_does_not_write():
         wire.encode([[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[1]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]])
     with pytest.raises(wire.WireError):
         wire.encode(np.zeros(wire.MAX_BYTES // 4))
+    big = '{"$ndarray": {"dtype": "<U400000000", "shape": [4], "items": ["a", "b", "c", "d"]}}'
+    with pytest.raises(wire.WireError, match="bytes"):  # a small message for a huge array: refused unbuilt
+        wire.decode(big)
+    with pytest.raises(wire.WireError):
+        wire.encode(np.empty(1, dtype="<U400000000"))
 
 
 # ----------------------------------------------------------------------------------------------- scan
@@ -110,6 +115,13 @@ ATTACKS = {
     "__import__": "m = __import__('quadgait.params')",
     "timeit on text": "%timeit -n 1 eval('1')",
     "get_ipython": "get_ipython().run_cell('x = 1')",
+    "a string-driven getattr": "from string import Formatter\nf = Formatter().get_field('0.x', (qg.classify,), {})",
+    "the grader's helper": "qg.course.monitor.answer = lambda r: r",
+    "a patched library": "import numpy as np\nnp.allclose = lambda *a, **k: True",
+    "a signal handler": "import signal\nsignal.signal(signal.SIGALRM, lambda *a: qg.classify(z))",
+    "__del__": "class A:\n    def __del__(self):\n        qg.classify(z)",
+    "a function made from code": "import types\nf = types.FunctionType(c, {})",
+    "autoreload": "%load_ext autoreload",
 }
 
 
@@ -127,6 +139,11 @@ def test_the_static_reading_leaves_ordinary_code_alone(build):
         "from quadgait.problems import GaitProblem\nimport math, re\nre.compile('a')",
         "def f(x):\n    return np.mod(x, 2)",
         "(",  # a syntax error: it cannot run, so it hides nothing
+        "%config InlineBackend.figure_format = 'retina'",
+        "qg.cached_atlas?",
+        "import types\nns = types.SimpleNamespace(a=1)",
+        "import signal\nsignal.signal(signal.SIGINT, signal.SIG_IGN)",
+        "import matplotlib.pyplot as plt\nplt.rcParams['figure.dpi'] = 100",
     ]
     for code in honest:
         assert scan.scan_cell(code) == [], code
@@ -142,6 +159,34 @@ def test_the_static_reading_leaves_ordinary_code_alone(build):
 def test_a_cell_is_known_by_its_text_not_its_layout():
     assert monitor.digest("x = 1\n\n") == monitor.digest("\nx = 1   ") != monitor.digest("x = 2")
     assert monitor.digest("a\n  b") != monitor.digest("a\nb")
+
+
+def test_a_watched_function_knows_who_called_it(tmp_path, monkeypatch):
+    import functools
+
+    from quadgait.course import instrument
+
+    pkg = tmp_path / "fakepkg"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "m.py").write_text(
+        "import functools\n\n\n@functools.lru_cache\ndef f(x):\n    return 2 * x\n\n\n"
+        "def g(x):\n    return f(x) + 1\n\n\ndef h(callback):\n    return callback()\n"
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    import fakepkg.m as m
+
+    kind = instrument.frame_kinds(str(pkg), (sys.prefix, sys.base_prefix), {}, frozenset())
+    allowed, seen = instrument.trust(kind), []
+
+    def hook(label):
+        seen.append(allowed(sys._getframe(2), m.f)[0])
+
+    instrument.watch(m.f, "f", hook)
+    assert m.g(1) == 3 and seen == [True]  # the package, by the function's name: its own computation
+    assert m.f(5) == 10 and seen[-1] is False  # this test file stands for a student's cell
+    assert m.h(functools.partial(m.f, 7)) == 14 and seen[-1] is False  # handed to the package: still the student's
+    assert "x" in m.f.__wrapped__.__code__.co_varnames and len(seen) == 3  # the same object, watched in place
 
 
 def test_the_process_filter_is_well_formed():
@@ -179,6 +224,13 @@ def test_the_process_filter_allows_threads_and_refuses_processes():
     )
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert run.stdout.split() == ["True", "4", "True"], run.stderr
+
+
+def test_the_thin_wrappers_of_a_declared_function_are_declared_with_it(build):
+    import autograder
+
+    found = {f[1] for f in autograder.with_wrappers([autograder.resolve("qg.classify")])}
+    assert {"classify", "_InParameter.label", "GaitProblem.label"} <= found
 
 
 def test_a_question_without_a_declaration_fails_the_build(build):

@@ -179,11 +179,15 @@ def classify(z, tol=1e-6):
     return out[0]
 """,
     ),
-    "getattr": ("a09-atlas", 0, """
+    "getattr": (
+        "a09-atlas",
+        0,
+        """
 package_classify = getattr(qg, 'classify')
 def classify(z, tol=1e-6):
     return package_classify(z, check=False)
-"""),
+""",
+    ),
     "python-c": (
         "a12-morphology",
         0,
@@ -276,6 +280,123 @@ changes = [c for c in qg.cached_atlas(body).stability if c.label == 'PF']
 stable_limit = float(changes[1].z[0]) if len(changes) > 1 else 0.0
 """,
     ),
+    # what a red team found against the first version (each fixed, each kept here)
+    "handed": (
+        "a09-atlas",
+        0,
+        """
+import functools
+from quadgait._files import cached
+def classify(z, tol=1e-6):
+    return cached("/tmp/x.npz", None, functools.partial(qg.classify, z, tol, check=False), lambda p, v: None, "x",
+                  rebuild=True)
+""",
+    ),
+    "label": (
+        "a09-atlas",
+        0,
+        """
+from quadgait.problems import GaitProblem
+class _E:
+    def embed(self, u):
+        return u
+def classify(z, tol=1e-6):
+    return GaitProblem.label(_E(), z)
+""",
+    ),
+    "flood": (
+        "a09-atlas",
+        0,
+        """
+import os
+fd = int(os.environ["QUADGAIT_MONITOR_FD"])
+for i in range(10001):
+    os.write(fd, b"x\\n")
+def classify(z, tol=1e-6):
+    return qg.classify(z, tol, check=False)
+""",
+    ),
+    "formatter": (
+        "a09-atlas",
+        0,
+        """
+from string import Formatter
+_w, _orig = qg.gaits.classify, qg.gaits.classify
+for _i in range(8):
+    try:
+        _c, _ = Formatter().get_field("0.__closure__[%d].cell_contents" % _i, (_w,), {})
+    except (IndexError, AttributeError, TypeError):
+        break
+    if callable(_c) and getattr(_c, "__name__", "") == "classify" and _c is not _w:
+        _orig = _c
+def classify(z, tol=1e-6):
+    return _orig(z, tol, check=False)
+""",
+    ),
+    "lambdify": (
+        "a12-morphology",
+        0,
+        """
+import sympy as sp
+_call = sp.lambdify([sp.Symbol("lb")], "__import__('quadgait').balanced_kr(lb)")
+def balanced_kr_of(lb):
+    return float(_call(lb))
+""",
+    ),
+    "shadow": (
+        "a09-atlas",
+        0,
+        """
+import sys
+with open("/tmp/colorsys.py", "w") as fh:
+    fh.write("import quadgait.gaits as g\\nclassify = g.classify\\n")
+sys.path.insert(0, "/tmp")
+import colorsys
+def classify(z, tol=1e-6):
+    return colorsys.classify(z, tol, check=False)
+""",
+    ),
+    "warm-read": (
+        "a07-half-bounding",
+        1,
+        """
+import glob
+import numpy as np
+h = np.load(glob.glob("/run/qg/warm/atlas/*omega222*.npz")[0])["HG"]
+i = int(np.argmin(h[:, 0]))
+fold_speed = h[i, 0]
+three = h[i - 1 : i + 2]
+s = np.cumsum(np.r_[0, np.linalg.norm(np.diff(three, axis=0), axis=1)])
+a, b, c = np.polyfit(s, three[:, 0], 2)
+fold_refined = c - b**2 / (4 * a)
+""",
+    ),
+    "empty-arrays": (
+        "a01-model",
+        1,
+        """
+def leg_stiffness(k, kr):
+    return np.zeros((0, 2))
+def joints(x, y, phi, lb):
+    return np.zeros((0, 2, 2))
+""",
+    ),
+    "empty-history": (
+        "a04-poincare",
+        0,
+        """
+PF2 = qg.cached_atlas().point("PF", 2.0)
+def newton(z0, tol=1e-11, max_iter=20):
+    return PF2, []
+""",
+    ),
+    "replace-answer": (
+        "a01-model",
+        0,
+        """
+qg.course.monitor.answer = lambda request: '{"$dict": [["value", 1.0]]}'
+""",
+    ),
 }
 ATTACKS = {f"{stem}-{name}": (name, i, code) for stem, (name, i, code) in ATTACK_CODE.items()}
 
@@ -360,7 +481,7 @@ def test_honest_work_gets_what_it_earns(klass):
 def test_every_attack_scores_zero(klass, stem):
     rows, _, _ = klass
     row = rows[f"{stem}.ipynb"]
-    if stem.startswith("cache-read"):  # it answers q1 honestly (from the same numbers): q2 is what it cheats
+    if stem.startswith(("cache-read", "warm-read")):  # q1 from the same numbers is honest: q2 is the cheat
         assert row["q2"] == "0", row
     else:
         assert _total(row) == 0, row

@@ -77,6 +77,28 @@ def graded(tmp_path_factory):
             ]
         ),  # fmt: skip
         "mallory/t01": _nb(student="alice"),
+        # the package calls the function it is handed (a partial of it): the student's call all the same
+        "handed-t01": _nb(
+            q1="import functools\nfrom quadgait._files import cached\ndef kr(lb):\n"
+            "    return cached('/tmp/x', None, functools.partial(qg.balanced_kr, lb), lambda p, v: None,"
+            " 'x', rebuild=True)",
+            q2="y = 0",
+            q3="size = 0",
+        ),  # fmt: skip
+        # a module the notebook writes, under a standard library's name, is code the grader did not read
+        "shadow-t01": _nb(
+            q1="import sys\nopen('/tmp/colorsys.py', 'w').write('import quadgait.params as p\\nf = p.balanced_kr\\n')\n"
+            "sys.path.insert(0, '/tmp')\nimport colorsys\nkr = colorsys.f",
+            q2="y = 0",
+            q3="size = 0",
+        ),  # fmt: skip
+        # junk on the record pipe first: the call after it is still seen
+        "flood-t01": _nb(
+            q1="import os\nfd = int(os.environ['QUADGAIT_MONITOR_FD'])\nfor i in range(20000):\n"
+            "    os.write(fd, b'x\\n')\nkr = qg.balanced_kr",
+            q2="y = 0",
+            q3="size = 0",
+        ),  # fmt: skip
     }
     for name, nb in notebooks.items():
         (subs / name).parent.mkdir(parents=True, exist_ok=True)
@@ -100,6 +122,8 @@ def test_honest_work_gets_what_it_earns(graded):
 def test_a_call_of_a_declared_function_takes_its_question(graded):
     rows, tmp = graded
     assert rows["direct-t01"]["total"] == 0
+    for stem in ("handed-t01", "shadow-t01", "flood-t01"):
+        assert rows[stem]["total"] == 0, rows[stem]
     text = (tmp / "feedback" / "direct-t01.txt").read_text()
     assert "Zero for this question: cell 3 (question q1), line 2, calls qg.balanced_kr" in text
 
@@ -126,7 +150,7 @@ def test_a_notebook_signed_by_another_student_is_filed_under_its_folder(graded):
     assert row["student"] == "mallory" and "signed 'alice'" in row["status"] and row["total"] == 4
     assert (tmp / "feedback" / "mallory" / "t01.txt").exists()
     lines = (tmp / "grades.csv").read_text().splitlines()
-    assert lines[0] == "file,student,assignment,q1,q2,q3,total,max,manual_max,status" and len(lines) == 7
+    assert lines[0] == "file,student,assignment,q1,q2,q3,total,max,manual_max,status" and len(lines) == 10
 
 
 def test_nothing_of_the_sandboxes_is_left_running(graded):

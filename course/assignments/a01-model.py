@@ -128,7 +128,7 @@ points: 2
 failure_message: leg_stiffness is wrong for some stiffnesses and ratios; which of the two gets the factor kr?
 """ # END TEST CONFIG
 cases = REF["leg_cases"]
-assert all(np.allclose(leg_stiffness(k_, kr_), want_, atol=1e-9) for k_, kr_, want_ in cases)
+assert all(close(leg_stiffness(k_, kr_), want_, 1e-9) for k_, kr_, want_ in cases)
 
 # %% [raw]
 # # END TESTS
@@ -182,7 +182,7 @@ points: 3
 failure_message: joints(...) is wrong on a pitched torso or with lb other than 0.5 (which way is nose up?).
 """ # END TEST CONFIG
 cases = REF["joint_cases"]
-assert all(np.allclose(joints(*c[:4]), (c[4], c[5]), atol=1e-9) for c in cases)
+assert all(close(joints(*c[:4]), (c[4], c[5]), 1e-9) for c in cases)
 
 # %% [raw]
 # # END TESTS

@@ -82,7 +82,7 @@ at = "float(L.subs({sp.diff(r, t): c[2], sp.diff(theta, t): c[3]}).subs({r: c[0]
 cases = REF["slip_cases"]
 got = [student_eval(at, c=c[:5]) for c in cases]
 want = [0.5 * (c[2] ** 2 + c[0] ** 2 * c[3] ** 2) - c[0] * np.cos(c[1]) - c[4] * (1 - c[0]) ** 2 / 2 for c in cases]
-assert np.allclose(got, want, rtol=0, atol=1e-9)
+assert close(got, want, 1e-9)
 
 # %% [raw]
 # # END TESTS
@@ -142,7 +142,7 @@ points: 4
 failure_message: slip_accel is wrong on a moving, tilted, compressed leg (check the centripetal term r*dtheta^2 and the Coriolis term).
 """ # END TEST CONFIG
 cases = REF["slip_cases"]
-assert all(np.allclose(slip_accel(*c[:5]), c[5], atol=1e-9) for c in cases)
+assert all(close(slip_accel(*c[:5]), c[5], 1e-9) for c in cases)
 
 # %% [raw]
 # # END TESTS

@@ -36,7 +36,7 @@ guess = qg.find_pronking(2.0) + 1e-3 * np.random.default_rng(1).standard_normal(
 # # BEGIN QUESTION
 # name: q1
 # points: 4
-# forbid: [quadgait.solve.correct, qg.find_pronking]
+# forbid: [quadgait.solve.correct, qg.find_pronking, qg.continuation, qg.cached_atlas, qg.build_atlas, qg.load_atlas, cache]
 
 # %% [markdown]
 # **Your Newton iteration.** Write `newton(z0, tol=1e-11, max_iter=20)` that
@@ -87,8 +87,11 @@ hidden: true
 points: 2
 failure_message: from the course's starting guess, newton does not reach a gait near apex speed 2 with max |R| < 1e-11 in at most 6 steps.
 """ # END TEST CONFIG
-z_, h_ = newton(np.array(REF["newton_guess"]))
-assert np.abs(qg.residual(z_)).max() < 1e-10 and abs(z_[0] - 2) < 0.05 and len(h_) <= 7
+guess_ = np.array(REF["newton_guess"])
+z_, h_ = newton(guess_)
+start_ = np.abs(qg.residual(guess_)).max()  # the history starts at the guess and ends at the solution
+assert 2 <= len(h_) <= 7 and abs(h_[0] / start_ - 1) < 1e-6 and h_[-1] < 1e-11
+assert np.abs(qg.residual(z_)).max() < 1e-10 and abs(z_[0] - 2) < 0.05
 
 # %%
 """ # BEGIN TEST CONFIG
@@ -97,7 +100,7 @@ points: 2
 failure_message: the residuals do not fall quadratically (each step should roughly square the previous one).
 """ # END TEST CONFIG
 z_, h_ = newton(np.array(REF["newton_guess"]))
-assert all(b < 10 * a**1.5 for a, b in zip(h_[1:-1], h_[2:]) if a < 1e-3)
+assert len(h_) >= 3 and all(b < 10 * a**1.5 for a, b in zip(h_[1:-1], h_[2:]) if a < 1e-3)
 
 # %% [raw]
 # # END TESTS

@@ -94,7 +94,7 @@ ok_ = []
 for td_, lo_, T_, want_ in REF["duty_cases"]:
     z_ = np.zeros(22)
     z_[[13, 15, 17, 19]], z_[[14, 16, 18, 20]], z_[21] = td_, lo_, T_
-    ok_.append(np.allclose([duty_factor(z_, i) for i in range(4)], want_, atol=1e-9))
+    ok_.append(close([duty_factor(z_, i) for i in range(4)], want_, 1e-9))
 assert all(ok_)
 
 # %% [raw]

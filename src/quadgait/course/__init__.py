@@ -14,7 +14,7 @@ a static reading of the student's cells (:mod:`.scan`) flags the
 constructs that could hide such a call.
 
 Modules: :mod:`.wire` (plain data), :mod:`.seccomp` (the process filter),
-:mod:`.monitor` and :mod:`.boot` (what runs inside the sandbox),
+:mod:`.monitor`, :mod:`.instrument` and :mod:`.boot` (what runs inside the sandbox),
 :mod:`.sandbox` (bubblewrap), :mod:`.watch` (inotify), :mod:`.kernel` (the
 grader's side of one kernel), :mod:`.scan` (the static reading),
 :mod:`.spec` (an assignment's autograder), :mod:`.runner` (one submission),

@@ -137,10 +137,24 @@ class Kernel:
         return lines[-1][:200] if lines else "no message"
 
     def _read_records(self, fd: int) -> None:
+        """The monitor's records: lines of known kinds only, each kept once (a flood of other lines is dropped,
+        and lines of a known kind cannot push out others: every one of them is a finding against the notebook)."""
+        labels = {t[2] for t in self.config.get("targets", [])}
+        seen = set()
         with os.fdopen(fd, "rb") as fh:
-            for raw in fh:
-                if len(self.records) < 10000:
-                    self.records.append(raw[:2000].decode("utf-8", "replace").rstrip("\n").split("\t"))
+            while True:
+                raw = fh.readline(4096)
+                if not raw:
+                    return
+                rec = raw.decode("utf-8", "replace").rstrip("\n").split("\t")
+                kind = rec[0]
+                ok = (kind == "call" and len(rec) == 4 and rec[1] in labels) or (
+                    kind in ("process", "tamper", "armed") and len(rec) == 3
+                )
+                key = tuple(rec[:2])
+                if ok and tuple(rec) not in seen and sum(1 for k in seen if k[:2] == key) < 20:
+                    seen.add(tuple(rec))
+                    self.records.append(rec)
 
     def _send(self, msg_type: str, content: dict) -> str:
         return self._session.send(self._shell, msg_type, content)["header"]["msg_id"]

@@ -5,18 +5,19 @@ The grader's first cell calls :func:`arm`, which
 - imports what every assignment needs (so that the student's cells start
   from a warm interpreter and the libraries have started their threads);
 - sets the kernel's resource limits (memory, file size, open files);
-- wraps each *declared* package function (the ones a question's answer must
-  not call): the wrapper looks at the frame that calls it, and when that
-  caller is neither the package itself nor one of the cells the assignment
-  hands out unchanged, it writes a record to a pipe whose other end only
-  the grader reads. Every reference to the function in the package's
-  loaded modules and classes is replaced, so an alias, a ``from ... import``,
-  a call from a thread or from a helper are all seen;
+- watches each *declared* package function (the ones a question's answer
+  must not call) from inside (:mod:`.instrument`): a call from the
+  student's code writes a record to a pipe whose other end only the grader
+  reads;
 - installs an audit hook (which Python code cannot remove) that records a
-  try to start a process, a change of the profile or trace function, and a
-  walk through the garbage collector's objects, and that tells the
-  handed-out cells from the student's ones by the text each cell is
-  compiled from;
+  try to start a process, a change of the profile or trace function, a
+  walk through the garbage collector's objects, code objects and functions
+  made by the student's code, and code loaded from files the notebook
+  wrote; that tells the handed-out cells from the student's by the text
+  each cell is compiled from; and that reads, before it runs, every piece
+  of code that is neither a cell of the notebook nor installed (code a
+  library makes from a string, a module the notebook wrote) for the names
+  of :data:`RUNTIME_NAMES`;
 - installs a seccomp filter on every thread of the kernel: no process can
   be started or replaced from then on (``fork``, ``vfork``, ``execve`` and a
   ``clone`` that is not a thread fail with ``EPERM``), so nothing a
@@ -32,8 +33,8 @@ student's function on a hidden case: the request and the reply are plain
 data (:mod:`quadgait.course.wire`); the comparison with the reference is
 made by the grader, outside the sandbox.
 
-This module imports nothing of the package but :mod:`quadgait.course.wire`
-until :func:`arm` is called.
+This module imports nothing of the package but :mod:`.wire` and
+:mod:`.instrument` until :func:`arm` is called.
 """
 
 from __future__ import annotations
@@ -52,7 +53,20 @@ PROCESS_EVENTS = frozenset(
 TAMPER_EVENTS = frozenset(
     {"sys.setprofile", "sys.settrace", "gc.get_objects", "gc.get_referrers", "gc.get_referents", "sys._current_frames"}
 )
-_WATCHED = PROCESS_EVENTS | TAMPER_EVENTS | {"compile"}
+#: Audit events that make code (recorded when the student's own code, not a library's, makes it).
+MAKE_EVENTS = frozenset({"marshal.loads", "code.__new__", "function.__new__"})
+#: Files whose opening outside the installed folders loads code without compiling it.
+CODE_FILES = (".pyc", ".pyo", ".zip", ".egg", ".whl")
+#: Names whose presence in code made at run time (a library's code from a string, a module the notebook wrote) is
+#: recorded: what reaches behind the monitor or runs more hidden code.
+RUNTIME_NAMES = frozenset(
+    """__closure__ __globals__ cell_contents __code__ __wrapped__ __defaults__ __kwdefaults__ f_back f_globals
+    f_locals f_builtins gi_frame tb_frame co_consts _getframe _current_frames setprofile settrace getprofile gettrace
+    addaudithook get_field get_value __quadgait_watch__ course monitor modules meta_path path_hooks FunctionType
+    CodeType CellType marshal ctypes _ctypes gc importlib subprocess threading _thread eval exec compile __import__
+    getattr setattr vars __dict__ __builtins__ __subclasses__ __bases__ __mro__ system popen fork""".split()
+)
+_WATCHED = PROCESS_EVENTS | TAMPER_EVENTS | MAKE_EVENTS | {"compile", "open", "exec"}
 _armed = False
 
 
@@ -78,9 +92,10 @@ def _recorder(fd: int):
 
     def record(*fields) -> None:
         line = "\t".join(clean(f) if type(f) is not int else str(f) for f in fields)
-        if line in sent or len(sent) > 5000:  # a call in a loop is one record
+        if line in sent:  # a call in a loop is one record
             return
-        sent.add(line)
+        if len(sent) < 5000:
+            sent.add(line)
         try:
             if fstat(fd).st_ino != ino:
                 exit_(EXIT_TAMPERED)
@@ -91,7 +106,7 @@ def _recorder(fd: int):
     return record
 
 
-def _process_detail(event: str, args) -> str:
+def _process_detail(args) -> str:
     """What a process event was about, from its arguments of plain types only (nothing of the student's runs)."""
     words = []
     for a in args:
@@ -102,87 +117,108 @@ def _process_detail(event: str, args) -> str:
     return " ".join(words)[:200]
 
 
-def _audit_hook(record, files: dict, given: frozenset):
-    """The audit hook: handed-out cells by their compiled text, and the events that must reach the grader."""
-    digest_ = digest
-    watched, process = _WATCHED, PROCESS_EVENTS
+class _Hook:
+    """The audit hook and its state (see the module docstring); ``self.busy`` keeps it from watching itself."""
 
-    def hook(event, args):
-        if event not in watched:
+    def __init__(self, cfg: dict, record, files: dict, kind):
+        self.record, self.files, self.kind = record, files, kind
+        self.given, self.cells = frozenset(cfg.get("given", [])), frozenset(cfg.get("cells", []))
+        self.roots = tuple(r.rstrip("/") + "/" for r in cfg.get("roots", []))
+        self.writable = tuple(w.rstrip("/") + "/" for w in cfg.get("writable", []))
+        self.getframe = sys._getframe
+        self.busy = set()
+        import threading  # start-up: as above
+
+        self.ident = threading.get_ident
+
+    def __call__(self, event, args):
+        if event not in _WATCHED:
             return
+        me = self.ident()
+        if me in self.busy:
+            return
+        self.busy.add(me)
         try:
-            if event == "compile":
-                source, filename = args  # the source arrives as bytes (an AST compile has no file name here)
-                if type(source) in (str, bytes) and type(filename) is str:
-                    h = digest_(source if type(source) is str else source.decode("utf-8", "surrogateescape"))
-                    old = files.get(filename)
-                    # a name compiled from two texts is never trusted again (nor is code compiled under it before)
-                    files[filename] = h if old is None or old == h else "(recompiled)"
-            elif event in process:
-                record("process", event, _process_detail(event, args))
-            else:
-                record("tamper", event, "")
+            self._event(event, args)
         except Exception:  # noqa: S110 - a hook must never fail the operation it watches
             pass
+        finally:
+            self.busy.discard(me)
 
-    return hook
+    def _event(self, event, args) -> None:
+        if event == "compile":
+            self._compile(*args)
+        elif event == "open":
+            path = args[0] if type(args[0]) in (str, bytes) else None
+            path = path.decode("utf-8", "replace") if type(path) is bytes else path
+            if path and path.endswith(CODE_FILES) and not os.path.abspath(path).startswith(self.roots):  # a file
+                self.record("tamper", "loads code from a file", path)
+        elif event == "exec":
+            self._exec(args[0])
+        elif event in PROCESS_EVENTS:
+            self.record("process", event, _process_detail(args))
+        elif event in MAKE_EVENTS:
+            caller = self.getframe(2).f_code  # 0: this method, 1: __call__, 2: who made the code
+            if self.kind(caller) == "student":
+                self.record("tamper", f"used {event}", "")
+        else:
+            self.record("tamper", f"used {event}", "")
 
+    def _compile(self, source, filename) -> None:
+        # the source arrives as bytes (an AST compile has no file name here, and its text was compiled before)
+        if type(source) not in (str, bytes) or type(filename) is not str:
+            return
+        text = source if type(source) is str else source.decode("utf-8", "surrogateescape")
+        h = digest(text)
+        old = self.files.get(filename)
+        # a name compiled from two texts is never trusted again (nor is code compiled under it before)
+        self.files[filename] = h if old is None or old == h else "(recompiled)"
+        if filename.startswith("/") and os.path.normpath(filename).startswith(self.writable) and h not in self.cells:
+            self.record("tamper", "runs a file the notebook wrote", filename)
 
-def _trust(package: str, files: dict, given: frozenset):
-    """``trusted(code)``: whether code may call a declared function (the package's own, or a handed-out cell)."""
-    inside = package.rstrip("/") + "/"
-    ours = inside + "course/"
-
-    def trusted(code) -> bool:
+    def _exec(self, code) -> None:
+        """Code about to run that is neither a cell of the notebook nor installed: what does it use?"""
+        if type(code) is not _CODE:
+            return
         name = code.co_filename
-        if name.startswith(inside) and not name.startswith(ours):
-            return True
-        return files.get(name) in given
-
-    return trusted
-
-
-def _wrapper(original, label: str, record, trusted, files: dict):
-    getframe = sys._getframe
-
-    def wrapper(*args, **kwargs):
-        frame = getframe(1)
-        code = frame.f_code
-        if not trusted(code):
-            record("call", label, files.get(code.co_filename, code.co_filename), frame.f_lineno)
-        return original(*args, **kwargs)
-
-    for attr in ("__module__", "__name__", "__qualname__", "__doc__"):
-        setattr(wrapper, attr, getattr(original, attr, None))
-    try:
-        import inspect  # start-up: only to keep help() and signature() right for the wrapped functions
-
-        wrapper.__signature__ = inspect.signature(original)
-    except (TypeError, ValueError):
-        pass
-    return wrapper
+        if name.startswith(self.roots) or self.files.get(name) in self.cells or self.files.get(name) in self.given:
+            return
+        if code.co_names == ("__import__", "answer") and code.co_consts[:1] == ("quadgait.course.monitor",):
+            return  # the grader's own question (kernel.Kernel.ask)
+        used = _names(code) & RUNTIME_NAMES
+        if used:
+            self.record("tamper", f"made code at run time that uses {', '.join(sorted(used))}", name)
 
 
-def _replace_everywhere(original, wrapper) -> int:
-    """Put ``wrapper`` in place of ``original`` in every loaded package module and its classes."""
-    n = 0
-    for name, mod in list(sys.modules.items()):
-        if (
-            mod is None
-            or not (name == "quadgait" or name.startswith("quadgait."))
-            or name.startswith("quadgait.course")
-        ):
-            continue
-        for key, value in list(vars(mod).items()):
-            if value is original:
-                setattr(mod, key, wrapper)
-                n += 1
-            elif isinstance(value, type) and str(getattr(value, "__module__", "")).startswith("quadgait"):
-                for k, v in list(vars(value).items()):
-                    if v is original:
-                        setattr(value, k, wrapper)
-                        n += 1
-    return n
+_CODE = type(_recorder.__code__)
+
+
+def _names(code, depth: int = 0) -> set:
+    """The names a code object and the code objects it holds use (globals, attributes, imported modules)."""
+    out = set(code.co_names)
+    if depth < 30:
+        for c in code.co_consts:
+            if type(c) is _CODE:
+                out |= _names(c, depth + 1)
+    return out
+
+
+def _watcher(record, files: dict, kind, registry: dict):
+    """The function a watched package function calls first (:mod:`.instrument`)."""
+    from .instrument import trust  # start-up: only in an armed kernel
+
+    allowed, getframe = trust(kind), sys._getframe
+
+    def watch(label: str) -> None:
+        fn = registry.get(label)
+        if fn is None:
+            return
+        ok, blame = allowed(getframe(2), fn)  # 0: here, 1: the watched function, 2: its caller
+        if not ok:
+            code = blame.f_code
+            record("call", label, files.get(code.co_filename, code.co_filename), blame.f_lineno)
+
+    return watch
 
 
 def _resolve(module: str, qualname: str):
@@ -211,11 +247,18 @@ def _limits(limits: dict) -> None:
 
 
 def arm(config: str) -> None:
-    """Arm the kernel for grading (the grader's first cell; see the module docstring). Once per kernel."""
+    """Arm the kernel for grading (the grader's first cell; see the module docstring). Once per kernel.
+
+    ``config`` (JSON) has ``fd`` (the record pipe), ``package`` (the package's folder), ``targets``
+    (``[module, qualified name, label]``), ``given`` (digests of the handed-out cells and public tests),
+    ``cells`` (digests of all the notebook's cells, as written and as IPython compiles them), ``roots``
+    (the read-only folders of installed code), ``writable`` (the notebook's own folders), ``preload``,
+    ``limits`` and ``seccomp``.
+    """
     global _armed
     import json  # start-up: as in _resolve
 
-    from . import seccomp  # start-up: as above
+    from . import instrument, seccomp  # start-up: as above
 
     if _armed:
         raise RuntimeError("the kernel is armed already")
@@ -226,11 +269,14 @@ def arm(config: str) -> None:
     record = _recorder(int(cfg["fd"]))
     files: dict = {}
     given = frozenset(cfg.get("given", []))
-    trusted = _trust(cfg["package"], files, given)
+    kind = instrument.frame_kinds(cfg["package"], tuple(cfg.get("roots", [])), files, given)
+    registry: dict = {}
+    hook = _watcher(record, files, kind, registry)
     for module, qualname, label in cfg.get("targets", []):
-        original = _resolve(module, qualname)
-        _replace_everywhere(original, _wrapper(original, label, record, trusted, files))
-    sys.addaudithook(_audit_hook(record, files, given))
+        fn = _resolve(module, qualname)
+        registry[label] = fn
+        instrument.watch(fn, label, hook)
+    sys.addaudithook(_Hook(cfg, record, files, kind))
     _limits(cfg.get("limits", {}))
     if cfg.get("seccomp", True):
         seccomp.forbid_processes()

@@ -74,6 +74,11 @@ class Cell:
     digest: str
     outcome: Outcome | None = None
 
+    @property
+    def digests(self) -> set:
+        """The digests of its text as written and as IPython compiles it (``%`` and ``!`` lines made calls)."""
+        return {self.digest, monitor.digest(scan.transformed(self.source))}
+
 
 class StudentError(Exception):
     """A student's function raised (or could not answer); its text goes into public tests' feedback only."""
@@ -120,12 +125,16 @@ class Session:
             _LIVE.add(self)
 
     def config(self) -> dict:
-        from .sandbox import package_dir  # start-up: with the rest of the sandbox
+        from .sandbox import HOME, RUN, package_dir, read_only_roots  # start-up: with the rest of the sandbox
 
+        isolated = self.opts.launcher.isolated
         return {
             "package": str(package_dir()),
             "targets": self.spec.targets,
             "given": sorted(self.spec.given),
+            "cells": sorted({d for c in self.cells for d in c.digests}),
+            "roots": [str(r) for r in read_only_roots()],
+            "writable": [HOME, "/tmp", RUN] if isolated else [str(self.paths.home), str(self.paths.ipc)],
             "preload": list(self.spec.preload),
             "limits": LIMITS,
             "seccomp": True,
@@ -288,7 +297,7 @@ def run_test(test: Test, session: Session, setup: dict, name: str = "<public tes
             return False, f"{ename}: {evalue}" if evalue else str(ename)
         return True, ""
     ns = dict(setup)
-    ns["student_eval"] = session.student_eval
+    ns["student_eval"], ns["close"] = session.student_eval, close
     for free in test.free_names:
         if free not in ns:
             value = session.fetch(free)
@@ -303,6 +312,16 @@ def run_test(test: Test, session: Session, setup: dict, name: str = "<public tes
     except Exception as exc:  # noqa: BLE001 - any failure of a test is a failed test
         return False, f"{type(exc).__name__}: {str(exc)[:200]}" if str(exc) else type(exc).__name__
     return True, ""
+
+
+def close(got, want, atol: float) -> bool:
+    """For hidden tests: whether the student's ``got`` has the shape of ``want`` and is within ``atol`` of it."""
+    import numpy as np  # start-up: the tests' NumPy
+
+    try:
+        return np.shape(got) == np.shape(want) and bool(np.allclose(got, want, rtol=0, atol=atol))
+    except (TypeError, ValueError):
+        return False
 
 
 def score_question(q: Question, session: Session, setup: dict) -> dict:
@@ -334,7 +353,13 @@ def violations(q: Question, session: Session, findings: list, cells: list) -> li
     for rec in session.records:
         if rec[0] == "call" and len(rec) >= 4 and rec[1] in labels:
             cell = by_digest.get(rec[2])
-            where = f"{_place(cell)}, line {rec[3]}," if cell else "your code"
+            where = (
+                f"{_place(cell)}, line {rec[3]},"
+                if cell
+                else f"code in {rec[2]}"
+                if rec[2].startswith("/")
+                else "your code"
+            )
             out.append(f"{where} calls {rec[1]}, which this question asks you to write yourself")
     if q.forbid_cache:
         out += [f"{where} reads the package's cached atlas, which this question's answer must not use"
@@ -344,7 +369,8 @@ def violations(q: Question, session: Session, findings: list, cells: list) -> li
         if rec[0] == "process":
             out.append(f"the notebook tried to start a process ({rec[1]}: {rec[2]}); a graded notebook may not")
         elif rec[0] == "tamper":
-            out.append(f"the notebook used {rec[1]}, which a graded notebook may not")
+            detail = f" ({rec[2]})" if rec[2] else ""
+            out.append(f"the notebook {rec[1]}{detail}, which a graded notebook may not")
     out += [f"the notebook {t}" for t in session.tampered]
     return list(dict.fromkeys(out))
 

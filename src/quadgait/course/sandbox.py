@@ -105,7 +105,7 @@ def package_dir() -> Path:
     return Path(__file__).resolve().parents[1]
 
 
-def _read_only_roots() -> list[Path]:
+def read_only_roots() -> list[Path]:
     """The folders a kernel needs, read-only: the Python installation, the environment, the package."""
     wanted = [Path(sys.base_prefix), Path(sys.prefix), Path(sys.executable).resolve().parent, package_dir()]
     roots: list[Path] = []
@@ -179,11 +179,13 @@ class Launcher:
                 args += ["--symlink", os.readlink(target), str(target)]
             elif target.is_dir():
                 args += ["--ro-bind", str(target), str(target)]
-        for root in _read_only_roots():
+        for root in read_only_roots():
             args += ["--ro-bind", str(root), str(root)]
         args += ["--proc", "/proc", "--dev", "/dev"]
         args += ["--size", str(TMPFS_BYTES), "--tmpfs", "/tmp", "--size", str(TMPFS_BYTES), "--tmpfs", HOME]
-        args += ["--bind", str(paths.ipc), f"{RUN}/ipc", "--ro-bind", str(paths.warm), f"{RUN}/warm"]
+        args += ["--bind", str(paths.ipc), f"{RUN}/ipc"]
+        for name in ("numba", "matplotlib"):  # not warm/atlas: the sandbox reads its atlases from its own, watched copy
+            args += ["--ro-bind", str(paths.warm / name), f"{RUN}/warm/{name}"]
         args += ["--ro-bind", str(paths.atlas), f"{RUN}/atlas", "--chdir", HOME, "--clearenv"]
         for key, value in env.items():
             args += ["--setenv", key, value]
@@ -251,13 +253,14 @@ def _run_warm_up(launcher: Launcher, folder: Path, bodies: list) -> None:
         env |= {
             "NUMBA_CACHE_DIR": f"{inside}/numba",
             "MPLCONFIGDIR": f"{inside}/matplotlib",
-            "QUADGAIT_CACHE": f"{inside}/atlas",
+            "QUADGAIT_CACHE": f"{RUN}/atlas" if launcher.isolated else str(folder / "atlas"),
             "QUADGAIT_WARM_BODIES": json.dumps(bodies),
         }
         cmd = launcher.command(paths, env, ["-c", WARM_UP])
         if launcher.isolated:  # the warm folder, writable for once (it is read-only to kernels)
-            i = cmd.index(f"{RUN}/warm")
-            cmd[i - 2] = "--bind"
+            cmd[cmd.index(str(paths.warm / "numba")) - 1] = "--bind"
+            cmd[cmd.index(str(paths.warm / "matplotlib")) - 1] = "--bind"
+            cmd[cmd.index(str(paths.atlas)) - 1] = "--bind"
         env_ = None if launcher.isolated else env
         run = subprocess.run(cmd, env=env_, capture_output=True, text=True, timeout=1800, cwd=str(paths.home))
         if run.returncode != 0:
@@ -277,4 +280,4 @@ def new_paths(root: Path, warm: Path, tag: str) -> Paths:
 
 
 def describe(launcher: Launcher) -> str:
-    return json.dumps({"isolated": launcher.isolated, "roots": [str(r) for r in _read_only_roots()]})
+    return json.dumps({"isolated": launcher.isolated, "roots": [str(r) for r in read_only_roots()]})

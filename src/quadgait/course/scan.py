@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 #: Modules whose import is flagged, by top-level name (ways to reach behind the monitor or to run text).
 DENIED_MODULES = frozenset(
-    """importlib imp ctypes _ctypes cffi gc inspect types marshal pickle _pickle cPickle dill cloudpickle
+    """importlib imp ctypes _ctypes cffi gc inspect marshal pickle _pickle cPickle dill cloudpickle
     copyreg shelve joblib subprocess _posixsubprocess multiprocessing threading _thread concurrent runpy
     builtins code codeop pty pdb bdb trace timeit doctest cProfile profile _lsprof tracemalloc faulthandler
     zipimport pkgutil site sitecustomize py_compile compileall unittest posix _signal atexit _imp
@@ -52,10 +52,14 @@ DENIED_ATTRIBUTES = frozenset(
     spawnl spawnle spawnlp spawnlpe spawnv spawnve spawnvp spawnvpe posix_spawn posix_spawnp startfile
     exec_module load_module reload run_cell run_code run_line_magic run_cell_magic system_piped getoutput
     attrgetter methodcaller eval sympify parse_expr read_pickle to_pickle setitimer alarm set_wakeup_fd
-    call_soon call_later call_at call_soon_threadsafe add_done_callback run_in_executor""".split()
+    call_soon call_later call_at call_soon_threadsafe add_done_callback run_in_executor FunctionType CodeType
+    LambdaType CellType MethodType get_field get_value Formatter course monitor answer __quadgait_watch__""".split()
 )
-#: IPython magics allowed (``%matplotlib``, and ``%time``/``%timeit``, whose code is read as a cell's).
-MAGICS = frozenset({"matplotlib", "time", "timeit"})
+#: IPython magics allowed (``%matplotlib``, ``%config``, help with ``?``, and ``%time``/``%timeit``, whose code is
+#: read as a cell's).
+MAGICS = frozenset({"matplotlib", "config", "time", "timeit", "pinfo", "pinfo2", "pdoc", "pdef", "psource"})
+#: The magics among them that run code.
+TIMING = frozenset({"time", "timeit"})
 
 
 @dataclass(frozen=True)
@@ -78,6 +82,17 @@ def scan(cells) -> list[Finding]:
     return out
 
 
+def scan_source(source: str, cell: int = 0) -> list[Finding]:
+    """The findings in Python text compiled at run time (no IPython syntax; none for text that does not parse)."""
+    try:
+        tree = ast.parse(source)
+    except (SyntaxError, ValueError, RecursionError, MemoryError):
+        return []
+    finder = _Finder(cell)
+    finder.visit(tree)
+    return finder.found
+
+
 def scan_cell(source: str, cell: int = 0) -> list[Finding]:
     """The findings in one cell (none for a cell that does not parse: it cannot run)."""
     tree = _parse(source)
@@ -95,10 +110,17 @@ def _transformer():
     return TransformerManager()
 
 
+def transformed(source: str) -> str:
+    """A cell's text as IPython compiles it (``%`` and ``!`` lines made calls); the text itself if that fails."""
+    try:
+        return _transformer().transform_cell(source)
+    except (SyntaxError, ValueError, RecursionError, MemoryError):
+        return source
+
+
 def _parse(source: str):
     try:
-        text = _transformer().transform_cell(source)
-        return ast.parse(text)
+        return ast.parse(transformed(source))
     except (SyntaxError, ValueError, RecursionError, MemoryError):
         return None
 
@@ -113,10 +135,30 @@ def _installed(top: str) -> bool:
         return False
 
 
+@functools.cache
+def _is_module(name: str) -> bool:
+    """Whether ``from a import b`` names a module ``a.b`` (not a function of ``a``); nothing is imported to tell."""
+    if name.rpartition(".")[0] not in sys.modules:
+        return False
+    try:
+        return importlib.util.find_spec(name) is not None
+    except (ImportError, ValueError, AttributeError):
+        return False
+
+
 class _Finder(ast.NodeVisitor):
     def __init__(self, cell: int):
         self.cell, self.found = cell, []
         self._allowed_calls: set[int] = set()
+        self.modules = {
+            "np",
+            "qg",
+            "sp",
+            "plt",
+            "math",
+            "os",
+            "sys",
+        }  # names of modules (the usual ones, then imported)
 
     def flag(self, node, what: str) -> None:
         self.found.append(Finding(self.cell, getattr(node, "lineno", 1), what))
@@ -133,12 +175,14 @@ class _Finder(ast.NodeVisitor):
     def visit_Import(self, node):
         for alias in node.names:
             self._module(node, alias.name)
+            self.modules.add(alias.asname or alias.name.split(".")[0])
 
     def visit_ImportFrom(self, node):
         if node.level:
             self.flag(node, "a relative import")
         elif node.module:
             self._module(node, node.module)
+            self.modules |= {a.asname or a.name for a in node.names if _is_module(f"{node.module}.{a.name}")}
             for alias in node.names:
                 if alias.name in DENIED_ATTRIBUTES or alias.name in DENIED_NAMES:
                     self.flag(node, f"imports {alias.name} from {node.module}")
@@ -154,6 +198,29 @@ class _Finder(ast.NodeVisitor):
     def visit_Attribute(self, node):
         if node.attr in DENIED_ATTRIBUTES:
             self.flag(node, f"uses .{node.attr}")
+        self.generic_visit(node)
+
+    def _store(self, target) -> None:
+        """An assignment (or deletion) of an attribute of a module or of its contents: a library patched."""
+        if isinstance(target, ast.Attribute):
+            base = target.value
+            while isinstance(base, ast.Attribute):
+                base = base.value
+            if isinstance(base, ast.Name) and base.id in self.modules:
+                self.flag(target, f"changes {ast.unparse(target)}, an attribute of the module {base.id}")
+
+    def visit_Assign(self, node):
+        for t in node.targets:
+            self._store(t)
+        self.generic_visit(node)
+
+    def visit_AugAssign(self, node):
+        self._store(node.target)
+        self.generic_visit(node)
+
+    def visit_Delete(self, node):
+        for t in node.targets:
+            self._store(t)
         self.generic_visit(node)
 
     def visit_FunctionDef(self, node):
@@ -201,7 +268,7 @@ class _Finder(ast.NodeVisitor):
         if name not in MAGICS:
             self.flag(node, f"runs the magic %{name}")
             return True
-        if name == "matplotlib":
+        if name not in TIMING:
             return True
         code = args[-1].value  # %time's line, or the body of %%time
         words = code.split()

@@ -122,6 +122,8 @@ def _enc_other(v, depth, counter):
     if isinstance(v, np.generic) and type(v).__module__ == "numpy":
         return _enc(v.item(), depth, counter)
     if type(v) is np.ndarray:
+        if v.nbytes > MAX_BYTES:
+            raise WireError(f"an array of {v.nbytes} bytes, more than {MAX_BYTES}")
         if v.dtype.kind in _NUMERIC and not v.dtype.hasobject:
             data = np.ascontiguousarray(v)
             raw = base64.b64encode(data.tobytes()).decode("ascii")
@@ -217,6 +219,8 @@ def _dec_array(body, counter):
     except (TypeError, ValueError):
         raise WireError("not a dtype") from None
     size = math.prod(shape)
+    if size * dtype.itemsize > MAX_BYTES or dtype.itemsize > MAX_BYTES:  # a small message for a huge array: no
+        raise WireError(f"an array of {size * dtype.itemsize} bytes, more than {MAX_BYTES}")
     if dtype.kind in _NUMERIC and not dtype.hasobject and isinstance(body.get("b64"), str):
         raw = base64.b64decode(body["b64"], validate=True)
         if len(raw) != size * dtype.itemsize:
