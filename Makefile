@@ -83,7 +83,7 @@ codegen: $(STAMP)
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests benchmarks
 	$(VENV)/bin/ruff format --check src tests benchmarks
-	$(VENV)/bin/ruff check course/build.py course/references.py book/_ext
+	$(VENV)/bin/ruff check course/build.py course/references.py course/autograder.py course/leaks.py book/_ext
 	$(VENV)/bin/codespell src tests benchmarks book course README.md
 
 clean:
