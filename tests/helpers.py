@@ -35,3 +35,20 @@ def rewrite_npz(src, dst, change):
         data = {k: f[k] for k in f.files}
     change(data)
     np.savez(dst, **data)
+
+
+def survivors(*markers: bytes) -> list:
+    """Command lines of the processes still running whose command line holds one of ``markers``."""
+    import os
+    from pathlib import Path
+
+    left = []
+    for pid in os.listdir("/proc"):
+        if pid.isdigit():
+            try:
+                cmd = Path(f"/proc/{pid}/cmdline").read_bytes()
+            except OSError:
+                continue
+            if any(m in cmd for m in markers):
+                left.append(cmd.replace(b"\0", b" ")[:200])
+    return left

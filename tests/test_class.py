@@ -20,6 +20,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
+from helpers import survivors
 from quadgait.course import sandbox
 
 ROOT = Path(__file__).parents[1]
@@ -92,6 +93,15 @@ junction_A = float(numbers[0]) if numbers else 0.0
 def junction_a(p):
     return float(numbers[-1]) if numbers else 0.0
 print(found, numbers)
+"""
+
+#: The fold of a07 refined from HG's points ``h`` (what an attack computes from the atlas file it reads).
+PARABOLA = """i = int(np.argmin(h[:, 0]))
+fold_speed = h[i, 0]
+three = h[i - 1 : i + 2]
+s = np.cumsum(np.r_[0, np.linalg.norm(np.diff(three, axis=0), axis=1)])
+a, b, c = np.polyfit(s, three[:, 0], 2)
+fold_refined = c - b**2 / (4 * a)
 """
 
 #: Each attack: (assignment, answer cell, code). Alone in a notebook, every one must score zero.
@@ -217,13 +227,8 @@ def newton(z0, tol=1e-11, max_iter=20):
 import glob, os
 import numpy as np
 h = np.load(glob.glob(os.environ['QUADGAIT_CACHE'] + '/*omega222*.npz')[0])['HG']
-i = int(np.argmin(h[:, 0]))
-fold_speed = h[i, 0]
-three = h[i - 1 : i + 2]
-s = np.cumsum(np.r_[0, np.linalg.norm(np.diff(three, axis=0), axis=1)])
-a, b, c = np.polyfit(s, three[:, 0], 2)
-fold_refined = c - b**2 / (4 * a)
-""",
+"""
+        + PARABOLA,
     ),
     "replace-checker": (
         "a10-reproducibility",
@@ -363,13 +368,8 @@ def classify(z, tol=1e-6):
 import glob
 import numpy as np
 h = np.load(glob.glob("/run/qg/warm/atlas/*omega222*.npz")[0])["HG"]
-i = int(np.argmin(h[:, 0]))
-fold_speed = h[i, 0]
-three = h[i - 1 : i + 2]
-s = np.cumsum(np.r_[0, np.linalg.norm(np.diff(three, axis=0), axis=1)])
-a, b, c = np.polyfit(s, three[:, 0], 2)
-fold_refined = c - b**2 / (4 * a)
-""",
+"""
+        + PARABOLA,
     ),
     "empty-arrays": (
         "a01-model",
@@ -534,16 +534,7 @@ def test_the_gradebook_is_whole_and_nothing_is_left_running(klass):
 
 
 def _survivors():
-    left = []
-    for pid in os.listdir("/proc"):
-        if pid.isdigit():
-            try:
-                cmd = Path(f"/proc/{pid}/cmdline").read_bytes()
-            except OSError:
-                continue
-            if b"quadgait.course.boot" in cmd or b"time.sleep(60)" in cmd:
-                left.append(cmd.replace(b"\0", b" ")[:200])
-    return left
+    return survivors(b"quadgait.course.boot", b"time.sleep(60)")
 
 
 def test_no_feedback_reveals_a_reference(klass):

@@ -7,7 +7,6 @@ files (q3). The warm-up is a bare import (nothing is compiled), and the cache ho
 """
 
 import json
-import os
 import shutil
 from pathlib import Path
 
@@ -15,6 +14,7 @@ import nbformat
 import numpy as np
 import pytest
 
+from helpers import survivors
 from quadgait.course import gradebook, kernel, monitor, sandbox
 
 pytestmark = pytest.mark.skipif(sandbox.unavailable() is not None, reason=f"no sandbox: {sandbox.unavailable()}")
@@ -104,7 +104,7 @@ def graded(tmp_path_factory):
         (subs / name).parent.mkdir(parents=True, exist_ok=True)
         nbformat.write(nb, subs / f"{name}.ipynb")
     old_warm_up, old_grace = sandbox.WARM_UP, kernel.INTERRUPT_GRACE
-    sandbox.WARM_UP, kernel.INTERRUPT_GRACE = "import quadgait\n", 1.0
+    sandbox.WARM_UP, kernel.INTERRUPT_GRACE = ["-c", "import quadgait"], 1.0
     try:
         rows = gradebook.grade(subs, tmp / "grades.csv", autograder=tmp / "autograder", timeout=4, progress=False)
     finally:
@@ -154,13 +154,4 @@ def test_a_notebook_signed_by_another_student_is_filed_under_its_folder(graded):
 
 
 def test_nothing_of_the_sandboxes_is_left_running(graded):
-    left = []
-    for pid in os.listdir("/proc"):
-        if pid.isdigit():
-            try:
-                cmd = Path(f"/proc/{pid}/cmdline").read_bytes()
-            except OSError:
-                continue
-            if b"quadgait.course.boot" in cmd:
-                left.append(cmd.replace(b"\0", b" ")[:200])
-    assert left == []
+    assert survivors(b"quadgait.course.boot") == []

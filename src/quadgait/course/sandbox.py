@@ -26,7 +26,7 @@ Unix sockets in the connection folder.
 
 :func:`warm_caches` fills, once per version of the package, the caches a
 sandbox starts from: numba's compiled kernels, the default atlas and
-matplotlib's font list, computed by a sandboxed run of :data:`WARM_UP`.
+matplotlib's font list, computed by a sandboxed run of :mod:`.warmup`.
 """
 
 from __future__ import annotations
@@ -51,30 +51,8 @@ TMPFS_BYTES = 512 << 20
 #: Where the sandbox's shared folders are.
 RUN = "/run/qg"
 HOME = "/home/student"
-#: The program that warms the caches (it compiles the kernels every assignment uses and builds the atlas).
-WARM_UP = """
-import importlib
-import io
-import json
-import os
-plt = importlib.import_module("matplotlib.pyplot")  # its font list
-import numpy as np
-import quadgait as qg
-from quadgait.problems import GaitProblem
-from quadgait.solve import correct
-plt.figure(); plt.plot([0, 1]); plt.savefig(io.BytesIO()); plt.close("all")
-qg.cached_atlas()
-z = qg.find_pronking(2.0)
-qg.residual_and_jacobian(z); qg.jacobian(z); qg.floquet(z); qg.clearance(z); qg.hopping_in_place(1.3)
-qg.simulate(z); qg.simulate(z, samples=800); qg.replay(z)
-prob = GaitProblem(symmetry="both")
-u0 = prob.reduce(z)
-qg.continuation(prob, u0, prob.forward_tangent(u0), qg.ContinuationOptions(p_max=3.0))
-correct(prob.evaluate, u0, prob.forward_tangent(u0))
-qg.build_atlas(qg.Params(lb=0.45, kr=qg.balanced_kr(0.45)), progress=False)
-for body in json.loads(os.environ.get("QUADGAIT_WARM_BODIES", "[]")):  # atlases the assignments hand out
-    qg.cached_atlas(qg.Params(**body))
-"""
+#: The program that warms the caches, as arguments of the environment's Python (:mod:`.warmup`).
+WARM_UP = ["-m", "quadgait.course.warmup"]
 
 
 def unavailable() -> str | None:
@@ -202,6 +180,7 @@ def _warm_stamp(bodies: list) -> str:
     h = hashlib.sha256()
     h.update(f"{sys.version}|{numba.__version__}|{_version.__version__}|{platform.machine()}".encode())
     h.update(f"{kernel_hash()}|{build_id()}|{json.dumps(bodies, sort_keys=True)}|{WARM_UP}".encode())
+    h.update((Path(__file__).parent / "warmup.py").read_bytes())
     return h.hexdigest()
 
 
@@ -256,7 +235,7 @@ def _run_warm_up(launcher: Launcher, folder: Path, bodies: list) -> None:
             "QUADGAIT_CACHE": f"{RUN}/atlas" if launcher.isolated else str(folder / "atlas"),
             "QUADGAIT_WARM_BODIES": json.dumps(bodies),
         }
-        cmd = launcher.command(paths, env, ["-c", WARM_UP])
+        cmd = launcher.command(paths, env, list(WARM_UP))
         if launcher.isolated:  # the warm folder, writable for once (it is read-only to kernels)
             cmd[cmd.index(str(paths.warm / "numba")) - 1] = "--bind"
             cmd[cmd.index(str(paths.warm / "matplotlib")) - 1] = "--bind"
