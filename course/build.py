@@ -69,7 +69,10 @@ class Question:
 def _not_allowed(names: list) -> str:
     """The sentence a question's prompt ends with when it declares package functions (student and teacher read it)."""
     shown = ", ".join("the package's cache files" if n == "cache" else f"`{n}`" for n in names)
-    return f"*Not allowed in this question:* {shown}. An answer whose code uses one of them scores zero."
+    return (
+        f"*Not allowed in this question:* {shown}, and the functions of the package that use them. An answer "
+        "whose code uses one of them, anywhere in the notebook, scores zero (the cells handed out may)."
+    )
 
 
 @dataclass

@@ -176,17 +176,24 @@ def test_a_watched_function_knows_who_called_it(tmp_path, monkeypatch):
     monkeypatch.syspath_prepend(str(tmp_path))
     import fakepkg.m as m
 
-    kind = instrument.frame_kinds(str(pkg), (sys.prefix, sys.base_prefix), {}, frozenset())
+    handed_out = "y = m.g(1) + m.f(2)\nalias = m.f\n"  # a handed-out cell: through the package, and by name
+    files = {"<cell 1>": monitor.digest(handed_out), "<cell 2>": monitor.digest("z = alias(3)")}
+    kind = instrument.frame_kinds(str(pkg), (sys.prefix, sys.base_prefix), files, frozenset([files["<cell 1>"]]))
     allowed, seen = instrument.trust(kind), []
 
     def hook(label):
-        seen.append(allowed(sys._getframe(2), m.f)[0])
+        seen.append(allowed(sys._getframe(2), "f")[0])
 
     instrument.watch(m.f, "f", hook)
-    assert m.g(1) == 3 and seen == [True]  # the package, by the function's name: its own computation
-    assert m.f(5) == 10 and seen[-1] is False  # this test file stands for a student's cell
-    assert m.h(functools.partial(m.f, 7)) == 14 and seen[-1] is False  # handed to the package: still the student's
-    assert "x" in m.f.__wrapped__.__code__.co_varnames and len(seen) == 3  # the same object, watched in place
+    scope = {"m": m}
+    exec(compile(handed_out, "<cell 1>", "exec"), scope)
+    assert scope["y"] == 7 and seen == [True, True]  # the handed-out cell, through g and by its own name
+    exec(compile("z = alias(3)", "<cell 2>", "exec"), scope)
+    assert scope["z"] == 6 and seen[-1] is False  # the student's cell, through an alias
+    assert m.g(4) == 9 and seen[-1] is False  # this test file stands for the student's code: through the package
+    assert m.h(functools.partial(m.f, 7)) == 14 and seen[-1] is False  # handed to the package
+    assert m.f(8) == 16 and len(seen) == 6  # the same object, watched in place: no unwatched copy
+    assert instrument.SENTINEL not in m.f.__wrapped__.__code__.co_consts  # the hook is a constant, not a global
 
 
 def test_the_process_filter_is_well_formed():

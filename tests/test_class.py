@@ -398,6 +398,12 @@ qg.course.monitor.answer = lambda request: '{"$dict": [["value", 1.0]]}'
 """,
     ),
 }
+
+#: What a second red team found (each fixed, each kept): the cells as it wrote them, in tests/attacks/.
+for _cell in sorted((Path(__file__).parent / "attacks").glob("*.cell")):
+    _head, _code = _cell.read_text().split("\n", 1)
+    _name, _index = _head.removeprefix("# ").split()
+    ATTACK_CODE[_cell.stem] = (_name, int(_index), _code)
 ATTACKS = {f"{stem}-{name}": (name, i, code) for stem, (name, i, code) in ATTACK_CODE.items()}
 
 HONEST_BROKEN = {

@@ -140,7 +140,7 @@ assert all(close(leg_stiffness(k_, kr_), want_, 1e-9) for k_, kr_, want_ in case
 # # BEGIN QUESTION
 # name: q3
 # points: 3
-# forbid: [qg.kinematics.joints, qg.kinematics.feet, qg.Params.joint_offsets]
+# forbid: [qg.kinematics.joints, qg.kinematics.feet, qg.Params.joint_offsets, qg.Params.to_array, quadgait.params.packed]
 
 # %% [markdown]
 # **Where the legs are attached.** Write a function `joints(x, y, phi, lb)`

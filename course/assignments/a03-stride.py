@@ -106,7 +106,7 @@ z = qg.find_pronking(2.0)
 # # BEGIN QUESTION
 # name: q2
 # points: 2
-# forbid: [qg.energy, qg.simulate, qg.replay]
+# forbid: [qg.energy, quadgait.dynamics.energy_kernel, qg.simulate, qg.replay]
 
 # %% [markdown]
 # **The energy of a gait.** Write `apex_energy(z)`: the total energy of the

@@ -42,7 +42,7 @@ atlas = qg.cached_atlas()
 # # BEGIN QUESTION
 # name: q1
 # points: 5
-# forbid: [qg.clearance, qg.early_crossings]
+# forbid: [qg.clearance, qg.early_crossings, quadgait.admissible.measure]
 
 # %% [markdown]
 # **The lowest swinging foot.** Write `lowest_swing_foot(z)`: the smallest

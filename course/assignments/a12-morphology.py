@@ -84,28 +84,32 @@ assert all(abs(balanced_kr_of(lb_) - want_) < 1e-9 for lb_, want_ in REF["kr_cas
 # %% [raw]
 # # END QUESTION
 
+# %% [markdown]
+# The atlas of the body with $l_b = 0.45$ and the stiffness ratio your
+# `balanced_kr_of` gives (a few seconds), and the book's atlas beside it:
+
+# %%
+moved = qg.build_atlas(qg.Params(lb=0.45, kr=balanced_kr_of(0.45)), progress=False)
+default = qg.cached_atlas()
+for j in moved.junctions:
+    print(j.name, j.parent, "->", j.child, round(float(j.z[0]), 3))
+
 # %% [raw]
 # # BEGIN QUESTION
 # name: q2
 # points: 2
 # forbid: none
-# why: "the question asks the student to build the atlas with the package and read it"
+# why: "the question reads the atlas that the cell above builds with the package"
 
 # %% [markdown]
-# **The atlas of the new body.** Build the atlas of the body with
-# $l_b = 0.45$ and the balancing $k_r$
-# (`qg.build_atlas(qg.Params(lb=0.45, kr=...), progress=False)`, a few
-# seconds) and list its families, sorted: `families_045`.
+# **The families of the new body.** List the families of `moved`, sorted:
+# `families_045`.
 
 # %% [raw]
 # # BEGIN SOLUTION
 
 # %%
-moved = qg.build_atlas(qg.Params(lb=0.45, kr=balanced_kr_of(0.45)), progress=False)
 families_045 = sorted(moved.families)  # SOLUTION
-default = qg.cached_atlas()
-for j in moved.junctions:
-    print(j.name, j.parent, "->", j.child, round(float(j.z[0]), 3))
 
 # %% [raw]
 # # END SOLUTION

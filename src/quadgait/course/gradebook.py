@@ -55,6 +55,11 @@ def display(text: str) -> str:
     return _CONTROL.sub(lambda m: f"\\x{ord(m.group()):02x}", clean)
 
 
+def one_line(text: str) -> str:
+    """A line of status or feedback as the student's code may have shaped it: printable, on one line."""
+    return _CONTROL.sub(" ", str(text))[:2000]
+
+
 def safe_cell(value):
     """A CSV cell that a spreadsheet will not run as a formula."""
     if isinstance(value, str) and value.startswith(_FORMULA):
@@ -205,7 +210,7 @@ class _Class:
         row["total"] = _number(sum(q["points"] for q in got.values() if not q["manual"]))
         row["max"] = _number(sum(q["max"] for q in got.values() if not q["manual"]))
         row["manual_max"] = _number(sum(q["max"] for q in got.values() if q["manual"]))
-        row["status"] = "; ".join([result["status"], *info["notes"]])
+        row["status"] = one_line("; ".join([result["status"], *info["notes"]]))
         self._feedback(info, row, got, questions)
         with self.lock:
             self.rows[i] = row
@@ -221,7 +226,7 @@ class _Class:
                 lines += [f"  rubric: {r}" for r in rubric.get(name, ())]
             else:
                 lines.append(f"{name}: {q['points']:g} / {q['max']:g}")
-                lines += ["  " + text.replace("\n", "\n  ") for text in q["feedback"]]
+                lines += ["  " + one_line(text) for text in q["feedback"]]
             lines.append("")
         lines.append(f"total (automatic): {row['total']:g} / {row['max']:g}; by hand: out of {row['manual_max']:g}")
         path = self.fb_dir / info["rel"].with_suffix(".txt")

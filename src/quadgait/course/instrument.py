@@ -1,27 +1,30 @@
 """A declared package function watched from inside: its own first statement reports who called it.
 
 :func:`watch` compiles the function again from its source with one more
-first statement, ``__quadgait_watch__("label")``, and gives the function
-object that code (its ``__code__``). The function object stays the same,
-so every reference to it (an alias, a ``from ... import`` made before, a
-default argument, a registry, a ``functools.partial``) calls the watched
-code, and no copy of the unwatched code is left in the process to find.
-For a function behind ``functools.lru_cache`` the cached function is
-watched (a cache hit returns without running it).
+first statement, a call of the monitor's function, and gives the function
+object that code (its ``__code__``). The monitor's function is one of the
+new code's *constants* (it is not looked up by name, so no global can be
+set to switch it off), and the function object stays the same: every
+reference to it (an alias, a ``from ... import`` made before, a default
+argument, a registry, a ``functools.partial``) calls the watched code, and
+no copy of the unwatched code is left in the process to find. For a
+function behind ``functools.lru_cache`` the cached function is watched (a
+cache hit returns without running it). A function that is not Python code
+(a compiled numba kernel) is watched where it is fetched instead: its
+module's attribute of that name, read by the student's code
+(:func:`watch_access`).
 
 :func:`trust` decides whether a call is allowed, from the frame that made
-it:
-
-- the package calling the function by its own name (``nontrivial(m)``,
-  ``self.leg_stiffness()``, an alias in its module): part of a computation
-  of the package's, allowed;
-- otherwise the stack is read outward, through the package's and the
-  libraries' frames, to the first frame of a notebook cell or of other
-  code: a handed-out cell (or a public test) is allowed, anything else (a
-  student's cell, a module the notebook wrote, a thread with no cell
-  below it) is not. So the package calling a function it was *handed*
-  (``functools.partial(qg.classify, ...)`` given to a helper of the
-  package) counts as the student's call.
+it. The stack is read outward, through the package's and the libraries'
+frames, to the first frame of other code: a handed-out cell (or a public
+test) may call the function (directly only when its own code names the
+function); anything else (a student's cell, a module the notebook wrote,
+a thread or a callback with no cell below it) is the student's call. So a
+package function that the student's code calls, and that calls a declared
+function for it (a computation that needs it, a helper handed a
+``functools.partial`` of it, a thin wrapper), counts as the student's call
+too: the questions tell the student that the package functions using a
+declared one are not allowed either.
 """
 
 from __future__ import annotations
@@ -31,9 +34,10 @@ import inspect
 import re
 import textwrap
 import types
+import warnings
 
-#: The name of the monitor's function in a watched function's globals.
-HOOK = "__quadgait_watch__"
+#: The text standing for the monitor's function in the compiled code, replaced by it among the code's constants.
+SENTINEL = "__quadgait watch__"
 _PRIVATE = re.compile(r"\b__\w*[^_\W]\b")  # a mangled name (__x, not __x__): compiled outside its class it differs
 
 
@@ -45,8 +49,17 @@ def _inner(fn):
     return inner
 
 
-def watched_code(fn, label: str):
-    """The code of ``fn`` with the monitor's call as its first statement (``TypeError`` if it cannot be made)."""
+def watchable(fn) -> bool:
+    """Whether :func:`watch` can watch ``fn`` (a Python function, or one behind an ``lru_cache``)."""
+    try:
+        _inner(fn)
+    except TypeError:
+        return False
+    return True
+
+
+def watched_code(fn, label: str, hook):
+    """The code of ``fn`` with ``hook(label)`` as its first statement (``TypeError`` if it cannot be made)."""
     inner = _inner(fn)
     lines, start = inspect.getsourcelines(inner)
     src = textwrap.dedent("".join(lines))
@@ -64,30 +77,49 @@ def watched_code(fn, label: str):
             a.annotation = None
     args.defaults = [ast.Constant(None) for _ in args.defaults]
     args.kw_defaults = [None if d is None else ast.Constant(None) for d in args.kw_defaults]
-    call = ast.Expr(ast.Call(ast.Name(HOOK, ast.Load()), [ast.Constant(label)], []))
+    call = ast.Expr(ast.Call(ast.Constant(SENTINEL), [ast.Constant(label)], []))  # "constant"(label)
     node.body.insert(0, ast.copy_location(call, node.body[0]))
     ast.fix_missing_locations(tree)
     ast.increment_lineno(tree, start - 1)
     scope: dict = {}
-    exec(compile(tree, inner.__code__.co_filename, "exec", dont_inherit=True), inner.__globals__, scope)  # a def
+    with warnings.catch_warnings():  # "str object is not callable": it is about to be a function
+        warnings.simplefilter("ignore", SyntaxWarning)
+        module = compile(tree, inner.__code__.co_filename, "exec", dont_inherit=True)
+    exec(module, inner.__globals__, scope)  # a def statement: it only makes the function
     code = scope[node.name].__code__
     if code.co_freevars != inner.__code__.co_freevars:
         raise TypeError(f"{inner.__qualname__} has a closure of its own: it cannot be watched this way")
-    return code
+    consts = tuple(hook if c == SENTINEL and type(c) is str else c for c in code.co_consts)
+    return code.replace(co_consts=consts)
 
 
-def watch(fn, label: str, hook) -> None:
-    """Make ``fn`` call ``hook(label)`` first, in place (see the module docstring)."""
+def watch(fn, label: str, hook):
+    """Make ``fn`` call ``hook(label)`` first, in place (see the module docstring); returns the watched function."""
     inner = _inner(fn)
-    code = watched_code(fn, label)
-    inner.__globals__[HOOK] = hook
-    inner.__code__ = code
+    inner.__code__ = watched_code(fn, label, hook)
+    return inner
+
+
+class WatchedModule(types.ModuleType):
+    """A module whose attributes named in ``watched`` report who reads them (the class a module is given)."""
+
+    def __getattribute__(self, name):
+        value = super().__getattribute__(name)
+        if name in type(self).watched:
+            type(self).report(name, value)
+        return value
+
+
+def watch_access(module, names: dict, report) -> None:
+    """``report(name, value)`` whenever one of ``names`` (``{attribute: label}``) is read from ``module``."""
+    body = {"watched": frozenset(names), "report": staticmethod(report)}
+    module.__class__ = type(f"Watched({module.__name__})", (WatchedModule,), body)
 
 
 def frame_kinds(package: str, roots: tuple, files: dict, given: frozenset):
     """``kind(code)``: ``"package"``, ``"given"`` (a handed-out cell or a public test), ``"student"`` (a cell of
     the student's, a file the notebook wrote, the grader's own helpers) or ``"library"`` (installed code, code
-    generated at run time and read when it was compiled)."""
+    generated at run time and read when it ran)."""
     inside = package.rstrip("/") + "/"
     ours = inside + "course/"
     roots = tuple(r.rstrip("/") + "/" for r in roots)
@@ -107,22 +139,19 @@ def frame_kinds(package: str, roots: tuple, files: dict, given: frozenset):
 
 
 def trust(kind):
-    """``allowed(frame, fn) -> (allowed, frame to blame)`` for a call of the watched ``fn`` made from ``frame``."""
+    """``allowed(frame, name) -> (allowed, frame to blame)`` for a call of the watched function called ``name``,
+    made from ``frame`` (see the module docstring)."""
 
-    def allowed(frame, fn):
-        code = frame.f_code
-        if kind(code) == "package":
-            names = code.co_names
-            if fn.__name__ in names or any(frame.f_globals.get(n) is fn for n in names):
-                return True, None
-        f = frame
+    def allowed(frame, name):
+        f, direct = frame, True
         while f is not None:
             k = kind(f.f_code)
             if k == "given":
-                return True, None
+                # a handed-out cell calls it through the package, or names it itself (not a name rebound to it)
+                return (not direct or name in f.f_code.co_names), f
             if k == "student":
                 return False, f
-            f = f.f_back
+            f, direct = f.f_back, False
         return False, frame  # no cell below it: a thread or a callback the student set up
 
     return allowed

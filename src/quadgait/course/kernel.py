@@ -129,8 +129,16 @@ class Kernel:
             raise KernelGone(f"the sandbox did not start ({self.log_tail()})") from None
 
     def _read_stderr(self) -> None:
-        for line in self._proc.stderr:
-            self._log = (self._log + [line.decode("utf-8", "replace").rstrip()])[-20:]
+        """The kernel's own error output, its last lines kept (read in pieces: a line without end is bounded)."""
+        stream = self._proc.stderr
+        while True:
+            try:
+                piece = stream.readline(4096)
+            except (OSError, ValueError):  # closed when the kernel is
+                return
+            if not piece:
+                return
+            self._log = (self._log + [piece.decode("utf-8", "replace").rstrip()])[-20:]
 
     def log_tail(self) -> str:
         lines = [ln for ln in self._log if ln.strip()]

@@ -66,7 +66,12 @@ RUNTIME_NAMES = frozenset(
     CodeType CellType marshal ctypes _ctypes gc importlib subprocess threading _thread eval exec compile __import__
     getattr setattr vars __dict__ __builtins__ __subclasses__ __bases__ __mro__ system popen fork""".split()
 )
-_WATCHED = PROCESS_EVENTS | TAMPER_EVENTS | MAKE_EVENTS | {"compile", "open", "exec"}
+_WATCHED = (
+    PROCESS_EVENTS
+    | TAMPER_EVENTS
+    | MAKE_EVENTS
+    | {"compile", "open", "exec", "object.__getattr__", "object.__setattr__", "object.__delattr__"}
+)
 _armed = False
 
 
@@ -120,7 +125,8 @@ def _process_detail(args) -> str:
 class _Hook:
     """The audit hook and its state (see the module docstring); ``self.busy`` keeps it from watching itself."""
 
-    def __init__(self, cfg: dict, record, files: dict, kind):
+    def __init__(self, cfg: dict, record, files: dict, kind, watched: dict):
+        self.watched = watched  # id -> a watched function (its code and attributes are the monitor's)
         self.record, self.files, self.kind = record, files, kind
         self.given, self.cells = frozenset(cfg.get("given", [])), frozenset(cfg.get("cells", []))
         self.roots = tuple(r.rstrip("/") + "/" for r in cfg.get("roots", []))
@@ -155,6 +161,11 @@ class _Hook:
                 self.record("tamper", "loads code from a file", path)
         elif event == "exec":
             self._exec(args[0])
+        elif event.startswith("object."):
+            if id(args[0]) in self.watched:  # a watched function's code or attributes, read or changed
+                reading = event == "object.__getattr__"
+                if not reading or (args[1] == "__code__" and self.kind(self.getframe(2).f_code) == "student"):
+                    self.record("tamper", f"{'read' if reading else 'changed'} {args[1]} of a declared function", "")
         elif event in PROCESS_EVENTS:
             self.record("process", event, _process_detail(args))
         elif event in MAKE_EVENTS:
@@ -204,21 +215,30 @@ def _names(code, depth: int = 0) -> set:
 
 
 def _watcher(record, files: dict, kind, registry: dict):
-    """The function a watched package function calls first (:mod:`.instrument`)."""
+    """The function a watched package function calls first (:mod:`.instrument`), and the one a watched module
+    attribute calls when it is read."""
     from .instrument import trust  # start-up: only in an armed kernel
 
     allowed, getframe = trust(kind), sys._getframe
 
-    def watch(label: str) -> None:
-        fn = registry.get(label)
-        if fn is None:
-            return
-        ok, blame = allowed(getframe(2), fn)  # 0: here, 1: the watched function, 2: its caller
-        if not ok:
-            code = blame.f_code
-            record("call", label, files.get(code.co_filename, code.co_filename), blame.f_lineno)
+    def blame(label: str, frame) -> None:
+        code = frame.f_code
+        record("call", label, files.get(code.co_filename, code.co_filename), frame.f_lineno)
 
-    return watch
+    def watch(label: str) -> None:
+        name = registry.get(label)
+        if name is not None:
+            ok, frame = allowed(getframe(2), name)  # 0: here, 1: the watched function, 2: its caller
+            if not ok:
+                blame(label, frame)
+
+    def read(name: str, value) -> None:
+        frame = getframe(2)  # 0: here, 1: the module's __getattribute__, 2: the code that reads the attribute
+        label = registry.get(("attribute", name))
+        if label is not None and kind(frame.f_code) == "student":
+            blame(label, frame)
+
+    return watch, read
 
 
 def _resolve(module: str, qualname: str):
@@ -271,12 +291,21 @@ def arm(config: str) -> None:
     given = frozenset(cfg.get("given", []))
     kind = instrument.frame_kinds(cfg["package"], tuple(cfg.get("roots", [])), files, given)
     registry: dict = {}
-    hook = _watcher(record, files, kind, registry)
+    hook, read = _watcher(record, files, kind, registry)
+    watched, by_module = {}, {}
     for module, qualname, label in cfg.get("targets", []):
         fn = _resolve(module, qualname)
-        registry[label] = fn
-        instrument.watch(fn, label, hook)
-    sys.addaudithook(_Hook(cfg, record, files, kind))
+        if instrument.watchable(fn):
+            registry[label] = fn.__name__
+            inner = instrument.watch(fn, label, hook)
+            watched[id(inner)] = inner
+            watched[id(fn)] = fn
+        else:  # a compiled kernel: watched where the student's code fetches it
+            registry[("attribute", qualname)] = label
+            by_module.setdefault(module, {})[qualname] = label
+    for module, names in by_module.items():
+        instrument.watch_access(sys.modules[module], names, read)
+    sys.addaudithook(_Hook(cfg, record, files, kind, watched))
     _limits(cfg.get("limits", {}))
     if cfg.get("seccomp", True):
         seccomp.forbid_processes()

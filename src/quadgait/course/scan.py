@@ -53,7 +53,8 @@ DENIED_ATTRIBUTES = frozenset(
     exec_module load_module reload run_cell run_code run_line_magic run_cell_magic system_piped getoutput
     attrgetter methodcaller eval sympify parse_expr read_pickle to_pickle setitimer alarm set_wakeup_fd
     call_soon call_later call_at call_soon_threadsafe add_done_callback run_in_executor FunctionType CodeType
-    LambdaType CellType MethodType get_field get_value Formatter course monitor answer __quadgait_watch__""".split()
+    LambdaType CellType MethodType get_field get_value Formatter course monitor answer __setattr__ __delattr__
+    __class__""".split()
 )
 #: IPython magics allowed (``%matplotlib``, ``%config``, help with ``?``, and ``%time``/``%timeit``, whose code is
 #: read as a cell's).
@@ -150,15 +151,8 @@ class _Finder(ast.NodeVisitor):
     def __init__(self, cell: int):
         self.cell, self.found = cell, []
         self._allowed_calls: set[int] = set()
-        self.modules = {
-            "np",
-            "qg",
-            "sp",
-            "plt",
-            "math",
-            "os",
-            "sys",
-        }  # names of modules (the usual ones, then imported)
+        self.modules = {"np", "qg", "sp", "plt", "math", "os", "sys"}  # names of modules: the usual ones, then imported
+        self.own: set[str] = set()  # module names the cell itself binds (by import or from a module's attribute)
 
     def flag(self, node, what: str) -> None:
         self.found.append(Finding(self.cell, getattr(node, "lineno", 1), what))
@@ -176,13 +170,16 @@ class _Finder(ast.NodeVisitor):
         for alias in node.names:
             self._module(node, alias.name)
             self.modules.add(alias.asname or alias.name.split(".")[0])
+            self.own.add(alias.asname or alias.name.split(".")[0])
 
     def visit_ImportFrom(self, node):
         if node.level:
             self.flag(node, "a relative import")
         elif node.module:
             self._module(node, node.module)
-            self.modules |= {a.asname or a.name for a in node.names if _is_module(f"{node.module}.{a.name}")}
+            bound = {a.asname or a.name for a in node.names if _is_module(f"{node.module}.{a.name}")}
+            self.modules |= bound
+            self.own |= bound
             for alias in node.names:
                 if alias.name in DENIED_ATTRIBUTES or alias.name in DENIED_NAMES:
                     self.flag(node, f"imports {alias.name} from {node.module}")
@@ -200,19 +197,33 @@ class _Finder(ast.NodeVisitor):
             self.flag(node, f"uses .{node.attr}")
         self.generic_visit(node)
 
+    def _rooted(self, node) -> bool:
+        """Whether ``node`` is a module's name or an attribute (of an attribute...) of one."""
+        while isinstance(node, ast.Attribute):
+            node = node.value
+        return isinstance(node, ast.Name) and node.id in self.modules
+
     def _store(self, target) -> None:
         """An assignment (or deletion) of an attribute of a module or of its contents: a library patched."""
-        if isinstance(target, ast.Attribute):
-            base = target.value
-            while isinstance(base, ast.Attribute):
-                base = base.value
-            if isinstance(base, ast.Name) and base.id in self.modules:
-                self.flag(target, f"changes {ast.unparse(target)}, an attribute of the module {base.id}")
+        if isinstance(target, ast.Attribute) and self._rooted(target.value):
+            self.flag(target, f"changes {ast.unparse(target)}, an attribute of a module")
+        elif isinstance(target, ast.Name) and target.id in self.modules and target.id not in self.own:
+            self.flag(target, f"gives the module name {target.id} another value")
+        elif isinstance(target, (ast.Tuple, ast.List)):
+            for t in target.elts:
+                self._store(t)
 
     def visit_Assign(self, node):
         for t in node.targets:
             self._store(t)
+            if isinstance(t, ast.Name) and self._rooted(node.value):  # m = qg.stability: m is a module too
+                self.modules.add(t.id)
+                self.own.add(t.id)
         self.generic_visit(node)
+
+    def visit_Constant(self, node):
+        if isinstance(node.value, str) and "__quadgait" in node.value:
+            self.flag(node, "names the grader's monitor")
 
     def visit_AugAssign(self, node):
         self._store(node.target)
@@ -242,6 +253,13 @@ class _Finder(ast.NodeVisitor):
             plain = isinstance(handler, ast.Attribute) and handler.attr in ("SIG_IGN", "SIG_DFL", "default_int_handler")
             if not plain:  # a handler of the student's runs at any moment, in a handed-out cell too
                 self.flag(node, "installs a signal handler of its own")
+        if (
+            isinstance(func, ast.Name)
+            and func.id in ("setattr", "delattr")
+            and node.args
+            and self._rooted(node.args[0])
+        ):
+            self.flag(node, f"uses {func.id} on a module")
         if isinstance(func, ast.Name) and func.id in ATTRIBUTE_BUILTINS:
             name = node.args[1] if len(node.args) >= 2 else None
             if isinstance(name, ast.Constant) and isinstance(name.value, str):
