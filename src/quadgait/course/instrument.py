@@ -128,12 +128,12 @@ def frame_kinds(package: str, roots: tuple, files: dict, given: frozenset):
         name = code.co_filename
         if name.startswith(inside):
             return "student" if name.startswith(ours) else "package"
+        if name.startswith(roots):  # installed code (compiled again where its .pyc is stale, too)
+            return "library"
         cell = files.get(name)
         if cell is not None:
             return "given" if cell in given else "student"
-        if name.startswith(roots) or name.startswith("<"):
-            return "library"
-        return "student"
+        return "library" if name.startswith("<") else "student"
 
     return kind
 

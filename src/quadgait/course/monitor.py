@@ -184,7 +184,8 @@ class _Hook:
         old = self.files.get(filename)
         # a name compiled from two texts is never trusted again (nor is code compiled under it before)
         self.files[filename] = h if old is None or old == h else "(recompiled)"
-        if filename.startswith("/") and os.path.normpath(filename).startswith(self.writable) and h not in self.cells:
+        path = os.path.normpath(filename) if filename.startswith("/") else ""
+        if path.startswith(self.writable) and not path.startswith(self.roots) and h not in self.cells:
             self.record("tamper", "runs a file the notebook wrote", filename)
 
     def _exec(self, code) -> None:

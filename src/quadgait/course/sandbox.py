@@ -157,10 +157,11 @@ class Launcher:
                 args += ["--symlink", os.readlink(target), str(target)]
             elif target.is_dir():
                 args += ["--ro-bind", str(target), str(target)]
-        for root in read_only_roots():
-            args += ["--ro-bind", str(root), str(root)]
+        # the private folders first: a read-only folder inside one of them (a clone in /tmp) is mounted over it
         args += ["--proc", "/proc", "--dev", "/dev"]
         args += ["--size", str(TMPFS_BYTES), "--tmpfs", "/tmp", "--size", str(TMPFS_BYTES), "--tmpfs", HOME]
+        for root in read_only_roots():
+            args += ["--ro-bind", str(root), str(root)]
         args += ["--bind", str(paths.ipc), f"{RUN}/ipc"]
         for name in ("numba", "matplotlib"):  # not warm/atlas: the sandbox reads its atlases from its own, watched copy
             args += ["--ro-bind", str(paths.warm / name), f"{RUN}/warm/{name}"]
