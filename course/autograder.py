@@ -30,6 +30,7 @@ same name for).
 from __future__ import annotations
 
 import ast
+import functools
 import importlib
 import json
 import re
@@ -91,6 +92,7 @@ def resolve(name: str):
     return [obj.__module__, obj.__qualname__, name]
 
 
+@functools.cache
 def _thin_wrappers() -> dict:
     """``{name: [(module, qualified name), ...]}``: the package functions whose body is ``return name(...)``."""
     from pathlib import Path
