@@ -28,7 +28,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import monitor, scan, watch
+from . import monitor, scan, seccomp, watch
 from .kernel import Kernel, KernelGone, Outcome
 from .sandbox import Launcher, new_paths
 from .spec import Question, Spec, Test
@@ -137,7 +137,7 @@ class Session:
             "writable": [HOME, "/tmp", RUN] if isolated else [str(self.paths.home), str(self.paths.ipc)],
             "preload": list(self.spec.preload),
             "limits": LIMITS,
-            "seccomp": True,
+            "seccomp": seccomp.supported(),  # Linux on x86-64 or AArch64 (a sandbox needs it; --no-sandbox may not)
         }
 
     def _retire(self) -> None:
