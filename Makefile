@@ -6,7 +6,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 JOBS   ?= 2
 
-.PHONY: env book pdf test test-fast course lab serve bench codegen lint clean map
+.PHONY: env book pdf test test-fast course lab serve bench codegen lint clean map golden
 
 env: $(STAMP)
 
@@ -28,6 +28,11 @@ MAP_GRID := --lb 0.35:0.65:13 --kr 0.5:2:13
 map: $(STAMP)
 	$(PY) -m quadgait sweep $(MAP_GRID) --out _build/maps/body_map.zarr --jobs $(JOBS)
 	$(PY) -c "import quadgait as qg, quadgait.mapfile as m; m.save_map(qg.open_map('_build/maps/body_map.zarr'), 'book/data/body_map.zarr')"
+
+# The golden atlas (tests/data/golden_atlas.json), a fingerprint of the default atlas that tests/test_golden.py holds
+# quadgait._version.ALGORITHM to. Write it again only with a bump of ALGORITHM, in a change meant to alter values.
+golden: $(STAMP)
+	$(PY) tests/golden.py --write
 
 # The whole book as one PDF in _build/pdf/quadgait.pdf, printed by headless Chromium from the HTML book
 # (no TeX): math typeset by the shipped MathJax, animations as strips of frames, a table of contents and

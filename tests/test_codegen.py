@@ -27,6 +27,19 @@ def test_hash_matches_sources():
     assert gen.DERIVATION_HASH == codegen.derivation_hash(), "derivation changed: run `make codegen`"
 
 
+def test_the_hash_is_of_the_derivation_s_code_not_its_documentation(tmp_path):
+    for f in ("derive.py", "codegen.py"):
+        (tmp_path / f).write_text(Path(D.__file__).with_name(f).read_text())
+    same = codegen.derivation_hash(tmp_path)
+    assert same == codegen.derivation_hash()
+    derive = tmp_path / "derive.py"
+    text = derive.read_text()
+    derive.write_text(text.replace('"""', '"""Reworded. ', 1) + "\n# a comment\n")
+    assert codegen.derivation_hash(tmp_path) == same
+    derive.write_text(text + "\nEXTRA = 1\n")
+    assert codegen.derivation_hash(tmp_path) != same
+
+
 def _trig_values(phi, alpha):
     return {
         "sphi": math.sin(phi),

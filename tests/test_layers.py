@@ -190,36 +190,3 @@ def test_every_public_module_has_an_api_page_and_a_line_in_the_module_map():
         assert page.exists() and f"automodule:: quadgait.{name}" in page.read_text(), f"no API page for {name}"
         assert f"book/api/{name}" in toc, f"_toc.yml: the API page of {name} is not in the book"
         assert f"{{mod}}`quadgait.{name}`" in module_map, f"book/package.md: no line for {name}"
-
-
-#: Modules that the atlas's code imports but that do not decide what it holds (messages, files, progress, Ctrl-C,
-#: and the SciPy reference backend, which only ``residual(..., backend="scipy")`` runs).
-NOT_CONTENT = {"_version", "errors", "_checks", "_files", "_progress", "_interrupt", "scipy_backend"}
-
-
-def test_the_atlas_build_id_covers_every_module_its_code_imports():
-    """A change in any module that the atlas's modules import must change build_id (and so stale caches)."""
-    from quadgait.atlas import SOURCES
-
-    covered = {name.removesuffix(".py") for name in SOURCES}
-    for name in sorted(covered):
-        for target, line, _ in _imports(name):
-            assert target in covered or target in NOT_CONTENT, (
-                f"{name}.py:{line} imports {target}, which is not in quadgait.atlas.SOURCES"
-            )
-
-
-def test_build_id_hashes_code_not_its_documentation(tmp_path):
-    from quadgait.atlas import code_text
-
-    a = tmp_path / "a.py"
-    a.write_text('"""Module."""\n\n\ndef f(x):\n    """Twice x."""\n    return 2 * x  # doubled\n')
-    b = tmp_path / "b.py"
-    b.write_text('"""Another text."""\ndef f(x):\n    """Other words."""\n    # a comment\n    return 2 * x\n')
-    c = tmp_path / "c.py"
-    c.write_text('"""Module."""\n\n\ndef f(x):\n    """Twice x."""\n    return 3 * x\n')
-    d = tmp_path / "d.py"
-    d.write_text('def f(x):\n    """Only a docstring."""\n')
-    assert code_text(a) == code_text(b)
-    assert code_text(a) != code_text(c)
-    assert "Pass" in code_text(d)

@@ -182,7 +182,7 @@ def test_a_store_is_resumed_not_recomputed_and_refuses_another_grid(tmp_path, re
     with pytest.raises(ValueError, match="up to apex speed 5, not 6"):
         morphology.body_map(**{**GRID, "max_speed": 6.0}, store=store)
     monkeypatch.setattr(mapfile, "map_id", lambda: "other code")
-    with pytest.raises(ValueError, match="was made by other code"):
+    with pytest.raises(ValueError, match="was made by another algorithm"):
         morphology.body_map(**GRID, store=store)
 
 
@@ -312,11 +312,13 @@ def shipped():
     return qg.open_map(SHIPPED)
 
 
-def test_the_shipped_map_is_complete_and_made_by_this_code_s_atlas_builder(shipped):
+def test_the_shipped_map_is_complete_and_made_by_this_version_of_the_algorithm(shipped):
+    """Stamped with the algorithm's version, not a hash of the code: an edit that changes no value keeps it valid
+    (the recomputed bodies below check the values; tests/test_golden.py holds the version to them)."""
     assert dict(shipped.sizes)["lb"] >= 11 and dict(shipped.sizes)["kr"] >= 11
     assert (shipped["status"] != mapfile.PENDING).all(), "the shipped map has bodies that were never computed"
-    assert shipped.attrs["build_id"].startswith(qg.atlas.build_id()), (
-        "the atlas code changed since the shipped map was made: run make map"
+    assert shipped.attrs["build_id"] == mapfile.map_id() == qg.atlas.build_id(), (
+        "quadgait._version.ALGORITHM changed since the shipped map was made: run make map"
     )
 
 

@@ -59,10 +59,7 @@ file) re-exports the public names.
 
 import importlib
 
-from ._kernel_cache import check as _check_kernel_cache
 from ._version import __version__
-
-_check_kernel_cache()  # numba's cache of the kernels, from the current sources (quadgait._kernel_cache)
 
 #: Where each public name lives. They are imported on first use (PEP 562), so that ``python -m quadgait``
 #: can take Ctrl-C from its first moment (``quadgait._interrupt``) and ``import quadgait`` stays quick.

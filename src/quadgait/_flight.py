@@ -16,9 +16,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from . import _dop853
+from ._kernel_cache import kernel
 from .dynamics import swing_acc
 
 _A = np.ascontiguousarray(_dop853.A)
@@ -27,13 +27,13 @@ _NS = _dop853.N_STAGES
 _OM2, _L0, _D = 8, 10, 4  # entries of the packed parameters (quadgait.params.Params.to_array)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def _flight_acc(a, dphi, d, P):
     """A swinging leg's angular acceleration in flight (the one formula of :func:`quadgait.dynamics.accelerations`)."""
     return swing_acc(0.0, 1.0, 0.0, math.cos(a), a, dphi, 0.0, -1.0, 0.0, d, P[_OM2], P[_L0])
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def _parabola(s, dt):
     """The torso's flight over ``dt``: ``x``, ``y``, ``phi`` along a parabola, ``dy`` down by ``dt`` (in place)."""
     s[0] += s[7] * dt
@@ -42,7 +42,7 @@ def _parabola(s, dt):
     s[2] += s[9] * dt
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def _advance_legs(s, KL, h):
     """The end of one step of length ``h`` for the legs: their angles and rates plus the weighted stages ``KL``."""
     for j in range(_NS):
@@ -53,7 +53,7 @@ def _advance_legs(s, KL, h):
                 s[10 + leg] += b * KL[j, 4 + leg]
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def flight(s, dt, n, P, KL):
     """``n`` DOP853 steps over a flight of length ``dt``, in place (module docstring).
 
@@ -77,7 +77,7 @@ def flight(s, dt, n, P, KL):
     _parabola(s, dt)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def flight_var(s, S, dt, n, P, KL, KM, M, TM):
     """:func:`flight` and the sensitivities ``S`` (14, 22) carried through it, in place.
 

@@ -1,40 +1,42 @@
-"""Keep numba's on-disk cache of the package's kernels in step with their sources.
+"""The package's compiled kernels, cached by numba, stale when any module compiled into them changes.
 
-numba caches a compiled function next to its source file and checks only
-that file's time stamp. A kernel compiles the functions it calls, and the
-module constants it reads, into itself (``stride._stride`` holds a copy of
-``dynamics.rhs`` and of the DOP853 tableau), so it keeps its old machine
-code when only one of those other modules changes: after a ``git pull``
-that touches ``dynamics.py`` alone, the strides would still use the old
-dynamics. :func:`check`, run when the package is imported, hashes the
-modules that define kernels and every package module they import, and
-when the hash differs from the one stored with the cache it removes the
-cache files first, so that every kernel is compiled again.
+numba caches a compiled function next to its source (or in a user cache
+folder where that cannot be written) and finds the cache stale by that one
+file's contents. A kernel compiles the functions it calls, and the module
+constants it reads, into itself (``stride._stride`` holds a copy of
+``dynamics.rhs`` and of the DOP853 tableau), so by numba's rule alone it
+would keep its old machine code after a change to ``dynamics.py`` only.
 
-An installed package is rewritten whole on an upgrade, which numba notices
-by itself; where the cache folder cannot be written, :func:`check` does
-nothing.
+:func:`kernel` is ``numba.njit`` with the package's options and a cache
+whose stamp is that file's plus :func:`kernel_hash`, the hash of every
+module that defines kernels and every package module they import. numba
+compares the stamp when it loads a cache, so its own check finds the
+kernels stale after a change to any module compiled into them, and
+compiles them again. Nothing is hashed, written or deleted when
+``quadgait`` is imported: the hash is taken when the first kernel module
+is imported, and numba writes its cache when it compiles.
 """
 
 from __future__ import annotations
 
+import functools
 import hashlib
-import os
 import re
-import uuid
 from pathlib import Path
+
+import numba
+from numba import njit
 
 #: The package folder.
 PACKAGE = Path(__file__).parent
-#: The file in ``__pycache__`` with the hash of the sources the cached kernels were compiled from.
-STAMP = "quadgait-kernels.sha256"
 _IMPORT = re.compile(rb"^from \.(\w*) import ([\w, ()]+)", re.MULTILINE)
+_DEFINES = re.compile(rb"^from \._kernel_cache import|\bnjit\b", re.MULTILINE)
 
 
 def kernel_sources(package: Path = PACKAGE) -> list:
-    """The modules of ``package`` that define kernels (they mention ``njit``) and the package modules they import."""
+    """The modules of ``package`` that define kernels (:func:`kernel`, ``njit``) and the package modules they import."""
     modules = {p.stem: p.read_bytes() for p in package.glob("*.py")}
-    todo = [name for name, text in modules.items() if b"njit" in text]
+    todo = [name for name, text in modules.items() if name != Path(__file__).stem and _DEFINES.search(text)]
     seen = set()
     while todo:
         name = todo.pop()
@@ -56,25 +58,24 @@ def kernel_hash(package: Path = PACKAGE) -> str:
     return h.hexdigest()
 
 
-def check(package: Path = PACKAGE) -> bool:
-    """Remove ``package``'s numba cache files if they were compiled from other sources; whether any were removed."""
-    cache = package / "__pycache__"
-    stamp = cache / STAMP
-    want = kernel_hash(package)
-    try:
-        if stamp.read_text() == want:
-            return False
-    except OSError:  # no stamp yet, or not readable
-        pass
-    removed = False
-    try:
-        cache.mkdir(exist_ok=True)
-        for f in [*cache.glob("*.nbi"), *cache.glob("*.nbc")]:
-            f.unlink(missing_ok=True)
-            removed = True
-        tmp = cache / f".{STAMP}.{uuid.uuid4().hex[:8]}"
-        tmp.write_text(want)
-        os.replace(tmp, stamp)  # atomic: a process importing at the same time reads the old or the new hash
-    except OSError:  # a read-only installation: numba keeps its own cache elsewhere
-        return False
-    return removed
+@functools.lru_cache(maxsize=1)
+def _stamp() -> str:
+    return kernel_hash()
+
+
+def kernel(func=None, *, contract: bool = True):
+    """``numba.njit`` with a cache, NumPy's error model and (``contract``) fused multiply-adds, stamped as above.
+
+    Use as ``@kernel``, ``@kernel(contract=False)`` or ``kernel(f)``.
+    """
+    options = {"cache": True, "error_model": "numpy", **({"fastmath": {"contract"}} if contract else {})}
+
+    def make(f):
+        dispatcher = njit(**options)(f)
+        index = getattr(getattr(dispatcher, "_cache", None), "_cache_file", None)
+        if not hasattr(index, "_source_stamp"):  # numba's cache is private API: refuse rather than go stale
+            raise RuntimeError(f"numba {numba.__version__} keeps its cache otherwise: update quadgait._kernel_cache")
+        index._source_stamp = (index._source_stamp, _stamp())
+        return dispatcher
+
+    return make if func is None else make(func)

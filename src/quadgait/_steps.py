@@ -11,9 +11,9 @@ contact layouts are those of :mod:`quadgait.dynamics`.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from . import _dop853
+from ._kernel_cache import kernel
 from .dynamics import accelerations, accelerations_d, rhs
 
 _A = np.ascontiguousarray(_dop853.A)
@@ -21,7 +21,7 @@ _B = np.ascontiguousarray(_dop853.B)
 _NS = _dop853.N_STAGES
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def _stage_state(s, K, h, i, tmp):
     """Stage ``i`` of a step of length ``h``: ``tmp = s + h sum_j a_ij K_j``, and its rates into ``K[i, :7]``."""
     for c in range(14):
@@ -35,7 +35,7 @@ def _stage_state(s, K, h, i, tmp):
         K[i, c] = tmp[7 + c]
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def _advance(s, K, h):
     """The end of a step of length ``h``: ``s += h sum_j b_j K_j``."""
     for j in range(_NS):
@@ -45,7 +45,7 @@ def _advance(s, K, h):
                 s[c] += b * K[j, c]
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def _step(s, h, stance, P, K, tmp):
     """One DOP853 step of the flow, in place.
 
@@ -59,7 +59,7 @@ def _step(s, h, stance, P, K, tmp):
     _advance(s, K, h)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def _step_var(s, Phi, h, stance, P, K, KP, tmp, tmpP, Aj):
     """One DOP853 step of the flow and of its state-transition matrix ``Phi`` (14, 14), in place.
 
@@ -102,7 +102,7 @@ def _step_var(s, Phi, h, stance, P, K, KP, tmp, tmpP, Aj):
                 Pf[rc] += b * KPf[j, rc]
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def _left_multiply(M, S, work):
     """``S <- M @ S`` for ``M`` (14, 14) and ``S`` (14, 22), using ``work`` (>= 14 x 14) as scratch.
 
@@ -121,7 +121,7 @@ def _left_multiply(M, S, work):
                 S[r, c] = work[r, c - c0]
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def _euler(s, S, dt, stance, P, want_jac, K, Phi, Aj, G):
     """One Euler step ``s + dt f(s)`` (and ``S <- (I + dt A) S``), for ``dt`` below :data:`quadgait.stride.DT_EULER`."""
     if want_jac:

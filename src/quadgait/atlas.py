@@ -8,15 +8,11 @@ builder names the junctions it finds after (:func:`junction_name`).
 
 from __future__ import annotations
 
-import ast
-import functools
-import hashlib
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
-from ._version import __version__
+from ._version import ALGORITHM, __version__
 from .admissible import admissibility
 from .admissible import table as admissibility_table
 from .gaits import ATLAS_FAMILIES, FAMILIES, MIRRORS, check_label, fine_label, footfall, mirror_key
@@ -39,42 +35,17 @@ PAPER_JUNCTIONS = {
 #: The paper's letter of a junction, by (parent family or its first letter, first letter of the child).
 _NAMES = {("P", "B"): "A", ("BG", "H"): "B", ("BE", "H"): "C", ("BG", "F"): "D", ("BE", "F"): "E"}
 _NAMES.update({("F", "G"): "F", ("H", "G"): "G"})
-#: Modules whose code decides the atlas's contents; a change in any of them changes :func:`build_id`.
-SOURCES = (
-    "atlas.py", "builder.py", "bodies.py", "branching.py", "engine.py", "problems.py", "symmetry.py", "solve.py",
-    "stability.py", "gaits.py", "seeds.py", "stride.py", "_steps.py", "_flight.py", "dynamics.py", "_generated.py",
-    "_dop853.py", "multiple.py", "special.py", "admissible.py", "primaries.py", "layout.py", "params.py",
-    "eventdriven.py", "trajectory.py", "kinematics.py",
-)  # fmt: skip
 
 
-def code_text(path) -> str:
-    """The code of a Python file without its docstrings, comments and layout (what :func:`build_id` hashes).
-
-    Editing documentation does not change what the code computes, so it
-    does not make cached atlases or shipped maps stale.
-    """
-    tree = ast.parse(Path(path).read_text(encoding="utf-8"))
-    for node in ast.walk(tree):
-        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
-            body = node.body
-            if body and isinstance(body[0], ast.Expr) and isinstance(getattr(body[0], "value", None), ast.Constant):
-                if isinstance(body[0].value.value, str):
-                    node.body = body[1:] or [ast.Pass()]
-    return ast.dump(tree, include_attributes=False)
-
-
-@functools.lru_cache(maxsize=1)
 def build_id() -> str:
-    """Package version plus a short hash of the code that builds the atlas (stored as the file's ``version``).
+    """What cached atlases and shipped maps are stamped with (the file's ``version``): the algorithm's version.
 
-    The hash is over :func:`code_text` of each of :data:`SOURCES`: code,
-    not docstrings or comments.
+    It is :data:`quadgait._version.ALGORITHM`, bumped by hand whenever the
+    computed values change (``tests/test_golden.py`` holds that to a golden
+    atlas), so a change that computes the same values leaves every cache
+    and the shipped map valid.
     """
-    h = hashlib.sha256()
-    for name in SOURCES:
-        h.update(code_text(Path(__file__).parent / name).encode())
-    return f"{__version__}+{h.hexdigest()[:12]}"
+    return f"algorithm-{ALGORITHM}"
 
 
 def junction_name(parent: str, child: str) -> str:
@@ -363,13 +334,11 @@ def check_points(params, families: dict, limit: float = 1e-9):
 
 __all__ = [
     "PAPER_JUNCTIONS",
-    "SOURCES",
     "Atlas",
     "Junction",
     "assemble",
     "build_id",
     "check_points",
-    "code_text",
     "distinct_junctions",
     "junction_name",
     "mirror_families",

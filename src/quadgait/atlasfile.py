@@ -29,7 +29,7 @@ Atlas file (``.npz``, no pickle)
   (format 4, once measured): per family, the numbers of
   :class:`quadgait.admissible.Admissibility` in its field order;
 - ``params``: the seven parameters in :class:`quadgait.Params` order;
-- ``version``: the package version and a hash of the code that built it
+- ``version``: the version of the algorithm that built it
   (:func:`quadgait.atlas.build_id`).
 
 Junction-path file: ``format`` (:data:`PATH_FORMAT`), ``parameter``,
@@ -289,7 +289,7 @@ def _load(path, data, params, version) -> Atlas:
         raise ValueError(f"{path}: built for {file_params}, not {as_params(params)}")
     file_version = str(data["version"])
     if version is not None and file_version != version:
-        raise ValueError(f"{path}: written by quadgait {file_version}, not {version}")
+        raise ValueError(f"{path}: written by {file_version}, not {version}")
     stability = _changes(data, need, _STABILITY, located=True)
     unlocated = _changes(data, need, _UNLOCATED, located=False)
     atlas = Atlas(fam, seg, hz, junctions, file_params, file_version, multipliers=mult, stability=stability)
@@ -359,8 +359,8 @@ def cached_atlas(params=None, path=None, rebuild: bool = False, progress: bool =
     """The atlas for ``params`` from the cache, built (and saved) when missing, stale or corrupt.
 
     A cached file is used only if it loads, validates, and was built with
-    the same parameters by the same code (:func:`quadgait.atlas.build_id`:
-    the package version and a hash of the modules that build the atlas).
+    the same parameters by the same algorithm (:func:`quadgait.atlas.build_id`,
+    bumped whenever what the builder computes changes).
     For a body that is not balanced, the balanced body's atlas it starts
     from is taken from the cache when it is there; otherwise the builder
     makes the branches it needs (without multipliers) and does not keep
@@ -404,7 +404,7 @@ def load_junction_path(path, version: str | None = None) -> JunctionPath:
     need = _Checker(path)
     need(set(data) == set(_PATH_KEYS), f"keys {sorted(data)} are not those of a junction path {sorted(_PATH_KEYS)}")
     _format(data, need, PATH_FORMAT, "junction path")
-    need(version is None or str(data["version"]) == version, f"written by quadgait {data['version']}, not {version}")
+    need(version is None or str(data["version"]) == version, f"written by {data['version']}, not {version}")
     n = len(data["value"])
     need(data["z"].shape == (n, 22) and data["dx"].shape == (n,) and data["residual"].shape == (n,), "bad shapes")
     need(data["reached"].shape == (2,), "reached must hold two numbers")

@@ -14,6 +14,7 @@ The generated functions describe ONE leg whose joint is at the signed offset
 
 from __future__ import annotations
 
+import ast
 import functools
 import hashlib
 import sys
@@ -152,11 +153,32 @@ def _to_args(exprs, args):
     return out
 
 
-def derivation_hash() -> str:
-    """SHA-256 of the derivation's inputs: the sources of ``derive.py`` and ``codegen.py``."""
+def code_text(path) -> str:
+    """The code of a Python file without its docstrings, comments and layout (what :func:`derivation_hash` reads)."""
+    tree = ast.parse(Path(path).read_text(encoding="utf-8"))
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
+            body = node.body
+            if body and isinstance(body[0], ast.Expr) and isinstance(getattr(body[0], "value", None), ast.Constant):
+                if isinstance(body[0].value.value, str):
+                    node.body = body[1:] or [ast.Pass()]
+    return ast.dump(tree, include_attributes=False)
+
+
+def derivation_hash(folder=None) -> str:
+    """SHA-256 of the derivation: the code of ``derive.py`` and ``codegen.py`` (in ``folder``, the package's by
+    default) and the legs' order it uses.
+
+    Their code, not their docstrings or comments (:func:`code_text`), so
+    that editing documentation does not ask for ``make codegen``; the only
+    name the derivation takes from :mod:`quadgait.params` is
+    :data:`~quadgait.params.LEGS`, which is hashed by value.
+    """
     h = hashlib.sha256()
-    for f in ("derive.py", "codegen.py", "params.py"):
-        h.update(Path(__file__).with_name(f).read_bytes())
+    folder = Path(__file__).parent if folder is None else Path(folder)
+    for f in ("derive.py", "codegen.py"):
+        h.update(code_text(folder / f).encode())
+    h.update(repr(D.LEGS).encode())
     return h.hexdigest()
 
 
@@ -168,7 +190,7 @@ def generate() -> str:
         "",
         "Generator: python -m quadgait.codegen (src/quadgait/codegen.py)",
         f"SymPy version: {sp.__version__}",
-        f"Derivation hash (sha256 of derive.py, codegen.py, params.py): {derivation_hash()}",
+        f"Derivation hash (sha256 of the code of derive.py and codegen.py, and LEGS): {derivation_hash()}",
         '"""',
         "",
         "import math",

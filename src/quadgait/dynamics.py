@@ -18,36 +18,35 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from . import _generated as _g
+from ._kernel_cache import kernel
 from .params import Params, as_params, packed
 
 # Packed parameter layout (Params.to_array).
 _K, _D, _OM2, _J, _L0 = 0, 4, 8, 9, 10
 
-_jit = njit(cache=True, error_model="numpy", fastmath={"contract"})
-stance_force = _jit(_g.stance_force)
-stance_force_d = _jit(_g.stance_force_d)
-swing_acc = _jit(_g.swing_acc)
-swing_acc_d = _jit(_g.swing_acc_d)
-stance_acc = _jit(_g.stance_acc)
-stance_acc_d = _jit(_g.stance_acc_d)
-touchdown_rate = _jit(_g.touchdown_rate)
-touchdown_rate_d = _jit(_g.touchdown_rate_d)
-foot_height = _jit(_g.foot_height)
-foot_height_d = _jit(_g.foot_height_d)
-torso_energy = _jit(_g.torso_energy)
+stance_force = kernel(_g.stance_force)
+stance_force_d = kernel(_g.stance_force_d)
+swing_acc = kernel(_g.swing_acc)
+swing_acc_d = kernel(_g.swing_acc_d)
+stance_acc = kernel(_g.stance_acc)
+stance_acc_d = kernel(_g.stance_acc_d)
+touchdown_rate = kernel(_g.touchdown_rate)
+touchdown_rate_d = kernel(_g.touchdown_rate_d)
+foot_height = kernel(_g.foot_height)
+foot_height_d = kernel(_g.foot_height_d)
+torso_energy = kernel(_g.torso_energy)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def _leg_trig(s, i):
     """``sin`` and ``cos`` of leg ``i``'s absolute angle ``theta = phi + alpha_i``."""
     th = s[2] + s[3 + i]
     return math.sin(th), math.cos(th)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def _legs_trig(s):
     """``sin`` and ``cos`` of all four absolute leg angles, as tuples (no heap allocation)."""
     t0, t1, t2, t3 = s[2] + s[3], s[2] + s[4], s[2] + s[5], s[2] + s[6]
@@ -57,7 +56,7 @@ def _legs_trig(s):
     )
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def accelerations(s, stance, P, out, o=0):
     """Write the 7 accelerations ``(xdd, ydd, phidd, a_LH'', ...)`` into ``out[o:o + 7]``.
 
@@ -109,7 +108,7 @@ def accelerations(s, stance, P, out, o=0):
             )
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def rhs(s, stance, P, ds):
     """Right-hand side ``ds = f(s)`` of the flow in a fixed contact configuration."""
     for i in range(7):
@@ -117,7 +116,7 @@ def rhs(s, stance, P, ds):
     accelerations(s, stance, P, ds, 7)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def accelerations_d(s, stance, P, out, A, o=0):
     """Accelerations (into ``out[o:o + 7]``) and their state Jacobian (into ``A``, shape (7, 14)).
 
@@ -179,14 +178,14 @@ def accelerations_d(s, stance, P, out, A, o=0):
             A[row, c] += g0 * A[0, c] + g1 * A[1, c] + g2 * A[2, c]
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def touchdown(s, leg, P):
     """Apply the touchdown reset of ``leg`` to ``s`` in place (eq. `reset`): only its rate jumps."""
     sth, cth = _leg_trig(s, leg)
     s[10 + leg] = touchdown_rate(s[7], s[1], s[8], math.sin(s[2]), math.cos(s[2]), sth, cth, s[9], P[_D + leg])
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def touchdown_d(s, leg, P, G):
     """Touchdown reset in place, with its Jacobian ``G`` (14, 14) w.r.t. the pre-event state."""
     sth, cth = _leg_trig(s, leg)
@@ -205,21 +204,21 @@ def touchdown_d(s, leg, P, G):
     s[row] = r[0]
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def leg_height(s, leg, P):
     """Height of ``leg``'s foot at rest length (the event condition)."""
     sth, cth = _leg_trig(s, leg)
     return foot_height(s[1], math.sin(s[2]), math.cos(s[2]), sth, cth, P[_D + leg], P[_L0])
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def leg_height_d(s, leg, P):
     """:func:`leg_height` and its partials w.r.t. ``(y, phi, alpha_leg)``."""
     sth, cth = _leg_trig(s, leg)
     return foot_height_d(s[1], math.sin(s[2]), math.cos(s[2]), sth, cth, P[_D + leg], P[_L0])
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def leg_length_force(s, leg, P):
     """Length ``l`` and ground reaction force ``(Fx, Fy)`` of a stance leg."""
     sth, cth = _leg_trig(s, leg)
@@ -227,7 +226,7 @@ def leg_length_force(s, leg, P):
     return ln, fx, fy
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def energy_kernel(s, stance, P):
     """Total energy of one state (eq. `energy`)."""
     e = torso_energy(s[7], s[8], s[9], s[1], P[_J])

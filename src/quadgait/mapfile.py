@@ -24,7 +24,7 @@ with these variables (dimensions in brackets):
 
 ``family`` is :data:`quadgait.FAMILIES`; ``junction`` numbers the
 junctions of a body by apex speed, each place once (:data:`MAX_JUNCTIONS` places). The
-attributes hold the map format, the package version and the code's
+attributes hold the map format, the package version and the algorithm's
 :func:`map_id`, the parameters that are not on the
 grid and the atlases' largest apex speed.
 
@@ -39,7 +39,6 @@ under its name.
 
 from __future__ import annotations
 
-import hashlib
 import os
 import shutil
 import uuid
@@ -48,7 +47,7 @@ from pathlib import Path
 import numpy as np
 
 from ._version import __version__
-from .atlas import Atlas, build_id, code_text
+from .atlas import Atlas, build_id
 from .gaits import FAMILIES
 from .layout import DPHI, DX
 from .params import Params
@@ -73,14 +72,13 @@ REASON_CHARS = 240
 
 
 def map_id() -> str:
-    """:func:`~quadgait.atlas.build_id` extended by the code that summarizes a body (stored as ``build_id``).
+    """What a map is stamped with (its ``build_id``): :func:`~quadgait.atlas.build_id`, the algorithm's version.
 
-    A store made by other code is not resumed: its bodies would not match new ones.
+    The code that summarizes a body is part of the algorithm: a change in
+    its values bumps the same version. A store made by another version is
+    not resumed: its bodies would not match new ones.
     """
-    h = hashlib.sha256(build_id().encode())
-    for name in ("mapfile.py", "morphology.py"):
-        h.update(code_text(Path(__file__).parent / name).encode())
-    return f"{build_id()}+map{h.hexdigest()[:8]}"
+    return build_id()
 
 
 def grid_axis(name: str, spec) -> np.ndarray:
@@ -245,7 +243,7 @@ def create_map(path, axes: dict, base: Params, max_speed: float = 10.0):
             raise ValueError(f"{path}: holds a map up to apex speed {ds.attrs['max_speed']:g}, not {max_speed:g}")
         if ds.attrs["build_id"] != map_id():
             raise ValueError(
-                f"{path}: was made by other code ({ds.attrs['build_id']}, this is {map_id()}); "
+                f"{path}: was made by another algorithm ({ds.attrs['build_id']}, this is {map_id()}); "
                 "its bodies would not match new ones: give another --out, or remove it to start again"
             )
         return zarr.open_group(str(path), mode="r+")

@@ -46,8 +46,8 @@ def junction_path(name: str, params=None, *, parameter: str, bounds, cache: bool
     (:meth:`quadgait.Atlas.junction`) and followed with
     :func:`quadgait.bodies.continue_junction` over ``bounds`` of
     ``parameter``. The result is kept in the cache folder next to the
-    atlases, validated on load and recomputed when the code that made it
-    has changed (:func:`quadgait.atlas.build_id`) or the file is corrupt.
+    atlases, validated on load and recomputed when the algorithm that made
+    it has changed (:func:`quadgait.atlas.build_id`) or the file is corrupt.
     """
     p = as_params(params)
     check_parameter(parameter)

@@ -55,11 +55,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from . import layout
 from ._flight import flight, flight_var
 from ._interrupt import check as check_interrupt
+from ._kernel_cache import kernel
 from ._steps import _NS, _euler, _left_multiply, _step, _step_var
 from .dynamics import leg_height, leg_height_d, rhs, touchdown, touchdown_d
 from .layout import DPHI, DX, EVENTS, PERIOD, S_DY, Z_NAMES, ZIDX, Y, check_z
@@ -83,13 +83,13 @@ STEP_RULE = np.array([C_STEP, 4.0, 0.4])
 #: First event entry of ``Z`` and ``R`` (a plain int, so that numba compiles it as a constant).
 _E0 = EVENTS.start
 #: :func:`quadgait.layout.stance_at_start`, compiled for the kernels.
-_stance_at_start = njit(cache=True, error_model="numpy", fastmath={"contract"})(layout.stance_at_start)
+_stance_at_start = kernel(layout.stance_at_start)
 
 
 # --------------------------------------------------------------------------- planning
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def _plan(z):
     """Wrapped event times, their wrap counts, processing order and the contacts at t = 0.
 
@@ -113,7 +113,7 @@ def _plan(z):
     return tau, nwrap, order, _stance_at_start(tau)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def _nsteps(dt, stance, z, P, rule):
     """Number of equal DOP853 steps for an interval of length ``dt`` (module docstring).
 
@@ -137,7 +137,7 @@ def _nsteps(dt, stance, z, P, rule):
 # --------------------------------------------------------------------------- stride
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def _stride(z, P, want_jac, cstep):
     """Residual (22,) and, if ``want_jac``, its Jacobian (22, 22) of one stride."""
     T = z[PERIOD]
@@ -262,7 +262,7 @@ def _stride(z, P, want_jac, cstep):
 # --------------------------------------------------------------------------- public API
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def _step_bound(z, P, rule):
     """:func:`step_bound` for the packed parameters ``P``."""
     dmax = max(abs(P[4]), abs(P[5]))
@@ -273,7 +273,7 @@ def _step_bound(z, P, rule):
     return z[PERIOD] * max(flight, stance) / rule[0] + 9.0
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@kernel
 def _limits(z, P, rule):
     """The first limit of :func:`check_stride` that ``z`` breaks, as ``(code, index, steps)``; code 0: none.
 

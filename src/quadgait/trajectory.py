@@ -11,10 +11,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from ._checks import positive_int
 from ._interrupt import check as check_interrupt
+from ._kernel_cache import kernel
 from .dynamics import energy_kernel, leg_length_force, touchdown
 from .kinematics import feet
 from .layout import PERIOD, ZIDX
@@ -25,7 +25,7 @@ from .stride import _NS, STEP_RULE, _nsteps, _plan, _step, check_stride
 MAX_SAMPLES = 1_000_000
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(contract=False)
 def _record(z, P, min_steps, cstep):
     """States at every step node of a stride (both sides of each event), contacts and times."""
     T = z[PERIOD]
