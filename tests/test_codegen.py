@@ -67,7 +67,8 @@ def test_swing_equation_is_papers_eq3_for_the_hind_leg():
 
     Sign conventions reconciled: the paper's hind joint is ``l_b`` behind the
     COM, our generic offset is ``d = -lb*L``; the paper's ``k_swing`` inside
-    eq. (3) is per unit foot mass, so ``k_swing/l0**2 -> omega2`` (MODEL.md).
+    eq. (3) is per unit foot mass, so ``k_swing/l0**2 -> omega2`` (the book's
+    conventions page, book/conventions.md).
     """
     ours = D.plain(D.swing_leg_acceleration(D.alphas["LH"], -D.lb * D.L))
     a, phi = sp.Symbol("alpha_LH", real=True), sp.Symbol("phi", real=True)

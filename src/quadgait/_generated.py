@@ -2,13 +2,13 @@
 
 Generator: python -m quadgait.codegen (src/quadgait/codegen.py)
 SymPy version: 1.14.0
-Derivation hash (sha256 of derive.py, codegen.py, params.py): fbc933e1971bc6e00ddae601c1f5fdc20861db8c48d30f0224c50aed513927d3
+Derivation hash (sha256 of derive.py, codegen.py, params.py): 6fa5d10dc90a71036d8bdd1c4b1fc2990aabb841d292f2f190dac20fdaada9a6
 """
 
 import math
 
 SYMPY_VERSION = '1.14.0'
-DERIVATION_HASH = 'fbc933e1971bc6e00ddae601c1f5fdc20861db8c48d30f0224c50aed513927d3'
+DERIVATION_HASH = '6fa5d10dc90a71036d8bdd1c4b1fc2990aabb841d292f2f190dac20fdaada9a6'
 
 
 def stance_force(y, sphi, cphi, sth, cth, d, k_leg, l0):

@@ -8,8 +8,8 @@ call it as it is. Common subexpressions are eliminated per function, and each
 the variational equations of the exact Jacobian), sharing subexpressions.
 
 The generated functions describe ONE leg whose joint is at the signed offset
-``d`` along the torso (``-lb*L`` hind, ``(1-lb)*L`` front); MODEL.md's units
-``M = g = 1`` are substituted here.
+``d`` along the torso (``-lb*L`` hind, ``(1-lb)*L`` front); the units of
+the book's page :ref:`conventions`, ``M = g = 1``, are substituted here.
 """
 
 from __future__ import annotations

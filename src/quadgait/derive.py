@@ -5,11 +5,12 @@ chapter of the book can call them one at a time and show each result. The
 code generator (:mod:`quadgait.codegen`) turns the final expressions into the
 numeric module ``_generated.py``; nothing else in the package imports SymPy.
 
-Conventions (MODEL.md): torso COM ``(x, y)``, pitch ``phi`` (nose up
-positive); a joint sits at the signed distance ``d`` from the COM along the
-torso axis (``d = -lb*L`` for the hip, ``d = (1-lb)*L`` for the shoulder); a
-leg's angle ``alpha`` is measured from the torso's downward normal, so its
-foot is at ``joint + l*(sin(phi+alpha), -cos(phi+alpha))``.
+Conventions (the book's page :ref:`conventions`): torso COM ``(x, y)``,
+pitch ``phi`` (nose up positive); a joint sits at the signed distance ``d``
+from the COM along the torso axis (``d = -lb*L`` for the hip,
+``d = (1-lb)*L`` for the shoulder); a leg's angle ``alpha`` is measured from
+the torso's downward normal, so its foot is at
+``joint + l*(sin(phi+alpha), -cos(phi+alpha))``.
 
 The slow steps (the ones that solve or simplify) are computed once per
 process and kept (SymPy expressions are immutable), so the chapter and the
@@ -31,7 +32,7 @@ from .params import LEGS
 t = sp.Symbol("t", real=True)
 
 # Parameters. M and g are kept symbolic in the derivation for readability;
-# the code generator sets both to 1 (MODEL.md's units).
+# the code generator sets both to 1 (the units of the book's conventions page).
 M, g, J, L, lb, l0, m, omega2 = sp.symbols("M g J L l_b l_0 m omega2", positive=True)
 #: Stiffness of the leg under consideration.
 k_leg = sp.Symbol("k_leg", positive=True)

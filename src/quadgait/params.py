@@ -1,4 +1,4 @@
-"""Model parameters of the planar quadruped (conventions in MODEL.md).
+"""Model parameters of the planar quadruped (the book's page :ref:`conventions`).
 
 Everything is dimensionless: total mass ``M = 1``, gravity ``g = 1`` and the
 rest leg length ``l0`` set the units (time in ``sqrt(l0/g)``, speed in
