@@ -21,8 +21,9 @@ $(STAMP): requirements.txt pyproject.toml
 book: $(STAMP)
 	$(VENV)/bin/jupyter-book build . -W -n --keep-going
 
-# The body map shipped with the book (book/data/body_map.zarr, read by chapter 14): 169 bodies over (lb, kr),
-# about 20 minutes on two cores. The sweep's own store in _build/maps resumes if interrupted; the shipped copy
+# The body map shipped with the book (book/data/body_map.zarr, read by chapter 14): MAP_GRID, 13 x 13 = 169 bodies
+# over (lb, kr), about 9 minutes with JOBS=2 on the book's two-core machine (`time make map` measures it: 8 min 40 s
+# of wall time at the last rebuild). The sweep's own store in _build/maps resumes if interrupted; the shipped copy
 # (one chunk per variable) is written only when the sweep is complete. `pytest -m shipped` checks it.
 MAP_GRID := --lb 0.35:0.65:13 --kr 0.5:2:13
 map: $(STAMP)
