@@ -1,5 +1,6 @@
-# quadgait: make book | make pdf | make test | make course | make lab | make serve | make bench | make codegen | make lint | make clean
-# Every target sets up .venv first (python3 -m venv + the exact pins in requirements.txt).
+# quadgait: make book | make pdf | make test | make test-fast | make course | make lab | make serve | make bench
+#           make map | make codegen | make lint | make env | make clean
+# Every target but serve and clean sets up .venv first (python3 -m venv + the exact pins in requirements.txt).
 
 VENV   := .venv
 PY     := $(VENV)/bin/python
@@ -46,8 +47,10 @@ NOTEBOOKS := $(NB_FIRST) $(filter-out $(NB_FIRST),$(sort $(wildcard notebooks/*.
 
 # Every test: unit tests, doctests of the package, and every notebook under nbmake, on $(JOBS) processes,
 # a file at a time (so that a file's tests share what they compute); they share the run's own atlas cache
-# (conftest.py). Nothing is skipped; `slow` marks the longer ones. The checks of the built book and course
-# (markers `book`, `course`) run in .ci/run after `make book` and `make course`.
+# (conftest.py). The tests marked `slow` run too. Left out: the checks of the built course (`course`) and the
+# recomputation of the shipped map (`shipped`); the checks of the built book (`book`) skip, with the reason, when
+# there is no book. .ci/run runs all three. A test that the machine cannot run (no sandbox for grading, root or not
+# root) skips with its reason.
 test: $(STAMP)
 	$(PY) -m pytest -n $(JOBS) --dist loadfile --no-loadscope-reorder -m "not course and not shipped" --nbmake $(NOTEBOOKS) tests src/quadgait
 
