@@ -45,12 +45,12 @@ pdf: $(STAMP)
 NB_FIRST  := notebooks/12_stability_morphology.ipynb notebooks/10_reproducibility.ipynb notebooks/02_derivation.ipynb
 NOTEBOOKS := $(NB_FIRST) $(filter-out $(NB_FIRST),$(sort $(wildcard notebooks/*.ipynb)))
 
-# Every test: unit tests, doctests of the package, and every notebook under nbmake, on $(JOBS) processes,
+# The test suite: unit tests, doctests of the package, and every notebook under nbmake, on $(JOBS) processes,
 # a file at a time (so that a file's tests share what they compute); they share the run's own atlas cache
 # (conftest.py). The tests marked `slow` run too. Left out: the checks of the built course (`course`) and the
 # recomputation of the shipped map (`shipped`); the checks of the built book (`book`) skip, with the reason, when
-# there is no book. .ci/run runs all three. A test that the machine cannot run (no sandbox for grading, root or not
-# root) skips with its reason.
+# there is no book. .ci/run runs all three. Tests the machine cannot run (no sandbox for grading, no Chromium,
+# another SymPy than _generated.py's, root or not root) skip with their reason.
 test: $(STAMP)
 	$(PY) -m pytest -n $(JOBS) --dist loadfile --no-loadscope-reorder -m "not course and not shipped" --nbmake $(NOTEBOOKS) tests src/quadgait
 
