@@ -1,5 +1,6 @@
-# quadgait: make book | make pdf | make test | make course | make lab | make serve | make bench | make codegen | make lint | make clean
-# Every target sets up .venv first (python3 -m venv + the exact pins in requirements.txt).
+# quadgait: make book | make pdf | make test | make test-fast | make course | make lab | make serve | make bench
+#           make map | make codegen | make lint | make env | make clean
+# Every target but serve and clean sets up .venv first (python3 -m venv + the exact pins in requirements.txt).
 
 VENV   := .venv
 PY     := $(VENV)/bin/python
@@ -21,8 +22,9 @@ $(STAMP): requirements.txt pyproject.toml
 book: $(STAMP)
 	$(VENV)/bin/jupyter-book build . -W -n --keep-going
 
-# The body map shipped with the book (book/data/body_map.zarr, read by chapter 14): 169 bodies over (lb, kr),
-# about 20 minutes on two cores. The sweep's own store in _build/maps resumes if interrupted; the shipped copy
+# The body map shipped with the book (book/data/body_map.zarr, read by chapter 14): MAP_GRID, 13 x 13 = 169 bodies
+# over (lb, kr), about 9 minutes with JOBS=2 on the book's two-core machine (`time make map` measures it: 8 min 40 s
+# of wall time at the last rebuild). The sweep's own store in _build/maps resumes if interrupted; the shipped copy
 # (one chunk per variable) is written only when the sweep is complete. `pytest -m shipped` checks it.
 MAP_GRID := --lb 0.35:0.65:13 --kr 0.5:2:13
 map: $(STAMP)
@@ -48,10 +50,12 @@ pdf: $(STAMP)
 NB_FIRST  := notebooks/12_stability_morphology.ipynb notebooks/10_reproducibility.ipynb notebooks/02_derivation.ipynb
 NOTEBOOKS := $(NB_FIRST) $(filter-out $(NB_FIRST),$(sort $(wildcard notebooks/*.ipynb)))
 
-# Every test: unit tests, doctests of the package, and every notebook under nbmake, on $(JOBS) processes,
+# The test suite: unit tests, doctests of the package, and every notebook under nbmake, on $(JOBS) processes,
 # a file at a time (so that a file's tests share what they compute); they share the run's own atlas cache
-# (conftest.py). Nothing is skipped; `slow` marks the longer ones. The checks of the built book and course
-# (markers `book`, `course`) run in .ci/run after `make book` and `make course`.
+# (conftest.py). The tests marked `slow` run too. Left out: the checks of the built course (`course`) and the
+# recomputation of the shipped map (`shipped`); the checks of the built book (`book`) skip, with the reason, when
+# there is no book. .ci/run runs all three. Tests the machine cannot run (no sandbox for grading, no Chromium,
+# another SymPy than _generated.py's, root or not root) skip with their reason.
 test: $(STAMP)
 	$(PY) -m pytest -n $(JOBS) --dist loadfile --no-loadscope-reorder -m "not course and not shipped" --nbmake $(NOTEBOOKS) tests src/quadgait
 
