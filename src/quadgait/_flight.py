@@ -20,11 +20,12 @@ import numpy as np
 from . import _dop853
 from ._kernel_cache import kernel
 from .dynamics import swing_acc
+from .layout import P_D, P_L0, P_OMEGA2, S_ALPHA, S_DALPHA, S_DPHI, S_DX, S_DY, S_PHI, S_X, S_Y
 
 _A = np.ascontiguousarray(_dop853.A)
 _B = np.ascontiguousarray(_dop853.B)
 _NS = _dop853.N_STAGES
-_OM2, _L0, _D = 8, 10, 4  # entries of the packed parameters (quadgait.params.Params.to_array)
+_OM2, _L0, _D = P_OMEGA2, P_L0, P_D  # entries of the packed parameters (quadgait.layout)
 
 
 @kernel
@@ -36,10 +37,10 @@ def _flight_acc(a, dphi, d, P):
 @kernel
 def _parabola(s, dt):
     """The torso's flight over ``dt``: ``x``, ``y``, ``phi`` along a parabola, ``dy`` down by ``dt`` (in place)."""
-    s[0] += s[7] * dt
-    s[1] += s[8] * dt - 0.5 * dt * dt
-    s[8] -= dt
-    s[2] += s[9] * dt
+    s[S_X] += s[S_DX] * dt
+    s[S_Y] += s[S_DY] * dt - 0.5 * dt * dt
+    s[S_DY] -= dt
+    s[S_PHI] += s[S_DPHI] * dt
 
 
 @kernel
@@ -49,8 +50,8 @@ def _advance_legs(s, KL, h):
         b = h * _B[j]
         if b != 0.0:
             for leg in range(4):
-                s[3 + leg] += b * KL[j, leg]
-                s[10 + leg] += b * KL[j, 4 + leg]
+                s[S_ALPHA + leg] += b * KL[j, leg]
+                s[S_DALPHA + leg] += b * KL[j, 4 + leg]
 
 
 @kernel
@@ -61,11 +62,11 @@ def flight(s, dt, n, P, KL):
     the same steps would reproduce to rounding.
     """
     h = dt / n
-    dphi = s[9]
+    dphi = s[S_DPHI]
     for _ in range(n):
         for i in range(_NS):
             for leg in range(4):
-                a, da = s[3 + leg], s[10 + leg]
+                a, da = s[S_ALPHA + leg], s[S_DALPHA + leg]
                 for j in range(i):
                     c = h * _A[i, j]
                     if c != 0.0:
@@ -86,7 +87,7 @@ def flight_var(s, S, dt, n, P, KL, KM, M, TM):
     steps, with respect to ``(alpha, dalpha, dphi)`` at the start of the flight.
     """
     h = dt / n
-    dphi = s[9]
+    dphi = s[S_DPHI]
     for leg in range(4):
         for r in range(2):
             for c in range(3):
@@ -95,7 +96,7 @@ def flight_var(s, S, dt, n, P, KL, KM, M, TM):
         for i in range(_NS):
             for leg in range(4):
                 d = P[_D + leg]
-                a, da = s[3 + leg], s[10 + leg]
+                a, da = s[S_ALPHA + leg], s[S_DALPHA + leg]
                 for r in range(2):
                     for c in range(3):
                         TM[r, c] = M[leg, r, c]
@@ -127,12 +128,12 @@ def flight_var(s, S, dt, n, P, KL, KM, M, TM):
     ncol = S.shape[1]
     for c in range(ncol):
         for leg in range(4):
-            sa, sd, sw = S[3 + leg, c], S[10 + leg, c], S[9, c]
-            S[3 + leg, c] = M[leg, 0, 0] * sa + M[leg, 0, 1] * sd + M[leg, 0, 2] * sw
-            S[10 + leg, c] = M[leg, 1, 0] * sa + M[leg, 1, 1] * sd + M[leg, 1, 2] * sw
-        S[0, c] += dt * S[7, c]
-        S[1, c] += dt * S[8, c]
-        S[2, c] += dt * S[9, c]
+            sa, sd, sw = S[S_ALPHA + leg, c], S[S_DALPHA + leg, c], S[S_DPHI, c]
+            S[S_ALPHA + leg, c] = M[leg, 0, 0] * sa + M[leg, 0, 1] * sd + M[leg, 0, 2] * sw
+            S[S_DALPHA + leg, c] = M[leg, 1, 0] * sa + M[leg, 1, 1] * sd + M[leg, 1, 2] * sw
+        S[S_X, c] += dt * S[S_DX, c]
+        S[S_Y, c] += dt * S[S_DY, c]
+        S[S_PHI, c] += dt * S[S_DPHI, c]
 
 
 __all__ = ["flight", "flight_var"]

@@ -40,6 +40,7 @@ import numpy as np
 from .dynamics import touchdown
 from .engine import Branch, ContinuationOptions, Kind, SpecialPoint, continuation
 from .errors import ContinuationError
+from .gaits import SPEED_BOUND
 from .layout import (
     DX,
     LIFTOFF,
@@ -330,7 +331,7 @@ def switch(
     )
 
 
-def first_pronking_branch_point(params=None, start: float = 1.0, p_max: float = 10.0) -> float:
+def first_pronking_branch_point(params=None, start: float = 1.0, p_max: float = SPEED_BOUND) -> float:
     """Apex speed of the first branch point on pronking (junction A on the default body).
 
     Pronking is found at apex speed ``start`` (:func:`quadgait.find_pronking`)

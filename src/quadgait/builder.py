@@ -76,19 +76,18 @@ from .atlas import Atlas, Junction, assemble, distinct_junctions, junction_name
 from .branching import Switch, switch, switch_direction
 from .engine import Branch, ContinuationOptions, SpecialPoint
 from .errors import ContinuationError
+from .gaits import SPEED_BOUND
 from .multiple import analyse as analyse_multiple
 from .multiple import switches as multiple_switches
 from .params import as_params, is_balanced
 from .primaries import SEED_FRACTIONS, from_balanced_body, from_hopping, reference_params
 from .problems import GaitProblem
-from .special import explain
+from .special import LOCATED, explain
 from .stability import floquet_many, locate_folds, mark_changes, unlocated_reason
 from .symmetry import images, is_near, near_polyline, symmetry_of_label
 
 #: Tolerance (in ``Z``) under which two junctions are the same point.
 SAME_POINT = 1e-4
-#: Branch points located less precisely than this (near the multiple point) are not switched.
-LOCATED = 1e-5
 #: A multiple point whose reduced equations keep terms that symmetry forbids above this (relative) is not used.
 FORBIDDEN = 1e-3
 #: A symmetric branch point this close (in ``Z``) to another followed branch is where they cross.
@@ -101,7 +100,7 @@ OWN = "runs back onto the branch it left (no other branch crosses there)"
 MAX_SPEED = 50.0
 
 
-def default_options(max_speed: float = 10.0) -> ContinuationOptions:
+def default_options(max_speed: float = SPEED_BOUND) -> ContinuationOptions:
     """Continuation options used by the atlas (``p``, the apex speed, up to ``max_speed``)."""
     return ContinuationOptions(step=0.05, step_max=0.25, max_points=500, p_max=max_speed)
 
@@ -446,7 +445,7 @@ def build_atlas(
     ----------
     params : Params, optional
     max_speed : float, optional
-        Upper bound of the apex speed (default 10, at most :data:`MAX_SPEED`).
+        Upper bound of the apex speed (default :data:`quadgait.gaits.SPEED_BOUND`, at most :data:`MAX_SPEED`).
         Give either this or ``options``, not both.
     options : ContinuationOptions, optional
         Defaults to :func:`quadgait.builder.default_options` (``options.p_max`` is the largest apex speed).

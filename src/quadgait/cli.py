@@ -43,6 +43,7 @@ from ._version import __version__
 from .atlasfile import save_atlas
 from .builder import build_atlas
 from .course.gradebook import DEFAULT_AUTOGRADER, TIMEOUT, grade
+from .gaits import SPEED_BOUND
 from .layout import Z_NAMES, check_z
 from .mapfile import grid_axis
 from .morphology import body_map
@@ -134,7 +135,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="Build the atlas of all gait families, print its summary and write it atomically.",
     )
     p_atlas.add_argument("--out", required=True, help="output file (.npz)")
-    p_atlas.add_argument("--max-speed", type=_positive_float, default=10.0, help="largest apex speed (default 10)")
+    p_atlas.add_argument(
+        "--max-speed", type=_positive_float, default=SPEED_BOUND, help=f"largest apex speed (default {SPEED_BOUND:g})"
+    )
     p_atlas.add_argument(
         "--jobs", type=_jobs, default=1, help=f"parallel processes, 1 to {MAX_JOBS} (default 1)", metavar="N"
     )
@@ -166,7 +169,9 @@ def build_parser() -> argparse.ArgumentParser:
             help=f"{meaning}: one value or N evenly spaced values from START to STOP (default {default:g})",
         )
     p_sweep.add_argument("--out", required=True, help="the map's Zarr store (a folder, name ending in .zarr)")
-    p_sweep.add_argument("--max-speed", type=_positive_float, default=10.0, help="largest apex speed (default 10)")
+    p_sweep.add_argument(
+        "--max-speed", type=_positive_float, default=SPEED_BOUND, help=f"largest apex speed (default {SPEED_BOUND:g})"
+    )
     where = p_sweep.add_mutually_exclusive_group()
     where.add_argument(
         "--jobs", type=_jobs, default=1, help=f"local processes, 1 to {MAX_JOBS} (default 1)", metavar="N"

@@ -21,10 +21,11 @@ import numpy as np
 
 from . import _generated as _g
 from ._kernel_cache import kernel
+from .layout import P_D, P_J, P_K, P_L0, P_OMEGA2, S_ALPHA, S_DALPHA, S_DPHI, S_DX, S_DY, S_PHI, S_X, S_Y
 from .params import Params, as_params, packed
 
-# Packed parameter layout (Params.to_array).
-_K, _D, _OM2, _J, _L0 = 0, 4, 8, 9, 10
+# The packed parameters and the state, as laid out in quadgait.layout (numba compiles these ints in as constants).
+_K, _D, _OM2, _J, _L0 = P_K, P_D, P_OMEGA2, P_J, P_L0
 
 stance_force = kernel(_g.stance_force)
 stance_force_d = kernel(_g.stance_force_d)
@@ -42,14 +43,19 @@ torso_energy = kernel(_g.torso_energy)
 @kernel
 def _leg_trig(s, i):
     """``sin`` and ``cos`` of leg ``i``'s absolute angle ``theta = phi + alpha_i``."""
-    th = s[2] + s[3 + i]
+    th = s[S_PHI] + s[S_ALPHA + i]
     return math.sin(th), math.cos(th)
 
 
 @kernel
 def _legs_trig(s):
     """``sin`` and ``cos`` of all four absolute leg angles, as tuples (no heap allocation)."""
-    t0, t1, t2, t3 = s[2] + s[3], s[2] + s[4], s[2] + s[5], s[2] + s[6]
+    t0, t1, t2, t3 = (
+        s[S_PHI] + s[S_ALPHA],
+        s[S_PHI] + s[S_ALPHA + 1],
+        s[S_PHI] + s[S_ALPHA + 2],
+        s[S_PHI] + s[S_ALPHA + 3],
+    )
     return (
         (math.sin(t0), math.sin(t1), math.sin(t2), math.sin(t3)),
         (math.cos(t0), math.cos(t1), math.cos(t2), math.cos(t3)),
@@ -74,37 +80,60 @@ def accelerations(s, stance, P, out, o=0):
     cosines instead of ten trigonometric calls.
     """
     if stance[0] + stance[1] + stance[2] + stance[3] == 0:
-        out[o + 0] = 0.0
-        out[o + 1] = -1.0
-        out[o + 2] = 0.0
+        out[o + S_X] = 0.0
+        out[o + S_Y] = -1.0
+        out[o + S_PHI] = 0.0
         for i in range(4):
-            out[o + 3 + i] = swing_acc(
-                0.0, 1.0, 0.0, math.cos(s[3 + i]), s[3 + i], s[9], 0.0, -1.0, 0.0, P[_D + i], P[_OM2], P[_L0]
+            out[o + S_ALPHA + i] = swing_acc(
+                0.0,
+                1.0,
+                0.0,
+                math.cos(s[S_ALPHA + i]),
+                s[S_ALPHA + i],
+                s[S_DPHI],
+                0.0,
+                -1.0,
+                0.0,
+                P[_D + i],
+                P[_OM2],
+                P[_L0],
             )
         return
-    sphi, cphi = math.sin(s[2]), math.cos(s[2])
+    sphi, cphi = math.sin(s[S_PHI]), math.cos(s[S_PHI])
     sth, cth = _legs_trig(s)
     fx = fy = tau = 0.0
     for i in range(4):
         if stance[i]:
-            _, _, a, b, c = stance_force(s[1], sphi, cphi, sth[i], cth[i], P[_D + i], P[_K + i], P[_L0])
+            _, _, a, b, c = stance_force(s[S_Y], sphi, cphi, sth[i], cth[i], P[_D + i], P[_K + i], P[_L0])
             fx += a
             fy += b
             tau += c
     xdd = fx
     ydd = fy - 1.0
     phidd = tau / P[_J]
-    out[o + 0] = xdd
-    out[o + 1] = ydd
-    out[o + 2] = phidd
+    out[o + S_X] = xdd
+    out[o + S_Y] = ydd
+    out[o + S_PHI] = phidd
     for i in range(4):
         if stance[i]:
-            out[o + 3 + i] = stance_acc(
-                s[7], s[1], s[8], sphi, cphi, sth[i], cth[i], s[9], s[10 + i], xdd, ydd, phidd, P[_D + i]
+            out[o + S_ALPHA + i] = stance_acc(
+                s[S_DX],
+                s[S_Y],
+                s[S_DY],
+                sphi,
+                cphi,
+                sth[i],
+                cth[i],
+                s[S_DPHI],
+                s[S_DALPHA + i],
+                xdd,
+                ydd,
+                phidd,
+                P[_D + i],
             )
         else:
-            out[o + 3 + i] = swing_acc(
-                sphi, cphi, sth[i], cth[i], s[3 + i], s[9], xdd, ydd, phidd, P[_D + i], P[_OM2], P[_L0]
+            out[o + S_ALPHA + i] = swing_acc(
+                sphi, cphi, sth[i], cth[i], s[S_ALPHA + i], s[S_DPHI], xdd, ydd, phidd, P[_D + i], P[_OM2], P[_L0]
             )
 
 
@@ -112,7 +141,7 @@ def accelerations(s, stance, P, out, o=0):
 def rhs(s, stance, P, ds):
     """Right-hand side ``ds = f(s)`` of the flow in a fixed contact configuration."""
     for i in range(7):
-        ds[i] = s[7 + i]
+        ds[i] = s[S_DX + i]
     accelerations(s, stance, P, ds, 7)
 
 
@@ -129,49 +158,65 @@ def accelerations_d(s, stance, P, out, A, o=0):
     for r in range(7):
         for c in range(14):
             A[r, c] = 0.0
-    sphi, cphi = math.sin(s[2]), math.cos(s[2])
+    sphi, cphi = math.sin(s[S_PHI]), math.cos(s[S_PHI])
     sth, cth = _legs_trig(s)
     fx = fy = tau = 0.0
     for i in range(4):
         if stance[i]:
-            r = stance_force_d(s[1], sphi, cphi, sth[i], cth[i], P[_D + i], P[_K + i], P[_L0])
+            r = stance_force_d(s[S_Y], sphi, cphi, sth[i], cth[i], P[_D + i], P[_K + i], P[_L0])
             fx += r[2]
             fy += r[3]
             tau += r[4]
             # partials of (fx, fy, tau) w.r.t. (y, phi, alpha_i): r[11:20]
             for k in range(3):
-                A[k, 1] += r[11 + 3 * k]
-                A[k, 2] += r[12 + 3 * k]
-                A[k, 3 + i] += r[13 + 3 * k]
+                A[k, S_Y] += r[11 + 3 * k]
+                A[k, S_PHI] += r[12 + 3 * k]
+                A[k, S_ALPHA + i] += r[13 + 3 * k]
     invJ = 1.0 / P[_J]
     for c in range(14):
         A[2, c] *= invJ
     xdd = fx
     ydd = fy - 1.0
     phidd = tau * invJ
-    out[o] = xdd
-    out[o + 1] = ydd
-    out[o + 2] = phidd
+    out[o + S_X] = xdd
+    out[o + S_Y] = ydd
+    out[o + S_PHI] = phidd
     for i in range(4):
-        row = 3 + i
+        row = S_ALPHA + i
         if stance[i]:
-            r = stance_acc_d(s[7], s[1], s[8], sphi, cphi, sth[i], cth[i], s[9], s[10 + i], xdd, ydd, phidd, P[_D + i])
+            r = stance_acc_d(
+                s[S_DX],
+                s[S_Y],
+                s[S_DY],
+                sphi,
+                cphi,
+                sth[i],
+                cth[i],
+                s[S_DPHI],
+                s[S_DALPHA + i],
+                xdd,
+                ydd,
+                phidd,
+                P[_D + i],
+            )
             out[o + row] = r[0]
             # direct partials w.r.t. dx, y, dy, phi, dphi, alpha, dalpha
-            A[row, 7] += r[1]
-            A[row, 1] += r[2]
-            A[row, 8] += r[3]
-            A[row, 2] += r[4]
-            A[row, 9] += r[5]
-            A[row, 3 + i] += r[6]
-            A[row, 10 + i] += r[7]
+            A[row, S_DX] += r[1]
+            A[row, S_Y] += r[2]
+            A[row, S_DY] += r[3]
+            A[row, S_PHI] += r[4]
+            A[row, S_DPHI] += r[5]
+            A[row, S_ALPHA + i] += r[6]
+            A[row, S_DALPHA + i] += r[7]
             g0, g1, g2 = r[8], r[9], r[10]
         else:
-            r = swing_acc_d(sphi, cphi, sth[i], cth[i], s[3 + i], s[9], xdd, ydd, phidd, P[_D + i], P[_OM2], P[_L0])
+            r = swing_acc_d(
+                sphi, cphi, sth[i], cth[i], s[S_ALPHA + i], s[S_DPHI], xdd, ydd, phidd, P[_D + i], P[_OM2], P[_L0]
+            )
             out[o + row] = r[0]
-            A[row, 2] += r[1]
-            A[row, 3 + i] += r[2]
-            A[row, 9] += r[3]
+            A[row, S_PHI] += r[1]
+            A[row, S_ALPHA + i] += r[2]
+            A[row, S_DPHI] += r[3]
             g0, g1, g2 = r[4], r[5], r[6]
         # chain rule through the torso accelerations (only position columns 1..6 are nonzero)
         for c in range(1, 7):
@@ -182,25 +227,29 @@ def accelerations_d(s, stance, P, out, A, o=0):
 def touchdown(s, leg, P):
     """Apply the touchdown reset of ``leg`` to ``s`` in place (eq. `reset`): only its rate jumps."""
     sth, cth = _leg_trig(s, leg)
-    s[10 + leg] = touchdown_rate(s[7], s[1], s[8], math.sin(s[2]), math.cos(s[2]), sth, cth, s[9], P[_D + leg])
+    s[S_DALPHA + leg] = touchdown_rate(
+        s[S_DX], s[S_Y], s[S_DY], math.sin(s[S_PHI]), math.cos(s[S_PHI]), sth, cth, s[S_DPHI], P[_D + leg]
+    )
 
 
 @kernel
 def touchdown_d(s, leg, P, G):
     """Touchdown reset in place, with its Jacobian ``G`` (14, 14) w.r.t. the pre-event state."""
     sth, cth = _leg_trig(s, leg)
-    r = touchdown_rate_d(s[7], s[1], s[8], math.sin(s[2]), math.cos(s[2]), sth, cth, s[9], P[_D + leg])
+    r = touchdown_rate_d(
+        s[S_DX], s[S_Y], s[S_DY], math.sin(s[S_PHI]), math.cos(s[S_PHI]), sth, cth, s[S_DPHI], P[_D + leg]
+    )
     G[:, :] = 0.0
     for i in range(14):
         G[i, i] = 1.0
-    row = 10 + leg
+    row = S_DALPHA + leg
     G[row, row] = 0.0
-    G[row, 7] = r[1]
-    G[row, 1] = r[2]
-    G[row, 8] = r[3]
-    G[row, 2] = r[4]
-    G[row, 9] = r[5]
-    G[row, 3 + leg] = r[6]
+    G[row, S_DX] = r[1]
+    G[row, S_Y] = r[2]
+    G[row, S_DY] = r[3]
+    G[row, S_PHI] = r[4]
+    G[row, S_DPHI] = r[5]
+    G[row, S_ALPHA + leg] = r[6]
     s[row] = r[0]
 
 
@@ -208,28 +257,30 @@ def touchdown_d(s, leg, P, G):
 def leg_height(s, leg, P):
     """Height of ``leg``'s foot at rest length (the event condition)."""
     sth, cth = _leg_trig(s, leg)
-    return foot_height(s[1], math.sin(s[2]), math.cos(s[2]), sth, cth, P[_D + leg], P[_L0])
+    return foot_height(s[S_Y], math.sin(s[S_PHI]), math.cos(s[S_PHI]), sth, cth, P[_D + leg], P[_L0])
 
 
 @kernel
 def leg_height_d(s, leg, P):
     """:func:`leg_height` and its partials w.r.t. ``(y, phi, alpha_leg)``."""
     sth, cth = _leg_trig(s, leg)
-    return foot_height_d(s[1], math.sin(s[2]), math.cos(s[2]), sth, cth, P[_D + leg], P[_L0])
+    return foot_height_d(s[S_Y], math.sin(s[S_PHI]), math.cos(s[S_PHI]), sth, cth, P[_D + leg], P[_L0])
 
 
 @kernel
 def leg_length_force(s, leg, P):
     """Length ``l`` and ground reaction force ``(Fx, Fy)`` of a stance leg."""
     sth, cth = _leg_trig(s, leg)
-    ln, _, fx, fy, _ = stance_force(s[1], math.sin(s[2]), math.cos(s[2]), sth, cth, P[_D + leg], P[_K + leg], P[_L0])
+    ln, _, fx, fy, _ = stance_force(
+        s[S_Y], math.sin(s[S_PHI]), math.cos(s[S_PHI]), sth, cth, P[_D + leg], P[_K + leg], P[_L0]
+    )
     return ln, fx, fy
 
 
 @kernel
 def energy_kernel(s, stance, P):
     """Total energy of one state (eq. `energy`)."""
-    e = torso_energy(s[7], s[8], s[9], s[1], P[_J])
+    e = torso_energy(s[S_DX], s[S_DY], s[S_DPHI], s[S_Y], P[_J])
     for i in range(4):
         if stance[i]:
             ln = leg_length_force(s, i, P)[0]

@@ -7,6 +7,8 @@ import numpy as np
 from .layout import DPHI, DX, LIFTOFF, PERIOD, TOUCHDOWN, check_z
 from .stride import residual
 
+#: The largest apex speed (sqrt(g l0)) that atlases, body maps and the first pronking branch go to by default.
+SPEED_BOUND = 10.0
 #: The nine gait families of the model.
 FAMILIES = ("PF", "BG", "BE", "FG", "FE", "HG", "HE", "GG", "GE")
 #: Families the atlas finds beyond the paper's nine, keyed by how they are found, not by :func:`classify`

@@ -58,8 +58,13 @@ TOUCHDOWN = _fixed([13, 15, 17, 19])
 LIFTOFF = _fixed([14, 16, 18, 20])
 #: Where ``Z[APEX]`` sits in the internal state, ``s[ZIDX[i]] = Z[i]``.
 ZIDX = _fixed([7, 1, 8, 2, 9, 3, 10, 4, 11, 5, 12, 6, 13])
-#: Entries of the internal state (height, pitch, vertical speed, pitch rate).
-S_Y, S_PHI, S_DY, S_DPHI = 1, 2, 8, 9
+#: Entries of the internal state: the torso's positions and velocities, and where the legs' angles
+#: (``S_ALPHA + leg``) and rates (``S_DALPHA + leg``) begin; velocities follow positions in the same order.
+S_X, S_Y, S_PHI, S_ALPHA, S_DX, S_DY, S_DPHI, S_DALPHA = 0, 1, 2, 3, 7, 8, 9, 10
+#: Entries of the packed parameters (:meth:`quadgait.Params.to_array`): where the four leg stiffnesses
+#: (``P_K + leg``) and joint offsets (``P_D + leg``) begin, the swing frequency squared, the pitch inertia
+#: and the rest length; :data:`P_SIZE` entries in all.
+P_K, P_D, P_OMEGA2, P_J, P_L0, P_SIZE = 0, 4, 8, 9, 10, 11
 
 
 def leg_entries(leg: int) -> tuple[int, int, int, int]:

@@ -48,7 +48,7 @@ import numpy as np
 
 from ._version import __version__
 from .atlas import Atlas, build_id
-from .gaits import FAMILIES
+from .gaits import FAMILIES, SPEED_BOUND
 from .layout import DPHI, DX
 from .params import Params
 
@@ -219,7 +219,7 @@ def _chunks(ds) -> dict:
     return {v: {"chunks": (1, 1, 1, *ds[v].shape[3:])} for v in ds.data_vars}
 
 
-def create_map(path, axes: dict, base: Params, max_speed: float = 10.0):
+def create_map(path, axes: dict, base: Params, max_speed: float = SPEED_BOUND):
     """The Zarr group of the map at ``path``, made with every body pending if there is none.
 
     An existing store must be a map of the same grid and parameters

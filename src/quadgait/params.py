@@ -13,6 +13,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from .layout import P_D, P_J, P_K, P_L0, P_OMEGA2, P_SIZE
+
 #: Leg order used everywhere in the package (left hind, left front, right hind, right front).
 LEGS = ("LH", "LF", "RH", "RF")
 #: ``True`` for the hind legs (joint at the hip), in :data:`quadgait.params.LEGS` order.
@@ -103,14 +105,16 @@ class Params:
     def to_array(self) -> np.ndarray:
         """Pack the parameters for the compiled kernels.
 
-        Layout: ``[k_LH, k_LF, k_RH, k_RF, d_LH, d_LF, d_RH, d_RF, omega2, J, l0]``
+        Layout (:data:`quadgait.layout.P_K` and the others):
+        ``[k_LH, k_LF, k_RH, k_RF, d_LH, d_LF, d_RH, d_RF, omega2, J, l0]``
         with leg stiffnesses from :meth:`leg_stiffness` and joint offsets from
         :meth:`joint_offsets`.
         """
-        return np.array(
-            [*self.leg_stiffness(), *self.joint_offsets(), self.omega2, self.J, self.l0],
-            dtype=np.float64,
-        )
+        out = np.empty(P_SIZE, dtype=np.float64)
+        out[P_K : P_K + 4] = self.leg_stiffness()
+        out[P_D : P_D + 4] = self.joint_offsets()
+        out[P_OMEGA2], out[P_J], out[P_L0] = self.omega2, self.J, self.l0
+        return out
 
 
 #: The default body (a frozen dataclass, so one instance serves every ``None``).

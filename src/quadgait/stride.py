@@ -62,7 +62,7 @@ from ._interrupt import check as check_interrupt
 from ._kernel_cache import kernel
 from ._steps import _NS, _euler, _left_multiply, _step, _step_var
 from .dynamics import leg_height, leg_height_d, rhs, touchdown, touchdown_d
-from .layout import DPHI, DX, EVENTS, PERIOD, S_DY, Z_NAMES, ZIDX, Y, check_z
+from .layout import DPHI, DX, EVENTS, P_D, P_J, P_K, P_L0, P_OMEGA2, PERIOD, S_DY, Z_NAMES, ZIDX, Y, check_z
 from .params import as_params, packed
 
 #: Fraction of the fastest time scale resolved by one step (see module docstring).
@@ -121,16 +121,16 @@ def _nsteps(dt, stance, z, P, rule):
     """
     if dt <= 0.0:
         return 0
-    rate = math.sqrt(P[8]) + abs(z[DPHI]) + 1.0
+    rate = math.sqrt(P[P_OMEGA2]) + abs(z[DPHI]) + 1.0
     ks = 0.0
-    dmax = max(abs(P[4]), abs(P[5]))
+    dmax = max(abs(P[P_D]), abs(P[P_D + 1]))
     for i in range(4):
         if stance[i]:
-            ks += P[i]
+            ks += P[P_K + i]
     if ks == 0.0:
         rate += rule[2] * abs(z[DX])
     else:
-        rate += rule[1] * abs(z[DX]) / min(abs(z[Y]), P[10]) + math.sqrt(ks * (1.0 + dmax * dmax / P[9]))
+        rate += rule[1] * abs(z[DX]) / min(abs(z[Y]), P[P_L0]) + math.sqrt(ks * (1.0 + dmax * dmax / P[P_J]))
     return max(1, int(math.ceil(dt * rate / rule[0])))
 
 
@@ -265,11 +265,11 @@ def _stride(z, P, want_jac, cstep):
 @kernel
 def _step_bound(z, P, rule):
     """:func:`step_bound` for the packed parameters ``P``."""
-    dmax = max(abs(P[4]), abs(P[5]))
-    springs = math.sqrt((P[0] + P[1] + P[2] + P[3]) * (1.0 + dmax * dmax / P[9]))
-    base = math.sqrt(P[8]) + abs(z[DPHI]) + 1.0
+    dmax = max(abs(P[P_D]), abs(P[P_D + 1]))
+    springs = math.sqrt((P[P_K] + P[P_K + 1] + P[P_K + 2] + P[P_K + 3]) * (1.0 + dmax * dmax / P[P_J]))
+    base = math.sqrt(P[P_OMEGA2]) + abs(z[DPHI]) + 1.0
     flight = base + rule[2] * abs(z[DX])
-    stance = base + rule[1] * abs(z[DX]) / min(abs(z[Y]), P[10]) + springs
+    stance = base + rule[1] * abs(z[DX]) / min(abs(z[Y]), P[P_L0]) + springs
     return z[PERIOD] * max(flight, stance) / rule[0] + 9.0
 
 
