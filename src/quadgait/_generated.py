@@ -2,13 +2,13 @@
 
 Generator: python -m quadgait.codegen (src/quadgait/codegen.py)
 SymPy version: 1.14.0
-Derivation hash (sha256 of derive.py, codegen.py, params.py): 6fa5d10dc90a71036d8bdd1c4b1fc2990aabb841d292f2f190dac20fdaada9a6
+Derivation hash (sha256 of the code of derive.py and codegen.py, and LEGS): ba615b2270ecbf5ec08a60367ceb3d1b237cb2f7abc4d72e4e5fdaa5f0bd1dfd
 """
 
 import math
 
 SYMPY_VERSION = '1.14.0'
-DERIVATION_HASH = '6fa5d10dc90a71036d8bdd1c4b1fc2990aabb841d292f2f190dac20fdaada9a6'
+DERIVATION_HASH = 'ba615b2270ecbf5ec08a60367ceb3d1b237cb2f7abc4d72e4e5fdaa5f0bd1dfd'
 
 
 def stance_force(y, sphi, cphi, sth, cth, d, k_leg, l0):
