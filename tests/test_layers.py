@@ -141,7 +141,8 @@ def test_modules_are_short(name):
 
 
 def _is_kernel(node) -> bool:
-    return any("njit" in ast.unparse(d) or "_jit" in ast.unparse(d) for d in node.decorator_list)
+    """A compiled kernel (``@kernel``, ``@kernel(...)`` or numba's ``njit``): one loop kept whole for speed."""
+    return any(ast.unparse(d).split("(")[0] in ("kernel", "njit") for d in node.decorator_list)
 
 
 @pytest.mark.parametrize("name", [m for m in MODULES if m != "_generated"])

@@ -35,8 +35,9 @@ _DEFINES = re.compile(rb"^from \._kernel_cache import|\bnjit\b", re.MULTILINE)
 
 def kernel_sources(package: Path = PACKAGE) -> list:
     """The modules of ``package`` that define kernels (:func:`kernel`, ``njit``) and the package modules they import."""
-    modules = {p.stem: p.read_bytes() for p in package.glob("*.py")}
-    todo = [name for name, text in modules.items() if name != Path(__file__).stem and _DEFINES.search(text)]
+    # this module makes the kernels but is not compiled into them
+    modules = {p.stem: p.read_bytes() for p in package.glob("*.py") if p.stem != Path(__file__).stem}
+    todo = [name for name, text in modules.items() if _DEFINES.search(text)]
     seen = set()
     while todo:
         name = todo.pop()
