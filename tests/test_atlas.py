@@ -106,7 +106,7 @@ def test_save_load_roundtrip(atlas, tmp_path):
     with np.load(path) as f:
         assert int(f["format"]) == ATLAS_FORMAT
     back = load_atlas(path, params=qg.Params(), version=atlas.version)
-    assert atlas.version.startswith(qg.__version__ + "+")
+    assert atlas.version == back.version == qg.atlas.build_id()
     for lab in atlas.families:
         assert np.array_equal(back.families[lab], atlas.families[lab])
         assert np.array_equal(back.segments[lab], atlas.segments[lab])
