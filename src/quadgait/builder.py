@@ -377,7 +377,10 @@ class AtlasBuilder:
         """
         t_start = time.perf_counter()
         p = self.params
-        self.options = replace(self.options, p_min=max(self.options.p_min, 0.0))  # forward gaits (module doc)
+        if self.options.p_min < 0.0:  # forward gaits only (module docstring): refused, not changed behind the caller
+            raise ValueError(
+                f"an atlas holds forward gaits only: options.p_min must be at least 0, got {self.options.p_min:g}"
+            )
         if is_balanced(p):
             primaries, self.hop, extra = from_hopping(p, self.options, self.bar)
             self.hopping = self.hop.points.copy()
@@ -448,7 +451,8 @@ def build_atlas(
         Upper bound of the apex speed (default :data:`quadgait.gaits.SPEED_BOUND`, at most :data:`MAX_SPEED`).
         Give either this or ``options``, not both.
     options : ContinuationOptions, optional
-        Defaults to :func:`quadgait.builder.default_options` (``options.p_max`` is the largest apex speed).
+        Defaults to :func:`quadgait.builder.default_options` with ``p_min = 0`` (``options.p_max`` is the
+        largest apex speed). An atlas holds forward gaits only: options with ``p_min < 0`` are refused.
     jobs : int
         Branches of one level are followed in parallel processes when > 1
         (at most 32); the result is identical to ``jobs = 1``.
@@ -476,7 +480,9 @@ def build_atlas(
         raise ValueError(f"options must be a ContinuationOptions, got {type(options).__name__}")
     if max_speed is not None and not positive_float("max_speed", max_speed) <= MAX_SPEED:
         raise ValueError(f"max_speed must be at most {MAX_SPEED:g} (apex speed in sqrt(g l0)), got {max_speed!r}")
-    opts = options or default_options(10.0 if max_speed is None else float(max_speed))
+    opts = options or replace(default_options(SPEED_BOUND if max_speed is None else float(max_speed)), p_min=0.0)
+    if opts.p_min < 0.0:
+        raise ValueError(f"an atlas holds forward gaits only: options.p_min must be at least 0, got {opts.p_min:g}")
     jobs = check_jobs(jobs)
     if reference is not None and reference.params != reference_params(p):
         raise ValueError(f"reference must be the atlas of the balanced body with lb = {p.lb:g}, got {reference.params}")
