@@ -46,13 +46,14 @@ NOTEBOOKS := $(NB_FIRST) $(filter-out $(NB_FIRST),$(sort $(wildcard notebooks/*.
 # Every test: unit tests, doctests of the package, and every notebook under nbmake, on $(JOBS) processes,
 # a file at a time (so that a file's tests share what they compute); they share the run's own atlas cache
 # (conftest.py). Nothing is skipped; `slow` marks the longer ones. The checks of the built book and course
-# (markers `book`, `course`) run in .ci/run after `make book` and `make course`.
+# (markers `book`, `course`) run in .ci/run after `make book` and `make course`; so do those of the shipped map
+# (`shipped`) and of the wheel installed outside the repository (`wheel`, tests/test_wheel.py).
 test: $(STAMP)
-	$(PY) -m pytest -n $(JOBS) --dist loadfile --no-loadscope-reorder -m "not course and not shipped" --nbmake $(NOTEBOOKS) tests src/quadgait
+	$(PY) -m pytest -n $(JOBS) --dist loadfile --no-loadscope-reorder -m "not course and not shipped and not wheel" --nbmake $(NOTEBOOKS) tests src/quadgait
 
 # Unit tests only, without the notebooks and the tests marked slow.
 test-fast: $(STAMP)
-	$(PY) -m pytest -n $(JOBS) --dist loadfile -m "not slow and not course" tests src/quadgait
+	$(PY) -m pytest -n $(JOBS) --dist loadfile -m "not slow and not course and not wheel" tests src/quadgait
 
 # The course edition in _build/course (student book and notebooks, solutions, autograder), from course/assignments/.
 # The student book reuses the chapters executed by `make book`, which runs first if they are missing. The build grades
