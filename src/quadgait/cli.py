@@ -19,16 +19,19 @@ Commands
     ``START:STOP:N`` is ``N`` evenly spaced values including both ends; a
     single number is a one-value axis. Running it again resumes: finished
     bodies are skipped. ``--scheduler`` runs the bodies on a Dask cluster.
+    Needs the extra ``quadgait[maps]``.
 ``grade SUBMISSIONS_DIR --out grades.csv [--autograder DIR] [--timeout S] [--jobs N] [--no-sandbox] [--quiet]``
     Grade every notebook of a folder against the course's autograder (built
     by ``make course``), each in a sandbox of its own, each cell with
     ``--timeout`` seconds: a gradebook with one row per notebook, and a
-    feedback file per notebook (:mod:`quadgait.course`).
+    feedback file per notebook (:mod:`quadgait.course`). Needs the extra
+    ``quadgait[course]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import os
 import sys
 import time
@@ -86,6 +89,26 @@ def _axis(name: str):
             raise argparse.ArgumentTypeError(str(exc).split(": ", 1)[1]) from None
 
     return parse
+
+
+#: What a command needs beyond the core dependencies: ``command -> (extra, modules)``.
+_EXTRAS = {
+    "sweep": ("maps", ("xarray", "zarr")),
+    "scheduler": ("maps", ("dask", "distributed")),
+    "grade": ("course", ("zmq", "jupyter_client", "ipykernel", "IPython", "matplotlib")),
+}
+
+
+def _needs(what: str) -> None:
+    """``ValueError`` (one line) if a module that ``what`` needs is not installed, naming the extra that has it."""
+    extra, modules = _EXTRAS[what]
+    missing = [m for m in modules if importlib.util.find_spec(m) is None]
+    if missing:
+        raise ValueError(
+            f"this needs quadgait[{extra}], which is not installed (no {', '.join(missing)}): "
+            f"pip install 'quadgait-{__version__}-py3-none-any.whl[{extra}]' with quadgait's wheel, "
+            f"or pip install '.[{extra}]' in its checkout"
+        )
 
 
 def _load_z(path: str) -> np.ndarray:
@@ -207,6 +230,7 @@ def _add_grade(sub) -> None:
 
 
 def _grade(args) -> None:
+    _needs("grade")
     rows = grade(
         args.submissions,
         args.out,
@@ -258,13 +282,13 @@ def _sweep(args) -> None:
         raise ValueError(f"--out {args.out}: the store's name must end in .zarr")
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {args.out}: is a file, not a Zarr store")
+    _needs("sweep")
     t0 = time.perf_counter()
     grid = {"lb": args.lb, "kr": args.kr, "J": args.J, "max_speed": args.max_speed}
     if args.scheduler:
-        try:
-            from distributed import Client  # start-up: only --scheduler needs dask
-        except ImportError:
-            raise ValueError("--scheduler needs dask.distributed: pip install 'quadgait[maps]'") from None
+        _needs("scheduler")
+        from distributed import Client  # start-up: only --scheduler needs dask
+
         try:
             client = Client(args.scheduler, timeout=30)
         except (OSError, TimeoutError) as exc:
