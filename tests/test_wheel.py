@@ -143,7 +143,8 @@ def test_a_core_install_runs_info_and_builds_the_default_atlas(core):
     core.check_installed()
     out = _ok(core.run([core.python, "-m", "quadgait", "info"]), "python -m quadgait info")
     assert out.startswith("quadgait ") and "Z layout" in out
-    out = _ok(core.run([core.bin / "quadgait", "atlas", "--out", "atlas.npz", "--quiet"]), "quadgait atlas")
+    # with its progress bars (tqdm), as the README shows it
+    out = _ok(core.run([core.bin / "quadgait", "atlas", "--out", "atlas.npz"]), "quadgait atlas")
     assert "wrote atlas.npz" in out
     code = "import quadgait as qg; a = qg.load_atlas('atlas.npz'); assert set(a.families) == set(qg.ATLAS_FAMILIES)"
     core.python_c(code)
