@@ -56,7 +56,7 @@ def install_cell(url: str, branch: str) -> dict:
         "import importlib.util, subprocess, sys\n"
         "\n"
         'if importlib.util.find_spec("quadgait") is None:\n'
-        f'    package = "quadgait @ git+{url}@{branch}"\n'
+        f'    package = "quadgait[derive,figures,maps] @ git+{url}@{branch}"\n'  # what the chapters use
         '    subprocess.run([sys.executable, "-m", "pip", "install", "-q", package], check=True)\n'
     )
     return {
