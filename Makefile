@@ -52,16 +52,17 @@ NOTEBOOKS := $(NB_FIRST) $(filter-out $(NB_FIRST),$(sort $(wildcard notebooks/*.
 
 # The test suite: unit tests, doctests of the package, and every notebook under nbmake, on $(JOBS) processes,
 # a file at a time (so that a file's tests share what they compute); they share the run's own atlas cache
-# (conftest.py). The tests marked `slow` run too. Left out: the checks of the built course (`course`) and the
-# recomputation of the shipped map (`shipped`); the checks of the built book (`book`) skip, with the reason, when
-# there is no book. .ci/run runs all three. Tests the machine cannot run (no sandbox for grading, no Chromium,
-# another SymPy than _generated.py's, root or not root) skip with their reason.
+# (conftest.py). The tests marked `slow` run too. Left out: the checks of the built course (`course`), the
+# recomputation of the shipped map (`shipped`) and the wheel installed outside the repository (`wheel`,
+# tests/test_wheel.py); the checks of the built book (`book`) skip, with the reason, when there is no book.
+# .ci/run runs them all. Tests the machine cannot run (no sandbox for grading, no Chromium, another SymPy than
+# _generated.py's, root or not root) skip with their reason.
 test: $(STAMP)
-	$(PY) -m pytest -n $(JOBS) --dist loadfile --no-loadscope-reorder -m "not course and not shipped" --nbmake $(NOTEBOOKS) tests src/quadgait
+	$(PY) -m pytest -n $(JOBS) --dist loadfile --no-loadscope-reorder -m "not course and not shipped and not wheel" --nbmake $(NOTEBOOKS) tests src/quadgait
 
 # Unit tests only, without the notebooks and the tests marked slow.
 test-fast: $(STAMP)
-	$(PY) -m pytest -n $(JOBS) --dist loadfile -m "not slow and not course" tests src/quadgait
+	$(PY) -m pytest -n $(JOBS) --dist loadfile -m "not slow and not course and not wheel" tests src/quadgait
 
 # The course edition in _build/course (student book and notebooks, solutions, autograder), from course/assignments/.
 # The student book reuses the chapters executed by `make book`, which runs first if they are missing. The build grades
