@@ -52,3 +52,31 @@ def survivors(*markers: bytes) -> list:
             if any(m in cmd for m in markers):
                 left.append(cmd.replace(b"\0", b" ")[:200])
     return left
+
+
+def family_tangent(z, label, params=None):
+    """Unit tangent (22,) of the family ``label`` at its gait ``z`` (in ``Fix(G)`` of the family's symmetry)."""
+    from quadgait.problems import GaitProblem
+    from quadgait.symmetry import symmetry_of_label
+
+    prob = GaitProblem(params, symmetry_of_label(label))
+    u = prob.reduce(z)
+    t = prob.embed(prob.tangent(u, prob.evaluate(u)[1]))
+    return t / np.linalg.norm(t)
+
+
+def energy_slope(z, t, params=None, h=1e-6):
+    """The derivative of the apex energy along the direction ``t`` at ``z``, by central differences.
+
+    Energy is conserved along a stride, so the apex energy is the gait's; a family's energy turns back where
+    this vanishes along its tangent.
+    """
+    from quadgait.dynamics import energy
+    from quadgait.layout import apex_state, event_times, stance_at_start
+
+    contacts = stance_at_start(event_times(z)).astype(bool)  # the same legs on the ground at z +- h t
+
+    def e(w):
+        return float(energy(apex_state(w), params, contacts))
+
+    return (e(z + h * t) - e(z - h * t)) / (2 * h)

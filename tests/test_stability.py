@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import quadgait as qg
+from helpers import family_tangent
 from quadgait.stability import (
     SECTION,
     difference_jacobian,
@@ -45,12 +46,29 @@ def test_floquet_matches_central_differences_of_the_replay(gaits, label):
     assert np.abs(np.abs(mu) - np.abs(mu_n)).max() < 1e-4 * np.abs(mu).max()
 
 
-def test_trivial_multiplier_on_every_family(atlas):
+def test_nontrivial_drops_the_multiplier_closest_to_one_and_only_it():
+    # -1 has modulus 1 exactly, 1 + 5e-7 lies within 1e-6 of 1 as well: only 1 - 1e-9, the closest to 1, is dropped
+    m = np.array([1.3, -1.0, 0.6 + 0.79j, 0.6 - 0.79j, 1 + 5e-7, 1 - 1e-9, 0.0])
+    want = np.array([1.3, -1.0, 0.6 + 0.79j, 0.6 - 0.79j, 1 + 5e-7, 0.0])
+    np.testing.assert_array_equal(np.sort_complex(nontrivial(m)), np.sort_complex(want))
+
+
+def test_the_trivial_multiplier_is_the_family_direction_and_only_it_is_dropped(atlas):
     for lab, pts in atlas.families.items():
         for z in pts[:: max(1, len(pts) // 5)]:
-            m = floquet(z)
-            assert np.min(np.abs(m - 1)) < 1e-6, lab
-            assert len(nontrivial(m)) == 11
+            M = return_map_jacobian(z, atlas.params)
+            m = floquet(z, atlas.params)
+            left = list(m)
+            for mu in nontrivial(m):
+                left.remove(mu)  # every value it returns is one of the multipliers (ValueError if not)
+            (trivial,) = left  # and it leaves out exactly one
+            assert abs(trivial - 1) < 1e-6, (lab, z[0], trivial)
+            # the one left out belongs to the family direction: the tangent of the family, on the section, is its
+            # eigenvector (a neighbouring gait of the family is a fixed point of the map too)
+            t = family_tangent(z, lab, atlas.params)[list(SECTION)]
+            w, V = np.linalg.eig(M)
+            v = V[:, np.argmin(np.abs(w - trivial))]
+            assert abs(np.vdot(v, t)) / (np.linalg.norm(v) * np.linalg.norm(t)) > 1 - 1e-6, (lab, z[0])
 
 
 def test_stability_flag():
