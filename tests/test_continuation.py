@@ -1,5 +1,7 @@
 """The continuation engine on small problems with known answers (no quadruped involved)."""
 
+import pickle
+
 import numpy as np
 import pytest
 
@@ -14,6 +16,28 @@ class Circle(Problem):
 
     def evaluate(self, u):
         return np.array([u[0] ** 2 + u[1] ** 2 - 1.0]), np.array([[2 * u[0], 2 * u[1]]])
+
+
+class Ellipse(Problem):
+    """(x/a)^2 + (y/b)^2 = 1, its axes an array attribute: a problem with a state of its own, which a run must leave."""
+
+    def __init__(self, a=1.0, b=2.0):
+        self.axes = np.array([a, b])
+        self.names = ["x", "y"]
+
+    def evaluate(self, u):
+        a, b = self.axes
+        return np.array([(u[0] / a) ** 2 + (u[1] / b) ** 2 - 1.0]), np.array([[2 * u[0] / a**2, 2 * u[1] / b**2]])
+
+
+def state_of(prob) -> dict:
+    """Every attribute of ``prob``, each as its pickle: a later change, in place or not, gives other bytes."""
+    return {k: pickle.dumps(v) for k, v in vars(prob).items()}
+
+
+def changed(before: dict, after: dict) -> list:
+    """The attributes added, removed or changed between two :func:`state_of`."""
+    return sorted(k for k in before.keys() | after.keys() if before.get(k) != after.get(k))
 
 
 class Pitchfork(Problem):
@@ -124,15 +148,27 @@ def test_a_stop_rule_sees_the_run_and_the_problem_stays_stateless():
         seen.append(len(points))
         return "far enough" if points[-1][1] > 0.5 else None
 
-    prob = Circle()
-    before = dict(vars(prob))
+    prob = Ellipse()
+    before = state_of(prob)
     first = continuation(prob, [1.0, 0.0], [0.0, 1.0], ContinuationOptions(step=0.1), stop=stop)
     again = continuation(prob, [1.0, 0.0], [0.0, 1.0], ContinuationOptions(step=0.1), stop=stop)
     assert first.end_reason == again.end_reason == "far enough"
     np.testing.assert_array_equal(first.points, again.points)
     assert first.points[-1, 1] > 0.5 >= first.points[-2, 1]
     assert seen[0] == 2 and seen[: len(first.points) - 1] == list(range(2, len(first.points) + 1))
-    assert vars(prob) == before  # nothing of the run was kept in the problem
+    assert changed(before, state_of(prob)) == []  # nothing of the run was kept in the problem
+
+
+def test_a_run_that_keeps_something_in_the_problem_is_seen():
+    # the check above can fail: an attribute added, or one of the problem's own arrays changed in place
+    prob = Ellipse()
+    before = state_of(prob)
+    prob.last = np.zeros(2)
+    assert changed(before, state_of(prob)) == ["last"]
+    prob = Ellipse()
+    before = state_of(prob)
+    prob.axes[1] = 0.25
+    assert changed(before, state_of(prob)) == ["axes"]
 
 
 def test_a_gait_problem_can_be_continued_twice():
@@ -140,16 +176,41 @@ def test_a_gait_problem_can_be_continued_twice():
     from quadgait.branching import gait_stop
     from quadgait.problems import GaitProblem
 
+    # A problem once remembered the branch it was on, for its stop rules, and a second continuation of it ended at
+    # once ("closed loop"): the same problem and the same rule must serve any number of runs, whatever the problem
+    # was asked in between, and give what a new problem and a new rule give.
+    opts = qg.ContinuationOptions(step_max=0.1, p_max=2.0)
     prob = GaitProblem(symmetry="both")
-    assert not hasattr(prob, "reset")
     u0 = prob.reduce(qg.find_pronking(1.0))
     t0 = prob.forward_tangent(u0)
     rule = gait_stop("both")
-    short = qg.continuation(prob, u0, t0, qg.ContinuationOptions(step_max=0.1, p_max=2.0), stop=rule)
-    again = qg.continuation(prob, u0, t0, qg.ContinuationOptions(step_max=0.1, p_max=2.0), stop=rule)
-    assert again.end_reason == short.end_reason == "parameter bound"
+    short = qg.continuation(prob, u0, t0, opts, stop=rule)
+    prob.evaluate(prob.reduce(qg.find_pronking(3.0)))  # asked about another gait in between
+    again = qg.continuation(prob, u0, t0, opts, stop=rule)
+    fresh = GaitProblem(symmetry="both")
+    new = qg.continuation(fresh, u0, fresh.forward_tangent(u0), opts, stop=gait_stop("both"))
+    assert again.end_reason == short.end_reason == new.end_reason == "parameter bound"
     np.testing.assert_array_equal(again.points, short.points)
+    np.testing.assert_array_equal(new.points, short.points)
     assert short.points[-1, 0] == pytest.approx(2.0, abs=1e-12)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    raises=AssertionError,
+    reason="GaitProblem keeps its last evaluation in _memo; issue 25, item 'problems hold no memo', removes it "
+    "(then this passes, and strict=True makes the XPASS a failure: remove the mark)",
+)
+def test_a_gait_problem_keeps_nothing_of_a_run():
+    import quadgait as qg
+    from quadgait.branching import gait_stop
+    from quadgait.problems import GaitProblem
+
+    prob = GaitProblem(symmetry="both")
+    before = state_of(prob)
+    u0 = prob.reduce(qg.find_pronking(1.0))
+    qg.continuation(prob, u0, prob.forward_tangent(u0), qg.ContinuationOptions(p_max=1.5), stop=gait_stop("both"))
+    assert changed(before, state_of(prob)) == []
 
 
 def test_special_point_kinds_are_typed():
