@@ -3,12 +3,14 @@
 import numpy as np
 
 import quadgait as qg
+from helpers import energy_slope, family_tangent
 from quadgait.atlasfile import load_atlas, save_atlas
 from quadgait.layout import DX
 from quadgait.primaries import hopping_branch
 from quadgait.problems import GaitProblem
-from quadgait.special import CATEGORIES, SAME_SPEED, diagnose
-from quadgait.symmetry import symmetry_of_label
+from quadgait.special import CATEGORIES, diagnose
+from quadgait.stability import floquet
+from quadgait.symmetry import is_near, symmetry_of_label
 
 
 def test_every_special_point_of_the_default_atlas_is_explained(atlas):
@@ -33,16 +35,54 @@ def test_the_ends_of_hopping_in_place_are_explained(atlas):
     assert end.category == "non-smooth" and "meets the apex" in end.note and abs(end.z[1] - 1.0) < 1e-6
 
 
+#: A located crossing has a second multiplier this close to +1: the location narrows the chord between two branch
+#: points to 1e-6 (stability.locate_change), over which the multiplier moves by less (2.6e-8 at most on this atlas).
+MU_TOL = 1e-6
+#: The energy's slope along the family at a located crossing at a fold in energy (1.3e-6 at most on this atlas, the
+#: location's bracket and the differences); at the folds in apex speed it is 1.8e-3 or more.
+SLOPE_TOL = 1e-5
+#: Where a crossing at a branch point lies from that branch point or junction: both are located to 1e-6 of a chord.
+Z_TOL = 1e-5
+#: The +1 crossings the location did not put on the circle: it followed another multiplier, which ends at |mu| =
+#: 0.910 on FE (near 3.839) and 1.0003 on HE (near 6.137). Their cause is checked at the two points around them.
+UNLOCATED = ["FE", "HE"]
+
+
+def _slopes_across(branch, k, params):
+    """The energy's slope along the family at the points ``k`` and ``k + 1`` of ``branch``, both taken forwards."""
+    chord = branch.points[k + 1] - branch.points[k]
+    out = []
+    for z, label in zip(branch.points[k : k + 2], branch.labels[k : k + 2], strict=True):
+        t = family_tangent(z, label, params)
+        out.append(energy_slope(z, t * np.sign(t @ chord), params))
+    return out
+
+
 def test_every_plus_one_crossing_sits_on_its_cause(atlas):
-    # a real multiplier through +1 happens at a fold or a branch point: located, they coincide
-    causes = {s.label: [] for s in atlas.special}
-    for s in atlas.special:
-        if s.kind in ("fold", "bp"):
-            causes[s.label].append(s.dx)
-    for s in atlas.special:
-        if s.kind == "stability" and s.test == "+1" and s.category != "at a branch pt":
-            assert s.category == "at a fold", s
-            assert min(abs(np.array(causes[s.label]) - s.dx)) < SAME_SPEED, s
+    # A real multiplier through +1 happens where the family's energy turns back or where another family meets it.
+    # Energy is conserved, so the family's direction is the trivial multiplier's eigenvector; where the energy turns
+    # back a second multiplier joins it at +1 (near a fold in apex speed, not at it). Checked on the gaits, not by
+    # special's rule (a fold or branch point within SAME_SPEED in apex speed or between the same two points).
+    p = atlas.params
+    crossings = [s for s in atlas.special if s.kind == "stability" and s.test == "+1"]
+    assert {s.category for s in crossings} == {"at a fold", "at a branch pt"}
+    marks = {s.z.tobytes(): (br, s.index) for br in atlas.branches for s in br.special_points if s.kind == "stability"}
+    unlocated = {c.z.tobytes() for c in atlas.unlocated}
+    meeting = [s.z for s in atlas.special if s.kind == "bp"] + [j.z for j in atlas.junctions]
+    for s in crossings:
+        located = s.z.tobytes() not in unlocated
+        assert np.abs(qg.residual(s.z, p)).max() <= 1e-9, s
+        if located:
+            assert np.sort(np.abs(floquet(s.z, p) - 1))[1] < MU_TOL, s  # the trivial multiplier and this one
+        if s.category == "at a branch pt":
+            assert located and is_near(s.z, meeting, Z_TOL), s
+            continue
+        br, k = marks[s.z.tobytes()]  # between the points k and k + 1 of its branch the energy turns back
+        before, after = _slopes_across(br, k, p)
+        assert before * after < 0, (s, before, after)
+        if located:  # and at the crossing itself it is stationary
+            assert abs(energy_slope(s.z, family_tangent(s.z, s.label, p), p)) < SLOPE_TOL, s
+    assert sorted(c.label for c in atlas.unlocated if c.kind == "+1") == UNLOCATED
 
 
 def test_the_gallop_stability_change_near_5_71_is_at_its_located_fold(atlas):
