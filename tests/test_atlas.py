@@ -21,6 +21,13 @@ PAPER = {
     "F": ({"FG"}, {"GG"}, 6.0),
     "G": ({"HE"}, {"GE"}, 6.2),
 }
+#: The text gives the speeds to one decimal: a speed within this of the text's rounds to it.
+TEXT_ROUNDING = 0.05
+#: The junctions whose speed lies beyond the text's rounding, all below the text (chapter 10: 0.05 to 0.09 below;
+#: B at 4.506 against 4.6). The model and parameters are the paper's; it is the numbers in the text that are off.
+#: The atlas's own speeds are checked without the paper: B to F are where a multiplier passes +1, located apart
+#: from the junctions (test_stability.test_plus_one_crossings_are_the_junctions, to 1e-5).
+BELOW_THE_TEXT = {"B", "C", "D", "F", "G"}
 
 
 def test_pronking_from_hopping_reaches_speed_10(atlas):
@@ -76,7 +83,10 @@ def test_junction_table_matches_the_papers_map(atlas):
     for name, (parents, children, speed) in PAPER.items():
         j = atlas.junction(name)  # the switch onto the new family (G is where GE ends on HE)
         assert j.parent in parents and j.child in children, (name, j.parent, j.child)
-        assert abs(j.z[0] - speed) < 0.15, (name, j.z[0], speed)
+        if name in BELOW_THE_TEXT:  # off by less than one in the text's last digit, and below it
+            assert -2 * TEXT_ROUNDING < j.z[0] - speed < -TEXT_ROUNDING, (name, j.z[0], speed)
+        else:  # rounds to the text's value
+            assert abs(j.z[0] - speed) <= TEXT_ROUNDING, (name, j.z[0], speed)
     # every family through the multiple point A is started there (quadgait.multiple), the gallops at F
     switches = {(j.parent, j.child) for j in atlas.junctions if j.kind == "switch"}
     assert switches == {("PF", lab) for lab in ("BG", "BE", "FG", "FE", "HG", "HE", "GP", "P2")} | {("FG", "GG")}
