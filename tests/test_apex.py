@@ -17,6 +17,7 @@ import pytest
 import quadgait as qg
 import quadgait.branching as branching
 from quadgait._progress import BranchProgress
+from quadgait.branching import AT_APEX
 from quadgait.builder import default_options
 from quadgait.dynamics import touchdown
 from quadgait.engine import Kind
@@ -53,10 +54,18 @@ def test_same_chart_refuses_a_step_across_the_apex(atlas):
 
 
 def test_bounding_of_the_soft_hind_body_goes_on_through_the_apex(bounding):
-    # it ended at dx 0.8074 (step below step_min, a hind touchdown on the apex) before the crossing was made
+    # it ended (step below step_min) where the hind touchdowns reach the apex, before the crossing was made: the
+    # touchdowns on the apex are the hind pair's, at the last points up to the first crossing's mark only, closing in
     first = bounding
     secs = first.of_kind(Kind.SECTION)
-    assert secs and abs(secs[0].z[DX] - 0.8074) < 1e-3
+    assert secs and secs[0].info["events"] == "td_LH td_RH"
+    k = secs[0].index
+    np.testing.assert_array_equal(first.points[k], secs[0].z)
+    d = np.array([apex_offsets(z)[0] / z[PERIOD] for z in first.points[: k + 2]])  # LH, LF, RH, RF; of the stride
+    on = np.abs(d) < AT_APEX
+    run = np.flatnonzero(on.any(axis=1))
+    assert run.tolist() == list(range(run[0], k + 1)) and (on[run] == [True, False, True, False]).all()
+    assert (np.diff(np.abs(d[run, 0])) < 0).all() and d[k, 0] * d[k + 1, 0] < 0  # then the next point is past it
     assert first.end_reason == "parameter bound" and first.points[:, DX].max() > 6.0
     assert {"BG", "BE"} <= set(first.labels)
 
