@@ -6,11 +6,15 @@ import numpy as np
 import pytest
 
 import quadgait as qg
+from helpers import energy_slope, family_tangent
 from quadgait import morphology
+from quadgait.atlas import PAPER_JUNCTIONS
 from quadgait.atlasfile import cache_path
 from quadgait.bodies import JunctionPath, continue_junction, continue_parameter, junction_slope, junction_test
+from quadgait.builder import default_options
 from quadgait.morphology import junction_path, sweep_bodies
 from quadgait.problems import GaitProblem, JunctionProblem
+from quadgait.symmetry import is_near
 
 
 def test_balance():
@@ -103,9 +107,24 @@ def test_the_crossings_are_explained_and_nothing_on_the_body_is_unexplained(unba
 
 
 def test_a_multiplier_through_plus_one_at_an_energy_fold_is_explained_there(unbalanced):
-    # BE near dx 0.104 on this body: no fold in apex speed, but the energy turns back there
-    s = next(s for s in unbalanced.special if s.kind == "stability" and s.label == "BE" and abs(s.dx - 0.1037) < 2e-3)
-    assert s.category == "at a fold" and "energy" in s.note
+    # Where a family's energy turns back a second multiplier joins the trivial one at +1, whether its apex speed turns
+    # back there or not (energy is conserved: the family direction is the trivial multiplier's eigenvector). The
+    # crossings explained so are checked at the located gaits: a second multiplier at +1 (the location's bracket, 1e-6
+    # of a chord, leaves 3.1e-6 at most on this body), the energy's slope along the family zero (3e-9 at most here;
+    # 5e-4 and more at the folds in apex speed but two), and no fold of the family within a continuation step
+    # (default_options().step_max; the nearest is 0.79 away). Those the location did not put on the circle (it
+    # followed another multiplier; BE near 0.104, which chapter 13 cites, is one) cannot be checked at a gait.
+    p = unbalanced.params
+    unlocated = {c.z.tobytes() for c in unbalanced.unlocated}
+    at = [s for s in unbalanced.special if s.kind == "stability" and s.test == "+1" and "energy" in s.note]
+    located = [s for s in at if s.z.tobytes() not in unlocated]
+    assert located and all(s.category == "at a fold" for s in at)
+    for s in located:
+        assert np.abs(qg.residual(s.z, p)).max() <= 1e-9, s
+        assert np.sort(np.abs(qg.floquet(s.z, p) - 1))[1] < 1e-5, s
+        assert abs(energy_slope(s.z, family_tangent(s.z, s.label, p), p)) < 1e-5, s
+        folds = [f.z for f in unbalanced.special if f.kind == "fold" and f.label == s.label]
+        assert not is_near(s.z, folds, default_options().step_max), s
 
 
 @pytest.mark.slow
@@ -118,7 +137,13 @@ def test_a_balanced_body_keeps_forward_gaits_only():
     he = [s for s in a.special if s.kind == "end" and s.label == "HE" and abs(s.dx) < 1e-12]
     assert he and he[0].category == "bound"
     assert a.n_points() < 1000
-    assert [j.name for j in a.junctions if j.name] == list("AAADAEAACABFGG")
+    # chapter 12 follows every junction of the paper's map to this body: each is here, between the paper's families,
+    # and A is the multiple point, where every family but P2 starts
+    for name, (parent, children, _) in PAPER_JUNCTIONS.items():
+        assert any(j.name == name and j.parent == parent and j.child in children.split("/") for j in a.junctions), name
+    at_a = [j for j in a.junctions if j.name == "A"]
+    from_pf = [j.child for j in a.junctions if j.kind == "switch" and j.parent == "PF" and j.child != "P2"]
+    assert sorted(j.child for j in at_a) == sorted(from_pf) and all(np.array_equal(j.z, at_a[0].z) for j in at_a)
 
 
 def test_sweep_bodies():
