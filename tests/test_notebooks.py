@@ -72,3 +72,20 @@ def test_the_binder_environment_uses_the_pins():
     assert pins and all("==" in line for line in pins), "requirements.txt pins every package exactly"
     out = subprocess.run([sys.executable, "-m", "pip", "check"], capture_output=True, text=True)
     assert out.returncode == 0, out.stdout
+
+
+def test_the_python_versions_allowed_are_the_ones_tested():
+    # requires-python allows the interpreter the pins were resolved for (environment.yml), which these tests run on
+    # (above), and no other: a version it allows but nobody tests (3.12 once) fails the binder test above
+    import tomllib
+
+    import yaml
+    from packaging.specifiers import SpecifierSet
+
+    root = Path(__file__).parents[1]
+    spec = SpecifierSet(tomllib.loads((root / "pyproject.toml").read_text())["project"]["requires-python"])
+    env = yaml.safe_load((root / "environment.yml").read_text())
+    pinned = next(d for d in env["dependencies"] if isinstance(d, str) and d.startswith("python="))
+    allowed = [f"3.{minor}" for minor in range(100) if f"3.{minor}" in spec]
+    assert allowed == [pinned.removeprefix("python=")], (str(spec), pinned)
+    assert f"{sys.version_info.major}.{sys.version_info.minor}" in allowed
