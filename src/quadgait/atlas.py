@@ -40,7 +40,7 @@ _NAMES.update({("F", "G"): "F", ("H", "G"): "G"})
 def build_id() -> str:
     """What cached atlases and shipped maps are stamped with (the file's ``version``): the algorithm's version.
 
-    It is :data:`quadgait._version.ALGORITHM`, bumped by hand whenever the
+    It is ``quadgait._version.ALGORITHM``, bumped by hand whenever the
     computed values change (``tests/test_golden.py`` holds that to a golden
     atlas), so a change that computes the same values leaves every cache
     and the shipped map valid.

@@ -268,6 +268,7 @@ __all__ = [
     "FAMILIES",
     "NEW_FAMILIES",
     "NOT_A_GAIT",
+    "SPEED_BOUND",
     "TD_TOL",
     "check_gait",
     "check_residual",

@@ -58,12 +58,12 @@ TOUCHDOWN = _fixed([13, 15, 17, 19])
 LIFTOFF = _fixed([14, 16, 18, 20])
 #: Where ``Z[APEX]`` sits in the internal state, ``s[ZIDX[i]] = Z[i]``.
 ZIDX = _fixed([7, 1, 8, 2, 9, 3, 10, 4, 11, 5, 12, 6, 13])
-#: Entries of the internal state: the torso's positions and velocities, and where the legs' angles
-#: (``S_ALPHA + leg``) and rates (``S_DALPHA + leg``) begin; velocities follow positions in the same order.
+#: Entries of the internal state, the torso's positions and velocities, and where the legs' angles
+#: (``S_ALPHA + leg``) and rates (``S_DALPHA + leg``) begin. Velocities follow positions in the same order.
 S_X, S_Y, S_PHI, S_ALPHA, S_DX, S_DY, S_DPHI, S_DALPHA = 0, 1, 2, 3, 7, 8, 9, 10
-#: Entries of the packed parameters (:meth:`quadgait.Params.to_array`): where the four leg stiffnesses
+#: Entries of the packed parameters (:meth:`quadgait.Params.to_array`), where the four leg stiffnesses
 #: (``P_K + leg``) and joint offsets (``P_D + leg``) begin, the swing frequency squared, the pitch inertia
-#: and the rest length; :data:`P_SIZE` entries in all.
+#: and the rest length. ``P_SIZE`` entries in all.
 P_K, P_D, P_OMEGA2, P_J, P_L0, P_SIZE = 0, 4, 8, 9, 10, 11
 
 
@@ -167,9 +167,19 @@ __all__ = [
     "TORSO",
     "TOUCHDOWN",
     "Y",
+    "P_D",
+    "P_J",
+    "P_K",
+    "P_L0",
+    "P_OMEGA2",
+    "P_SIZE",
+    "S_ALPHA",
+    "S_DALPHA",
     "S_DPHI",
+    "S_DX",
     "S_DY",
     "S_PHI",
+    "S_X",
     "S_Y",
     "ZIDX",
     "Z_NAMES",

@@ -70,7 +70,7 @@ from .symmetry import images, is_near, near_polyline
 
 #: Two special points closer than this in apex speed are at the same place (a located change and its cause).
 SAME_SPEED = 2e-3
-#: Branch points bracketed wider than this are not cleanly located: the builder does not switch at them.
+#: Branch points bracketed wider than this are not cleanly located, and the builder does not switch at them.
 LOCATED = 1e-5
 #: Categories of :func:`explain` (module docstring).
 CATEGORIES = (
