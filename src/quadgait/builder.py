@@ -184,6 +184,10 @@ class AtlasBuilder:
     """
 
     def __init__(self, params, options: ContinuationOptions, jobs: int = 1, progress: bool = False, reference=None):
+        if options.p_min < 0.0:  # forward gaits only (module docstring): refused, not changed behind the caller
+            raise ValueError(
+                f"an atlas holds forward gaits only: options.p_min must be at least 0, got {options.p_min:g}"
+            )
         self.params = as_params(params)
         self.options = options
         self.jobs = jobs
@@ -377,10 +381,6 @@ class AtlasBuilder:
         """
         t_start = time.perf_counter()
         p = self.params
-        if self.options.p_min < 0.0:  # forward gaits only (module docstring): refused, not changed behind the caller
-            raise ValueError(
-                f"an atlas holds forward gaits only: options.p_min must be at least 0, got {self.options.p_min:g}"
-            )
         if is_balanced(p):
             primaries, self.hop, extra = from_hopping(p, self.options, self.bar)
             self.hopping = self.hop.points.copy()
@@ -481,8 +481,6 @@ def build_atlas(
     if max_speed is not None and not positive_float("max_speed", max_speed) <= MAX_SPEED:
         raise ValueError(f"max_speed must be at most {MAX_SPEED:g} (apex speed in sqrt(g l0)), got {max_speed!r}")
     opts = options or replace(default_options(SPEED_BOUND if max_speed is None else float(max_speed)), p_min=0.0)
-    if opts.p_min < 0.0:
-        raise ValueError(f"an atlas holds forward gaits only: options.p_min must be at least 0, got {opts.p_min:g}")
     jobs = check_jobs(jobs)
     if reference is not None and reference.params != reference_params(p):
         raise ValueError(f"reference must be the atlas of the balanced body with lb = {p.lb:g}, got {reference.params}")
