@@ -195,12 +195,6 @@ def test_a_gait_problem_can_be_continued_twice():
     assert short.points[-1, 0] == pytest.approx(2.0, abs=1e-12)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=AssertionError,
-    reason="GaitProblem keeps its last evaluation in _memo; issue 25, item 'problems hold no memo', removes it "
-    "(then this passes, and strict=True makes the XPASS a failure: remove the mark)",
-)
 def test_a_gait_problem_keeps_nothing_of_a_run():
     import quadgait as qg
     from quadgait.branching import gait_stop

@@ -1,39 +1,30 @@
 """Pseudo-arclength continuation with step control, fold and branch-point detection.
 
-The engine knows nothing of the quadruped: it continues the zero set of any
-:class:`Problem` (``m`` equations in ``n`` unknowns whose solutions form a
-curve) along which a scalar **parameter** ``p`` (:meth:`Problem.parameter`)
-is watched and bounded. It is tested on small problems with known answers.
-The gait problem (:class:`quadgait.problems.GaitProblem`, whose ``p`` is the
-apex speed) and the problems in a body parameter are in
-:mod:`quadgait.problems`.
+The engine knows nothing of the quadruped: it continues the zero set of any :class:`Problem` (``m`` equations in
+``n`` unknowns whose solutions form a curve) along which a scalar **parameter** ``p`` (:meth:`Problem.parameter`)
+is watched and bounded (tested on small problems with known answers). The gait problems (whose ``p`` is the apex
+speed or a body parameter) are in :mod:`quadgait.problems`.
 
 One step (the paper's Fig. 2, with its fixed secant step made adaptive):
 
 1. **predict** along the unit tangent, ``u_pred = u + ds * t``;
-2. **correct** with :func:`quadgait.solve.correct` in the hyperplane through
-   ``u_pred`` orthogonal to ``t`` (pseudo-arclength);
-3. the new **tangent** is the null vector of the new Jacobian, oriented so
-   that it does not turn back: ``t_new . (u_new - u) > 0``, the paper's
-   eq. (8c);
+2. **correct** with :func:`quadgait.solve.correct` in the hyperplane through ``u_pred`` orthogonal to ``t``
+   (pseudo-arclength);
+3. the new **tangent** is the null vector of the new Jacobian, oriented so that it does not turn back:
+   ``t_new . (u_new - u) > 0``, the paper's eq. (8c);
 4. **step control**: on failure (or a step :meth:`Problem.same_chart` refuses) halve ``ds`` and retry (down to
-   ``step_min``); after a quick convergence (at most ``fast_iterations``
-   Newton steps) grow it by ``grow`` (up to ``step_max``).
+   ``step_min``); after a quick convergence (at most ``fast_iterations`` Newton steps) grow it by ``grow`` (up to
+   ``step_max``).
 
-Folds (``p`` turns back) need no special handling: the arclength
-parametrisation passes them, and they are recorded as special points of kind
-:attr:`Kind.FOLD`. Branch points show themselves as sign changes of the
-problem's test functions between two consecutive points; they are located by
-a safeguarded secant search along the branch to ``|du| <= bp_tol``
-(:func:`quadgait.solve.secant_search`) and recorded with kind
-:attr:`Kind.BP`. A branch ends (kind :attr:`Kind.END`) when ``p`` leaves
-``[p_min, p_max]``, at the point budget, when the step falls below
-``step_min``, at the first branch point or fold if the options say so, or
-when the run's stop rule says so.
+Folds (``p`` turns back) need no special handling: the arclength parametrisation passes them, and they are
+recorded as special points of kind :attr:`Kind.FOLD`. Branch points show themselves as sign changes of the
+problem's test functions between two consecutive points; they are located by a safeguarded secant search along
+the branch to ``|du| <= bp_tol`` (:func:`quadgait.solve.secant_search`) and recorded with kind :attr:`Kind.BP`. A
+branch ends (kind :attr:`Kind.END`) when ``p`` leaves ``[p_min, p_max]``, at the point budget, when the step falls
+below ``step_min``, at the first branch point or fold if the options say so, or when the run's stop rule says so.
 
-A problem is its equations and nothing else. What one run must remember
-(the branch so far, where to stop) lives in the run: the stop rule passed to
-:func:`continuation` sees the points and labels accepted so far.
+A problem is its equations and nothing else. What one run must remember (the branch so far, where to stop) lives
+in the run: the stop rule passed to :func:`continuation` sees the points and labels accepted so far.
 """
 
 from __future__ import annotations
@@ -53,38 +44,29 @@ class ContinuationOptions:
 
     Parameters
     ----------
-    step : float
-        First arclength step (default 0.05).
-    step_min, step_max : float
-        Bounds of the adaptive step (defaults 1e-5 and 0.25).
+    step, step_min, step_max : float
+        First arclength step and the bounds of the adaptive step (defaults 0.05, 1e-5, 0.25).
     grow, shrink : float
-        Step factor after a quick convergence (> 1, default 1.5) and after a
-        failure (in (0, 1), default 0.5).
-    fast_iterations : int
-        A correction in at most this many Newton steps counts as quick (default 3).
-    max_iterations : int
-        Newton steps per correction (default 8).
+        Step factor after a quick convergence (> 1, default 1.5) and after a failure (in (0, 1), default 0.5).
+    fast_iterations, max_iterations : int
+        A correction in at most ``fast_iterations`` Newton steps counts as quick (default 3); at most
+        ``max_iterations`` steps per correction (default 8).
     tol : float
         Convergence threshold on ``max |R|`` (default 1e-10; at most 1e-9).
     max_points : int
         Point budget of one branch (default 400).
     p_min, p_max : float
-        The branch ends when the problem's parameter ``p`` leaves this
-        interval (defaults -0.5 and 10.5; for the gait problem ``p`` is the
-        apex speed ``dx``).
+        The branch ends when the problem's parameter ``p`` leaves this interval (defaults -0.5 and 10.5; for
+        the gait problem ``p`` is the apex speed ``dx``).
     detect_bp : bool
         Watch the test functions for sign changes (default True).
-    stop_at_bp : bool
-        End the branch at the first branch point (default False: record it
-        and go on).
-    stop_at_fold : bool
-        End the branch just past the first fold (default False).
+    stop_at_bp, stop_at_fold : bool
+        End the branch at the first branch point, or just past the first fold (defaults False: record and go on).
     bp_tol : float
         Branch points are located to ``|du| <= bp_tol`` (default 1e-6).
     skip_start : int
-        Sign changes within the first ``skip_start`` steps are ignored
-        (default 1): a branch that starts at a branch point starts where its
-        test functions vanish.
+        Sign changes within the first ``skip_start`` steps are ignored (default 1): a branch that starts at a
+        branch point starts where its test functions vanish.
     """
 
     step: float = 0.05
@@ -141,12 +123,22 @@ class Problem:
         """Residual (m,) and Jacobian (m, n) at ``u``."""
         raise NotImplementedError
 
+    def evaluation(self, u):
+        """``(F, J, context)``: :meth:`evaluate` and what else the problem computed with it (default ``None``).
+
+        The engine hands a context back, for the same point, to :meth:`test_functions` and :meth:`point_data`:
+        a problem keeps no memo of its last evaluation.
+        """
+        F, J = self.evaluate(u)
+        return F, J, None
+
     def tangent(self, u, J):
         """Unit tangent of the solution curve at ``u`` (any orientation)."""
         return null_vector(J)
 
     def test_functions(self, u, J, t):
-        """Values whose sign changes mark branch points (shape ``(len(test_names),)``)."""
+        """Values whose sign changes mark branch points, shape ``(len(test_names),)`` (with a context from
+        :meth:`evaluation`, called as ``test_functions(u, J, t, context)``)."""
         return np.zeros(0)
 
     def parameter(self, u) -> float:
@@ -170,7 +162,8 @@ class Problem:
         return ""
 
     def point_data(self, u):
-        """Anything to keep with each accepted point, in ``Branch.data`` (``None`` by default: nothing kept)."""
+        """Anything to keep with each accepted point, in ``Branch.data`` (``None`` by default: nothing kept;
+        with a context from :meth:`evaluation`, called as ``point_data(u, context)``)."""
 
     def same_chart(self, u, v) -> bool:
         """Whether a step from ``u`` to the corrected ``v`` may be taken (always, by default)."""
@@ -228,10 +221,8 @@ class Branch:
     ----------
     points : ndarray, shape (n, dim)
         Points as stored (:meth:`quadgait.engine.Problem.embed`; ``Z`` vectors for gaits).
-    coords : ndarray, shape (n, k)
-        The same points in the problem's coordinates.
-    tangents : ndarray, shape (n, k)
-        Unit tangents, oriented along the branch.
+    coords, tangents : ndarray, shape (n, k)
+        The same points in the problem's coordinates, and the unit tangents, oriented along the branch.
     labels : list of str
         Label per point (:meth:`quadgait.engine.Problem.label`).
     residuals : ndarray, shape (n,)
@@ -267,22 +258,33 @@ def orient(t, reference):
     return t if t @ reference >= 0 else -t
 
 
+def _evaluator(problem):  # Problem.evaluation, or evaluate for a problem without it
+    return getattr(problem, "evaluation", problem.evaluate)
+
+
+def _tests(problem, c, t):  # the test functions at the correction c, with its evaluation's context if any
+    return problem.test_functions(c.u, c.J, t, *(() if c.context is None else (c.context,)))
+
+
+def _data(problem, c):  # Problem.point_data at the correction c, with its evaluation's context if any
+    return problem.point_data(c.u, *(() if c.context is None else (c.context,)))
+
+
 def locate_branch_point(problem, u_a, t_a, s_b, which, tau_a, tau_b, opts: ContinuationOptions):
     """Locate a sign change of test function ``which`` between ``u_a`` and the point at step ``s_b``.
 
-    Points between are found by correcting ``u_a + s t_a`` in the hyperplane
-    orthogonal to ``t_a``; ``s`` is narrowed by the safeguarded secant search
-    (:func:`quadgait.solve.secant_search`) until the two corrected points
-    that bracket the change are at most ``opts.bp_tol`` apart. Returns
-    ``(u, width)``: the located point and the final bracket width in ``u``.
+    Points between are found by correcting ``u_a + s t_a`` in the hyperplane orthogonal to ``t_a``; ``s`` is
+    narrowed by the safeguarded secant search (:func:`quadgait.solve.secant_search`) until the two corrected points
+    that bracket the change are at most ``opts.bp_tol`` apart. Returns ``(u, width)``: the located point and the
+    final bracket width in ``u``.
     """
 
     def at(s):
-        c = correct(problem.evaluate, u_a + s * t_a, t_a, opts.tol, opts.max_iterations, problem.project)
+        c = correct(_evaluator(problem), u_a + s * t_a, t_a, opts.tol, opts.max_iterations, problem.project)
         if not c.converged:
             return None
         t = orient(problem.tangent(c.u, c.J), t_a)
-        return problem.test_functions(c.u, c.J, t)[which], c.u
+        return _tests(problem, c, t)[which], c.u
 
     def done(b, _value):
         return b.hi_point is not None and np.linalg.norm(b.hi_point - b.lo_point) <= opts.bp_tol
@@ -293,29 +295,26 @@ def locate_branch_point(problem, u_a, t_a, s_b, which, tau_a, tau_b, opts: Conti
 
 
 def _land_on_bound(problem, u, u_out, opts):
-    """Correct a last point exactly onto the bound of ``p`` crossed between ``u`` and ``u_out``.
-
-    ``p`` is assumed linear (a coordinate), so the hyperplane ``p = bound`` is the correction plane.
-    Returns ``(Correction, tangent)`` or ``None`` if it does not converge.
-    """
+    """Correct a last point exactly onto the bound of ``p`` crossed between ``u`` and ``u_out`` (``p`` linear, so
+    ``p = bound`` is the correction plane): ``(Correction, tangent)``, or ``None`` if it does not converge."""
     s0, s1 = problem.parameter(u), problem.parameter(u_out)
     bound = opts.p_max if s1 > opts.p_max else opts.p_min
     if s1 == s0:
         return None
     u_pred = u + (bound - s0) / (s1 - s0) * (u_out - u)
     grad = problem.parameter_gradient(u_pred)
-    c = correct(problem.evaluate, u_pred, grad, opts.tol, opts.max_iterations, problem.project)
+    c = correct(_evaluator(problem), u_pred, grad, opts.tol, opts.max_iterations, problem.project)
     return (c, orient(problem.tangent(c.u, c.J), c.u - u)) if c.converged else None
 
 
 class _Run:
-    """What one continuation run remembers: the points so far, their data, the special points."""
+    """What one run remembers: the points so far, their data, the special points."""
 
     def __init__(self, problem, opts, c, t):
         self.problem, self.opts = problem, opts
         self.coords, self.points, self.tangents, self.labels, self.res, self.tests, self.data = ([] for _ in range(7))
         self.special, self.last_dp = [], None
-        self.accept(c, t, problem.test_functions(c.u, c.J, t))
+        self.accept(c, t, _tests(problem, c, t))
 
     @property
     def u(self):
@@ -328,7 +327,7 @@ class _Run:
         self.labels.append(self.problem.label(c.u))
         self.res.append(c.residual)
         self.tests.append(tau)
-        self.data.append(self.problem.point_data(c.u))
+        self.data.append(_data(self.problem, c))
 
     def add(self, kind, index, u, info=None):
         self.special.append(SpecialPoint(kind, index, u, self.problem.embed(u), info or {}))
@@ -396,7 +395,7 @@ def continuation(
         If ``u0`` cannot be corrected onto the curve, or lies outside ``[p_min, p_max]``.
     """
     opts = options or ContinuationOptions()
-    c = correct(problem.evaluate, np.asarray(u0, float), None, opts.tol, opts.max_iterations, problem.project)
+    c = correct(_evaluator(problem), np.asarray(u0, float), None, opts.tol, opts.max_iterations, problem.project)
     if not c.converged:
         raise ContinuationError(
             f"continuation: the starting point does not converge ({c.reason}, max|R| = {c.residual:.2e} "
@@ -411,20 +410,20 @@ def continuation(
         if len(run.coords) >= opts.max_points:
             return run.finish("max_points")
         u, t = run.u, run.tangents[-1]
-        c = correct(problem.evaluate, u + ds * t, t, opts.tol, opts.max_iterations, problem.project)
+        c = correct(_evaluator(problem), u + ds * t, t, opts.tol, opts.max_iterations, problem.project)
         if not c.converged or (c.u - u) @ t <= 0 or not problem.same_chart(u, c.u):
             ds *= opts.shrink
             if ds < opts.step_min:
                 return run.finish(f"step below step_min ({c.reason})")
             continue
         t_new = orient(problem.tangent(c.u, c.J), c.u - u)
-        tau_new = problem.test_functions(c.u, c.J, t_new)
+        tau_new = _tests(problem, c, t_new)
         steps += 1
         run.watch(c, t_new, tau_new, ds, steps)
         if not opts.p_min <= problem.parameter(c.u) <= opts.p_max:
             last = _land_on_bound(problem, u, c.u, opts)
             if last is not None:
-                run.accept(last[0], last[1], problem.test_functions(last[0].u, last[0].J, last[1]))
+                run.accept(last[0], last[1], _tests(problem, last[0], last[1]))
             return run.finish("parameter bound")
         run.accept(c, t_new, tau_new)
         if progress is not None:
@@ -472,7 +471,8 @@ def join_branches(first: Branch, second: Branch | None = None) -> Branch:
 
 def prepend_point(branch: Branch, problem: Problem, u) -> Branch:
     """``branch`` with the point ``u`` (on the same curve, just before its start) put first."""
-    F, J = problem.evaluate(u)
+    c = correct(_evaluator(problem), np.asarray(u, dtype=float), None, ACCEPT_MAX, 0)  # no step: an evaluation
+    F, J = c.F, c.J
     t = orient(problem.tangent(u, J), branch.tangents[0])
     return Branch(
         points=np.vstack([problem.embed(u), branch.points]),
@@ -480,9 +480,9 @@ def prepend_point(branch: Branch, problem: Problem, u) -> Branch:
         tangents=np.vstack([t, branch.tangents]),
         labels=[problem.label(u), *branch.labels],
         residuals=np.append(np.abs(F).max(), branch.residuals),
-        tests=np.vstack([problem.test_functions(u, J, t), branch.tests]),
+        tests=np.vstack([_tests(problem, c, t), branch.tests]),
         special_points=[s.shifted(s.index + 1) for s in branch.special_points],
-        data=None if branch.data is None else [problem.point_data(u), *branch.data],
+        data=None if branch.data is None else [_data(problem, c), *branch.data],
     )
 
 

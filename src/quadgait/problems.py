@@ -73,9 +73,10 @@ class GaitProblem(Problem):
     identically there). The engine's parameter ``p`` is the apex speed
     ``dx = z[0] = u[0]``.
 
-    The last evaluation is kept (one entry), because the engine asks for the
-    same point's residual, Jacobian and test functions in turn; nothing else
-    is remembered between calls.
+    The problem holds its equations and nothing else: :meth:`evaluation`
+    returns the full Jacobian with the restricted equations, and the engine
+    hands it back to :meth:`test_functions` and :meth:`point_data` for the
+    same point.
     """
 
     def __init__(self, params=None, symmetry: str = "both"):
@@ -90,7 +91,6 @@ class GaitProblem(Problem):
         if "F" in g:
             self.blocks["front"] = basis["fdiff"]
         self.test_names = ("sym", *self.blocks)
-        self._memo = (None, None)
 
     # -- coordinates
     def embed(self, u):
@@ -113,24 +113,25 @@ class GaitProblem(Problem):
     # -- equations
     def full(self, u):
         """Residual (22,) and full Jacobian (22, 22) at the point ``B u`` (NaN where ``Z`` is invalid)."""
-        key = np.asarray(u, dtype=float).tobytes()
-        if self._memo[0] != key:
-            try:
-                value = residual_and_jacobian(self.embed(u), self.params)
-            except ValueError:  # e.g. a Newton step to T <= 0: the corrector sees NaN and backs off
-                value = (np.full(22, np.nan), np.full((22, 22), np.nan))
-            self._memo = (key, value)
-        return self._memo[1]
+        try:
+            return residual_and_jacobian(self.embed(u), self.params)
+        except ValueError:  # e.g. a Newton step to T <= 0: the corrector sees NaN and backs off
+            return np.full(22, np.nan), np.full((22, 22), np.nan)
 
-    def evaluate(self, u):
+    def evaluation(self, u):
+        """The restricted residual and Jacobian (:meth:`evaluate`) and, as their context, the full Jacobian (22, 22)."""
         R, J = self.full(u)
         with np.errstate(invalid="ignore"):  # NaN (an invalid Z) passes through to the corrector, which backs off
-            return self.B.T @ R, self.B.T @ J @ self.B
+            return self.B.T @ R, self.B.T @ J @ self.B, J
 
-    def test_functions(self, u, JF, t):
+    def evaluate(self, u):
+        return self.evaluation(u)[:2]
+
+    def test_functions(self, u, JF, t, context=None):
+        """``sym`` and the pair-difference tests; ``context`` is the full Jacobian at ``u`` (computed if ``None``)."""
         rows = np.delete(JF, Y, axis=0)  # drop the redundant y-periodicity row
         vals = [np.linalg.det(np.vstack([rows, t]))]
-        _, J = self.full(u)
+        J = self.full(u)[1] if context is None else context
         for C in self.blocks.values():
             vals.append(np.linalg.det(C.T @ J @ C))
         return np.array(vals, dtype=float)
@@ -143,10 +144,10 @@ class GaitProblem(Problem):
     def label(self, u):
         return classify(self.embed(u), check=False)  # the engine labels corrected points only
 
-    def point_data(self, u):
-        """The full Jacobian (22, 22) at an accepted point (the corrector's last evaluation, kept): its
-        Floquet multipliers need nothing else (:func:`quadgait.stability.map_jacobian`)."""
-        return self.full(u)[1]
+    def point_data(self, u, context=None):
+        """The full Jacobian (22, 22) at an accepted point (``context``, the corrector's last evaluation; computed
+        if ``None``): its Floquet multipliers need nothing else (:func:`quadgait.stability.map_jacobian`)."""
+        return self.full(u)[1] if context is None else context
 
     def same_chart(self, u, v) -> bool:
         """Whether no touchdown crosses the apex between ``u`` and ``v``.

@@ -48,6 +48,9 @@ class Correction:
         ``"not finite"``).
     F, J : ndarray
         Residual and Jacobian at ``u`` (reused by the continuation).
+    context : object
+        The third item ``evaluate`` returned at ``u``, if it returns three
+        (:meth:`quadgait.engine.Problem.evaluation`), else ``None``.
     """
 
     u: np.ndarray
@@ -57,6 +60,12 @@ class Correction:
     reason: str
     F: np.ndarray
     J: np.ndarray
+    context: object = None
+
+
+def _evaluated(value):
+    """``(F, J, context)`` from what an ``evaluate`` returned: ``(F, J)`` or ``(F, J, context)``."""
+    return (value[0], value[1], value[2] if len(value) > 2 else None)
 
 
 def correct(
@@ -72,7 +81,9 @@ def correct(
     Parameters
     ----------
     evaluate : callable
-        ``evaluate(u) -> (F, J)``: residual (m,) and Jacobian (m, n).
+        ``evaluate(u) -> (F, J)``: residual (m,) and Jacobian (m, n); or
+        ``(F, J, context)``, the context kept in the result
+        (:attr:`Correction.context`).
     u_pred : ndarray, shape (n,)
         Predicted point.
     tangent : ndarray, shape (n,) or None
@@ -92,14 +103,14 @@ def correct(
     if not 0 < tol <= ACCEPT_MAX:
         raise ValueError(f"tol must be in (0, {ACCEPT_MAX}], got {tol!r}")
     u = np.array(u_pred, dtype=float)
-    F, J = evaluate(u)
+    F, J, ctx = _evaluated(evaluate(u))
     r = float(np.abs(F).max())
     r0 = r
     for it in range(max_iter + 1):
         if not np.isfinite(r):
-            return Correction(u, False, it, r, "not finite", F, J)
+            return Correction(u, False, it, r, "not finite", F, J, ctx)
         if r <= tol:
-            return Correction(u, True, it, r, "converged", F, J)
+            return Correction(u, True, it, r, "converged", F, J, ctx)
         if it == max_iter:
             break
         if tangent is None:
@@ -111,11 +122,11 @@ def correct(
         u = u + du
         if project is not None:
             u = project(u)
-        F, J = evaluate(u)
+        F, J, ctx = _evaluated(evaluate(u))
         r = float(np.abs(F).max())
         if not np.isfinite(r) or r > 1e3 * max(r0, 1e-3):
-            return Correction(u, False, it + 1, r, "diverged", F, J)
-    return Correction(u, False, max_iter, r, "max_iter", F, J)
+            return Correction(u, False, it + 1, r, "diverged", F, J, ctx)
+    return Correction(u, False, max_iter, r, "max_iter", F, J, ctx)
 
 
 def null_vector(J: np.ndarray) -> np.ndarray:

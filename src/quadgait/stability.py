@@ -299,7 +299,7 @@ def _chord(prob, z_a, z_b):
     t = chord / length
 
     def on_chord(s):
-        c = correct(prob.evaluate, ua + s * chord, t, 1e-10, 8, prob.project)
+        c = correct(prob.evaluation, ua + s * chord, t, 1e-10, 8, prob.project)
         return c if c.converged else None
 
     return on_chord, length
@@ -324,7 +324,7 @@ def locate_change(change: StabilityChange, params, z_a, z_b, mu_a, symmetry: str
         c = on_chord(s)
         if c is None:
             return None
-        _, J = prob.full(c.u)  # evaluated (and kept) by the corrector's last step
+        J = c.context  # the full Jacobian of the corrector's last evaluation (GaitProblem.evaluation)
         m = nontrivial(multipliers(map_jacobian(J)))
         mu = m[int(np.argmin(np.abs(m - prev)))]
         return prob.embed(c.u), mu, abs(mu) - 1.0
