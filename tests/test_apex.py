@@ -17,14 +17,13 @@ import pytest
 import quadgait as qg
 import quadgait.branching as branching
 from quadgait._progress import BranchProgress
-from quadgait.branching import AT_APEX
+from quadgait.branching import AT_APEX, GaitEnd
 from quadgait.builder import default_options
 from quadgait.dynamics import touchdown
-from quadgait.engine import Kind
 from quadgait.layout import DX, PERIOD, RATE, TOUCHDOWN, ZIDX, apex_offsets, apex_state, event_times, stance_at_start
 from quadgait.params import packed
 from quadgait.primaries import from_balanced_body
-from quadgait.problems import GaitProblem
+from quadgait.problems import GaitKind, GaitProblem
 from quadgait.special import diagnose, explain
 
 
@@ -57,8 +56,8 @@ def test_bounding_of_the_soft_hind_body_goes_on_through_the_apex(bounding):
     # it ended (step below step_min) where the hind touchdowns reach the apex, before the crossing was made: the
     # touchdowns on the apex are the hind pair's, at the last points up to the first crossing's mark only, closing in
     first = bounding
-    secs = first.of_kind(Kind.SECTION)
-    assert secs and secs[0].info["events"] == "td_LH td_RH"
+    secs = first.of_kind(GaitKind.SECTION)
+    assert secs and secs[0].events == "td_LH td_RH"
     k = secs[0].index
     np.testing.assert_array_equal(first.points[k], secs[0].z)
     d = np.array([apex_offsets(z)[0] / z[PERIOD] for z in first.points[: k + 2]])  # LH, LF, RH, RF; of the stride
@@ -71,14 +70,14 @@ def test_bounding_of_the_soft_hind_body_goes_on_through_the_apex(bounding):
 
 
 def test_every_crossing_is_continuous_in_the_gait_and_jumps_only_in_the_legs_rates(bounding):
-    crossings = [(bounding, s) for s in bounding.of_kind(Kind.SECTION)]
+    crossings = [(bounding, s) for s in bounding.of_kind(GaitKind.SECTION)]
     assert len(crossings) == 2  # into stance at dx 0.807, back into flight at 0.904
     p = qg.Params(kr=0.75)
     P = packed(p)
     for br, s in crossings:
         a, b = br.points[s.index], br.points[s.index + 1]
         assert max(np.abs(qg.residual(a, p)).max(), np.abs(qg.residual(b, p)).max()) <= 1e-9
-        legs = _legs(s.info["events"])
+        legs = _legs(s.events)
         da, db = apex_offsets(a)[0], apex_offsets(b)[0]
         T = a[PERIOD]
         assert all(da[leg] * db[leg] < 0 and abs(db[leg]) < 2e-3 * T for leg in legs)  # just across the apex
@@ -86,7 +85,7 @@ def test_every_crossing_is_continuous_in_the_gait_and_jumps_only_in_the_legs_rat
         others[RATE[legs]] = False
         assert np.abs(b - a)[others].max() < default_options().step_max  # at most one continuation step apart
         on_ground = stance_at_start(event_times(b))
-        assert all(bool(on_ground[leg]) == (s.info["into"] == "stance") for leg in legs)
+        assert all(bool(on_ground[leg]) == (s.into == "stance") for leg in legs)
         for leg in legs:
             if on_ground[leg]:  # the rate at t = 0 is the one the touchdown sets
                 st = apex_state(b)
@@ -98,11 +97,12 @@ def test_every_crossing_is_continuous_in_the_gait_and_jumps_only_in_the_legs_rat
 def test_a_branch_out_of_crossings_ends_on_its_budget(bounding, monkeypatch):
     monkeypatch.setattr(branching, "MAX_CROSSINGS", 0)
     first = bounding
-    sec = first.of_kind(Kind.SECTION)[0]
+    sec = first.of_kind(GaitKind.SECTION)[0]
     k = sec.index - 3  # three points before bounding's first crossing
     prob = GaitProblem(qg.Params(kr=0.75), "both")
     br = branching.gait_continuation(prob, first.coords[k], first.tangents[k], default_options())
-    assert br.end_reason == "crossing budget (0 crossings of the apex)" and not br.of_kind(Kind.SECTION)
+    assert br.end_reason == "crossing budget (0 crossings of the apex)" and not br.of_kind(GaitKind.SECTION)
+    assert br.end.reason is GaitEnd.CROSSING_BUDGET
     assert abs(br.points[-1, DX] - sec.z[DX]) < 1e-3
     end = next(s for s in explain([br], []) if s.kind == "end")
     assert end.category == "budget" and "td_LH meets the apex" in end.note

@@ -302,3 +302,46 @@ def test_join_and_prepend():
     np.testing.assert_array_equal(longer.points[0], u)
     assert longer.tangents[0] @ up.tangents[0] > 0.9
     assert [s.index for s in longer.special_points] == [s.index + 1 for s in up.special_points]
+
+
+class Cliff(Problem):
+    """y = x, whose equations stop making sense (NaN) beyond x = 0.5: the corrector fails there."""
+
+    def evaluate(self, u):
+        if u[0] > 0.5:
+            return np.full(1, np.nan), np.full((1, 2), np.nan)
+        return np.array([u[1] - u[0]]), np.array([[-1.0, 1.0]])
+
+
+def test_end_reasons_are_enum_members_with_typed_details():
+    from quadgait.engine import EndReason, Stop
+
+    bound = continuation(Circle(), [1.0, 0.0], [0.0, 1.0], ContinuationOptions(step=0.1, p_min=0.5, p_max=2))
+    assert bound.end.reason is EndReason.PARAMETER_BOUND and bound.end_reason == "parameter bound"
+    cliff = continuation(Cliff(), [0.0, 0.0], [1.0, 1.0], ContinuationOptions(step=0.05, p_max=2))
+    assert cliff.end.reason is EndReason.STEP_MIN and cliff.end.corrector == "not finite"
+    assert cliff.end_reason == "step below step_min (not finite)" and cliff.points[-1, 0] <= 0.5
+    budget = continuation(Circle(), [1.0, 0.0], [0.0, 1.0], ContinuationOptions(step=0.1, max_points=5, p_min=-2))
+    assert budget.end.reason is EndReason.MAX_POINTS and budget.end.info == {"reason": "max_points"}
+    fold = continuation(Circle(), [1.0, 0.0], [0.0, 1.0], ContinuationOptions(step=0.1, p_min=-2, stop_at_fold=True))
+    assert fold.end.reason is EndReason.FOLD
+
+    # a stop rule's own reason and details are kept on the end point; a plain string is STOPPED with that text
+    def rule(pts, labels):
+        return Stop(Kind.FOLD, "rule", junction=3, label="x") if len(pts) > 3 else None
+
+    opts = ContinuationOptions(step=0.1, p_min=-2)
+    kept = continuation(Circle(), [1.0, 0.0], [0.0, 1.0], opts, stop=rule)
+    assert (kept.end.reason, kept.end.text, kept.end.junction, kept.end.label) == (Kind.FOLD, "rule", 3, "x")
+    plain = continuation(Circle(), [1.0, 0.0], [0.0, 1.0], opts, stop=lambda pts, labels: len(pts) > 3 and "enough")
+    assert plain.end.reason is EndReason.STOPPED and plain.end_reason == "enough"
+
+
+def test_the_engine_kinds_are_generic_and_branch_points_have_typed_fields():
+    from quadgait.problems import GaitKind
+
+    assert set(Kind) == {Kind.BP, Kind.FOLD, Kind.END} and not hasattr(Kind, "STABILITY")
+    assert GaitKind.SECTION == "section" and GaitKind.STABILITY == "stability"
+    br = continuation(Pitchfork(), [-1.0, 0.0], [1.0, 0.0], ContinuationOptions(step=0.1, p_min=-2, p_max=1.0))
+    (bp,) = br.of_kind(Kind.BP)
+    assert bp.test == "bordered" and bp.du <= 1e-6 and bp.info == {"test": "bordered", "du": bp.du}

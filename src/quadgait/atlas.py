@@ -15,7 +15,21 @@ import numpy as np
 from ._version import ALGORITHM, __version__
 from .admissible import admissibility
 from .admissible import table as admissibility_table
-from .gaits import ATLAS_FAMILIES, FAMILIES, MIRRORS, check_label, fine_label, footfall, mirror_key
+from .gaits import (
+    ATLAS_FAMILIES,
+    BOUNDING,
+    FAMILIES,
+    FRONT_SPLIT,
+    GALLOP,
+    HIND_SPLIT,
+    PRONKING,
+    Family,
+    check_label,
+    family_of,
+    fine_label,
+    footfall,
+    mirror_key,
+)
 from .layout import DPHI, DX
 from .params import Params
 from .stability import is_stable, nontrivial
@@ -32,9 +46,9 @@ PAPER_JUNCTIONS = {
     "F": ("FG", "GG", 6.0),
     "G": ("HE", "GE", 6.2),
 }
-#: The paper's letter of a junction, by (parent family or its first letter, first letter of the child).
-_NAMES = {("P", "B"): "A", ("BG", "H"): "B", ("BE", "H"): "C", ("BG", "F"): "D", ("BE", "F"): "E"}
-_NAMES.update({("F", "G"): "F", ("H", "G"): "G"})
+#: The paper's letter of a junction, by (parent family or its kind, the child's kind: :class:`quadgait.gaits.Family`).
+_NAMES = {(PRONKING, BOUNDING): "A", ("BG", HIND_SPLIT): "B", ("BE", HIND_SPLIT): "C", ("BG", FRONT_SPLIT): "D"}
+_NAMES.update({("BE", FRONT_SPLIT): "E", (FRONT_SPLIT, GALLOP): "F", (HIND_SPLIT, GALLOP): "G"})
 
 
 def build_id() -> str:
@@ -48,9 +62,12 @@ def build_id() -> str:
     return f"algorithm-{ALGORITHM}"
 
 
-def junction_name(parent: str, child: str) -> str:
-    """The paper's letter (A to G) of a junction from family ``parent`` to ``child``, or ``""``."""
-    return _NAMES.get((parent, child[0])) or _NAMES.get((parent[0], child[0]), "")
+def junction_name(parent: str | Family, child: str) -> str:
+    """The paper's letter (A to G) of a junction from family ``parent`` (a label, or a
+    :class:`quadgait.gaits.Family`: any family of that kind) to ``child``, or ``""``."""
+    kind = family_of(child)
+    by_kind = family_of(parent) if isinstance(parent, str) else parent
+    return _NAMES.get((parent, kind)) or _NAMES.get((by_kind, kind), "")
 
 
 @dataclass
@@ -95,7 +112,7 @@ class Atlas:
         ``reason``); their ``z`` is not a gait, only where to look.
     mirrors : dict
         ``"<label>~<pair>" -> ndarray (n, 22)``: each family's image under
-        every pair exchange that does not fix it (:data:`quadgait.gaits.MIRRORS`,
+        every pair exchange that does not fix it (:attr:`quadgait.gaits.Family.mirrors`,
         :func:`mirror_families`), point for point; the same dynamics and
         multipliers, another footfall order (:meth:`fine_labels`). Made,
         and every point's residual checked (``<= 1e-9``), when first asked
@@ -211,11 +228,11 @@ class Atlas:
             return self.point(label)  # pronking at its median speed, or point()'s error
         ff = [footfall(z) for z in self.families[label]]
         score = {
-            "H": [f["hind_split"] for f in ff],
-            "F": [f["fore_split"] for f in ff],
-            "G": [min(f["hind_split"], f["fore_split"]) for f in ff],
-            "B": [abs(f["fore_lead"]) for f in ff],
-        }[label[0]]
+            HIND_SPLIT: [f["hind_split"] for f in ff],
+            FRONT_SPLIT: [f["fore_split"] for f in ff],
+            GALLOP: [min(f["hind_split"], f["fore_split"]) for f in ff],
+            BOUNDING: [abs(f["fore_lead"]) for f in ff],
+        }[family_of(label)]
         return self.families[label][int(np.argmax(score))].copy()
 
     def n_points(self) -> int:
@@ -318,7 +335,7 @@ def mirror_families(families: dict) -> dict:
     """The images of every family under the pair exchanges that do not fix it: ``{"<label>~<pair>": points}``."""
     out = {}
     for key, pts in families.items():
-        for pair in MIRRORS[key[0]]:
+        for pair in family_of(key).mirrors:
             out[mirror_key(key, pair)] = np.array([swap(z, pair) for z in pts], dtype=float).reshape(-1, 22)
     return out
 

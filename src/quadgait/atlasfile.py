@@ -54,7 +54,7 @@ from .admissible import N_VALUES, Admissibility
 from .atlas import PAPER_JUNCTIONS, Atlas, Junction, build_id, mirror_families
 from .bodies import JunctionPath
 from .builder import build_atlas
-from .gaits import ATLAS_FAMILIES, MIRRORS, mirror_key
+from .gaits import ATLAS_FAMILIES, family_of, mirror_key
 from .params import Params, as_params, is_balanced
 from .primaries import reference_params
 from .special import CATEGORIES, Special
@@ -275,7 +275,7 @@ def _load(path, data, params, version) -> Atlas:
         need(k in data, f"missing key {k!r}")
     allowed = {"format", *_REQUIRED, *ATLAS_FAMILIES, *_STABILITY, *_UNLOCATED, *_SPECIAL, *_ADMISSIBLE}
     allowed |= {f"segments_{lab}" for lab in ATLAS_FAMILIES} | {f"{lab}_multipliers" for lab in ATLAS_FAMILIES}
-    allowed |= {mirror_key(lab, pair) for lab in ATLAS_FAMILIES for pair in MIRRORS[lab[0]]}
+    allowed |= {mirror_key(lab, pair) for lab in ATLAS_FAMILIES for pair in family_of(lab).mirrors}
     unknown = sorted(set(data) - allowed)
     need(not unknown, f"unknown keys {unknown}")
     _format(data, need, ATLAS_FORMAT, "atlas")

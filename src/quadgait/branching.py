@@ -33,12 +33,13 @@ gait branch is continued that way, by :func:`switch` and by
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass, replace
 
 import numpy as np
 
 from .dynamics import touchdown
-from .engine import Branch, ContinuationOptions, Kind, SpecialPoint, continuation
+from .engine import Branch, ContinuationOptions, EndReason, Kind, SpecialPoint, Stop, continuation
 from .errors import ContinuationError
 from .gaits import SPEED_BOUND
 from .layout import (
@@ -56,7 +57,7 @@ from .layout import (
     stance_at_start,
 )
 from .params import packed
-from .problems import GaitProblem
+from .problems import GaitKind, GaitProblem
 from .seeds import find_pronking
 from .solve import correct
 from .symmetry import (
@@ -114,6 +115,18 @@ def switch_direction(problem: GaitProblem, z_bp, t_old_z, test: str) -> Switch:
     return Switch(np.asarray(z_bp, float), new_sym, v / np.linalg.norm(v), test)
 
 
+class GaitEnd(enum.StrEnum):
+    """Why a gait branch ended by its stop rule (:func:`gait_stop`) or its crossings (:func:`gait_continuation`): the
+    ``reason`` of its end point (:class:`quadgait.engine.SpecialPoint`), with ``junction`` and ``label`` set."""
+
+    JUNCTION = "reached junction"  #: At a known junction: ``junction`` is its index in ``targets``.
+    CLOSED_LOOP = "closed loop"  #: Back at its first point: a closed curve.
+    LOOP_FROM_BP = "closed loop, entered from a branch point"  #: Back on its own earlier points.
+    REJOINED = "rejoined"  #: Back on a more symmetric family, ``label``.
+    RETRACES = "retraces a known branch"  #: Its third point is on a branch found already.
+    CROSSING_BUDGET = "crossing budget"  #: :data:`MAX_CROSSINGS` crossings of the apex made.
+
+
 #: A branch back within a fifth of a join radius of a point this many points before is going round a loop again.
 LOOP_LAG = 20
 
@@ -125,7 +138,7 @@ def gait_stop(symmetry: str, targets=(), join_radius: float = 0.05, known=()):
 
     - the segment from the previous point to the new one passes within
       ``join_radius`` of a known junction in ``targets`` or of one of its
-      images under the pair exchanges (``"reached junction k"``);
+      images under the pair exchanges (:attr:`GaitEnd.JUNCTION`, ``junction = k``);
     - it has gone more than ten join radii from its first point and comes
       back within one join radius of it: a closed curve, complete
       (``"closed loop"``);
@@ -141,33 +154,35 @@ def gait_stop(symmetry: str, targets=(), join_radius: float = 0.05, known=()):
       found already (``"retraces a known branch"``), and following it
       further would only repeat that branch.
 
-    Returns ``stop(points, labels)``, which depends on nothing but its
+    Returns ``stop(points, labels) -> Stop or None`` (reasons :class:`GaitEnd`), which depends on nothing but its
     arguments: the same rule can serve any number of runs.
     """
     marks = np.array([w for z in targets for w in images(z)]).reshape(-1, 22)
 
     def stop(points, labels):
         if len(points) == 3 and any(near_polyline(points[2], k) for k in known):
-            return "retraces a known branch"
+            return Stop(GaitEnd.RETRACES)
         if len(points) >= 3:  # the start (points[0]) is never tested, as a branch may start at a junction
             z, prev, first = canonical(points[-1]), canonical(points[-2]), canonical(points[1])
             near = np.flatnonzero(segment_distances(marks, prev, z) < join_radius)
             if len(near):
-                return f"reached junction {int(near[0]) // 4}"
+                k = int(near[0]) // 4  # the target of the image within join_radius
+                return Stop(GaitEnd.JUNCTION, f"reached junction {k}", junction=k)
             far = float(np.linalg.norm(canonical(np.asarray(points[1:])) - first, axis=1).max())
             if far > 10 * join_radius and segment_distance(first, prev, z) < join_radius:
-                return "closed loop"
+                return Stop(GaitEnd.CLOSED_LOOP)
             if len(points) > LOOP_LAG + 2:  # back on itself further on: a loop that does not pass its start
                 if polyline_distance(z, canonical(np.asarray(points[1:-LOOP_LAG]))) < join_radius / 5:
-                    return "closed loop, entered from a branch point"
+                    return Stop(GaitEnd.LOOP_FROM_BP)
         label = labels[-1]
         if symmetry == "both":
             other = next((lab for lab in labels if lab != "PF"), None)
-            return f"rejoined PF after {other}" if other is not None and label == "PF" else None
+            rejoined = other is not None and label == "PF"
+            return Stop(GaitEnd.REJOINED, f"rejoined PF after {other}", label="PF") if rejoined else None
         if symmetry_of_label(label) == symmetry:
             return None
         seen_own = any(symmetry_of_label(lab) == symmetry for lab in labels[1:-1])
-        return f"rejoined {label}" if seen_own else None
+        return Stop(GaitEnd.REJOINED, f"rejoined {label}", label=label) if seen_own else None
 
     return stop
 
@@ -232,10 +247,11 @@ def across_apex(problem: GaitProblem, u, t, options: ContinuationOptions):
 
 
 def _continued(first: Branch, second: Branch, info: dict) -> Branch:
-    """``first`` followed by ``second``, which starts just past its end: its end becomes a :attr:`Kind.SECTION`."""
+    """``first`` followed by ``second``, which starts just past its end: its end becomes a
+    :attr:`quadgait.problems.GaitKind.SECTION` (``info``: its fields)."""
     n = len(first.points)
-    end = first.of_kind(Kind.END)[-1]
-    mark = SpecialPoint(Kind.SECTION, n - 1, first.coords[-1].copy(), first.points[-1].copy(), info)
+    end = first.end
+    mark = SpecialPoint(GaitKind.SECTION, n - 1, first.coords[-1].copy(), first.points[-1].copy(), **info)
     both = (first, second)
     return Branch(
         points=np.vstack([b.points for b in both]),
@@ -256,20 +272,23 @@ def gait_continuation(problem: GaitProblem, u0, direction, options: Continuation
     Where the corrector fails because touchdowns meet the apex
     (:func:`across_apex`), the branch goes on past it, up to
     :data:`MAX_CROSSINGS` times (then it ends with the reason ``"crossing
-    budget"``) and within the point budget of ``options``; each crossing is a special point of kind
-    :attr:`quadgait.engine.Kind.SECTION` whose ``info`` names the legs.
+    budget"``, :attr:`GaitEnd.CROSSING_BUDGET`) and within the point budget of ``options``; each crossing is a
+    special point of kind :attr:`quadgait.problems.GaitKind.SECTION` whose ``events`` name the touchdowns.
     The stop rule sees the whole branch.
     """
     br = continuation(problem, u0, direction, options, stop=stop, progress=progress)
     for k in range(MAX_CROSSINGS + 1):
         room = options.max_points - len(br.points)
-        if not br.end_reason.startswith("step below") or room < 2:
+        if br.end.reason is not EndReason.STEP_MIN or room < 2:
             break
         past = across_apex(problem, br.coords[-1], br.tangents[-1], options)
         if past is None:
             break
         if k == MAX_CROSSINGS:
-            br.of_kind(Kind.END)[-1].info["reason"] = f"crossing budget ({MAX_CROSSINGS} crossings of the apex)"
+            text = f"crossing budget ({MAX_CROSSINGS} crossings of the apex)"
+            pts, end = br.special_points, br.end
+            at = next(i for i, sp in enumerate(pts) if sp is end)
+            pts[at] = replace(end, reason=GaitEnd.CROSSING_BUDGET, text=text)
             break
         u, v, legs = past
         head = br
@@ -346,7 +365,7 @@ def first_pronking_branch_point(params=None, start: float = 1.0, p_max: float = 
     prob = GaitProblem(params, "both")
     u0 = prob.reduce(find_pronking(start, params=prob.params))
     opts = ContinuationOptions(p_max=p_max, stop_at_bp=True)
-    bps = continuation(prob, u0, prob.forward_tangent(u0), opts, stop=gait_stop("both")).of_kind("bp")
+    bps = continuation(prob, u0, prob.forward_tangent(u0), opts, stop=gait_stop("both")).of_kind(Kind.BP)
     if not bps:
         raise ContinuationError(f"no branch point on pronking between apex speed {start:g} and {p_max:g}")
     return float(bps[0].z[DX])
@@ -357,6 +376,7 @@ __all__ = [
     "LOOP_LAG",
     "MAX_CROSSINGS",
     "PAST_APEX",
+    "GaitEnd",
     "Switch",
     "across_apex",
     "crossing_direction",

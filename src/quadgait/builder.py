@@ -73,10 +73,10 @@ from ._checks import positive_float
 from ._interrupt import ignore_in_worker
 from ._progress import BranchProgress
 from .atlas import Atlas, Junction, assemble, distinct_junctions, junction_name
-from .branching import Switch, switch, switch_direction
-from .engine import Branch, ContinuationOptions, SpecialPoint
+from .branching import GaitEnd, Switch, switch, switch_direction
+from .engine import Branch, ContinuationOptions, Kind, SpecialPoint
 from .errors import ContinuationError
-from .gaits import SPEED_BOUND
+from .gaits import SPEED_BOUND, family_of
 from .multiple import analyse as analyse_multiple
 from .multiple import switches as multiple_switches
 from .params import as_params, is_balanced
@@ -212,10 +212,10 @@ class AtlasBuilder:
         others are kept in ``skipped`` with the reason."""
         cands: list[_Candidate] = []
         for tr in level:
-            bpl = tr.branch.of_kind("bp")
+            bpl = tr.branch.of_kind(Kind.BP)
             for s in bpl:
                 others = [o for o in bpl if o is not s and np.linalg.norm(o.z - s.z) < 1e-3]
-                is_multiple = any(o.info["test"] != s.info["test"] for o in others)
+                is_multiple = any(o.test != s.test for o in others)
                 if is_multiple and not is_near(s.z, self.multiple, 1e-3):
                     self.multiple.append(s.z)
                 why = self._skip_reason(s, tr, is_multiple, cands)
@@ -247,13 +247,13 @@ class AtlasBuilder:
         return cands
 
     def _skip_reason(self, s, tr, is_multiple, cands, defer: bool = True) -> str:
-        test = s.info["test"]
+        test = s.test
         if is_multiple and test != "sym":
             return "the multiple point, analysed at its symmetric test"
         if not is_multiple and is_near(s.z, self.multiple, 1e-2):
             return "a poorly located echo of the multiple point"
-        if s.info["du"] > LOCATED and not is_multiple:  # a multiple one is checked by its analysis
-            return f"not a cleanly located simple branch point (|du| = {s.info['du']:.1e})"
+        if s.du > LOCATED and not is_multiple:  # a multiple one is checked by its analysis
+            return f"not a cleanly located simple branch point (|du| = {s.du:.1e})"
         if defer and test == "sym" and not any(tr is q for q in self.traced[: self.n_primaries]):
             return DEFER  # switched when no level is left, unless a branch followed by then crosses there
         if is_near(s.z, self.reached, 1e-3) or is_near(s.z, [j.z for j in self.junctions], SAME_POINT):
@@ -271,9 +271,9 @@ class AtlasBuilder:
             s = c.point
             t_old = prob.embed(c.parent.branch.tangents[s.index])
             sw = self._at_multiple(c, t_old) if c.multiple else None
-            sw = sw or switch_direction(prob, s.z, t_old, s.info["test"])
+            sw = sw or switch_direction(prob, s.z, t_old, s.test)
             targets = [z for z in stops if not is_near(z, [s.z], 1e-3)]
-            for sign in (1, -1) if s.info["test"] == "sym" else (1,):
+            for sign in (1, -1) if s.test == "sym" else (1,):
                 tasks.append(_Task(sw, sign, targets, c))
         return tasks
 
@@ -323,8 +323,7 @@ class AtlasBuilder:
         s, sw = task.candidate.point, task.switch
         if task.family:
             nb.labels[:] = [task.family] * len(nb.labels)
-        reason = nb.end_reason
-        target = _closest(nb.points[-1], task.targets) if reason.startswith("reached junction") else None
+        target = _closest(nb.points[-1], task.targets) if nb.end.reason is GaitEnd.JUNCTION else None
         # the same branch again, from its other end (or mirrored): keep the first
         if target is not None and any(
             e is not None and is_near(target, [st], 1e-3) and is_near(s.z, [e], 1e-3) for st, e in self.ends
@@ -344,9 +343,9 @@ class AtlasBuilder:
             self.reached.append(target)
             last = nb.labels[-2] if len(nb.labels) > 1 else nb.labels[-1]
             host = self._host_label(target)
-            # an end is named by the host's first letter only ("BG" ending on "H*" elsewhere is not junction B),
-            # unless the branch comes from the multiple point: it ends where its family meets bounding
-            name = self._name_of(target) or junction_name(host if task.through_multiple else host[0], last)
+            # an end is named by the host's kind only ("BG" ending on "H*" elsewhere is not junction B), unless
+            # the branch comes from the multiple point: it ends where its family meets bounding
+            name = self._name_of(target) or junction_name(host if task.through_multiple else family_of(host), last)
             self.junctions.append(Junction(host, last, "end", target.copy(), name))
         self.ends.append((s.z, target))
         traced = _Traced(nb, sw.symmetry)

@@ -8,10 +8,8 @@ speed or a body parameter) are in :mod:`quadgait.problems`.
 One step (the paper's Fig. 2, with its fixed secant step made adaptive):
 
 1. **predict** along the unit tangent, ``u_pred = u + ds * t``;
-2. **correct** with :func:`quadgait.solve.correct` in the hyperplane through ``u_pred`` orthogonal to ``t``
-   (pseudo-arclength);
-3. the new **tangent** is the null vector of the new Jacobian, oriented so that it does not turn back:
-   ``t_new . (u_new - u) > 0``, the paper's eq. (8c);
+2. **correct** with :func:`quadgait.solve.correct` in the hyperplane through ``u_pred`` orthogonal to ``t``;
+3. the new **tangent** is the null vector of the new Jacobian, oriented by ``t_new . (u_new - u) > 0`` (eq. (8c));
 4. **step control**: on failure (or a step :meth:`Problem.same_chart` refuses) halve ``ds`` and retry (down to
    ``step_min``); after a quick convergence (at most ``fast_iterations`` Newton steps) grow it by ``grow`` (up to
    ``step_max``).
@@ -30,7 +28,7 @@ in the run: the stop rule passed to :func:`continuation` sees the points and lab
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
@@ -100,20 +98,17 @@ class ContinuationOptions:
         need(0 < self.shrink < 1, f"shrink must be in (0, 1), got {self.shrink}")
         need(0 < self.tol <= ACCEPT_MAX, f"tol must be in (0, {ACCEPT_MAX}] (never accept more), got {self.tol}")
         need(self.bp_tol > 0, "bp_tol must be > 0")
-        for name in ("fast_iterations", "max_iterations", "max_points", "skip_start"):
+        for name, least in (("fast_iterations", 0), ("max_iterations", 1), ("max_points", 2), ("skip_start", 0)):
             v = getattr(self, name)
-            need(isinstance(v, int) and not isinstance(v, bool) and v >= 0, f"{name} must be an integer >= 0")
-        need(self.max_iterations >= 1, "max_iterations must be >= 1")
-        need(self.max_points >= 2, "max_points must be >= 2")
+            need(isinstance(v, int) and not isinstance(v, bool) and v >= least, f"{name} must be an integer >= {least}")
         need(self.p_min < self.p_max, "need p_min < p_max")
 
 
 class Problem:
     """What :func:`continuation` needs from a problem; subclass and override.
 
-    ``evaluate(u) -> (F, J)`` is required; the rest have neutral defaults. A
-    problem holds its equations only: nothing about the branch being
-    followed (that is the run's, see :func:`continuation`).
+    ``evaluate(u) -> (F, J)`` is required; the rest have neutral defaults. A problem holds its equations only:
+    nothing about the branch being followed (that is the run's, see :func:`continuation`).
     """
 
     #: Names of the test functions (one per entry of :meth:`test_functions`).
@@ -124,11 +119,8 @@ class Problem:
         raise NotImplementedError
 
     def evaluation(self, u):
-        """``(F, J, context)``: :meth:`evaluate` and what else the problem computed with it (default ``None``).
-
-        The engine hands a context back, for the same point, to :meth:`test_functions` and :meth:`point_data`:
-        a problem keeps no memo of its last evaluation.
-        """
+        """``(F, J, context)``: :meth:`evaluate` and what else the problem computed with it (default ``None``), which
+        the engine hands back to :meth:`test_functions` and :meth:`point_data` at that point (no memo)."""
         F, J = self.evaluate(u)
         return F, J, None
 
@@ -171,86 +163,96 @@ class Problem:
 
 
 class Kind(enum.StrEnum):
-    """Kinds of special points (they compare equal to their strings: ``Kind.BP == "bp"``)."""
+    """Kinds of special point the engine marks (equal to their strings: ``Kind.BP == "bp"``).
 
-    BP = "bp"  #: A branch point, where a test function changes sign (``info`` has ``"test"`` and ``"du"``).
+    The gait layer adds its own kinds (:class:`quadgait.problems.GaitKind`); all are :class:`SpecialPoint` objects.
+    """
+
+    BP = "bp"  #: A branch point, where a test function changes sign (see ``test`` and ``du``).
     FOLD = "fold"  #: A fold, where the parameter turns back.
-    END = "end"  #: The end of the branch (``info`` has ``"reason"``).
-    STABILITY = "stability"  #: A Floquet multiplier crossing the unit circle (added by :mod:`quadgait.stability`).
-    SECTION = "section"  #: A touchdown crossing the apex, continued through (``quadgait.branching``).
+    END = "end"  #: The end of the branch (see ``reason``).
+
+
+class EndReason(enum.StrEnum):
+    """Why the engine ended a branch (:attr:`SpecialPoint.reason`); a stop rule's reasons are its own enum members."""
+
+    PARAMETER_BOUND = "parameter bound"  #: The parameter reached ``p_min`` or ``p_max``.
+    MAX_POINTS = "max_points"  #: The point budget is used up.
+    STEP_MIN = "step below step_min"  #: The corrector failed down to ``step_min`` (see ``corrector``).
+    BRANCH_POINT = "branch point"  #: The first branch point, with ``stop_at_bp``.
+    FOLD = "fold"  #: The first fold, with ``stop_at_fold``.
+    STOPPED = "stopped"  #: The run's stop rule returned a plain string (kept as ``text``).
+
+
+@dataclass(frozen=True)
+class Stop:
+    """A stop rule's verdict (:func:`continuation`): its reason, an enum member, and what the end point keeps."""
+
+    reason: enum.Enum  #: The rule's reason (e.g. :class:`quadgait.branching.GaitEnd`).
+    text: str = ""  #: The reason as shown (:attr:`Branch.end_reason`); the reason's value if empty.
+    junction: int | None = None  #: The target the branch ended at, by its index in the rule's list.
+    label: str = ""  #: A label the rule names (e.g. the family a branch came back to).
 
 
 @dataclass
 class SpecialPoint:
-    """A special point of a branch.
+    """A special point of a branch, of any kind: fields that do not apply to its kind keep their defaults."""
 
-    Attributes
-    ----------
-    kind : Kind
-        :attr:`Kind.STABILITY` points are added by
-        :func:`quadgait.stability.mark_changes` (a Floquet multiplier crossing
-        the unit circle; ``info["change"]`` is ``"+1"``, ``"-1"`` or ``"complex"``).
-    index : int
-        Index of the branch point just before it (bp, fold, stability) or of
-        the last point (end).
-    u : ndarray
-        The point in the problem's coordinates (located to ``bp_tol`` for a branch point).
-    z : ndarray
-        The same point as stored (:meth:`quadgait.engine.Problem.embed`).
-    info : dict
-        ``"test"`` (name of the test function) and ``"du"`` (bracket width)
-        for a branch point; ``"reason"`` for an end.
-    """
-
-    kind: Kind
-    index: int
-    u: np.ndarray
-    z: np.ndarray
-    info: dict = field(default_factory=dict)
+    kind: enum.Enum  #: A :class:`Kind`, or a kind of the problem's layer (:class:`quadgait.problems.GaitKind`).
+    index: int  #: Index of the branch point just before it, or of the last point (end).
+    u: np.ndarray  #: The point in the problem's coordinates (located to ``bp_tol`` for a branch point).
+    z: np.ndarray  #: The same point as stored (:meth:`quadgait.engine.Problem.embed`).
+    test: str = ""  #: Branch point: the name of the test function that changes sign.
+    du: float = float("nan")  #: Branch point: the final bracket width in ``u``.
+    reason: enum.Enum | None = None  #: End: an :class:`EndReason`, or the reason of the stop rule (:class:`Stop`).
+    text: str = ""  #: End: the reason as shown (:attr:`Branch.end_reason`).
+    corrector: str = ""  #: End at :attr:`EndReason.STEP_MIN`: why the last correction failed.
+    junction: int | None = None  #: End: :attr:`Stop.junction`.
+    label: str = ""  #: End: :attr:`Stop.label`; stability change: the family before it.
+    change: str = ""  #: Stability change: ``"+1"``, ``"-1"`` or ``"complex"``.
+    mu: complex = complex("nan")  #: Stability change: the multiplier on the unit circle.
+    located: bool | None = None  #: Fold or stability change: whether it was located (``None``: not tried).
+    events: str = ""  #: Section crossing: the touchdowns that cross the apex.
+    into: str = ""  #: Section crossing: ``"stance"`` or ``"flight"``, the legs at ``t = 0`` beyond.
 
     def shifted(self, index: int) -> SpecialPoint:
         """The same special point at another index (when branches are joined)."""
         return replace(self, index=index)
 
+    @property
+    def info(self) -> dict:
+        """The fields set, as the ``info`` dict of earlier versions (a copy: ``"reason"`` is the text)."""
+        out = {f.name: getattr(self, f.name) for f in fields(self)[4:] if f.name not in ("reason", "text")}
+        out = {k: v for k, v in out.items() if v is not None and v != "" and v == v}  # nan != nan: unset
+        return {**out, **({"reason": self.text} if self.kind == Kind.END else {})}
+
 
 @dataclass
 class Branch:
-    """A continued branch: points in order, with labels and special points.
+    """A continued branch: points in order, with labels and special points."""
 
-    Attributes
-    ----------
-    points : ndarray, shape (n, dim)
-        Points as stored (:meth:`quadgait.engine.Problem.embed`; ``Z`` vectors for gaits).
-    coords, tangents : ndarray, shape (n, k)
-        The same points in the problem's coordinates, and the unit tangents, oriented along the branch.
-    labels : list of str
-        Label per point (:meth:`quadgait.engine.Problem.label`).
-    residuals : ndarray, shape (n,)
-        ``max |F|`` measured at each stored point.
-    tests : ndarray, shape (n, len(test_names))
-        Test-function values.
-    special_points : list of SpecialPoint
-    data : list or None
-        :meth:`Problem.point_data` of each point, if the problem keeps any.
-    """
-
-    points: np.ndarray
-    coords: np.ndarray
-    tangents: np.ndarray
-    labels: list
-    residuals: np.ndarray
-    tests: np.ndarray
-    special_points: list
-    data: list | None = None
+    points: np.ndarray  #: Shape (n, dim): the points as stored (:meth:`Problem.embed`; ``Z`` vectors for gaits).
+    coords: np.ndarray  #: Shape (n, k): the same points in the problem's coordinates.
+    tangents: np.ndarray  #: Shape (n, k): unit tangents, oriented along the branch.
+    labels: list  #: A label per point (:meth:`Problem.label`).
+    residuals: np.ndarray  #: Shape (n,): ``max |F|`` measured at each stored point.
+    tests: np.ndarray  #: Shape (n, len(test_names)): the test-function values.
+    special_points: list  #: The :class:`SpecialPoint` objects, in branch order.
+    data: list | None = None  #: :meth:`Problem.point_data` of each point, if the problem keeps any.
 
     def of_kind(self, kind: str) -> list:
         """Special points of one kind."""
         return [s for s in self.special_points if s.kind == kind]
 
     @property
+    def end(self) -> SpecialPoint:
+        """The end point (:attr:`Kind.END`): its ``reason`` says why the branch ended."""
+        return self.of_kind(Kind.END)[-1]
+
+    @property
     def end_reason(self) -> str:
-        """Why the branch ended (the ``"reason"`` of its end point)."""
-        return self.of_kind(Kind.END)[-1].info.get("reason") or ""
+        """Why the branch ended, for display (the ``text`` of its end point; read :attr:`end` ``.reason``)."""
+        return self.end.text
 
 
 def orient(t, reference):
@@ -329,8 +331,8 @@ class _Run:
         self.tests.append(tau)
         self.data.append(_data(self.problem, c))
 
-    def add(self, kind, index, u, info=None):
-        self.special.append(SpecialPoint(kind, index, u, self.problem.embed(u), info or {}))
+    def add(self, kind, index, u, **kw):
+        self.special.append(SpecialPoint(kind, index, u, self.problem.embed(u), **kw))
 
     def watch(self, c, t_new, tau_new, ds, steps):
         """Branch points and folds between the last point and the corrected ``c`` (not yet accepted)."""
@@ -340,7 +342,7 @@ class _Run:
                 u_bp, width = locate_branch_point(
                     prob, u, self.tangents[-1], ds, int(k), self.tests[-1][k], tau_new[k], opts
                 )
-                self.add(Kind.BP, i_prev, u_bp, {"test": prob.test_names[k], "du": width})
+                self.add(Kind.BP, i_prev, u_bp, test=prob.test_names[k], du=width)
         # folds: p turns back (steps that leave p unchanged, to rounding, do not count)
         dp = prob.parameter(c.u) - prob.parameter(u)
         if abs(dp) > 1e-8 * ds:
@@ -348,9 +350,12 @@ class _Run:
                 self.add(Kind.FOLD, i_prev, u.copy())
             self.last_dp = dp
 
-    def finish(self, reason) -> Branch:
+    def finish(self, why: Stop, **kw) -> Branch:
         n = len(self.coords)
-        self.add(Kind.END, n - 1, self.u.copy(), {"reason": reason})
+        text = why.text or str(why.reason.value)
+        self.add(
+            Kind.END, n - 1, self.u.copy(), reason=why.reason, text=text, junction=why.junction, label=why.label, **kw
+        )
         return Branch(
             points=np.array(self.points),
             coords=np.array(self.coords),
@@ -371,28 +376,19 @@ def continuation(
     Parameters
     ----------
     problem : Problem
-    u0 : array_like
-        A point on (or near: it is corrected first) the curve.
-    direction : array_like
-        The branch is followed in the sense of the tangent that has a
-        positive dot product with ``direction``.
+    u0, direction : array_like
+        A point on (or near: it is corrected first) the curve; the branch is followed in the sense of the tangent
+        that has a positive dot product with ``direction``.
     options : ContinuationOptions, optional
     stop : callable, optional
-        The run's stop rule, ``stop(points, labels) -> str or None``, called
-        after each accepted point (not the first) with the stored points
-        (:meth:`quadgait.engine.Problem.embed`) and labels so far; a string ends the branch
-        there, with that reason.
+        The run's stop rule, ``stop(points, labels) -> Stop, str or None``, called after each accepted point (not
+        the first) with the stored points (:meth:`quadgait.engine.Problem.embed`) and labels so far; a
+        :class:`Stop` ends the branch there with its reason, a string with :attr:`EndReason.STOPPED` and that text.
     progress : callable, optional
         Called as ``progress(branch_length, p)`` after each accepted point.
 
-    Returns
-    -------
-    Branch
-
-    Raises
-    ------
-    ContinuationError
-        If ``u0`` cannot be corrected onto the curve, or lies outside ``[p_min, p_max]``.
+    Returns a :class:`Branch`; raises :class:`quadgait.errors.ContinuationError` if ``u0`` cannot be corrected onto
+    the curve, or lies outside ``[p_min, p_max]``.
     """
     opts = options or ContinuationOptions()
     c = correct(_evaluator(problem), np.asarray(u0, float), None, opts.tol, opts.max_iterations, problem.project)
@@ -408,13 +404,13 @@ def continuation(
     ds, steps = opts.step, 0
     while True:
         if len(run.coords) >= opts.max_points:
-            return run.finish("max_points")
+            return run.finish(Stop(EndReason.MAX_POINTS))
         u, t = run.u, run.tangents[-1]
         c = correct(_evaluator(problem), u + ds * t, t, opts.tol, opts.max_iterations, problem.project)
         if not c.converged or (c.u - u) @ t <= 0 or not problem.same_chart(u, c.u):
             ds *= opts.shrink
             if ds < opts.step_min:
-                return run.finish(f"step below step_min ({c.reason})")
+                return run.finish(Stop(EndReason.STEP_MIN, f"step below step_min ({c.reason})"), corrector=c.reason)
             continue
         t_new = orient(problem.tangent(c.u, c.J), c.u - u)
         tau_new = _tests(problem, c, t_new)
@@ -424,16 +420,19 @@ def continuation(
             last = _land_on_bound(problem, u, c.u, opts)
             if last is not None:
                 run.accept(last[0], last[1], _tests(problem, last[0], last[1]))
-            return run.finish("parameter bound")
+            return run.finish(Stop(EndReason.PARAMETER_BOUND))
         run.accept(c, t_new, tau_new)
         if progress is not None:
             progress(len(run.coords), problem.parameter(c.u))
-        for kind, on, why in ((Kind.BP, opts.stop_at_bp, "branch point"), (Kind.FOLD, opts.stop_at_fold, "fold")):
-            if on and any(s.kind == kind for s in run.special):
-                return run.finish(why)
-        reason = stop(run.points, run.labels) if stop is not None else None
-        if reason:
-            return run.finish(reason)
+        for kind, on, why in (
+            (Kind.BP, opts.stop_at_bp, EndReason.BRANCH_POINT),
+            (Kind.FOLD, opts.stop_at_fold, EndReason.FOLD),
+        ):
+            if on and any(s.kind is kind for s in run.special):
+                return run.finish(Stop(why))
+        verdict = stop(run.points, run.labels) if stop is not None else None
+        if verdict:
+            return run.finish(verdict if isinstance(verdict, Stop) else Stop(EndReason.STOPPED, str(verdict)))
         if c.iterations <= opts.fast_iterations:
             ds = min(ds * opts.grow, opts.step_max)
 
@@ -441,16 +440,14 @@ def continuation(
 def join_branches(first: Branch, second: Branch | None = None) -> Branch:
     """One branch from ``first`` reversed followed by ``second``; both start at the same point.
 
-    Used for a curve continued both ways from one point. Tangents of the
-    reversed part are flipped so that all point along the joined branch;
-    special points keep their places (the end of ``first`` becomes the
-    start, with its reason); with ``second = None`` the result is ``first``
-    reversed.
+    Used for a curve continued both ways from one point. Tangents of the reversed part are flipped so that all point
+    along the joined branch; special points keep their places (the end of ``first`` becomes the start, with its
+    reason); with ``second = None`` the result is ``first`` reversed.
     """
     n = len(first.points)
     start = first.of_kind(Kind.END)[0]
-    rev = [s.shifted(n - 2 - s.index) for s in first.special_points if s.kind != Kind.END]
-    head = [SpecialPoint(Kind.END, 0, first.coords[-1].copy(), first.points[-1].copy(), start.info), *rev[::-1]]
+    rev = [s.shifted(n - 2 - s.index) for s in first.special_points if s.kind is not Kind.END]
+    head = [replace(start, index=0, u=first.coords[-1].copy(), z=first.points[-1].copy()), *rev[::-1]]
     parts = [(first, slice(None, None, -1), -1.0)]
     if second is not None:
         parts.append((second, slice(1, None), 1.0))
@@ -489,9 +486,11 @@ def prepend_point(branch: Branch, problem: Problem, u) -> Branch:
 __all__ = [
     "Branch",
     "ContinuationOptions",
+    "EndReason",
     "Kind",
     "Problem",
     "SpecialPoint",
+    "Stop",
     "continuation",
     "join_branches",
     "locate_branch_point",

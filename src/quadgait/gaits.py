@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .layout import DPHI, DX, LIFTOFF, PERIOD, TOUCHDOWN, check_z
@@ -99,10 +101,45 @@ def classify(z, tol: float = TD_TOL, params=None, check: bool = True) -> str:
     return base + ("G" if z[DPHI] > 0 else "E")
 
 
-#: The pair exchanges whose images of a family are other gaits (``"H"``: the hind legs swapped, ``"F"``: the
-#: front legs, ``"LR"``: both, the left/right mirror), by the first letter of its key. Pronking and bounding
-#: are their own images; an atlas stores each family's images under ``"<key>~<pair>"`` (:func:`mirror_key`).
-MIRRORS = {"P": (), "B": (), "F": ("F",), "H": ("H",), "G": ("H", "F", "LR")}
+@dataclass(frozen=True)
+class Family:
+    """A kind of gait family: its letter, its symmetry group, its mirror images and its labels (:func:`family_of`).
+
+    ``mirrors`` are the pair exchanges whose images of its gaits are other gaits (``"H"``: the hind legs swapped,
+    ``"F"``: the front legs, ``"LR"``: both, the left/right mirror); pronking and bounding are their own images. An
+    atlas stores each family's images under ``"<key>~<pair>"`` (:func:`mirror_key`).
+    """
+
+    letter: str  #: The letter its labels start with (``"P"``, ``"B"``, ``"F"``, ``"H"``, ``"G"``).
+    symmetry: str  #: Its group of pair exchanges, a key of :data:`quadgait.symmetry.SYMMETRIES`.
+    mirrors: tuple  #: The pair exchanges that map its gaits to other gaits.
+    labels: tuple  #: The family keys of this kind (:data:`ATLAS_FAMILIES`).
+
+
+#: Pronking (``PF``, and ``P2``): all four legs together.
+PRONKING = Family("P", "both", (), ("PF", "P2"))
+#: Bounding (``BG``, ``BE``): each pair together, the pairs apart.
+BOUNDING = Family("B", "both", (), ("BG", "BE"))
+#: The half-bounds ``F*``: the hind pair together, the front pair split.
+FRONT_SPLIT = Family("F", "hind", ("F",), ("FG", "FE"))
+#: The half-bounds ``H*``: the front pair together, the hind pair split.
+HIND_SPLIT = Family("H", "front", ("H",), ("HG", "HE"))
+#: The gallops ``G*`` (and the pace ``GP``): neither pair together.
+GALLOP = Family("G", "none", ("H", "F", "LR"), ("GG", "GE", "GP"))
+#: Every kind of family, from the most symmetric.
+FAMILY_KINDS = (PRONKING, BOUNDING, FRONT_SPLIT, HIND_SPLIT, GALLOP)
+_FAMILY_OF = {lab: f for f in FAMILY_KINDS for lab in f.labels}
+
+
+def family_of(label: str) -> Family:
+    """The :class:`Family` of a family key or label (one of :data:`ATLAS_FAMILIES`), else ``ValueError``."""
+    if label not in _FAMILY_OF:
+        raise ValueError(f"unknown gait label {label!r}; allowed: {', '.join(ATLAS_FAMILIES)}")
+    return _FAMILY_OF[label]
+
+
+#: The pair exchanges of each kind of family by its letter (:attr:`Family.mirrors`; ask :func:`family_of`).
+MIRRORS = {f.letter: f.mirrors for f in FAMILY_KINDS}
 #: What the letters of a fine label's order say (:func:`fine_label`).
 ORDER_CODES = {
     "L": "the left leg of the split pair lands first",
@@ -119,8 +156,9 @@ PAIRED_GALLOPS = {"GP": ((0, 1), (2, 3)), "GT": ((0, 3), (2, 1))}
 
 def mirror_key(key: str, pair: str) -> str:
     """The atlas key of the image of family ``key`` under the exchange ``pair`` (:data:`MIRRORS`)."""
-    if pair not in MIRRORS[check_label(key)[0]]:
-        raise ValueError(f"family {key!r} has no image under {pair!r}; its images: {MIRRORS[key[0]] or 'none'}")
+    mirrors = family_of(check_label(key)).mirrors
+    if pair not in mirrors:
+        raise ValueError(f"family {key!r} has no image under {pair!r}; its images: {mirrors or 'none'}")
     return f"{key}~{pair}"
 
 
@@ -165,11 +203,12 @@ def fine_label(z, tol: float = TD_TOL) -> str:
     T = z[PERIOD]
     td = np.mod(z[TOUCHDOWN], T)  # LH, LF, RH, RF
     hind, front = _first(td[0], td[2], T, tol), _first(td[1], td[3], T, tol)
-    if label[0] in "PB":
+    family = family_of(label)
+    if family in (PRONKING, BOUNDING):
         return label
-    if label[0] == "F":
+    if family is FRONT_SPLIT:
         return f"{label}.{front}"
-    if label[0] == "H":
+    if family is HIND_SPLIT:
         return f"{label}.{hind}"
     for name, pairs in PAIRED_GALLOPS.items():
         if all(_circular_gap(td[a], td[b], T) <= tol for a, b in pairs):
@@ -265,7 +304,15 @@ def describe(z, params=None) -> str:
 
 __all__ = [
     "ATLAS_FAMILIES",
+    "BOUNDING",
     "FAMILIES",
+    "FAMILY_KINDS",
+    "FRONT_SPLIT",
+    "GALLOP",
+    "HIND_SPLIT",
+    "PRONKING",
+    "Family",
+    "family_of",
     "NEW_FAMILIES",
     "NOT_A_GAIT",
     "SPEED_BOUND",

@@ -25,7 +25,7 @@ import numpy as np
 
 from .bodies import continue_parameter
 from .branching import gait_continuation, gait_stop, switch, switch_direction
-from .engine import Branch, ContinuationOptions, continuation, join_branches, prepend_point
+from .engine import Branch, ContinuationOptions, Kind, continuation, join_branches, prepend_point
 from .errors import ContinuationError
 from .gaits import classify
 from .layout import DX, Y
@@ -59,7 +59,7 @@ def from_hopping(params, options, bar) -> tuple:
     """
     sym = GaitProblem(params, "both")
     hop = hopping_branch(params)
-    bps = [s for s in hop.of_kind("bp") if s.info["test"] == "sym"]
+    bps = [s for s in hop.of_kind(Kind.BP) if s.test == "sym"]
     if not bps:
         raise ContinuationError("no branch point on hopping in place between apex height 1.2 and 1: no pronking")
     branches, junctions = [], []

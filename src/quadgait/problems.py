@@ -54,6 +54,7 @@ because only its Newton matrix is approximate.
 from __future__ import annotations
 
 import dataclasses
+import enum
 
 import numpy as np
 
@@ -63,6 +64,14 @@ from .layout import DX, PERIOD, Y, apex_offsets, check_z
 from .params import BODY_PARAMETERS, Params, as_params
 from .stride import residual, residual_and_jacobian
 from .symmetry import SYMMETRIES, fixed_basis, symmetry_basis
+
+
+class GaitKind(enum.StrEnum):
+    """Kinds of special point of gait branches beyond the engine's :class:`quadgait.engine.Kind` (equal to their
+    strings); every point is a :class:`quadgait.engine.SpecialPoint`."""
+
+    STABILITY = "stability"  #: A Floquet multiplier crossing the unit circle (:func:`quadgait.stability.mark_changes`).
+    SECTION = "section"  #: Touchdowns crossing the apex, continued through (:func:`quadgait.branching.across_apex`).
 
 
 class GaitProblem(Problem):
@@ -310,6 +319,7 @@ def test_scale(params, name: str, symmetry: str, test: str, u) -> float:
 
 
 __all__ = [
+    "GaitKind",
     "GaitProblem",
     "JunctionProblem",
     "ParameterProblem",

@@ -63,9 +63,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .branching import GaitEnd
 from .dynamics import energy
+from .engine import EndReason, Kind
 from .layout import DX, EVENTS, PERIOD, Z_NAMES, apex_state, event_times, stance_at_start
-from .stability import ON_CIRCLE
+from .problems import GaitKind
+from .stability import ON_CIRCLE, ChangeKind
 from .symmetry import images, is_near, near_polyline
 
 #: Two special points closer than this in apex speed are at the same place (a located change and its cause).
@@ -137,7 +140,7 @@ def _name(j) -> str:
 
 
 def _bp(s, label, branch, others, junctions, multiple, skipped):
-    test, du = s.info.get("test", ""), s.info.get("du", 0.0)
+    test, du = s.test, s.du
     at_a = multiple is not None and is_near(s.z, [multiple], 1e-3)
     starts = [o for o in others if np.linalg.norm(o.points[0] - s.z) < 1e-6]
     if starts and not at_a:
@@ -173,38 +176,38 @@ def _energy_turns(branch, index, params) -> bool:
 
 
 def _stability(s, label, branch, params=None):
-    change = s.info.get("change", "")
-    if change == "-1":
+    change = s.change
+    if change == ChangeKind.MINUS:
         return "period doubling", "a multiplier through -1: period-two gaits branch off (not followed)"
-    if change == "complex":
+    if change == ChangeKind.COMPLEX:
         return "torus", "a complex pair crosses the unit circle (torus bifurcation, not followed)"
     # a fold or branch point within SAME_SPEED, or between the same two points of the branch (a change whose
     # location stopped short of its cause is still between the points that bracket it)
     near = [
         o
         for o in branch.special_points
-        if o.kind in ("fold", "bp") and (abs(o.z[DX] - s.z[DX]) < SAME_SPEED or o.index == s.index)
+        if o.kind in (Kind.FOLD, Kind.BP) and (abs(o.z[DX] - s.z[DX]) < SAME_SPEED or o.index == s.index)
     ]
-    if any(o.kind == "fold" for o in near):
+    if any(o.kind is Kind.FOLD for o in near):
         return "at a fold", "a real multiplier through +1 at the fold of the branch"
     if _energy_turns(branch, s.index, params):
         return "at a fold", "a real multiplier through +1 where the family's energy turns back (a fold in energy)"
-    if any(o.kind == "section" and abs(o.index - s.index) <= 1 for o in branch.special_points):
+    if any(o.kind is GaitKind.SECTION and abs(o.index - s.index) <= 1 for o in branch.special_points):
         return (
             "through the apex",
             "a real multiplier through +1 where touchdowns cross the apex (the start of the stride)",
         )
     if abs(s.z[DX] - branch.points[0, DX]) < SAME_SPEED and s.index == 0:
         return "at a branch pt", "a real multiplier through +1 where the branch leaves the family it branches off"
-    end = branch.of_kind("end")[-1].info.get("reason", "")
-    if abs(s.z[DX] - branch.points[-1, DX]) < SAME_SPEED and end.startswith("step below"):
+    end = branch.end.reason
+    if abs(s.z[DX] - branch.points[-1, DX]) < SAME_SPEED and end is EndReason.STEP_MIN:
         return "at its end", "a real multiplier through +1 next to where the branch ends (the corrector failed there)"
-    if abs(s.z[DX] - branch.points[-1, DX]) < SAME_SPEED and end.startswith(("reached junction", "rejoined")):
+    if abs(s.z[DX] - branch.points[-1, DX]) < SAME_SPEED and end in (GaitEnd.JUNCTION, GaitEnd.REJOINED):
         return "at a branch pt", "a real multiplier through +1 where the branch ends on a junction (a branch point)"
     if near:
-        return "at a branch pt", f"a real multiplier through +1 at the branch point ({near[0].info.get('test')} test)"
-    mu = complex(s.info.get("mu", 1.0))
-    if not s.info.get("located", True) or abs(abs(mu) - 1.0) > ON_CIRCLE:
+        return "at a branch pt", f"a real multiplier through +1 at the branch point ({near[0].test or None} test)"
+    mu = complex(s.mu)
+    if not s.located or abs(abs(mu) - 1.0) > ON_CIRCLE:
         return "not located", (
             f"the count of multipliers outside the unit circle changes between two points, but no gait between them "
             f"has one on it (|mu| = {abs(mu):.1e} where the location ends): not a single crossing of +1"
@@ -252,21 +255,21 @@ def diagnose(z, meet: float = MEET) -> str:
 
 
 def _end(s, junctions):
-    reason = s.info.get("reason", "")
-    if reason == "parameter bound":
+    why, reason = s.reason, s.text
+    if why is EndReason.PARAMETER_BOUND:
         return "bound", "the branch reaches the bound of apex speed"
-    if reason == "max_points":
+    if why is EndReason.MAX_POINTS:
         return "budget", "the branch used up its point budget"
-    if reason.startswith("crossing budget"):
+    if why is GaitEnd.CROSSING_BUDGET:
         return "budget", f"the branch used up its {reason} ({diagnose(s.z) or 'touchdowns on the apex'})"
-    if reason.startswith(("reached junction", "rejoined", "closed loop")):
+    if why in (GaitEnd.JUNCTION, GaitEnd.REJOINED, GaitEnd.CLOSED_LOOP, GaitEnd.LOOP_FROM_BP):
         ws = images(s.z)
         dist = {id(j): min(np.linalg.norm(w - j.z) for w in ws) for j in junctions}
         j = min(junctions, key=lambda j: dist[id(j)], default=None)
         j = j if j is not None and dist[id(j)] < 0.3 else None
-        where = f" ({_name(j)})" if j is not None and reason.startswith("reached") else ""
+        where = f" ({_name(j)})" if j is not None and why is GaitEnd.JUNCTION else ""
         return "end", f"{reason}{where}"
-    if reason.startswith("step below step_min"):
+    if why is EndReason.STEP_MIN:
         cause = diagnose(s.z)
         if cause:
             return "non-smooth", f"the corrector failed ({reason}) where {cause}"
@@ -291,24 +294,24 @@ def explain(branches, junctions, multiple=None, hopping=(), skipped=(), params=N
         others = [o for k, o in enumerate(everything) if k != b]
         for s in br.special_points:
             label = br.labels[min(s.index, len(br.labels) - 1)]
-            kind = str(s.kind.value if hasattr(s.kind, "value") else s.kind)
-            if kind == "end" and s.index == 0:
+            kind = s.kind
+            if kind is Kind.END and s.index == 0:
                 continue  # the start of a branch joined from two halves: its other end is listed
-            if kind == "fold":
+            if kind is Kind.FOLD:
                 cat, note, test = "fold", "the family turns back in apex speed", ""
-            elif kind == "bp":
+            elif kind is Kind.BP:
                 cat, note = _bp(s, label, br, others, junctions, multiple, skipped)
-                test = s.info.get("test", "")
-            elif kind == "section":
-                cat, test = "through the apex", s.info.get("events", "")
-                note = f"{test} cross the apex: the legs are in {s.info.get('into', '?')} at t = 0 beyond; continued"
-            elif kind == "stability":
+                test = s.test
+            elif kind is GaitKind.SECTION:
+                cat, test = "through the apex", s.events
+                note = f"{test} cross the apex: the legs are in {s.into or '?'} at t = 0 beyond; continued"
+            elif kind is GaitKind.STABILITY:
                 cat, note = _stability(s, label, br, params)
-                test = s.info.get("change", "")
+                test = str(s.change)
             else:
                 cat, note = _end(s, junctions)
-                test = s.info.get("reason", "")
-            out.append(Special(label, kind, test, np.asarray(s.z, dtype=float).copy(), cat, note))
+                test = s.text
+            out.append(Special(label, str(kind), test, np.asarray(s.z, dtype=float).copy(), cat, note))
     return out
 
 

@@ -27,7 +27,8 @@ decays).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import enum
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -37,7 +38,7 @@ from .eventdriven import replay
 from .gaits import check_residual, classify
 from .layout import APEX, DPHI, DX, DY, PERIOD, PHI, ZIDX, Y, check_z
 from .params import as_params
-from .problems import GaitProblem
+from .problems import GaitKind, GaitProblem
 from .solve import correct, secant_search
 from .stride import residual, residual_and_jacobian
 
@@ -45,8 +46,18 @@ from .stride import residual, residual_and_jacobian
 SECTION = tuple(i for i in range(APEX.stop) if i != DY)
 _S0 = list(range(APEX.stop))
 _TAU = list(range(APEX.stop, PERIOD + 1))
-#: Kinds of stability change (a real multiplier through +1 or -1, or a complex pair).
-CHANGE_KINDS = ("+1", "-1", "complex")
+
+
+class ChangeKind(enum.StrEnum):
+    """Kinds of stability change (:attr:`StabilityChange.kind`; equal to their strings, ``ChangeKind.PLUS == "+1"``)."""
+
+    PLUS = "+1"  #: A real multiplier through +1 (as at a branch point or a fold).
+    MINUS = "-1"  #: A real multiplier through -1 (period doubling).
+    COMPLEX = "complex"  #: A complex pair through the unit circle (torus).
+
+
+#: Kinds of stability change (a real multiplier through +1 or -1, or a complex pair): the values of :class:`ChangeKind`.
+CHANGE_KINDS = tuple(k.value for k in ChangeKind)
 
 
 def return_map_jacobian(z, params=None) -> np.ndarray:
@@ -178,41 +189,22 @@ def replay_map_jacobian(z, params=None, h: float = 1e-5) -> np.ndarray:
 
 @dataclass
 class StabilityChange:
-    """A multiplier crossing the unit circle between two points of a branch.
+    """A multiplier crossing the unit circle between two points of a branch."""
 
-    Attributes
-    ----------
-    label : str
-        The family on the side of the point before it along the branch.
-    kind : str
-        ``"+1"`` (a real multiplier through +1, as at a branch point or a
-        fold), ``"-1"`` (period doubling) or ``"complex"`` (a complex pair,
-        torus): :data:`CHANGE_KINDS`.
-    z : ndarray (22,)
-        The gait where the crossing multiplier's modulus is 1.
-    mu : complex
-        That multiplier.
-    index : int
-        Index of the branch point before the change (-1 if not known, as for
-        a change read from a file).
-    located : bool or None
-        ``True`` if ``z`` was corrected onto the branch (:func:`locate_change`),
-        ``False`` if it is interpolated between two points, ``None`` if not known.
-    width : float
-        The final bracket of the location, in arclength (``nan`` if not located).
-    reason : str
-        For a change that the atlas keeps apart (:attr:`quadgait.Atlas.unlocated`): why it is not a
-        located change (empty otherwise).
-    """
-
-    label: str
-    kind: str
-    z: np.ndarray
-    mu: complex
-    index: int = -1
+    label: str  #: The family on the side of the point before it along the branch.
+    kind: ChangeKind  #: Through +1 (as at a branch point or a fold), -1 (period doubling), or a complex pair (torus).
+    z: np.ndarray  #: The gait (22,) where the crossing multiplier's modulus is 1.
+    mu: complex  #: That multiplier.
+    index: int = -1  #: Index of the branch point before the change (-1 if not known, as for one read from a file).
+    #: ``True`` if ``z`` was corrected onto the branch (:func:`locate_change`), ``False`` if it is interpolated
+    #: between two points, ``None`` if not known.
     located: bool | None = None
-    width: float = float("nan")
+    width: float = float("nan")  #: The final bracket of the location, in arclength (``nan`` if not located).
+    #: For a change that the atlas keeps apart (:attr:`quadgait.Atlas.unlocated`): why it is not a located change.
     reason: str = ""
+
+    def __post_init__(self):
+        self.kind = ChangeKind(self.kind)
 
     @property
     def dx(self) -> float:
@@ -275,9 +267,9 @@ def stability_changes(points, params=None, multipliers=None, symmetry: str | Non
             continue
         ma, mb = found
         if abs(mb.imag) > 1e-8 or abs(ma.imag) > 1e-8:
-            kind = "complex"
+            kind = ChangeKind.COMPLEX
         else:
-            kind = "+1" if mb.real > 0 else "-1"
+            kind = ChangeKind.PLUS if mb.real > 0 else ChangeKind.MINUS
         fa, fb = abs(ma) - 1, abs(mb) - 1
         s = float(np.clip(fa / (fa - fb) if fa != fb else 0.5, 0.0, 1.0))
         z = (1 - s) * points[k] + s * points[k + 1]
@@ -381,17 +373,17 @@ def locate_fold(params, z_a, z_b, symmetry: str = "both", tol: float = 1e-6):
 
 def locate_folds(branch, params, symmetry: str = "both") -> int:
     """Move every fold of ``branch`` from the point before it to the located fold (:func:`locate_fold`);
-    ``info["located"]`` says which were. Returns how many were located."""
+    their ``located`` says which were. Returns how many were located."""
     prob = GaitProblem(as_params(params), symmetry)
     n = 0
     for sp in branch.special_points:
-        if sp.kind != Kind.FOLD or sp.index + 1 >= len(branch.points):
+        if sp.kind is not Kind.FOLD or sp.index + 1 >= len(branch.points):
             continue
         z = None
         for i in (sp.index, sp.index - 1, sp.index + 1):  # the turn lies next to the point marked
             if z is None and 0 <= i < len(branch.points) - 1:
                 z = locate_fold(params, branch.points[i], branch.points[i + 1], symmetry)
-        sp.info["located"] = z is not None
+        sp.located = z is not None
         if z is not None:
             sp.z, sp.u = z, prob.reduce(z)
             n += 1
@@ -420,7 +412,8 @@ def unlocated_reason(change: StabilityChange, params=None) -> str:
 
 
 def mark_changes(branch, params, symmetry: str, multipliers) -> list:
-    """Locate the stability changes of a gait branch and add them to its special points (kind ``"stability"``).
+    """Locate the stability changes of a gait branch and add them to its special points (kind
+    :attr:`quadgait.problems.GaitKind.STABILITY`).
 
     ``multipliers`` are those of the branch's points. Returns the changes
     (:class:`StabilityChange`), in branch order.
@@ -429,9 +422,9 @@ def mark_changes(branch, params, symmetry: str, multipliers) -> list:
     prob = GaitProblem(p, symmetry)
     found = stability_changes(branch.points, p, multipliers, symmetry=symmetry, labels=branch.labels)
     for c in found:
-        info = {"change": c.kind, "mu": c.mu, "dx": c.dx, "located": c.located, "label": c.label}
-        branch.special_points.append(SpecialPoint(Kind.STABILITY, c.index, prob.reduce(c.z), c.z, info))
-    branch.special_points.sort(key=lambda sp: (sp.index, sp.kind == Kind.END))
+        mark = SpecialPoint(GaitKind.STABILITY, c.index, prob.reduce(c.z), c.z, change=c.kind, mu=c.mu)
+        branch.special_points.append(replace(mark, located=c.located, label=c.label))
+    branch.special_points.sort(key=lambda sp: (sp.index, sp.kind is Kind.END))
     return found
 
 
@@ -470,6 +463,7 @@ def apex_deviations(z, params=None, eps: float = 1e-6, strides: int = 8) -> np.n
 
 __all__ = [
     "CHANGE_KINDS",
+    "ChangeKind",
     "SECTION",
     "ON_CIRCLE",
     "StabilityChange",

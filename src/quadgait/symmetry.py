@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .gaits import family_of
 from .layout import PERIOD, TORSO, canonical, leg_entries
 
 #: Legs by index (LEGS order).
@@ -78,8 +79,9 @@ def fixed_basis(symmetry: str) -> np.ndarray:
 
 
 def symmetry_of_label(label: str) -> str:
-    """The symmetry group of a gait family (``PF``/``B*``: both, ``F*``: hind, ``H*``: front, ``G*``: none)."""
-    return {"P": "both", "B": "both", "F": "hind", "H": "front", "G": "none"}[label[0]]
+    """The symmetry group of a gait family (``PF``/``B*``: both, ``F*``: hind, ``H*``: front, ``G*``: none):
+    :attr:`quadgait.gaits.Family.symmetry` of :func:`quadgait.gaits.family_of`."""
+    return family_of(label).symmetry
 
 
 def broken_by(symmetry: str, lost: str) -> str:
