@@ -16,7 +16,6 @@ import pytest
 
 import quadgait as qg
 import quadgait.branching as branching
-from quadgait._progress import BranchProgress
 from quadgait.branching import AT_APEX, GaitEnd
 from quadgait.builder import default_options
 from quadgait.dynamics import touchdown
@@ -31,7 +30,7 @@ from quadgait.special import diagnose, explain
 def bounding(atlas):
     """The soft hind body's bounding branch, carried over from the paper's body as the builder does it."""
     opts = replace(default_options(), p_min=0.0)
-    return from_balanced_body(qg.Params(kr=0.75), opts, BranchProgress(False), atlas)[0]
+    return from_balanced_body(qg.Params(kr=0.75), opts, atlas)[0]
 
 
 def _legs(names: str) -> list:

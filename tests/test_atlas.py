@@ -10,7 +10,7 @@ from helpers import rewrite_npz
 from quadgait.atlasfile import ATLAS_FORMAT, cache_path, cached_atlas, load_atlas, save_atlas
 from quadgait.branching import switch, switch_direction
 from quadgait.builder import AtlasBuilder
-from quadgait.problems import GaitProblem
+from quadgait.problems import GaitProblem, gait_options
 
 #: The seed paper's map of junctions (its Figs 3-5 and text): families, and the apex speed it states.
 PAPER = {
@@ -225,9 +225,12 @@ def test_build_atlas_checks_arguments(atlas):
         qg.build_atlas(options={"p_max": 5})
     with pytest.raises(ValueError, match="balanced body with lb = 0.4"):
         qg.build_atlas(qg.Params(lb=0.4), reference=atlas)
-    # the engine's default p_min (-0.5) would let backward gaits in: refused, not raised to 0 behind the caller
-    with pytest.raises(ValueError, match="forward gaits only: options.p_min must be at least 0, got -0.5"):
+    # the engine's default p_min (unbounded) or the gait problems' (-0.5) would let backward gaits in: refused, not
+    # raised to 0 behind the caller
+    with pytest.raises(ValueError, match="forward gaits only: options.p_min must be at least 0, got -inf"):
         qg.build_atlas(options=qg.ContinuationOptions(p_max=5.0))
+    with pytest.raises(ValueError, match="forward gaits only: options.p_min must be at least 0, got -0.5"):
+        qg.build_atlas(options=gait_options(p_max=5.0))
     with pytest.raises(ValueError, match="got -0.1"):
         AtlasBuilder(qg.Params(), qg.ContinuationOptions(p_min=-0.1)).build()
 

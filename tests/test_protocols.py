@@ -5,6 +5,7 @@ prefix, or compare a special point's kind or an end reason with a string.
 """
 
 import ast
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -92,3 +93,36 @@ def test_a_gait_branch_stopped_at_a_junction_says_which():
     free = qg.continuation(prob, u0, prob.forward_tangent(u0), opts, stop=gait_stop("both"))
     assert free.end.reason is EndReason.PARAMETER_BOUND and free.end.junction is None
     np.testing.assert_array_equal(free.points[: len(br.points)], br.points)
+
+
+def test_the_engine_has_no_gait_speeds_and_gait_defaults_live_with_the_gait_problems():
+    from quadgait.builder import default_options
+    from quadgait.engine import ContinuationOptions
+    from quadgait.problems import GAIT_SPEEDS, gait_options
+    from test_continuation import Circle
+
+    assert (ContinuationOptions().p_min, ContinuationOptions().p_max) == (-np.inf, np.inf)
+    round_ = qg.continuation(Circle(), [1.0, 0.0], [0.0, 1.0], ContinuationOptions(step=0.1, max_points=80))
+    assert round_.end.reason is EndReason.MAX_POINTS and round_.points[:, 0].min() < -0.99  # no bound on x
+    assert (gait_options().p_min, gait_options().p_max) == GAIT_SPEEDS == (-0.5, 10.5)
+    assert gait_options(p_min=0.0, step=0.1).p_min == 0.0  # a caller's options are kept
+    assert (default_options(5.0).p_min, default_options(5.0).p_max) == (-0.5, 5.0)
+    with pytest.raises(ValueError, match="p_max must be a number"):
+        ContinuationOptions(p_max=np.nan)
+
+
+def test_progress_is_an_optional_callback():
+    from quadgait._progress import BranchProgress
+    from quadgait.builder import default_options
+    from quadgait.primaries import from_hopping
+
+    calls = []
+    opts = replace(default_options(1.0), p_min=0.0)
+    branches, _, _ = from_hopping(qg.Params(), opts, progress=lambda label, n, p: calls.append((label, n, p)))
+    assert [lab for lab, _, _ in calls if lab == "PF"] and {lab for lab, _, _ in calls} <= {"PF", "P2"}
+    pf = [(n, p) for lab, n, p in calls if lab == "PF"]
+    assert [n for n, _ in pf] == list(range(2, len(pf) + 2)) and pf[-1][1] <= 1.0
+    quiet, _, _ = from_hopping(qg.Params(), opts)  # no progress: the same branches
+    np.testing.assert_array_equal(quiet[0].points, branches[0].points)
+    off = BranchProgress(False)
+    assert off.tick("PF") is None and off("PF", 2, 0.1) is None and off.bar is None

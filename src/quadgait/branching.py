@@ -57,7 +57,7 @@ from .layout import (
     stance_at_start,
 )
 from .params import packed
-from .problems import GaitKind, GaitProblem
+from .problems import GaitKind, GaitProblem, gait_options
 from .seeds import find_pronking
 from .solve import correct
 from .symmetry import (
@@ -332,7 +332,7 @@ def switch(
     ContinuationError
         If no point could be corrected onto the new branch.
     """
-    opts = options or ContinuationOptions()
+    opts = options or gait_options()
     prob = GaitProblem(params, sw.symmetry)
     v = prob.reduce(sign * sw.direction)
     v /= np.linalg.norm(v)
@@ -364,7 +364,7 @@ def first_pronking_branch_point(params=None, start: float = 1.0, p_max: float = 
     """
     prob = GaitProblem(params, "both")
     u0 = prob.reduce(find_pronking(start, params=prob.params))
-    opts = ContinuationOptions(p_max=p_max, stop_at_bp=True)
+    opts = gait_options(p_max=p_max, stop_at_bp=True)
     bps = continuation(prob, u0, prob.forward_tangent(u0), opts, stop=gait_stop("both")).of_kind(Kind.BP)
     if not bps:
         raise ContinuationError(f"no branch point on pronking between apex speed {start:g} and {p_max:g}")

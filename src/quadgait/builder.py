@@ -81,7 +81,7 @@ from .multiple import analyse as analyse_multiple
 from .multiple import switches as multiple_switches
 from .params import as_params, is_balanced
 from .primaries import SEED_FRACTIONS, from_balanced_body, from_hopping, reference_params
-from .problems import GaitProblem
+from .problems import GaitProblem, gait_options
 from .special import LOCATED, explain
 from .stability import floquet_many, locate_folds, mark_changes, unlocated_reason
 from .symmetry import images, is_near, near_polyline, symmetry_of_label
@@ -101,8 +101,9 @@ MAX_SPEED = 50.0
 
 
 def default_options(max_speed: float = SPEED_BOUND) -> ContinuationOptions:
-    """Continuation options used by the atlas (``p``, the apex speed, up to ``max_speed``)."""
-    return ContinuationOptions(step=0.05, step_max=0.25, max_points=500, p_max=max_speed)
+    """Continuation options used by the atlas (:func:`quadgait.problems.gait_options`; ``p``, the apex speed, up to
+    ``max_speed``)."""
+    return gait_options(step=0.05, step_max=0.25, max_points=500, p_max=max_speed)
 
 
 @dataclass
@@ -191,7 +192,8 @@ class AtlasBuilder:
         self.params = as_params(params)
         self.options = options
         self.jobs = jobs
-        self.bar = BranchProgress(progress)
+        self.bar = BranchProgress(progress)  # the tqdm bars live here, in the builder; the algorithms get callbacks
+        self.progress = self.bar if progress else None
         self.reference = reference
         self.traced: list[_Traced] = []
         self.junctions: list[Junction] = []
@@ -381,12 +383,12 @@ class AtlasBuilder:
         t_start = time.perf_counter()
         p = self.params
         if is_balanced(p):
-            primaries, self.hop, extra = from_hopping(p, self.options, self.bar)
+            primaries, self.hop, extra = from_hopping(p, self.options, progress=self.progress)
             self.hopping = self.hop.points.copy()
             self.junctions += [Junction(a, b, "switch", z, "") for a, b, z in extra]
         else:
             ref = self.reference or AtlasBuilder(reference_params(p), self.options).build(stability=False)
-            primaries = from_balanced_body(p, self.options, self.bar, ref)
+            primaries = from_balanced_body(p, self.options, ref, progress=self.progress)
         self.traced = [_Traced(br, "both") for br in primaries]
         self.n_primaries = len(primaries)
         level = list(self.traced)

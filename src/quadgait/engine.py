@@ -54,8 +54,8 @@ class ContinuationOptions:
     max_points : int
         Point budget of one branch (default 400).
     p_min, p_max : float
-        The branch ends when the problem's parameter ``p`` leaves this interval (defaults -0.5 and 10.5; for
-        the gait problem ``p`` is the apex speed ``dx``).
+        The branch ends when the problem's parameter ``p`` leaves this interval (default: unbounded; the gait
+        problems' defaults are :func:`quadgait.problems.gait_options`).
     detect_bp : bool
         Watch the test functions for sign changes (default True).
     stop_at_bp, stop_at_fold : bool
@@ -76,8 +76,8 @@ class ContinuationOptions:
     max_iterations: int = 8
     tol: float = 1e-10
     max_points: int = 400
-    p_min: float = -0.5
-    p_max: float = 10.5
+    p_min: float = -np.inf
+    p_max: float = np.inf
     detect_bp: bool = True
     stop_at_bp: bool = False
     stop_at_fold: bool = False
@@ -91,8 +91,9 @@ class ContinuationOptions:
 
         for name in ("step", "step_min", "step_max", "grow", "shrink", "tol", "bp_tol", "p_min", "p_max"):
             v = getattr(self, name)
-            ok = isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)
-            need(ok, f"{name} must be a finite number, got {v!r}")
+            bound = name in ("p_min", "p_max")  # may be infinite: unbounded
+            ok = isinstance(v, (int, float)) and not isinstance(v, bool) and (np.isfinite(v) or bound and v == v)
+            need(ok, f"{name} must be a {'number (not NaN)' if bound else 'finite number'}, got {v!r}")
         need(0 < self.step_min <= self.step <= self.step_max, "need 0 < step_min <= step <= step_max")
         need(self.grow > 1, f"grow must be > 1, got {self.grow}")
         need(0 < self.shrink < 1, f"shrink must be in (0, 1), got {self.shrink}")

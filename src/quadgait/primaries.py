@@ -19,18 +19,19 @@ with the same ``lb`` over in ``kr`` and continues each both ways in speed.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import replace
 
 import numpy as np
 
 from .bodies import continue_parameter
 from .branching import gait_continuation, gait_stop, switch, switch_direction
-from .engine import Branch, ContinuationOptions, Kind, continuation, join_branches, prepend_point
+from .engine import Branch, Kind, continuation, join_branches, prepend_point
 from .errors import ContinuationError
 from .gaits import classify
 from .layout import DX, Y
 from .params import balanced_kr
-from .problems import GaitProblem
+from .problems import GaitProblem, gait_options
 from .seeds import hopping_in_place
 from .symmetry import near_polyline
 
@@ -45,12 +46,20 @@ def hopping_branch(params) -> Branch:
     sym = GaitProblem(params, "both")
     up = np.zeros(sym.B.shape[1])
     up[Y] = 1.0
-    opts = ContinuationOptions(step=0.02, step_max=0.05, max_points=200)
+    opts = gait_options(step=0.02, step_max=0.05, max_points=200)
     return continuation(sym, sym.reduce(hopping_in_place(1.2, sym.params)), -up, opts, stop=gait_stop("both"))
 
 
-def from_hopping(params, options, bar) -> tuple:
+def _on(progress, label):
+    """The engine's ``progress(n, p)`` for a branch on family ``label`` from this module's ``progress(label, n, p)``."""
+    return None if progress is None else functools.partial(progress, label)
+
+
+def from_hopping(params, options, *, progress=None) -> tuple:
     """The families that branch off hopping in place (:data:`HOPPING_FAMILIES`), each from ``dx = 0`` forward.
+
+    ``progress``, if given, is called as ``progress(label, n, p)`` after each accepted point of a branch on family
+    ``label`` (its ``n`` points so far, ``p`` the apex speed), as in :func:`from_balanced_body` and :func:`both_ways`.
 
     Returns ``(branches, hopping, junctions)``: the branches (their labels are
     the family keys), the hopping branch, and ``("PF", key, z)`` for every
@@ -66,13 +75,11 @@ def from_hopping(params, options, bar) -> tuple:
     for key, bp in zip(HOPPING_FAMILIES, bps, strict=False):
         sw = switch_direction(sym, bp.z, sym.embed(hop.tangents[bp.index]), "sym")
         try:
-            br = switch(sw, params, options, sign=1 if sw.direction[DX] > 0 else -1, progress=bar.tick(key))
+            br = switch(sw, params, options, sign=1 if sw.direction[DX] > 0 else -1, progress=_on(progress, key))
         except ContinuationError as exc:
             if key == "PF":
                 raise ContinuationError(f"could not switch from hopping in place onto pronking ({exc})") from None
             continue
-        finally:
-            bar.done()
         br = prepend_point(br, sym, bp.u)  # it starts where it leaves hopping in place, at dx = 0
         br.labels[:] = [key] * len(br.labels)
         branches.append(br)
@@ -81,7 +88,7 @@ def from_hopping(params, options, bar) -> tuple:
     return branches, hop, junctions
 
 
-def from_balanced_body(params, options, bar, reference) -> list:
+def from_balanced_body(params, options, reference, *, progress=None) -> list:
     """The symmetric branches of an unbalanced body, carried over from the balanced body's atlas ``reference``.
 
     Points of its pronking and bounding families (:data:`SEED_FRACTIONS`)
@@ -104,7 +111,7 @@ def from_balanced_body(params, options, bar, reference) -> list:
                 continue  # this gait does not reach the target body at its speed
             if any(near_polyline(z, br.points) for br in found):
                 continue
-            found.append(both_ways(params, options, bar, z))
+            found.append(both_ways(params, options, z, progress=progress))
     if not found:
         raise ContinuationError(
             f"no gait of the balanced body (kr = {balanced_kr(params.lb):.6g}) could be continued to kr = {params.kr:g}"
@@ -112,7 +119,7 @@ def from_balanced_body(params, options, bar, reference) -> list:
     return found
 
 
-def both_ways(params, options, bar, z) -> Branch:
+def both_ways(params, options, z, *, progress=None) -> Branch:
     """The branch of symmetric gaits through ``z``, continued down and up in apex speed, as one branch."""
     prob = GaitProblem(params, "both")
     u = prob.reduce(z)
@@ -120,8 +127,7 @@ def both_ways(params, options, bar, z) -> Branch:
     halves = []
     for sense in (-t, t):
         stop = gait_stop("both")
-        halves.append(gait_continuation(prob, u, sense, options, stop, bar.tick(classify(z, check=False))))
-        bar.done()
+        halves.append(gait_continuation(prob, u, sense, options, stop, _on(progress, classify(z, check=False))))
     return join_branches(*halves)
 
 

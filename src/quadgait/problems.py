@@ -58,12 +58,21 @@ import enum
 
 import numpy as np
 
-from .engine import Problem
+from .engine import ContinuationOptions, Problem
 from .gaits import classify
 from .layout import DX, PERIOD, Y, apex_offsets, check_z
 from .params import BODY_PARAMETERS, Params, as_params
 from .stride import residual, residual_and_jacobian
 from .symmetry import SYMMETRIES, fixed_basis, symmetry_basis
+
+#: The bounds of apex speed ``(p_min, p_max)`` of a gait continuation by default (:func:`gait_options`).
+GAIT_SPEEDS = (-0.5, 10.5)
+
+
+def gait_options(**changes) -> ContinuationOptions:
+    """:class:`quadgait.engine.ContinuationOptions` for a gait problem: apex speed in :data:`GAIT_SPEEDS` by default,
+    the engine's other defaults; ``changes`` set any field (none is overridden)."""
+    return ContinuationOptions(**{"p_min": GAIT_SPEEDS[0], "p_max": GAIT_SPEEDS[1], **changes})
 
 
 class GaitKind(enum.StrEnum):
@@ -319,11 +328,13 @@ def test_scale(params, name: str, symmetry: str, test: str, u) -> float:
 
 
 __all__ = [
+    "GAIT_SPEEDS",
     "GaitKind",
     "GaitProblem",
     "JunctionProblem",
     "ParameterProblem",
     "check_parameter",
+    "gait_options",
     "test_scale",
     "with_value",
 ]
