@@ -105,7 +105,7 @@ class Atlas:
         point (:func:`quadgait.stability.floquet`), sorted by modulus.
     stability : list of StabilityChange
         Where a multiplier crosses the unit circle, located on the branches
-        (also in the branches' special points, kind ``"stability"``): each is
+        (also in the branches' special points, kind :attr:`quadgait.problems.GaitKind.STABILITY`): each is
         a gait (``max |R| <= 1e-9``) with a multiplier on the unit circle.
     unlocated : list of StabilityChange
         Crossings found between two points but not located (each with its

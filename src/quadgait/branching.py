@@ -119,8 +119,8 @@ class GaitEnd(enum.StrEnum):
     """Why a gait branch ended by its stop rule (:func:`gait_stop`) or its crossings (:func:`gait_continuation`): the
     ``reason`` of its end point (:class:`quadgait.engine.SpecialPoint`), with ``junction`` and ``label`` set."""
 
-    JUNCTION = "reached junction"  #: At a known junction: ``junction`` is its index in ``targets``.
-    CLOSED_LOOP = "closed loop"  #: Back at its first point: a closed curve.
+    JUNCTION = "reached junction"  #: At a known junction, whose index in ``targets`` is the ``junction`` field.
+    CLOSED_LOOP = "closed loop"  #: Back at its first point (a closed curve).
     LOOP_FROM_BP = "closed loop, entered from a branch point"  #: Back on its own earlier points.
     REJOINED = "rejoined"  #: Back on a more symmetric family, ``label``.
     RETRACES = "retraces a known branch"  #: Its third point is on a branch found already.

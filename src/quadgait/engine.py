@@ -203,18 +203,18 @@ class SpecialPoint:
     index: int  #: Index of the branch point just before it, or of the last point (end).
     u: np.ndarray  #: The point in the problem's coordinates (located to ``bp_tol`` for a branch point).
     z: np.ndarray  #: The same point as stored (:meth:`quadgait.engine.Problem.embed`).
-    test: str = ""  #: Branch point: the name of the test function that changes sign.
-    du: float = float("nan")  #: Branch point: the final bracket width in ``u``.
-    reason: enum.Enum | None = None  #: End: an :class:`EndReason`, or the reason of the stop rule (:class:`Stop`).
-    text: str = ""  #: End: the reason as shown (:attr:`Branch.end_reason`).
-    corrector: str = ""  #: End at :attr:`EndReason.STEP_MIN`: why the last correction failed.
-    junction: int | None = None  #: End: :attr:`Stop.junction`.
-    label: str = ""  #: End: :attr:`Stop.label`; stability change: the family before it.
-    change: str = ""  #: Stability change: ``"+1"``, ``"-1"`` or ``"complex"``.
-    mu: complex = complex("nan")  #: Stability change: the multiplier on the unit circle.
-    located: bool | None = None  #: Fold or stability change: whether it was located (``None``: not tried).
-    events: str = ""  #: Section crossing: the touchdowns that cross the apex.
-    into: str = ""  #: Section crossing: ``"stance"`` or ``"flight"``, the legs at ``t = 0`` beyond.
+    test: str = ""  #: For a branch point, the name of the test function that changes sign.
+    du: float = float("nan")  #: For a branch point, the final bracket width in ``u``.
+    reason: enum.Enum | None = None  #: For an end, an :class:`EndReason` or the stop rule's (:class:`Stop`).
+    text: str = ""  #: For an end, the reason as shown (:attr:`Branch.end_reason`).
+    corrector: str = ""  #: For an end at :attr:`EndReason.STEP_MIN`, why the last correction failed.
+    junction: int | None = None  #: For an end, :attr:`Stop.junction`.
+    label: str = ""  #: For an end, :attr:`Stop.label`; for a stability change, the family before it.
+    change: str = ""  #: For a stability change, ``"+1"``, ``"-1"`` or ``"complex"``.
+    mu: complex = complex("nan")  #: For a stability change, the multiplier on the unit circle.
+    located: bool | None = None  #: For a fold or a stability change, whether it was located (``None`` if not tried).
+    events: str = ""  #: For a section crossing, the touchdowns that cross the apex.
+    into: str = ""  #: For a section crossing, ``"stance"`` or ``"flight"`` (the legs at ``t = 0`` beyond).
 
     def shifted(self, index: int) -> SpecialPoint:
         """The same special point at another index (when branches are joined)."""
@@ -232,12 +232,12 @@ class SpecialPoint:
 class Branch:
     """A continued branch: points in order, with labels and special points."""
 
-    points: np.ndarray  #: Shape (n, dim): the points as stored (:meth:`Problem.embed`; ``Z`` vectors for gaits).
-    coords: np.ndarray  #: Shape (n, k): the same points in the problem's coordinates.
-    tangents: np.ndarray  #: Shape (n, k): unit tangents, oriented along the branch.
+    points: np.ndarray  #: The points as stored, shape (n, dim) (:meth:`Problem.embed`; ``Z`` vectors for gaits).
+    coords: np.ndarray  #: The same points in the problem's coordinates, shape (n, k).
+    tangents: np.ndarray  #: Unit tangents, shape (n, k), oriented along the branch.
     labels: list  #: A label per point (:meth:`Problem.label`).
-    residuals: np.ndarray  #: Shape (n,): ``max |F|`` measured at each stored point.
-    tests: np.ndarray  #: Shape (n, len(test_names)): the test-function values.
+    residuals: np.ndarray  #: The ``max |F|`` measured at each stored point, shape (n,).
+    tests: np.ndarray  #: The test-function values, shape (n, len(test_names)).
     special_points: list  #: The :class:`SpecialPoint` objects, in branch order.
     data: list | None = None  #: :meth:`Problem.point_data` of each point, if the problem keeps any.
 

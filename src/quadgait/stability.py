@@ -56,7 +56,7 @@ class ChangeKind(enum.StrEnum):
     COMPLEX = "complex"  #: A complex pair through the unit circle (torus).
 
 
-#: Kinds of stability change (a real multiplier through +1 or -1, or a complex pair): the values of :class:`ChangeKind`.
+#: The values of :class:`ChangeKind` (a real multiplier through +1 or -1, or a complex pair).
 CHANGE_KINDS = tuple(k.value for k in ChangeKind)
 
 
