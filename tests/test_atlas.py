@@ -1,5 +1,7 @@
 """The atlas on the model: pronking from hopping, the junctions, every family, the file format."""
 
+import dataclasses
+import numbers
 import zipfile
 
 import numpy as np
@@ -175,6 +177,96 @@ def test_load_rejects_bad_files(atlas, tmp_path):
         load_atlas(pickled)
 
 
+def _contents(path) -> dict:
+    with np.load(path) as f:
+        return {k: f[k] for k in f.files}
+
+
+def _same(a, b) -> bool:
+    """Whether two values of atlas fields are equal: arrays to the bit, dicts, sequences and dataclasses field by
+    field."""
+    if dataclasses.is_dataclass(a) and not isinstance(a, type):
+        return type(a) is type(b) and all(
+            _same(getattr(a, f.name), getattr(b, f.name)) for f in dataclasses.fields(a)
+        )  # fmt: skip
+    if isinstance(a, dict):
+        return isinstance(b, dict) and list(a) == list(b) and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, (list, tuple)):
+        return type(a) is type(b) and len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(a, np.ndarray):
+        return isinstance(b, np.ndarray) and a.dtype == b.dtype and a.shape == b.shape and np.array_equal(a, b)
+    if isinstance(a, numbers.Number) and not isinstance(a, bool):  # numpy's scalars or Python's, a NaN the same NaN
+        return isinstance(b, numbers.Number) and np.array_equal(a, b, equal_nan=True)
+    return type(a) is type(b) and a == b
+
+
+def test_what_save_atlas_writes_does_not_depend_on_what_was_asked_before(tmp_path):
+    # issue 25: the admissibility was measured when first asked for (summary() asks), and saved only once measured
+    small = qg.build_atlas(max_speed=3.0)
+    before = _contents(save_atlas(small, tmp_path / "before.npz"))
+    small.summary()
+    after = _contents(save_atlas(small, tmp_path / "after.npz"))
+    assert "admissibility_values" in before
+    assert list(before) == list(after) and all(np.array_equal(before[k], after[k]) for k in before)
+
+
+def test_a_loaded_atlas_has_every_field_of_the_built_one(atlas, tmp_path):
+    back = load_atlas(save_atlas(atlas, tmp_path / "a.npz"))
+    assert atlas.admissibility is not None and atlas.mirrors and atlas.special and atlas.junctions
+    unsaved = {"branches", "seconds"}  # the continued branches and the time to build are not in the file
+    for f in dataclasses.fields(qg.Atlas):
+        if f.name not in unsaved:
+            assert _same(getattr(back, f.name), getattr(atlas, f.name)), f.name
+    assert back.branches == () and atlas.branches
+    assert back.summary() == atlas.summary()
+
+
+def test_an_atlas_is_immutable(atlas):
+    for f in dataclasses.fields(qg.Atlas):
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            setattr(atlas, f.name, getattr(atlas, f.name))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        atlas.junctions[0].name = "Z"
+    with pytest.raises(AttributeError):
+        atlas.junctions.append(atlas.junctions[0])  # a tuple
+    arrays = [atlas.families["BG"], atlas.segments["BG"], atlas.multipliers["BG"], atlas.mirrors["GG~H"]]
+    for a in [*arrays, atlas.hopping, atlas.junctions[0].z]:
+        with pytest.raises(ValueError, match="read-only"):
+            a[0] = 0
+
+
+def test_admissibility_is_measured_by_the_builder_or_by_an_explicit_function(atlas):
+    assert len(atlas.admissibility) == len(atlas.families)
+    small = qg.build_atlas(max_speed=3.0, admissibility=False)  # as a body map's atlases are
+    assert small.admissibility is None
+    assert "admissibility: not measured" in small.summary() and small.admissibility is None
+    measured = qg.atlas.with_admissibility(small)
+    assert small.admissibility is None and measured is not small
+    assert _same(measured.admissibility, qg.build_atlas(max_speed=3.0).admissibility)
+
+
+def test_an_old_file_without_admissibility_loads_with_a_message_and_the_cache_never_reads_it(atlas, tmp_path, caplog):
+    good = save_atlas(atlas, tmp_path / "good.npz")
+    old = tmp_path / "old.npz"
+
+    def format4_unmeasured(d):
+        d["format"] = np.array(4)
+        d.pop("admissibility_labels")
+        d.pop("admissibility_values")
+
+    rewrite_npz(good, old, format4_unmeasured)
+    with caplog.at_level("WARNING", logger="quadgait"):
+        back = load_atlas(old)
+    assert back.admissibility is None and "format 4 without the admissibility" in caplog.text
+    assert f"atlas_f{ATLAS_FORMAT}_" in cache_path().name  # an old format's cache file has another name
+    # a file of the current format without it is an atlas built without it: no message
+    caplog.clear()
+    rewrite_npz(good, old, lambda d: [d.pop(k) for k in ("admissibility_labels", "admissibility_values")])
+    with caplog.at_level("WARNING", logger="quadgait"):
+        assert load_atlas(old).admissibility is None
+    assert not caplog.text
+
+
 def test_cached_atlas_rebuilds_a_corrupt_cache(tmp_path, monkeypatch, atlas):
     path = tmp_path / "cache.npz"
     save_atlas(atlas, path)
@@ -210,8 +302,8 @@ def test_every_body_has_a_cache_file_of_its_own():
     grid = float(np.linspace(0.35, 0.65, 13)[2])
     assert grid != 0.4
     a, b = cache_path(qg.Params(lb=grid, kr=1.5)), cache_path(qg.Params(lb=0.4, kr=1.5))
-    assert a != b and b.name == "atlas_k10_omega220_J2_lb0.4_kr1.5_L1_l01.npz"
-    assert cache_path(qg.Params()).name == "atlas_k10_omega220_J2_lb0.5_kr1_L1_l01.npz"  # short names stay short
+    assert a != b and b.name == "atlas_f5_k10_omega220_J2_lb0.4_kr1.5_L1_l01.npz"
+    assert cache_path(qg.Params()).name == "atlas_f5_k10_omega220_J2_lb0.5_kr1_L1_l01.npz"  # short names stay short
 
 
 def test_build_atlas_checks_arguments(atlas):

@@ -5,6 +5,7 @@ speed 5 (about a second each): five families and their junctions, enough
 to exercise everything a map stores.
 """
 
+import dataclasses
 import os
 import shutil
 import signal
@@ -96,7 +97,13 @@ def _hand_built_atlas():
         Junction("PF", "BG", "switch", np.r_[1.0, np.zeros(21)], "A"),
         Junction("BG", "HG", "switch", np.r_[3.0, np.zeros(21)], "B"),  # the same place as the end
     ]
-    atlas = Atlas(
+    flags = {"BG": np.array([1, 1, 0, 1, 1, 1, 0], bool), "HG": np.array([1, 0], bool), "GG": np.array([1], bool)}
+
+    class _Atlas(Atlas):  # stability set by hand
+        def stable(self, label):
+            return flags[label]
+
+    return _Atlas(
         families={"BG": bg, "HG": hg, "GG": gg},
         segments={"BG": np.array([[0, 4], [4, 7]]), "HG": np.array([[0, 2]]), "GG": np.array([[0, 1]])},
         hopping=np.zeros((0, 22)),
@@ -104,9 +111,6 @@ def _hand_built_atlas():
         params=qg.Params(),
         multipliers={"BG": [None] * 7, "HG": [None] * 2, "GG": [None]},
     )
-    flags = {"BG": np.array([1, 1, 0, 1, 1, 1, 0], bool), "HG": np.array([1, 0], bool), "GG": np.array([1], bool)}
-    atlas.stable = lambda lab: flags[lab]
-    return atlas
 
 
 def test_a_body_keeps_ranges_stable_speeds_and_each_junction_once_by_speed():
@@ -130,14 +134,14 @@ def test_a_body_keeps_ranges_stable_speeds_and_each_junction_once_by_speed():
 def test_a_body_with_many_junctions_keeps_them_all():
     """An unbalanced body of the 31 x 31 map has 36 junction places: more than the first cap of 32 (it failed)."""
     atlas = _hand_built_atlas()
-    atlas.junctions = [Junction("BG", "HG", "switch", np.r_[1 + 0.01 * k, np.zeros(21)], "") for k in range(40)]
-    out = mapfile.summarize(atlas)
+    js = [Junction("BG", "HG", "switch", np.r_[1 + 0.01 * k, np.zeros(21)], "") for k in range(40)]
+    out = mapfile.summarize(dataclasses.replace(atlas, junctions=js))
     assert np.isfinite(out["junction_speed"]).sum() == 40 and out["junction_speed"][39] == pytest.approx(1.39)
-    atlas.junctions = [
+    js = [
         Junction("BG", "HG", "switch", np.r_[1 + 0.01 * k, np.zeros(21)], "") for k in range(mapfile.MAX_JUNCTIONS + 1)
     ]
     with pytest.raises(ValueError, match=f"keeps at most {mapfile.MAX_JUNCTIONS}"):
-        mapfile.summarize(atlas)
+        mapfile.summarize(dataclasses.replace(atlas, junctions=js))
 
 
 def test_a_failed_body_keeps_one_line():
@@ -157,7 +161,7 @@ def test_every_body_of_the_map_is_its_atlas_summarized(reference):
     assert (reference["status"] == mapfile.DONE).all()
     assert reference.attrs["quadgait_map_format"] == mapfile.MAP_FORMAT
     assert reference.attrs["quadgait_version"] == qg.__version__ and reference.attrs["max_speed"] == 5.0
-    expected = mapfile.summarize(qg.build_atlas(qg.Params(J=2.2), max_speed=5.0))
+    expected = mapfile.summarize(qg.build_atlas(qg.Params(J=2.2), max_speed=5.0, admissibility=False))
     body = reference.isel(lb=0, kr=0, J=2)
     for key, value in expected.items():
         got = body[key].values

@@ -8,7 +8,7 @@ builder names the junctions it finds after (:func:`junction_name`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -53,9 +53,19 @@ def junction_name(parent: str, child: str) -> str:
     return _NAMES.get((parent, child[0])) or _NAMES.get((parent[0], child[0]), "")
 
 
-@dataclass
+def _read_only(a):
+    """``a`` itself, marked read-only if it is an array (the atlas's arrays are not to be changed in place)."""
+    if isinstance(a, np.ndarray):
+        a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True)
 class Junction:
-    """A point where two families meet: ``kind`` ``"switch"`` (``child`` branches off) or ``"end"`` (it ends there)."""
+    """A point where two families meet: ``kind`` ``"switch"`` (``child`` branches off) or ``"end"`` (it ends there).
+
+    Frozen, its ``z`` read-only.
+    """
 
     parent: str
     child: str
@@ -63,10 +73,20 @@ class Junction:
     z: np.ndarray
     name: str = ""
 
+    def __post_init__(self):
+        object.__setattr__(self, "z", _read_only(np.array(self.z, dtype=float)))
 
-@dataclass
+
+@dataclass(frozen=True)
 class Atlas:
     """All gait families and their junctions (the file format is in :mod:`quadgait.atlasfile`).
+
+    An atlas is complete when made (:func:`quadgait.build_atlas`,
+    :func:`assemble`, :func:`quadgait.load_atlas`) and immutable: its fields
+    cannot be reassigned, the sequences are tuples and the arrays of
+    ``families``, ``segments``, ``multipliers``, ``mirrors``, ``hopping``
+    and the junctions are read-only. :func:`with_admissibility` returns a
+    new atlas.
 
     Attributes
     ----------
@@ -76,76 +96,66 @@ class Atlas:
         ``label -> ndarray (k, 2)``: row ranges of each branch piece in ``families[label]``.
     hopping : ndarray (n, 22)
         Hopping-in-place points from apex height 1.2 down to where pronking branches off.
-    junctions : list of Junction
+    junctions : tuple of Junction
     params : Params
     version : str
-    branches : list of Branch
+    branches : tuple of Branch
         The continued branches (not saved to file).
     seconds : float
         Time to build (not saved).
     multipliers : dict
         ``label -> ndarray (n, 12) complex``: Floquet multipliers of every
         point (:func:`quadgait.stability.floquet`), sorted by modulus.
-    stability : list of StabilityChange
+    stability : tuple of StabilityChange
         Where a multiplier crosses the unit circle, located on the branches
         (also in the branches' special points, kind ``"stability"``): each is
         a gait (``max |R| <= 1e-9``) with a multiplier on the unit circle.
-    unlocated : list of StabilityChange
+    unlocated : tuple of StabilityChange
         Crossings found between two points but not located (each with its
         ``reason``); their ``z`` is not a gait, only where to look.
     mirrors : dict
         ``"<label>~<pair>" -> ndarray (n, 22)``: each family's image under
         every pair exchange that does not fix it (:data:`quadgait.gaits.MIRRORS`,
         :func:`mirror_families`), point for point; the same dynamics and
-        multipliers, another footfall order (:meth:`fine_labels`). Made,
-        and every point's residual checked (``<= 1e-9``), when first asked
-        for (a body map never does).
-    special : list of Special
+        multipliers, another footfall order (:meth:`fine_labels`). Made
+        by :func:`assemble` (and every point's residual checked, ``<= 1e-9``,
+        when the atlas has multipliers), and on load.
+    special : tuple of Special
         Every special point of every branch with its category and
         explanation (:func:`quadgait.special.explain`).
-    admissibility : list of Admissibility
+    admissibility : tuple of Admissibility, or None
         Per family: stance forces, leg lengths, swing-foot clearance and the
-        one-touchdown replay (:func:`quadgait.admissible.admissibility`).
-        Measured when first asked for (about a second for the default atlas),
-        and kept in the atlas file once measured.
+        one-touchdown replay (:func:`quadgait.admissible.admissibility`),
+        measured by the builder (about a second for the default atlas) and
+        kept in the atlas file. ``None``: not measured (an atlas built with
+        ``admissibility=False``, as a body map's are, or read from a file
+        of format 4 or older that has none); :func:`with_admissibility`
+        measures it.
     """
 
     families: dict
     segments: dict
     hopping: np.ndarray
-    junctions: list
+    junctions: tuple
     params: Params
     version: str = __version__
-    branches: list = field(default_factory=list)
+    branches: tuple = ()
     seconds: float = 0.0
     multipliers: dict = field(default_factory=dict)
-    stability: list = field(default_factory=list)
-    unlocated: list = field(default_factory=list)
-    _mirrors: dict | None = field(default=None, repr=False)
-    special: list = field(default_factory=list)
-    _admissibility: list | None = field(default=None, repr=False)
+    stability: tuple = ()
+    unlocated: tuple = ()
+    mirrors: dict = field(default_factory=dict)
+    special: tuple = ()
+    admissibility: tuple | None = None
 
-    @property
-    def mirrors(self) -> dict:
-        if self._mirrors is None:
-            images = mirror_families(self.families)
-            check_points(self.params, images)
-            self._mirrors = images
-        return self._mirrors
-
-    @mirrors.setter
-    def mirrors(self, value: dict):
-        self._mirrors = dict(value)
-
-    @property
-    def admissibility(self) -> list:
-        if self._admissibility is None:
-            self._admissibility = admissibility(self.families, self.params)
-        return self._admissibility
-
-    @admissibility.setter
-    def admissibility(self, value):
-        self._admissibility = None if value is None else list(value)
+    def __post_init__(self):
+        for name in ("junctions", "branches", "stability", "unlocated", "special"):
+            object.__setattr__(self, name, tuple(getattr(self, name)))
+        if self.admissibility is not None:
+            object.__setattr__(self, "admissibility", tuple(self.admissibility))
+        for name in ("families", "segments", "multipliers", "mirrors"):
+            object.__setattr__(self, name, {k: _read_only(v) for k, v in getattr(self, name).items()})
+        _read_only(self.hopping)
 
     def gaits(self, key: str) -> np.ndarray:
         """The points of a family (``"FG"``) or of a mirror image (``"FG~F"``)."""
@@ -252,8 +262,10 @@ class Atlas:
                 labels = self.fine_labels(key)
                 fine = sorted(set(labels), key=labels.count, reverse=True)
                 lines.append(f"{key:<8}{len(self.mirrors[key]):>7}  {', '.join(fine)}")
-        if self.families:
+        if self.admissibility is not None:
             lines += ["", admissibility_table(self.admissibility)]
+        elif self.families:
+            lines += ["", "admissibility: not measured (quadgait.atlas.with_admissibility measures it)"]
         if self.special:
             lines += ["", f"{'family':<7}{'kind':<10}{'test':<9}{'dx':>9}  {'category':<16}explanation"]
             for s in self.special:
@@ -292,26 +304,69 @@ def split_families(branches, per_point=None):
                 if per_point is not None:
                     extra.setdefault(lab, []).append(per_point[b][start:i])
                 start = i
-    segments = {k: np.array(v, dtype=np.int64).reshape(-1, 2) for k, v in segments.items()}
     order = {lab: i for i, lab in enumerate(ATLAS_FAMILIES)}
     families = dict(sorted(families.items(), key=lambda kv: order.get(kv[0], 99)))
+    segments = {k: np.array(segments[k], dtype=np.int64).reshape(-1, 2) for k in families}  # in the same order
     per_family = {lab: np.concatenate(extra[lab]) for lab in families} if per_point is not None else None
     return families, segments, per_family
 
 
-def assemble(branches, hopping, junctions, params, multipliers=None) -> Atlas:
-    """The atlas of continued ``branches``: their points split into labelled families (mirror images made when asked).
+def assemble(
+    branches,
+    hopping,
+    junctions,
+    params,
+    multipliers=None,
+    *,
+    stability=(),
+    unlocated=(),
+    special=(),
+    measure_admissibility: bool = True,
+    seconds: float = 0.0,
+) -> Atlas:
+    """The complete atlas of continued ``branches``: their points split into labelled families, and their mirror
+    images (:func:`mirror_families`).
 
     With ``multipliers`` (one array per branch, aligned with its points) the
-    atlas has them per family, and every stored point (families and mirror
-    images, when they are made) is checked to be a gait (:func:`check_points`);
-    without, it is a reference body's, used only for its branches.
+    atlas has them per family, every stored point (families and mirror
+    images) is checked to be a gait (:func:`check_points`) and, with
+    ``measure_admissibility``, each family's admissibility is measured
+    (:func:`quadgait.admissible.admissibility`; ``None`` without);
+    without multipliers it is a reference body's, used only for its branches.
+    ``stability``, ``unlocated``, ``special`` and ``seconds`` are stored as given.
     """
     families, segments, per_family = split_families(branches, multipliers)
-    atlas = Atlas(families, segments, hopping, junctions, params, build_id(), branches, multipliers=per_family or {})
+    mirrors = mirror_families(families)
+    measured = None
     if multipliers is not None:
         check_points(params, families)
-    return atlas
+        check_points(params, mirrors)
+        measured = admissibility(families, params) if measure_admissibility else None
+    return Atlas(
+        families,
+        segments,
+        hopping,
+        junctions,
+        params,
+        build_id(),
+        branches,
+        seconds,
+        multipliers=per_family or {},
+        stability=stability,
+        unlocated=unlocated,
+        mirrors=mirrors,
+        special=special,
+        admissibility=measured,
+    )
+
+
+def with_admissibility(atlas: Atlas) -> Atlas:
+    """A new atlas, ``atlas`` with each family's admissibility measured (:func:`quadgait.admissible.admissibility`).
+
+    For an atlas that has none (``Atlas.admissibility`` is ``None``); the
+    values are those :func:`quadgait.build_atlas` measures.
+    """
+    return replace(atlas, admissibility=admissibility(atlas.families, atlas.params))
 
 
 def mirror_families(families: dict) -> dict:
@@ -343,4 +398,5 @@ __all__ = [
     "junction_name",
     "mirror_families",
     "split_families",
+    "with_admissibility",
 ]

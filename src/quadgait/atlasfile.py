@@ -20,14 +20,25 @@ Atlas file (``.npz``, no pickle)
   ends on a known junction); ``junction_z`` ``(m, 22)``;
 - ``stability_labels``, ``stability_kinds`` (``"+1"``, ``"-1"``,
   ``"complex"``), ``stability_z`` ``(k, 22)`` and ``stability_mu`` ``(k,)``:
-  the located stability changes;
+  the located stability changes, with ``stability_index`` ``(k,)`` (the
+  branch point before each, on its branch), ``stability_width`` ``(k,)``
+  (the final bracket of its location) and ``stability_located`` ``(k,)``
+  (1 if it was corrected onto the branch, 0 if not, -1 not known) from
+  format 5 (older files: ``-1``, NaN, and whether the file kept it apart);
+  ``unlocated_*`` (format 3) the same for the changes that could not be
+  located, with their ``unlocated_reasons``;
 - ``special_labels``, ``special_kinds``, ``special_tests``,
   ``special_categories``, ``special_notes`` ``(k,)`` strings and ``special_z``
   ``(k, 22)`` (format 4): every special point of the branches, explained
   (:mod:`quadgait.special`);
-- ``admissibility_labels`` ``(f,)`` and ``admissibility_values`` ``(f, 11)``
-  (format 4, once measured): per family, the numbers of
-  :class:`quadgait.admissible.Admissibility` in its field order;
+- ``admissibility_labels`` ``(f,)`` and ``admissibility_values`` ``(f, 11)``:
+  per family, the numbers of :class:`quadgait.admissible.Admissibility` in
+  its field order. Format 5 writes them whenever the atlas has them (every
+  atlas :func:`quadgait.build_atlas` makes, unless asked not to); format 4
+  wrote them only if they had been asked for before saving, so a file of
+  format 4 or older without them loads with ``Atlas.admissibility`` ``None``
+  and a warning on the logger ``quadgait`` (:func:`quadgait.atlas.with_admissibility`
+  measures it), and the cache (:func:`cached_atlas`) never reads one;
 - ``params``: the seven parameters in :class:`quadgait.Params` order;
 - ``version``: the version of the algorithm that built it
   (:func:`quadgait.atlas.build_id`).
@@ -44,6 +55,7 @@ the problem. The cache (:func:`cached_atlas`) rebuilds what does not load.
 
 from __future__ import annotations
 
+import logging
 from dataclasses import fields
 from pathlib import Path
 
@@ -61,14 +73,20 @@ from .special import CATEGORIES, Special
 from .stability import CHANGE_KINDS, StabilityChange
 from .stride import residual
 
+_log = logging.getLogger("quadgait")
 #: Format version written into every atlas file (3 keeps the stability changes that could not be located
-#: apart, in ``unlocated_*``; 4 adds the mirror images ``<label>~<pair>`` and the families beyond the nine).
-ATLAS_FORMAT = 4
+#: apart, in ``unlocated_*``; 4 adds the mirror images ``<label>~<pair>`` and the families beyond the nine;
+#: 5 writes the admissibility whenever the atlas has it, not only once asked for, and each stability change's
+#: ``index`` and ``width``).
+ATLAS_FORMAT = 5
 #: Format version written into every junction-path file.
 PATH_FORMAT = 1
 _REQUIRED = ("hopping", "junction_labels", "junction_names", "junction_kinds", "junction_z", "params", "version")
 _STABILITY = ("stability_labels", "stability_kinds", "stability_z", "stability_mu")
 _UNLOCATED = ("unlocated_labels", "unlocated_kinds", "unlocated_z", "unlocated_mu", "unlocated_reasons")
+#: Per stability change, from format 5: the index of the branch point before it, its location's bracket and
+#: whether it was corrected onto the branch (1, 0, or -1 for not known).
+_WHERE = ("index", "width", "located")
 _ADMISSIBLE = ("admissibility_labels", "admissibility_values")
 _SPECIAL = ("special_labels", "special_kinds", "special_tests", "special_categories", "special_notes", "special_z")
 _PATH_KEYS = ("format", "parameter", "value", "dx", "z", "residual", "reached", "version")
@@ -118,17 +136,23 @@ def save_atlas(atlas: Atlas, path) -> Path:
     data["stability_kinds"] = np.array([c.kind for c in atlas.stability], dtype=str)
     data["stability_z"] = np.array([c.z for c in atlas.stability], dtype=float).reshape(-1, 22)
     data["stability_mu"] = np.array([c.mu for c in atlas.stability], dtype=complex)
-    unlocated = getattr(atlas, "unlocated", [])
+    data["stability_index"] = np.array([c.index for c in atlas.stability], dtype=np.int64)
+    data["stability_width"] = np.array([c.width for c in atlas.stability], dtype=float)
+    data["stability_located"] = np.array([_flag(c.located) for c in atlas.stability], dtype=np.int8)
+    unlocated = atlas.unlocated
     data["unlocated_labels"] = np.array([c.label for c in unlocated], dtype=str)
     data["unlocated_kinds"] = np.array([c.kind for c in unlocated], dtype=str)
     data["unlocated_z"] = np.array([c.z for c in unlocated], dtype=float).reshape(-1, 22)
     data["unlocated_mu"] = np.array([c.mu for c in unlocated], dtype=complex)
     data["unlocated_reasons"] = np.array([c.reason for c in unlocated], dtype=str)
+    data["unlocated_index"] = np.array([c.index for c in unlocated], dtype=np.int64)
+    data["unlocated_width"] = np.array([c.width for c in unlocated], dtype=float)
+    data["unlocated_located"] = np.array([_flag(c.located) for c in unlocated], dtype=np.int8)
     for key, attr in zip(_SPECIAL[:5], ("label", "kind", "test", "category", "note"), strict=True):
         data[key] = np.array([getattr(sp, attr) for sp in atlas.special], dtype=str)
     data["special_z"] = np.array([sp.z for sp in atlas.special], dtype=float).reshape(-1, 22)
-    if atlas._admissibility is not None:  # kept once measured (it is measured when first asked for)
-        rows = atlas._admissibility
+    if atlas.admissibility is not None:  # None only for an atlas built without it
+        rows = atlas.admissibility
         data["admissibility_labels"] = np.array([a.label for a in rows], dtype=str)
         data["admissibility_values"] = np.array([a.values() for a in rows], dtype=float).reshape(-1, N_VALUES)
     data["params"] = np.array([getattr(atlas.params, f.name) for f in fields(Params)], dtype=float)
@@ -196,14 +220,32 @@ def _changes(data, need, keys, located) -> list:
     need(smu.dtype.kind == "c" and np.isfinite(smu).all(), f"{keys[3]} must be finite complex")
     need(set(sk.tolist()) <= set(CHANGE_KINDS), f"unknown stability kinds {sorted(set(sk.tolist()))}")
     need(set(sl.tolist()) <= set(ATLAS_FAMILIES), f"unknown family labels in {keys[0]}")
-    rows = zip(sl, sk, sz, smu, reasons, strict=True)
+    prefix = keys[0].split("_")[0]
+    where = [f"{prefix}_{w}" for w in _WHERE]
+    if any(k in data for k in where):  # format 5
+        need(all(k in data for k in where), f"needs all of {where} or none")
+        index, width, flags = (data[k] for k in where)
+        ok = index.dtype.kind in "iu" and width.dtype.kind == "f" and flags.dtype.kind in "iu"
+        ok = ok and index.shape == width.shape == flags.shape == (ns,) and set(flags.tolist()) <= {-1, 0, 1}
+        need(ok, f"{where[0]} and {where[2]} must be ({ns},) integers ({where[2]}: -1, 0 or 1), {where[1]} floats")
+        was = [None if f < 0 else bool(f) for f in flags.tolist()]
+    else:  # older files: not known, except that the file kept them apart
+        index, width, was = np.full(ns, -1), np.full(ns, np.nan), [located] * ns
+    rows = zip(sl, sk, sz, smu, reasons, index, width, was, strict=True)
     return [
-        StabilityChange(str(a), str(b), z.copy(), complex(m), located=located, reason=str(r)) for a, b, z, m, r in rows
+        StabilityChange(str(a), str(b), z.copy(), complex(m), int(i), f, float(w), str(r))
+        for a, b, z, m, r, i, w, f in rows
     ]
 
 
+def _flag(located) -> int:
+    """``StabilityChange.located`` as stored: 1, 0, or -1 for ``None``."""
+    return -1 if located is None else int(bool(located))
+
+
 def _admissibility(data, need):
-    """The admissibility rows (format 4), or ``None`` if the file has none (older files, or not yet measured)."""
+    """The admissibility rows, or ``None`` if the file has none (an atlas built without, or an older file's
+    not measured before it was saved)."""
     if not any(k in data for k in _ADMISSIBLE):
         return None
     need(all(k in data for k in _ADMISSIBLE), f"needs all of {list(_ADMISSIBLE)} or none")
@@ -274,11 +316,12 @@ def _load(path, data, params, version) -> Atlas:
     for k in _REQUIRED:
         need(k in data, f"missing key {k!r}")
     allowed = {"format", *_REQUIRED, *ATLAS_FAMILIES, *_STABILITY, *_UNLOCATED, *_SPECIAL, *_ADMISSIBLE}
+    allowed |= {f"{k}_{w}" for k in ("stability", "unlocated") for w in _WHERE}
     allowed |= {f"segments_{lab}" for lab in ATLAS_FAMILIES} | {f"{lab}_multipliers" for lab in ATLAS_FAMILIES}
     allowed |= {mirror_key(lab, pair) for lab in ATLAS_FAMILIES for pair in MIRRORS[lab[0]]}
     unknown = sorted(set(data) - allowed)
     need(not unknown, f"unknown keys {unknown}")
-    _format(data, need, ATLAS_FORMAT, "atlas")
+    file_format = _format(data, need, ATLAS_FORMAT, "atlas")
     fam, seg, mult = _families(data, need)
     hz = data["hopping"]
     ok = hz.dtype.kind == "f" and hz.ndim == 2 and hz.shape[1] == 22 and np.isfinite(hz).all()
@@ -292,11 +335,29 @@ def _load(path, data, params, version) -> Atlas:
         raise ValueError(f"{path}: written by {file_version}, not {version}")
     stability = _changes(data, need, _STABILITY, located=True)
     unlocated = _changes(data, need, _UNLOCATED, located=False)
-    atlas = Atlas(fam, seg, hz, junctions, file_params, file_version, multipliers=mult, stability=stability)
-    atlas.unlocated = unlocated
-    atlas.mirrors = _mirrors(data, fam, need)
-    atlas.special = _special(data, need)
-    atlas.admissibility = _admissibility(data, need)  # None if the file has none: measured when asked for
+    measured = _admissibility(data, need)
+    if measured is None and file_format < 5:
+        _log.warning(
+            "quadgait: %s is an atlas file of format %d without the admissibility (format %d always has it): "
+            "its Atlas.admissibility is None; quadgait.atlas.with_admissibility measures it",
+            path,
+            file_format,
+            ATLAS_FORMAT,
+        )
+    atlas = Atlas(
+        fam,
+        seg,
+        hz,
+        junctions,
+        file_params,
+        file_version,
+        multipliers=mult,
+        stability=stability,
+        unlocated=unlocated,
+        mirrors=_mirrors(data, fam, need),
+        special=_special(data, need),
+        admissibility=measured,
+    )
     _check_sample(atlas, need)
     return atlas
 
@@ -350,9 +411,10 @@ def cache_path(params=None) -> Path:
     """Where :func:`cached_atlas` keeps the atlas for ``params``.
 
     The folder is ``$QUADGAIT_CACHE`` if set, else ``~/.cache/quadgait``;
-    the file name encodes the parameters.
+    the file name encodes the file format (:data:`ATLAS_FORMAT`, so that a
+    file of an older format is never read as a cached atlas) and the parameters.
     """
-    return cache_dir() / f"atlas_{params_tag(params)}.npz"
+    return cache_dir() / f"atlas_f{ATLAS_FORMAT}_{params_tag(params)}.npz"
 
 
 def cached_atlas(params=None, path=None, rebuild: bool = False, progress: bool = False) -> Atlas:

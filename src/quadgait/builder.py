@@ -50,8 +50,8 @@ continued from ``dx = 0`` to ``max_speed``; steps 3 to 5 are the same.
    (the default) the folds are located (:func:`quadgait.stability.locate_folds`),
    and every multiplier crossing the unit circle between two points is
    located (:func:`quadgait.stability.mark_changes`, ``Atlas.stability``).
-   Each family's **admissibility** (:mod:`quadgait.admissible`) and the
-   mirror images are made when first asked for.
+   Each family's **admissibility** is measured (:mod:`quadgait.admissible`;
+   ``build_atlas(admissibility=False)`` leaves it out).
 7. Every **special point** of every branch gets its explanation
    (:mod:`quadgait.special`, ``Atlas.special``).
 
@@ -373,11 +373,13 @@ class AtlasBuilder:
         return ""
 
     # -- the whole atlas
-    def build(self, stability: bool = True, locate_changes: bool = True) -> Atlas:
+    def build(self, stability: bool = True, locate_changes: bool = True, admissibility: bool = True) -> Atlas:
         """Build the atlas: the first branches, then switching level by level, then (if ``stability``) multipliers.
 
         With ``locate_changes`` the stability changes between points are
-        located too (``Atlas.stability``).
+        located too (``Atlas.stability``); with ``admissibility`` (and
+        ``stability``) each family's admissibility is measured
+        (``Atlas.admissibility``, ``None`` without).
         """
         t_start = time.perf_counter()
         p = self.params
@@ -405,11 +407,10 @@ class AtlasBuilder:
                 tasks = self.tasks(self.level_candidates)
                 level = self._record_all(tasks, self.follow(tasks))
         self.bar.done()
-        atlas = self._assemble(stability, locate_changes)
-        atlas.seconds = time.perf_counter() - t_start
-        return atlas
+        atlas = self._assemble(stability, locate_changes, admissibility)
+        return replace(atlas, seconds=time.perf_counter() - t_start)
 
-    def _assemble(self, stability: bool, locate_changes: bool = True) -> Atlas:
+    def _assemble(self, stability: bool, locate_changes: bool = True, admissibility: bool = True) -> Atlas:
         p = self.params
         branches = [t.branch for t in self.traced]
         junctions = distinct_junctions(self.junctions, SAME_POINT)
@@ -419,18 +420,19 @@ class AtlasBuilder:
         if not stability:  # a reference body, used only for its branches
             return assemble(branches, self.hopping, junctions, p)
         mults = [floquet_many(br.points, p, J) for br, J in zip(branches, kept, strict=True)]
-        atlas = assemble(branches, self.hopping, junctions, p, mults)
+        atlas = assemble(branches, self.hopping, junctions, p, mults, measure_admissibility=admissibility)
+        located, unlocated = [], []
         if locate_changes:
             for t in self.traced:
                 locate_folds(t.branch, p, t.symmetry)
             changes = [mark_changes(t.branch, p, t.symmetry, m) for t, m in zip(self.traced, mults, strict=True)]
             for c in (c for found in changes for c in found):
                 reason = unlocated_reason(c, p)
-                (atlas.unlocated if reason else atlas.stability).append(replace(c, z=c.z.copy(), reason=reason))
+                (unlocated if reason else located).append(replace(c, z=c.z.copy(), reason=reason))
         hop = [self.hop] if self.hop is not None else []
         a = self.multiple[0] if self.multiple else None
-        atlas.special = explain(branches, junctions, a, hop, self.skipped, p)
-        return atlas
+        special = explain(branches, junctions, a, hop, self.skipped, p)
+        return replace(atlas, stability=located, unlocated=unlocated, special=special)
 
 
 def build_atlas(
@@ -441,6 +443,7 @@ def build_atlas(
     progress: bool = False,
     reference: Atlas | None = None,
     locate_changes: bool = True,
+    admissibility: bool = True,
 ) -> Atlas:
     """Build the atlas of gait families from hopping in place (module docstring).
 
@@ -468,6 +471,10 @@ def build_atlas(
         (``Atlas.stability``, ``Atlas.unlocated``). Without, the
         atlas has the multipliers of its points only (a body map needs no
         more) and is built about a fifth faster.
+    admissibility : bool
+        Measure each family's admissibility (``Atlas.admissibility``,
+        :mod:`quadgait.admissible`; about a second for the default atlas).
+        Without, it is ``None`` (a body map needs none).
 
     Returns
     -------
@@ -484,7 +491,8 @@ def build_atlas(
     jobs = check_jobs(jobs)
     if reference is not None and reference.params != reference_params(p):
         raise ValueError(f"reference must be the atlas of the balanced body with lb = {p.lb:g}, got {reference.params}")
-    return AtlasBuilder(p, opts, jobs, progress, reference).build(locate_changes=bool(locate_changes))
+    builder = AtlasBuilder(p, opts, jobs, progress, reference)
+    return builder.build(locate_changes=bool(locate_changes), admissibility=bool(admissibility))
 
 
 __all__ = ["LOCATED", "MAX_SPEED", "SAME_POINT", "SEED_FRACTIONS", "AtlasBuilder", "build_atlas", "default_options"]

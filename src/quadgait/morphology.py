@@ -118,7 +118,9 @@ def map_body(params, max_speed: float | None = None) -> dict:
     p = as_params(params)
     try:
         reference = None if is_balanced(p) else cached_atlas(reference_params(p))
-        return summarize(build_atlas(p, max_speed=max_speed, reference=reference, locate_changes=False))
+        return summarize(
+            build_atlas(p, max_speed=max_speed, reference=reference, locate_changes=False, admissibility=False)
+        )
     except (ContinuationError, ValueError, RuntimeError) as exc:  # ContinuationError is a RuntimeError
         return failed(f"{type(exc).__name__}: {exc}")
 
