@@ -84,6 +84,11 @@ def test_a_grid_with_a_body_that_is_not_allowed_is_refused_before_any_work(tmp_p
 
 
 # -- what a body keeps
+def _jz(dx: float) -> np.ndarray:
+    """A junction's ``Z`` at apex speed ``dx`` (period 1, everything else 0)."""
+    return np.r_[dx, np.zeros(20), 1.0]
+
+
 def _hand_built_atlas():
     """Two pieces of BG (one going back in speed) and one HG point; stability set by hand."""
     bg = np.zeros((7, 22))
@@ -93,9 +98,9 @@ def _hand_built_atlas():
     gg = np.zeros((1, 22))  # one point: the label at the end of another branch, not a family
     gg[0, 0] = 3.2
     js = [
-        Junction("BG", "HG", "end", np.r_[3.0, np.zeros(21)], "B"),
-        Junction("PF", "BG", "switch", np.r_[1.0, np.zeros(21)], "A"),
-        Junction("BG", "HG", "switch", np.r_[3.0, np.zeros(21)], "B"),  # the same place as the end
+        Junction("BG", "HG", "end", _jz(3.0), "B"),
+        Junction("PF", "BG", "switch", _jz(1.0), "A"),
+        Junction("BG", "HG", "switch", _jz(3.0), "B"),  # the same place as the end
     ]
     flags = {"BG": np.array([1, 1, 0, 1, 1, 1, 0], bool), "HG": np.array([1, 0], bool), "GG": np.array([1], bool)}
 
@@ -134,14 +139,35 @@ def test_a_body_keeps_ranges_stable_speeds_and_each_junction_once_by_speed():
 def test_a_body_with_many_junctions_keeps_them_all():
     """An unbalanced body of the 31 x 31 map has 36 junction places: more than the first cap of 32 (it failed)."""
     atlas = _hand_built_atlas()
-    js = [Junction("BG", "HG", "switch", np.r_[1 + 0.01 * k, np.zeros(21)], "") for k in range(40)]
+    js = [Junction("BG", "HG", "switch", _jz(1 + 0.01 * k), "") for k in range(40)]
     out = mapfile.summarize(dataclasses.replace(atlas, junctions=js))
     assert np.isfinite(out["junction_speed"]).sum() == 40 and out["junction_speed"][39] == pytest.approx(1.39)
-    js = [
-        Junction("BG", "HG", "switch", np.r_[1 + 0.01 * k, np.zeros(21)], "") for k in range(mapfile.MAX_JUNCTIONS + 1)
-    ]
+    js = [Junction("BG", "HG", "switch", _jz(1 + 0.01 * k), "") for k in range(mapfile.MAX_JUNCTIONS + 1)]
     with pytest.raises(ValueError, match=f"keeps at most {mapfile.MAX_JUNCTIONS}"):
         mapfile.summarize(dataclasses.replace(atlas, junctions=js))
+
+
+def test_a_body_keeps_each_junction_place_once_by_the_atlas_s_rule():
+    """One rule for the atlas and the map (atlas.distinct_junctions; issue 25): the same two families at the same
+    point within SAME_POINT in Z, up to the pair exchanges. The map's own rule keyed on dx and dphi rounded to 6
+    digits: a switch and an end 1e-9 apart across a rounding boundary were two places, and two points with the
+    same rounded dx and dphi but another footfall timing were one."""
+    switch, end = _jz(3.0000005 - 1e-9), _jz(3.0000005 + 1e-9)  # round(., 6) gives 3.0 and 3.000001
+    other = _jz(3.5)
+    other[13] = 0.3  # the same dx and dphi, another touchdown: another place
+    js = [
+        Junction("BG", "HG", "switch", switch, "B"),
+        Junction("BG", "HG", "end", end, "B"),
+        Junction("BG", "HG", "switch", _jz(3.5), ""),
+        Junction("BG", "HG", "end", other, ""),
+    ]
+    out = mapfile.summarize(dataclasses.replace(_hand_built_atlas(), junctions=js))
+    assert np.isfinite(out["junction_speed"]).sum() == 3
+    assert list(out["junction_speed"][:3]) == [switch[0], 3.5, 3.5]
+    # the atlas keeps a switch and an end at one place apart (by kind), the map once
+    assert len(qg.atlas.distinct_junctions(js)) == 4 and len(qg.atlas.distinct_junctions(js, by_kind=False)) == 3
+    mirrored = Junction("BG", "HG", "switch", qg.symmetry.swap(switch, "H"), "B")  # a pair exchange: the same
+    assert len(qg.atlas.distinct_junctions([js[0], mirrored])) == 1
 
 
 def test_a_failed_body_keeps_one_line():

@@ -32,6 +32,8 @@ PAPER_JUNCTIONS = {
     "F": ("FG", "GG", 6.0),
     "G": ("HE", "GE", 6.2),
 }
+#: Tolerance (in ``Z``) under which two junctions are the same point (:func:`distinct_junctions`).
+SAME_POINT = 1e-4
 #: The paper's letter of a junction, by (parent family or its first letter, first letter of the child).
 _NAMES = {("P", "B"): "A", ("BG", "H"): "B", ("BE", "H"): "C", ("BG", "F"): "D", ("BE", "F"): "E"}
 _NAMES.update({("F", "G"): "F", ("H", "G"): "G"})
@@ -274,13 +276,21 @@ class Atlas:
         return "\n".join(lines)
 
 
-def distinct_junctions(junctions, same_point: float = 1e-4):
-    """The junctions without repeats (same families and kind, same point within ``same_point`` up to the pair
-    exchanges)."""
+def distinct_junctions(junctions, same_point: float = SAME_POINT, by_kind: bool = True) -> list:
+    """The junctions without repeats, in their order: the first of those with the same parent and child family
+    (and the same kind, with ``by_kind``) at the same point, within ``same_point`` in ``Z`` up to the pair exchanges
+    (:func:`quadgait.symmetry.is_near`).
+
+    The one rule for both: the builder keeps a switch and an end at one place apart (``by_kind``), a body
+    map keeps each place once (:func:`quadgait.mapfile.summarize`, ``by_kind=False``).
+    """
     out = []
     for j in junctions:
         if not any(
-            (o.parent, o.child, o.kind) == (j.parent, j.child, j.kind) and is_near(j.z, [o.z], same_point) for o in out
+            (o.parent, o.child) == (j.parent, j.child)
+            and (not by_kind or o.kind == j.kind)
+            and is_near(j.z, [o.z], same_point)
+            for o in out
         ):
             out.append(j)
     return out
@@ -389,6 +399,7 @@ def check_points(params, families: dict, limit: float = 1e-9):
 
 __all__ = [
     "PAPER_JUNCTIONS",
+    "SAME_POINT",
     "Atlas",
     "Junction",
     "assemble",

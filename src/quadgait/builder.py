@@ -72,7 +72,7 @@ from ._checks import jobs as check_jobs
 from ._checks import positive_float
 from ._interrupt import ignore_in_worker
 from ._progress import BranchProgress
-from .atlas import Atlas, Junction, assemble, distinct_junctions, junction_name
+from .atlas import SAME_POINT, Atlas, Junction, assemble, distinct_junctions, junction_name
 from .branching import Switch, switch, switch_direction
 from .engine import Branch, ContinuationOptions, SpecialPoint
 from .errors import ContinuationError
@@ -86,8 +86,6 @@ from .special import LOCATED, explain
 from .stability import floquet_many, locate_folds, mark_changes, unlocated_reason
 from .symmetry import images, is_near, near_polyline, symmetry_of_label
 
-#: Tolerance (in ``Z``) under which two junctions are the same point.
-SAME_POINT = 1e-4
 #: A multiple point whose reduced equations keep terms that symmetry forbids above this (relative) is not used.
 FORBIDDEN = 1e-3
 #: A symmetric branch point this close (in ``Z``) to another followed branch is where they cross.

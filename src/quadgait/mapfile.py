@@ -47,9 +47,9 @@ from pathlib import Path
 import numpy as np
 
 from ._version import __version__
-from .atlas import Atlas, build_id
+from .atlas import SAME_POINT, Atlas, build_id, distinct_junctions
 from .gaits import FAMILIES, SPEED_BOUND
-from .layout import DPHI, DX
+from .layout import DX
 from .params import Params
 
 #: Format of a map store (attribute ``quadgait_map_format``).
@@ -160,12 +160,8 @@ def summarize(atlas: Atlas) -> dict:
             out["stable_min"][f], out["stable_max"][f] = dx[stable].min(), dx[stable].max()
         segments = atlas.segments.get(lab, np.array([[0, len(pts)]]))
         out["stable_length"][f] = _stable_length(dx, stable, segments)
-    js, seen = [], set()
-    for j in sorted(atlas.junctions, key=lambda j: (j.z[DX], j.parent, j.child, j.kind)):
-        key = (j.parent, j.child, round(j.z[DX], 6), round(j.z[DPHI], 6))  # a switch and an end at one place
-        if key not in seen:
-            seen.add(key)
-            js.append(j)
+    by_speed = sorted(atlas.junctions, key=lambda j: (j.z[DX], j.parent, j.child, j.kind))
+    js = distinct_junctions(by_speed, SAME_POINT, by_kind=False)  # a switch and an end at one place: once
     if len(js) > MAX_JUNCTIONS:
         raise ValueError(f"the atlas has {len(js)} junctions; a body map keeps at most {MAX_JUNCTIONS}")
     out["junction_speed"] = np.full(MAX_JUNCTIONS, np.nan)
