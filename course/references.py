@@ -182,14 +182,8 @@ def _order(td, T):
 
 
 def _kind(td, T):
-    order = _order(td, T)
-    ring = order + order
-    for start in range(4):
-        four = ring[start : start + 4]
-        if [leg[1] for leg in four] == ["H", "H", "F", "F"]:
-            sides = [leg[0] for leg in four]
-            return "transverse" if sides[0] == sides[2] else "rotary"
-    return "neither"
+    """The package's test (the one of fine_label), with the pairs landing in turn as the assignment asks."""
+    return qg.gaits.gallop_kind(td, T, in_turn=True)
 
 
 def order_cases():
@@ -212,9 +206,17 @@ KIND_CASES = [
 ]
 
 
+#: Cases on which the assignment's reading and the book's convention disagree, left out of the graded kinds. LH
+#: 0.2, LF 0.3, RF 0.45, RH 0.6 in a stride of 1.5: read round the stride from RH (RH LH LF RF), the assignment's
+#: text has the hind feet one after the other and calls it rotary; by the book's convention (chapter 8,
+#: gaits.gallop_kind) the hind pair is LH then RH 0.4 later (less than half a stride), and the front pair lands
+#: between them: neither. The model solution answers rotary, so the case stays an ordering case only.
+UNSETTLED_KINDS = [([1.7, 0.3, 0.6, 0.45], 1.5)]
+
+
 def kind_cases():
     atlas = _atlas()
-    cases = [*KIND_CASES, *ORDER_CASES]
+    cases = [c for c in (*KIND_CASES, *ORDER_CASES) if c not in UNSETTLED_KINDS]
     for key in ("GG", "GG~H", "GG~LR"):  # a gallop of the atlas and two of its mirror images
         z = atlas.gaits(key)[int(np.argmin(np.abs(atlas.gaits(key)[:, 0] - 6.0)))]
         cases.append(([float(v) for v in z[[13, 15, 17, 19]]], float(z[21])))

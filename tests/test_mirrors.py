@@ -1,13 +1,15 @@
 """Fine labels (footfall order) on hand-built patterns, and the mirror images an atlas stores."""
 
+import sys
 from collections import Counter
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import quadgait as qg
 from quadgait.atlasfile import load_atlas, save_atlas
-from quadgait.gaits import MIRRORS, fine_label, footfall_sequence, mirror_key
+from quadgait.gaits import MIRRORS, fine_label, footfall_sequence, gallop_kind, mirror_key
 from quadgait.symmetry import swap
 
 
@@ -47,6 +49,44 @@ def test_fine_labels_of_hand_built_patterns(td, fine, sequence):
 def test_the_suspension_letter_and_the_coarse_label_stay():
     assert fine_label(pattern([0.1, 0.3, 0.2, 0.4], dphi=-0.01)) == "GE.TL"
     assert qg.classify(pattern([0.1, 0.3, 0.2, 0.4]), check=False) == "GG"
+
+
+@pytest.mark.parametrize(
+    ("td", "T", "kind", "in_turn"),
+    [
+        ([0.1, 0.5, 0.2, 0.6], 1.0, "transverse", "transverse"),  # LH RH LF RF
+        ([0.2, 0.5, 0.1, 0.6], 1.0, "rotary", "rotary"),  # RH LH LF RF
+        ([0.95, 0.5, 1.05, 0.6], 1.0, "transverse", "transverse"),  # the hind pair across t = 0
+        # the hind and the front pair interleave (LH LF RH RF): the leads say transverse, the pairs do not land in turn
+        ([0.1, 0.3, 0.5, 0.7], 1.0, "transverse", "neither"),
+        # LH LF RF RH: the front pair lands between LH and RH 0.4 later; read from RH (RH LH LF RF) the hind feet
+        # are one after the other, 1.1 of the stride apart, which the cyclic reading called rotary
+        ([1.7, 0.3, 0.6, 0.45], 1.5, "transverse", "neither"),
+        ([0.1, 0.1, 0.5, 0.5], 1.0, "neither", "neither"),  # pace
+        ([0.1, 0.5, 0.5, 0.1], 1.0, "neither", "neither"),  # trot: the cyclic reading (RH LH RF LF) said transverse
+        ([0.1, 0.3, 0.6, 0.4], 1.0, "neither", "neither"),  # the hind pair half a stride apart: no first leg
+    ],
+)
+def test_the_kind_of_a_gallop_and_its_edge_cases(td, T, kind, in_turn):
+    assert gallop_kind(td, T) == kind and gallop_kind(td, T, in_turn=True) == in_turn
+    sys.path.insert(0, str(Path(__file__).parents[1] / "course"))
+    try:
+        import references  # the course's reference answers use the package's test (issue 25)
+    finally:
+        sys.path.pop(0)
+    assert references._kind(td, T) == in_turn
+
+
+def test_fine_labels_are_the_kind_of_every_gallop_of_the_atlas(atlas):
+    n = 0
+    for key in atlas.keys():
+        for z in atlas.gaits(key):
+            fine = fine_label(z)
+            if fine[:2] in ("GG", "GE"):
+                n += 1
+                want = {"T": "transverse", "X": "rotary"}.get(fine[3], "neither")
+                assert gallop_kind(z[[13, 15, 17, 19]], z[21]) == want, (key, fine)
+    assert n >= 100
 
 
 @pytest.mark.parametrize(

@@ -132,6 +132,56 @@ def _first(t_left: float, t_right: float, T: float, tol: float) -> str:
     return "L" if d < 0.5 * T else "R"
 
 
+def gallop_kind(td, T, tol: float = TD_TOL, in_turn: bool = False) -> str:
+    """Hildebrand's kind of a gallop from its touchdown times ``td`` (LH, LF, RH, RF) and period ``T``.
+
+    ``"transverse"`` when the first legs of the hind and of the front pair
+    are on the same side, ``"rotary"`` when they are on opposite sides (the
+    codes ``T`` and ``X`` of :func:`fine_label`, which uses this test). The
+    first leg of a pair is the one that the other follows within less than
+    half a stride (the leading leg, the second to land, is the other:
+    chapter 8). ``"neither"`` when a pair has no first leg (its legs land
+    together, within ``tol``, or half a stride apart), and for the pace and
+    the trot (:data:`PAIRED_GALLOPS`: legs of two pairs land together).
+
+    With ``in_turn``, also ``"neither"`` when the pairs do not land in
+    turn: a touchdown of one pair falls strictly between the first and the
+    second touchdown of the other (the footfall sequence does not read hind,
+    hind, front, front round the stride; ``LH LF RH RF``, say), as course
+    assignment 8 asks.
+
+    Examples
+    --------
+    >>> gallop_kind([0.1, 0.5, 0.2, 0.6], 1.0)  # LH RH LF RF
+    'transverse'
+    >>> gallop_kind([0.1, 0.6, 0.2, 0.5], 1.0)  # LH RH RF LF
+    'rotary'
+    >>> gallop_kind([0.1, 0.3, 0.5, 0.7], 1.0), gallop_kind([0.1, 0.3, 0.5, 0.7], 1.0, in_turn=True)  # LH LF RH RF
+    ('transverse', 'neither')
+    """
+    T = float(T)
+    td = np.asarray(td, dtype=float)
+    if td.shape != (4,) or not np.isfinite(td).all() or not T > 0:
+        raise ValueError(f"gallop_kind needs 4 finite touchdown times (LH, LF, RH, RF) and T > 0, got {td!r}, {T!r}")
+    td = np.mod(td, T)
+    for paired in PAIRED_GALLOPS.values():
+        if all(_circular_gap(td[i], td[j], T) <= tol for i, j in paired):
+            return "neither"
+    pairs = ((0, 2), (1, 3))  # the hind pair (LH, RH), the front pair (LF, RF)
+    first = []
+    for a, b in pairs:
+        lead = _first(td[a], td[b], T, tol)
+        if lead == "A" or _circular_gap(td[a], td[b], T) <= tol:
+            return "neither"
+        first.append(lead)
+    if in_turn:
+        for (a, b), lead, other in zip(pairs, first, pairs[::-1], strict=True):
+            start, span = (td[a], (td[b] - td[a]) % T) if lead == "L" else (td[b], (td[a] - td[b]) % T)
+            if any(tol < (td[k] - start) % T < span - tol for k in other):
+                return "neither"
+    return "transverse" if first[0] == first[1] else "rotary"
+
+
 def fine_label(z, tol: float = TD_TOL) -> str:
     """The gait label with its footfall order: ``"<label>.<order>"`` (:data:`ORDER_CODES`).
 
@@ -176,7 +226,7 @@ def fine_label(z, tol: float = TD_TOL) -> str:
             return f"{name}.{hind}"
     if "A" in (hind, front):
         return f"{label}.A"
-    return f"{label}.{'T' if hind == front else 'X'}{hind}"
+    return f"{label}.{'T' if gallop_kind(td, T, tol) == 'transverse' else 'X'}{hind}"
 
 
 def footfall_sequence(z, tol: float = TD_TOL) -> str:
@@ -276,6 +326,7 @@ __all__ = [
     "classify",
     "describe",
     "fine_label",
+    "gallop_kind",
     "footfall",
     "footfall_sequence",
     "mirror_key",
