@@ -27,7 +27,7 @@ def main():
     for jobs in (1, 2):
         t0 = time.perf_counter()
         atlas = qg.build_atlas(jobs=jobs)
-        assert atlas.mirrors and atlas.admissibility  # made when first asked for: part of the complete atlas
+        assert atlas.mirrors and atlas.admissibility  # made by the builder: part of the complete atlas, timed
         dt = time.perf_counter() - t0
         atlases[jobs] = atlas
         rows.append((jobs, atlas.n_points(), dt))

@@ -84,8 +84,8 @@ PATH_FORMAT = 1
 _REQUIRED = ("hopping", "junction_labels", "junction_names", "junction_kinds", "junction_z", "params", "version")
 _STABILITY = ("stability_labels", "stability_kinds", "stability_z", "stability_mu")
 _UNLOCATED = ("unlocated_labels", "unlocated_kinds", "unlocated_z", "unlocated_mu", "unlocated_reasons")
-#: Per stability change, from format 5: the index of the branch point before it, its location's bracket and
-#: whether it was corrected onto the branch (1, 0, or -1 for not known).
+#: What format 5 keeps of each stability change besides its point (the index of the branch point before it, its
+#: location's bracket, and whether it was corrected onto the branch: 1, 0, or -1 for not known).
 _WHERE = ("index", "width", "located")
 _ADMISSIBLE = ("admissibility_labels", "admissibility_values")
 _SPECIAL = ("special_labels", "special_kinds", "special_tests", "special_categories", "special_notes", "special_z")
