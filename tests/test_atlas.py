@@ -2,6 +2,7 @@
 
 import dataclasses
 import numbers
+import pickle
 import zipfile
 
 import numpy as np
@@ -229,10 +230,11 @@ def test_an_atlas_is_immutable(atlas):
         atlas.junctions[0].name = "Z"
     with pytest.raises(AttributeError):
         atlas.junctions.append(atlas.junctions[0])  # a tuple
-    arrays = [atlas.families["BG"], atlas.segments["BG"], atlas.multipliers["BG"], atlas.mirrors["GG~H"]]
-    for a in [*arrays, atlas.hopping, atlas.junctions[0].z]:
-        with pytest.raises(ValueError, match="read-only"):
-            a[0] = 0
+    for one in (atlas, pickle.loads(pickle.dumps(atlas))):  # the same after a process pool's pickling
+        arrays = [one.families["BG"], one.segments["BG"], one.multipliers["BG"], one.mirrors["GG~H"]]
+        for a in [*arrays, one.hopping, one.junctions[0].z]:
+            with pytest.raises(ValueError, match="read-only"):
+                a[0] = 0
 
 
 def test_admissibility_is_measured_by_the_builder_or_by_an_explicit_function(atlas):

@@ -78,6 +78,10 @@ class Junction:
     def __post_init__(self):
         object.__setattr__(self, "z", _read_only(np.array(self.z, dtype=float)))
 
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self.__post_init__()
+
 
 @dataclass(frozen=True)
 class Atlas:
@@ -158,6 +162,11 @@ class Atlas:
         for name in ("families", "segments", "multipliers", "mirrors"):
             object.__setattr__(self, name, {k: _read_only(v) for k, v in getattr(self, name).items()})
         _read_only(self.hopping)
+
+    def __setstate__(self, state):
+        """Unpickled (from a process pool, say) as made: its arrays read-only again."""
+        self.__dict__.update(state)
+        self.__post_init__()
 
     def gaits(self, key: str) -> np.ndarray:
         """The points of a family (``"FG"``) or of a mirror image (``"FG~F"``)."""
