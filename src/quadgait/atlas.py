@@ -8,7 +8,7 @@ builder names the junctions it finds after (:func:`junction_name`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -46,6 +46,8 @@ PAPER_JUNCTIONS = {
     "F": ("FG", "GG", 6.0),
     "G": ("HE", "GE", 6.2),
 }
+#: Tolerance (in ``Z``) under which two junctions are the same point (:func:`distinct_junctions`).
+SAME_POINT = 1e-4
 #: The paper's letter of a junction, by (parent family or its kind, the child's kind: :class:`quadgait.gaits.Family`).
 _NAMES = {(PRONKING, BOUNDING): "A", ("BG", HIND_SPLIT): "B", ("BE", HIND_SPLIT): "C", ("BG", FRONT_SPLIT): "D"}
 _NAMES.update({("BE", FRONT_SPLIT): "E", (FRONT_SPLIT, GALLOP): "F", (HIND_SPLIT, GALLOP): "G"})
@@ -70,9 +72,19 @@ def junction_name(parent: str | Family, child: str) -> str:
     return _NAMES.get((parent, kind)) or _NAMES.get((by_kind, kind), "")
 
 
-@dataclass
+def _read_only(a):
+    """``a`` itself, marked read-only if it is an array (the atlas's arrays are not to be changed in place)."""
+    if isinstance(a, np.ndarray):
+        a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True)
 class Junction:
-    """A point where two families meet: ``kind`` ``"switch"`` (``child`` branches off) or ``"end"`` (it ends there)."""
+    """A point where two families meet: ``kind`` ``"switch"`` (``child`` branches off) or ``"end"`` (it ends there).
+
+    Frozen, its ``z`` read-only.
+    """
 
     parent: str
     child: str
@@ -80,10 +92,24 @@ class Junction:
     z: np.ndarray
     name: str = ""
 
+    def __post_init__(self):
+        object.__setattr__(self, "z", _read_only(np.array(self.z, dtype=float)))
 
-@dataclass
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self.__post_init__()
+
+
+@dataclass(frozen=True)
 class Atlas:
     """All gait families and their junctions (the file format is in :mod:`quadgait.atlasfile`).
+
+    An atlas is complete when made (:func:`quadgait.build_atlas`,
+    :func:`assemble`, :func:`quadgait.load_atlas`) and immutable: its fields
+    cannot be reassigned, the sequences are tuples and the arrays of
+    ``families``, ``segments``, ``multipliers``, ``mirrors``, ``hopping``
+    and the junctions are read-only. :func:`with_admissibility` returns a
+    new atlas.
 
     Attributes
     ----------
@@ -93,76 +119,71 @@ class Atlas:
         ``label -> ndarray (k, 2)``: row ranges of each branch piece in ``families[label]``.
     hopping : ndarray (n, 22)
         Hopping-in-place points from apex height 1.2 down to where pronking branches off.
-    junctions : list of Junction
+    junctions : tuple of Junction
     params : Params
     version : str
-    branches : list of Branch
+    branches : tuple of Branch
         The continued branches (not saved to file).
     seconds : float
         Time to build (not saved).
     multipliers : dict
         ``label -> ndarray (n, 12) complex``: Floquet multipliers of every
         point (:func:`quadgait.stability.floquet`), sorted by modulus.
-    stability : list of StabilityChange
+    stability : tuple of StabilityChange
         Where a multiplier crosses the unit circle, located on the branches
         (also in the branches' special points, kind :attr:`quadgait.problems.GaitKind.STABILITY`): each is
         a gait (``max |R| <= 1e-9``) with a multiplier on the unit circle.
-    unlocated : list of StabilityChange
+    unlocated : tuple of StabilityChange
         Crossings found between two points but not located (each with its
         ``reason``); their ``z`` is not a gait, only where to look.
     mirrors : dict
         ``"<label>~<pair>" -> ndarray (n, 22)``: each family's image under
         every pair exchange that does not fix it (:attr:`quadgait.gaits.Family.mirrors`,
         :func:`mirror_families`), point for point; the same dynamics and
-        multipliers, another footfall order (:meth:`fine_labels`). Made,
-        and every point's residual checked (``<= 1e-9``), when first asked
-        for (a body map never does).
-    special : list of Special
+        multipliers, another footfall order (:meth:`fine_labels`). Made
+        by :func:`assemble` (and every point's residual checked, ``<= 1e-9``,
+        when the atlas has multipliers), and on load.
+    special : tuple of Special
         Every special point of every branch with its category and
         explanation (:func:`quadgait.special.explain`).
-    admissibility : list of Admissibility
+    admissibility : tuple of Admissibility, or None
         Per family: stance forces, leg lengths, swing-foot clearance and the
-        one-touchdown replay (:func:`quadgait.admissible.admissibility`).
-        Measured when first asked for (about a second for the default atlas),
-        and kept in the atlas file once measured.
+        one-touchdown replay (:func:`quadgait.admissible.admissibility`),
+        measured by the builder (about a second for the default atlas) and
+        kept in the atlas file. ``None``: not measured (an atlas built with
+        ``admissibility=False``, as a body map's are, or read from a file
+        of format 4 or older that has none); :func:`with_admissibility`
+        measures it.
     """
 
     families: dict
     segments: dict
     hopping: np.ndarray
-    junctions: list
+    junctions: tuple
     params: Params
     version: str = __version__
-    branches: list = field(default_factory=list)
+    branches: tuple = ()
     seconds: float = 0.0
     multipliers: dict = field(default_factory=dict)
-    stability: list = field(default_factory=list)
-    unlocated: list = field(default_factory=list)
-    _mirrors: dict | None = field(default=None, repr=False)
-    special: list = field(default_factory=list)
-    _admissibility: list | None = field(default=None, repr=False)
+    stability: tuple = ()
+    unlocated: tuple = ()
+    mirrors: dict = field(default_factory=dict)
+    special: tuple = ()
+    admissibility: tuple | None = None
 
-    @property
-    def mirrors(self) -> dict:
-        if self._mirrors is None:
-            images = mirror_families(self.families)
-            check_points(self.params, images)
-            self._mirrors = images
-        return self._mirrors
+    def __post_init__(self):
+        for name in ("junctions", "branches", "stability", "unlocated", "special"):
+            object.__setattr__(self, name, tuple(getattr(self, name)))
+        if self.admissibility is not None:
+            object.__setattr__(self, "admissibility", tuple(self.admissibility))
+        for name in ("families", "segments", "multipliers", "mirrors"):
+            object.__setattr__(self, name, {k: _read_only(v) for k, v in getattr(self, name).items()})
+        _read_only(self.hopping)
 
-    @mirrors.setter
-    def mirrors(self, value: dict):
-        self._mirrors = dict(value)
-
-    @property
-    def admissibility(self) -> list:
-        if self._admissibility is None:
-            self._admissibility = admissibility(self.families, self.params)
-        return self._admissibility
-
-    @admissibility.setter
-    def admissibility(self, value):
-        self._admissibility = None if value is None else list(value)
+    def __setstate__(self, state):
+        """Unpickled (from a process pool, say) as made: its arrays read-only again."""
+        self.__dict__.update(state)
+        self.__post_init__()
 
     def gaits(self, key: str) -> np.ndarray:
         """The points of a family (``"FG"``) or of a mirror image (``"FG~F"``)."""
@@ -269,8 +290,10 @@ class Atlas:
                 labels = self.fine_labels(key)
                 fine = sorted(set(labels), key=labels.count, reverse=True)
                 lines.append(f"{key:<8}{len(self.mirrors[key]):>7}  {', '.join(fine)}")
-        if self.families:
+        if self.admissibility is not None:
             lines += ["", admissibility_table(self.admissibility)]
+        elif self.families:
+            lines += ["", "admissibility: not measured (quadgait.atlas.with_admissibility measures it)"]
         if self.special:
             lines += ["", f"{'family':<7}{'kind':<10}{'test':<9}{'dx':>9}  {'category':<16}explanation"]
             for s in self.special:
@@ -279,13 +302,21 @@ class Atlas:
         return "\n".join(lines)
 
 
-def distinct_junctions(junctions, same_point: float = 1e-4):
-    """The junctions without repeats (same families and kind, same point within ``same_point`` up to the pair
-    exchanges)."""
+def distinct_junctions(junctions, same_point: float = SAME_POINT, by_kind: bool = True) -> list:
+    """The junctions without repeats, in their order: the first of those with the same parent and child family
+    (and the same kind, with ``by_kind``) at the same point, within ``same_point`` in ``Z`` up to the pair exchanges
+    (:func:`quadgait.symmetry.is_near`).
+
+    The one rule for both: the builder keeps a switch and an end at one place apart (``by_kind``), a body
+    map keeps each place once (:func:`quadgait.mapfile.summarize`, ``by_kind=False``).
+    """
     out = []
     for j in junctions:
         if not any(
-            (o.parent, o.child, o.kind) == (j.parent, j.child, j.kind) and is_near(j.z, [o.z], same_point) for o in out
+            (o.parent, o.child) == (j.parent, j.child)
+            and (not by_kind or o.kind == j.kind)
+            and is_near(j.z, [o.z], same_point)
+            for o in out
         ):
             out.append(j)
     return out
@@ -309,26 +340,69 @@ def split_families(branches, per_point=None):
                 if per_point is not None:
                     extra.setdefault(lab, []).append(per_point[b][start:i])
                 start = i
-    segments = {k: np.array(v, dtype=np.int64).reshape(-1, 2) for k, v in segments.items()}
     order = {lab: i for i, lab in enumerate(ATLAS_FAMILIES)}
     families = dict(sorted(families.items(), key=lambda kv: order.get(kv[0], 99)))
+    segments = {k: np.array(segments[k], dtype=np.int64).reshape(-1, 2) for k in families}  # in the same order
     per_family = {lab: np.concatenate(extra[lab]) for lab in families} if per_point is not None else None
     return families, segments, per_family
 
 
-def assemble(branches, hopping, junctions, params, multipliers=None) -> Atlas:
-    """The atlas of continued ``branches``: their points split into labelled families (mirror images made when asked).
+def assemble(
+    branches,
+    hopping,
+    junctions,
+    params,
+    multipliers=None,
+    *,
+    stability=(),
+    unlocated=(),
+    special=(),
+    measure_admissibility: bool = True,
+    seconds: float = 0.0,
+) -> Atlas:
+    """The complete atlas of continued ``branches``: their points split into labelled families, and their mirror
+    images (:func:`mirror_families`).
 
     With ``multipliers`` (one array per branch, aligned with its points) the
-    atlas has them per family, and every stored point (families and mirror
-    images, when they are made) is checked to be a gait (:func:`check_points`);
-    without, it is a reference body's, used only for its branches.
+    atlas has them per family, every stored point (families and mirror
+    images) is checked to be a gait (:func:`check_points`) and, with
+    ``measure_admissibility``, each family's admissibility is measured
+    (:func:`quadgait.admissible.admissibility`; ``None`` without);
+    without multipliers it is a reference body's, used only for its branches.
+    ``stability``, ``unlocated``, ``special`` and ``seconds`` are stored as given.
     """
     families, segments, per_family = split_families(branches, multipliers)
-    atlas = Atlas(families, segments, hopping, junctions, params, build_id(), branches, multipliers=per_family or {})
+    mirrors = mirror_families(families)
+    measured = None
     if multipliers is not None:
         check_points(params, families)
-    return atlas
+        check_points(params, mirrors)
+        measured = admissibility(families, params) if measure_admissibility else None
+    return Atlas(
+        families,
+        segments,
+        hopping,
+        junctions,
+        params,
+        build_id(),
+        branches,
+        seconds,
+        multipliers=per_family or {},
+        stability=stability,
+        unlocated=unlocated,
+        mirrors=mirrors,
+        special=special,
+        admissibility=measured,
+    )
+
+
+def with_admissibility(atlas: Atlas) -> Atlas:
+    """A new atlas, ``atlas`` with each family's admissibility measured (:func:`quadgait.admissible.admissibility`).
+
+    For an atlas that has none (``Atlas.admissibility`` is ``None``); the
+    values are those :func:`quadgait.build_atlas` measures.
+    """
+    return replace(atlas, admissibility=admissibility(atlas.families, atlas.params))
 
 
 def mirror_families(families: dict) -> dict:
@@ -351,6 +425,7 @@ def check_points(params, families: dict, limit: float = 1e-9):
 
 __all__ = [
     "PAPER_JUNCTIONS",
+    "SAME_POINT",
     "Atlas",
     "Junction",
     "assemble",
@@ -360,4 +435,5 @@ __all__ = [
     "junction_name",
     "mirror_families",
     "split_families",
+    "with_admissibility",
 ]
