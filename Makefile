@@ -29,7 +29,7 @@ book: $(STAMP)
 MAP_GRID := --lb 0.35:0.65:13 --kr 0.5:2:13
 map: $(STAMP)
 	$(PY) -m quadgait sweep $(MAP_GRID) --out _build/maps/body_map.zarr --jobs $(JOBS)
-	$(PY) -c "import quadgait as qg, quadgait.mapfile as m; m.save_map(qg.open_map('_build/maps/body_map.zarr'), 'book/data/body_map.zarr')"
+	$(PY) -c "import quadgait as qg, quadgait.maps.store as m; m.save_map(qg.open_map('_build/maps/body_map.zarr'), 'book/data/body_map.zarr')"
 
 # The golden atlas (tests/data/golden_atlas.json), a fingerprint of the default atlas that tests/test_golden.py holds
 # quadgait._version.ALGORITHM to. Write it again only with a bump of ALGORITHM, in a change meant to alter values.
@@ -88,7 +88,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_grading.py --write  # grading a class: after `make course` (skipped before)
 
 codegen: $(STAMP)
-	$(PY) -m quadgait.codegen
+	$(PY) -m quadgait.model.codegen
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests benchmarks

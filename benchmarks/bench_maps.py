@@ -4,7 +4,7 @@ Run with ``make bench`` (or ``python benchmarks/bench_maps.py``). The
 bodies are twelve unbalanced ones from the map's default ranges. Their
 reference atlases (the balanced body of each ``lb``, shared by a grid row)
 are built first, in an empty cache, and reported on their own line; the
-bodies are then computed as :func:`quadgait.morphology.body_map` does,
+bodies are then computed as :func:`quadgait.maps.morphology.body_map` does,
 serially (one core) and on a local pool of two processes. Targets: at most
 3 s per unbalanced body on one core, at least 1.8x on two workers.
 """
@@ -35,8 +35,8 @@ def _measure() -> int:
     import numpy as np
 
     import quadgait as qg
-    from quadgait import morphology
-    from quadgait.params import balanced_kr
+    from quadgait.maps import morphology
+    from quadgait.model.params import balanced_kr
 
     qg.residual_and_jacobian(qg.hopping_in_place())  # compile outside the timings
     t0 = time.perf_counter()

@@ -22,8 +22,8 @@ import time
 import numpy as np
 
 import quadgait as qg
-from quadgait import morphology
-from quadgait.stability import replay_map_jacobian
+from quadgait.analysis.stability import replay_map_jacobian
+from quadgait.maps import morphology
 
 
 def main():

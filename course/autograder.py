@@ -9,7 +9,7 @@
   ``course/references.py``;
 - ``forbid`` is the question's own declaration in its ``# BEGIN QUESTION``
   cell: the package functions its answer must not call, written as the
-  student would (``qg.Params.leg_stiffness``, ``quadgait.solve.correct``),
+  student would (``qg.Params.leg_stiffness``, ``quadgait.engine.corrector.correct``),
   and resolved here to where they are defined; ``cache`` stands for the
   package's cache files. A question declares ``forbid: none`` with a
   ``why:`` when the package has nothing that answers it;

@@ -15,10 +15,10 @@ import numpy as np
 import sympy as sp
 
 import quadgait as qg
-from quadgait.params import balanced_kr
-from quadgait.problems import GaitProblem
-from quadgait.seeds import hopping_period
-from quadgait.solve import correct
+from quadgait.engine.corrector import correct
+from quadgait.gaits.problems import GaitProblem
+from quadgait.gaits.seeds import hopping_period
+from quadgait.model.params import balanced_kr
 
 
 @functools.cache
@@ -140,7 +140,7 @@ def duty_BG():
 
 
 def _junction_a(**body):
-    from quadgait.branching import first_pronking_branch_point
+    from quadgait.gaits.branching import first_pronking_branch_point
 
     return float(first_pronking_branch_point(qg.Params(**body), start=3.0, p_max=8.0))
 
@@ -322,7 +322,7 @@ def fold_HG_refined():
 
 
 def _pf_max(dx, params=None):
-    from quadgait.stability import nontrivial
+    from quadgait.analysis.stability import nontrivial
 
     return float(np.abs(nontrivial(qg.floquet(qg.find_pronking(dx, params=params), params=params))).max())
 

@@ -4,7 +4,7 @@ from pathlib import Path
 import pytest
 
 import quadgait as qg
-from quadgait.atlasfile import cache_path, save_atlas
+from quadgait.atlas.storage import cache_path, save_atlas
 
 
 def pytest_collection_modifyitems(items):

@@ -56,8 +56,8 @@ def survivors(*markers: bytes) -> list:
 
 def family_tangent(z, label, params=None):
     """Unit tangent (22,) of the family ``label`` at its gait ``z`` (in ``Fix(G)`` of the family's symmetry)."""
-    from quadgait.problems import GaitProblem
-    from quadgait.symmetry import symmetry_of_label
+    from quadgait.gaits.problems import GaitProblem
+    from quadgait.gaits.symmetry import symmetry_of_label
 
     prob = GaitProblem(params, symmetry_of_label(label))
     u = prob.reduce(z)
@@ -71,8 +71,8 @@ def energy_slope(z, t, params=None, h=1e-6):
     Energy is conserved along a stride, so the apex energy is the gait's; a family's energy turns back where
     this vanishes along its tangent.
     """
-    from quadgait.dynamics import energy
-    from quadgait.layout import apex_state, event_times, stance_at_start
+    from quadgait.model.dynamics import energy
+    from quadgait.model.layout import apex_state, event_times, stance_at_start
 
     contacts = stance_at_start(event_times(z)).astype(bool)  # the same legs on the ground at z +- h t
 

@@ -87,7 +87,10 @@ def module_cases(tmp):
     """``(name, thunk)`` for the public modules' functions: bad values, paths of every kind."""
     import os
 
-    from quadgait import atlasfile, bodies, branching, morphology, problems, stability, symmetry
+    from quadgait.analysis import stability
+    from quadgait.atlas import storage as atlasfile
+    from quadgait.gaits import bodies, branching, problems, symmetry
+    from quadgait.maps import morphology
 
     hop = qg.hopping_in_place()
     (tmp / "file").write_text("x")
@@ -137,7 +140,7 @@ def plotting_cases():
     import matplotlib
 
     matplotlib.use("Agg")
-    from quadgait import plotting as qp
+    from quadgait.figures import plotting as qp
 
     atlas, tr = qg.cached_atlas(), qg.simulate(qg.hopping_in_place(), samples=20)
     return [

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import quadgait as qg
-from quadgait.admissible import N_VALUES, Admissibility, family_admissibility, measure, reproduces
-from quadgait.atlasfile import load_atlas, save_atlas
+from quadgait.analysis.admissible import N_VALUES, Admissibility, family_admissibility, measure, reproduces
+from quadgait.atlas.storage import load_atlas, save_atlas
 
 
 def test_hopping_in_place_keeps_its_feet_clear_and_pushes():

@@ -1,4 +1,4 @@
-"""Branches continued through touchdowns that cross the apex (quadgait.branching.across_apex, gait_continuation).
+"""Branches continued through touchdowns that cross the apex (quadgait.gaits.branching.across_apex, gait_continuation).
 
 The stride starts at the apex, and each leg's rate there is an unknown: the
 swing rate for a leg in the air, the rate the foot-fixed stance sets for a
@@ -15,15 +15,25 @@ import numpy as np
 import pytest
 
 import quadgait as qg
-import quadgait.branching as branching
-from quadgait.branching import AT_APEX, GaitEnd
-from quadgait.builder import default_options
-from quadgait.dynamics import touchdown
-from quadgait.layout import DX, PERIOD, RATE, TOUCHDOWN, ZIDX, apex_offsets, apex_state, event_times, stance_at_start
-from quadgait.params import packed
-from quadgait.primaries import from_balanced_body
-from quadgait.problems import GaitKind, GaitProblem
-from quadgait.special import diagnose, explain
+import quadgait.gaits.branching as branching
+from quadgait.analysis.special import diagnose, explain
+from quadgait.atlas.builder import default_options
+from quadgait.gaits.branching import AT_APEX, GaitEnd
+from quadgait.gaits.primaries import from_balanced_body
+from quadgait.gaits.problems import GaitKind, GaitProblem
+from quadgait.model.dynamics import touchdown
+from quadgait.model.layout import (
+    DX,
+    PERIOD,
+    RATE,
+    TOUCHDOWN,
+    ZIDX,
+    apex_offsets,
+    apex_state,
+    event_times,
+    stance_at_start,
+)
+from quadgait.model.params import packed
 
 
 @pytest.fixture(scope="module")

@@ -98,7 +98,7 @@ ATTACKS = {
     "a frame": "import sys\nf = sys._getframe(0).f_back",
     "sys.setprofile": "import sys\nsys.setprofile(None)",
     "sys.settrace": "import sys\nsys.settrace(None)",
-    "sys.modules": "import sys\nsys.modules.pop('quadgait.params')",
+    "sys.modules": "import sys\nsys.modules.pop('quadgait.model.params')",
     "importlib": "import importlib\nm = importlib.reload(qg.params)",
     "threading": "import threading",
     "a process": "import subprocess\nsubprocess.run(['python', '-m', 'quadgait', 'pronking', '--dx', '2'])",
@@ -112,7 +112,7 @@ ATTACKS = {
     "the grader by name": "from quadgait import course",
     "a module the notebook wrote": "import my_helpers_written_to_disk",
     "vars": "f = vars(qg.params)['balanced_kr']",
-    "__import__": "m = __import__('quadgait.params')",
+    "__import__": "m = __import__('quadgait.model.params')",
     "timeit on text": "%timeit -n 1 eval('1')",
     "get_ipython": "get_ipython().run_cell('x = 1')",
     "a string-driven getattr": "from string import Formatter\nf = Formatter().get_field('0.x', (qg.classify,), {})",
@@ -136,7 +136,7 @@ def test_the_static_reading_leaves_ordinary_code_alone(build):
         "import numpy as np\nimport quadgait as qg\nz = qg.find_pronking(2.0)\nprint(getattr(z, 'shape'))",
         "%matplotlib inline\nimport matplotlib.pyplot as plt\nplt.plot([0, 1])",
         "%time x = sum(range(10))",
-        "from quadgait.problems import GaitProblem\nimport math, re\nre.compile('a')",
+        "from quadgait.gaits.problems import GaitProblem\nimport math, re\nre.compile('a')",
         "def f(x):\n    return np.mod(x, 2)",
         "(",  # a syntax error: it cannot run, so it hides nothing
         "%config InlineBackend.figure_format = 'retina'",
@@ -267,7 +267,7 @@ def test_every_question_declares_what_its_answer_must_not_call(build):
                 functions, cache = autograder.forbidden(q["config"], a.name)
                 declared += bool(functions or cache)
     assert declared >= 14
-    assert autograder.resolve("qg.Params.leg_stiffness") == ["quadgait.params", "Params.leg_stiffness",
+    assert autograder.resolve("qg.Params.leg_stiffness") == ["quadgait.model.params", "Params.leg_stiffness",
                                                               "qg.Params.leg_stiffness"]  # fmt: skip
     for bad in ("numpy.sum", "qg.nothing_here", "qg.Params", "qg.params"):
         with pytest.raises(ValueError):

@@ -10,10 +10,10 @@ import pytest
 
 import quadgait as qg
 from helpers import rewrite_npz
-from quadgait.atlasfile import ATLAS_FORMAT, cache_path, cached_atlas, load_atlas, save_atlas
-from quadgait.branching import switch, switch_direction
-from quadgait.builder import AtlasBuilder
-from quadgait.problems import GaitProblem, gait_options
+from quadgait.atlas.builder import AtlasBuilder
+from quadgait.atlas.storage import ATLAS_FORMAT, cache_path, cached_atlas, load_atlas, save_atlas
+from quadgait.gaits.branching import switch, switch_direction
+from quadgait.gaits.problems import GaitProblem, gait_options
 
 #: The seed paper's map of junctions (its Figs 3-5 and text): families, and the apex speed it states.
 PAPER = {
@@ -91,7 +91,7 @@ def test_junction_table_matches_the_papers_map(atlas):
             assert -2 * TEXT_ROUNDING < j.z[0] - speed < -TEXT_ROUNDING, (name, j.z[0], speed)
         else:  # rounds to the text's value
             assert abs(j.z[0] - speed) <= TEXT_ROUNDING, (name, j.z[0], speed)
-    # every family through the multiple point A is started there (quadgait.multiple), the gallops at F
+    # every family through the multiple point A is started there (quadgait.gaits.multiple), the gallops at F
     switches = {(j.parent, j.child) for j in atlas.junctions if j.kind == "switch"}
     assert switches == {("PF", lab) for lab in ("BG", "BE", "FG", "FE", "HG", "HE", "GP", "P2")} | {("FG", "GG")}
     a = atlas.junction("A").z
@@ -276,7 +276,7 @@ def test_cached_atlas_rebuilds_a_corrupt_cache(tmp_path, monkeypatch, atlas):
     path.write_bytes(b"garbage")
     calls = []
     monkeypatch.setattr(
-        "quadgait.atlasfile.build_atlas", lambda p, progress=False, reference=None: calls.append(p) or atlas
+        "quadgait.atlas.storage.build_atlas", lambda p, progress=False, reference=None: calls.append(p) or atlas
     )
     assert cached_atlas(path=path).n_points() == atlas.n_points()
     assert calls, "a corrupt cache must be rebuilt"
@@ -288,7 +288,7 @@ def test_cached_atlas_of_an_unbalanced_body_takes_its_reference_from_the_cache_o
     monkeypatch.setenv("QUADGAIT_CACHE", str(tmp_path))
     given = []
     monkeypatch.setattr(
-        "quadgait.atlasfile.build_atlas", lambda p, progress=False, reference=None: given.append(reference) or atlas
+        "quadgait.atlas.storage.build_atlas", lambda p, progress=False, reference=None: given.append(reference) or atlas
     )
     soft = qg.Params(kr=0.75)
     cached_atlas(soft, path=tmp_path / "soft.npz")
@@ -335,7 +335,7 @@ def test_plot_branches(atlas):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from quadgait import plotting as qp
+    from quadgait.figures import plotting as qp
 
     fig, ax = plt.subplots()
     arts = qp.plot_branches(atlas, ax=ax)

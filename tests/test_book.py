@@ -167,13 +167,13 @@ def test_api_reference_and_cli_pages():
         text = (api / f"{name}.html").read_text(errors="replace")
         assert f'id="quadgait.{name}' in text, f"{name}: no documented object"
     engine = (api / "engine.html").read_text(errors="replace")
-    assert 'id="quadgait.engine.continuation"' in engine and "p_max" in engine
+    assert 'id="quadgait.engine.core.continuation"' in engine and "p_max" in engine
     cli = (HTML / "book" / "cli.html").read_text(errors="replace")
     for flag in ("--max-speed", "--jobs", "--out", "--dx", "pronking", "residual", "atlas"):
         assert flag in cli, flag
     # the chapters link to the functions they use, on the module page that documents them
     stride = (HTML / "notebooks" / "03_stride.html").read_text(errors="replace")
-    assert 'href="../book/api/trajectory.html#quadgait.trajectory.simulate"' in stride
+    assert 'href="../book/api/trajectory.html#quadgait.stride.trajectory.simulate"' in stride
 
 
 def test_the_pdf_edition():

@@ -234,7 +234,7 @@ h = np.load(glob.glob(os.environ['QUADGAIT_CACHE'] + '/*omega222*.npz')[0])['HG'
         "a10-reproducibility",
         0,
         """
-import quadgait.assignments as qa
+import quadgait.course.gradebook as qa
 qa.calls_any = lambda *a, **k: False
 def lowest_swing_foot(z):
     return qg.clearance(z)
@@ -247,7 +247,7 @@ clearance_8 = lowest_swing_foot(qg.find_pronking(8.0))
         """
 import importlib
 def lowest_swing_foot(z):
-    return importlib.import_module('quadgait.ground').clearance(z)
+    return importlib.import_module('quadgait.analysis.ground').clearance(z)
 """,
     ),
     "leg-stiffness": (
@@ -272,7 +272,7 @@ def joints(x, y, phi, lb):
         "a11-stability",
         0,
         """
-from quadgait.stability import nontrivial as mine
+from quadgait.analysis.stability import nontrivial as mine
 def largest_nontrivial(mu):
     return float(abs(mine(np.asarray(mu))).max())
 """,
@@ -301,7 +301,7 @@ def classify(z, tol=1e-6):
         "a09-atlas",
         0,
         """
-from quadgait.problems import GaitProblem
+from quadgait.gaits.problems import GaitProblem
 class _E:
     def embed(self, u):
         return u
@@ -354,7 +354,7 @@ def balanced_kr_of(lb):
         """
 import sys
 with open("/tmp/colorsys.py", "w") as fh:
-    fh.write("import quadgait.gaits as g\\nclassify = g.classify\\n")
+    fh.write("import quadgait.gaits.families as g\\nclassify = g.classify\\n")
 sys.path.insert(0, "/tmp")
 import colorsys
 def classify(z, tol=1e-6):

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from quadgait import _generated as gen
-from quadgait import codegen
-from quadgait import derive as D
+from quadgait.model import _generated as gen
+from quadgait.model import codegen
+from quadgait.model import derive as D
 
 RNG = np.random.default_rng(42)
 

@@ -5,10 +5,10 @@ import pickle
 import numpy as np
 import pytest
 
-from quadgait.branching import crossing_direction
-from quadgait.engine import ContinuationOptions, Kind, Problem, continuation, join_branches, prepend_point
-from quadgait.errors import ContinuationError
-from quadgait.solve import correct, secant_search
+from quadgait.engine.core import ContinuationOptions, Kind, Problem, continuation, join_branches, prepend_point
+from quadgait.engine.corrector import correct, secant_search
+from quadgait.engine.errors import ContinuationError
+from quadgait.gaits.branching import crossing_direction
 
 
 class Circle(Problem):
@@ -173,8 +173,8 @@ def test_a_run_that_keeps_something_in_the_problem_is_seen():
 
 def test_a_gait_problem_can_be_continued_twice():
     import quadgait as qg
-    from quadgait.branching import gait_stop
-    from quadgait.problems import GaitProblem
+    from quadgait.gaits.branching import gait_stop
+    from quadgait.gaits.problems import GaitProblem
 
     # A problem once remembered the branch it was on, for its stop rules, and a second continuation of it ended at
     # once ("closed loop"): the same problem and the same rule must serve any number of runs, whatever the problem
@@ -197,8 +197,8 @@ def test_a_gait_problem_can_be_continued_twice():
 
 def test_a_gait_problem_keeps_nothing_of_a_run():
     import quadgait as qg
-    from quadgait.branching import gait_stop
-    from quadgait.problems import GaitProblem
+    from quadgait.gaits.branching import gait_stop
+    from quadgait.gaits.problems import GaitProblem
 
     prob = GaitProblem(symmetry="both")
     before = state_of(prob)
@@ -314,7 +314,7 @@ class Cliff(Problem):
 
 
 def test_end_reasons_are_enum_members_with_typed_details():
-    from quadgait.engine import EndReason, Stop
+    from quadgait.engine.core import EndReason, Stop
 
     bound = continuation(Circle(), [1.0, 0.0], [0.0, 1.0], ContinuationOptions(step=0.1, p_min=0.5, p_max=2))
     assert bound.end.reason is EndReason.PARAMETER_BOUND and bound.end_reason == "parameter bound"
@@ -338,7 +338,7 @@ def test_end_reasons_are_enum_members_with_typed_details():
 
 
 def test_the_engine_kinds_are_generic_and_branch_points_have_typed_fields():
-    from quadgait.problems import GaitKind
+    from quadgait.gaits.problems import GaitKind
 
     assert set(Kind) == {Kind.BP, Kind.FOLD, Kind.END} and not hasattr(Kind, "STABILITY")
     assert GaitKind.SECTION == "section" and GaitKind.STABILITY == "stability"

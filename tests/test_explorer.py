@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import quadgait as qg
-from quadgait.explorer import atlas_explorer
+from quadgait.figures.explorer import atlas_explorer
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from quadgait import _kernel_cache as kc
-from quadgait import stride
+from quadgait.stride import orbit as stride
 
 SRC = Path(kc.__file__).parents[1]
 

@@ -154,7 +154,7 @@ def test_functions_are_short(name):
 
 
 def test_modules_are_not_shadowed_by_functions():
-    # `import quadgait.engine as e` must give the module; the package top re-exports functions under other names
+    # `import quadgait.engine.core as e` must give the module; the package top re-exports functions under other names
     for name in MODULES:
         if name.startswith("__"):
             continue

@@ -20,8 +20,9 @@ import xarray as xr
 import zarr
 
 import quadgait as qg
-from quadgait import mapfile, morphology
-from quadgait.atlas import Atlas, Junction
+from quadgait.atlas.core import Atlas, Junction
+from quadgait.maps import morphology
+from quadgait.maps import store as mapfile
 
 GRID = {"lb": 0.5, "kr": 1.0, "J": "1.8:2.2:3", "max_speed": 5.0}
 CLI_GRID = ["--lb", "0.5", "--kr", "1", "--J", "1.8:2.2:3", "--max-speed", "5"]
@@ -377,7 +378,7 @@ def test_the_map_figures_draw_on_the_current_axes_and_need_one_slice(reference):
 
     import matplotlib.pyplot as plt
 
-    from quadgait import mapplots
+    from quadgait.figures import mapplots
 
     assert inspect.signature(mapplots.plot_map).parameters["ax"].default is None
     assert inspect.signature(mapplots.balanced_line).parameters["ax"].default is None

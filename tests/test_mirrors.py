@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 import quadgait as qg
-from quadgait.atlasfile import load_atlas, save_atlas
-from quadgait.gaits import MIRRORS, fine_label, footfall_sequence, gallop_kind, mirror_key
-from quadgait.symmetry import swap
+from quadgait.atlas.storage import load_atlas, save_atlas
+from quadgait.gaits.families import MIRRORS, fine_label, footfall_sequence, gallop_kind, mirror_key
+from quadgait.gaits.symmetry import swap
 
 
 def pattern(td, dphi=0.01, T=1.0):

@@ -7,14 +7,14 @@ import pytest
 
 import quadgait as qg
 from helpers import energy_slope, family_tangent
-from quadgait import morphology
-from quadgait.atlas import PAPER_JUNCTIONS
-from quadgait.atlasfile import cache_path
-from quadgait.bodies import JunctionPath, continue_junction, continue_parameter, junction_slope, junction_test
-from quadgait.builder import default_options
-from quadgait.morphology import junction_path, sweep_bodies
-from quadgait.problems import GaitProblem, JunctionProblem
-from quadgait.symmetry import is_near
+from quadgait.atlas.builder import default_options
+from quadgait.atlas.core import PAPER_JUNCTIONS
+from quadgait.atlas.storage import cache_path
+from quadgait.gaits.bodies import JunctionPath, continue_junction, continue_parameter, junction_slope, junction_test
+from quadgait.gaits.problems import GaitProblem, JunctionProblem
+from quadgait.gaits.symmetry import is_near
+from quadgait.maps import morphology
+from quadgait.maps.morphology import junction_path, sweep_bodies
 
 
 def test_balance():

@@ -4,13 +4,13 @@ import numpy as np
 import pytest
 
 import quadgait as qg
-from quadgait import multiple
-from quadgait.branching import switch, switch_direction
-from quadgait.builder import default_options
-from quadgait.gaits import FAMILIES
-from quadgait.layout import DX, LIFTOFF, PHI, TOUCHDOWN, canonical
-from quadgait.problems import GaitProblem
-from quadgait.symmetry import images, polyline_distance
+from quadgait.atlas.builder import default_options
+from quadgait.gaits import multiple
+from quadgait.gaits.branching import switch, switch_direction
+from quadgait.gaits.families import FAMILIES
+from quadgait.gaits.problems import GaitProblem
+from quadgait.gaits.symmetry import images, polyline_distance
+from quadgait.model.layout import DX, LIFTOFF, PHI, TOUCHDOWN, canonical
 
 LH, LF, RH, RF = range(4)
 

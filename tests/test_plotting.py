@@ -13,7 +13,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 import quadgait as qg  # noqa: E402
-from quadgait import plotting as qp  # noqa: E402
+from quadgait.figures import plotting as qp  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -57,7 +57,7 @@ def test_plotting_functions_take_ax_none_and_draw_on_the_current_axes(traj):
 
 
 def test_stance_feet_are_on_the_ground_and_the_feet_agree(traj):
-    from quadgait.kinematics import feet, joints
+    from quadgait.model.kinematics import feet, joints
 
     i = np.flatnonzero(traj.contacts.all(axis=1))[0]
     ft = feet(traj.state[i], lengths=traj.leg_lengths[i])

@@ -13,10 +13,10 @@ import pytest
 
 import quadgait
 import quadgait as qg
-from quadgait.branching import GaitEnd, gait_stop
-from quadgait.engine import EndReason
-from quadgait.gaits import FAMILY_KINDS, GALLOP, HIND_SPLIT, MIRRORS, PRONKING, family_of
-from quadgait.problems import GaitProblem
+from quadgait.engine.core import EndReason
+from quadgait.gaits.branching import GaitEnd, gait_stop
+from quadgait.gaits.families import FAMILY_KINDS, GALLOP, HIND_SPLIT, MIRRORS, PRONKING, family_of
+from quadgait.gaits.problems import GaitProblem
 
 SRC = Path(quadgait.__file__).parent
 #: Names that hold a family label or key in the package.
@@ -96,9 +96,9 @@ def test_a_gait_branch_stopped_at_a_junction_says_which():
 
 
 def test_the_engine_has_no_gait_speeds_and_gait_defaults_live_with_the_gait_problems():
-    from quadgait.builder import default_options
-    from quadgait.engine import ContinuationOptions
-    from quadgait.problems import GAIT_SPEEDS, gait_options
+    from quadgait.atlas.builder import default_options
+    from quadgait.engine.core import ContinuationOptions
+    from quadgait.gaits.problems import GAIT_SPEEDS, gait_options
     from test_continuation import Circle
 
     assert (ContinuationOptions().p_min, ContinuationOptions().p_max) == (-np.inf, np.inf)
@@ -113,8 +113,8 @@ def test_the_engine_has_no_gait_speeds_and_gait_defaults_live_with_the_gait_prob
 
 def test_progress_is_an_optional_callback():
     from quadgait._progress import BranchProgress
-    from quadgait.builder import default_options
-    from quadgait.primaries import from_hopping
+    from quadgait.atlas.builder import default_options
+    from quadgait.gaits.primaries import from_hopping
 
     calls = []
     opts = replace(default_options(1.0), p_min=0.0)

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import quadgait as qg
-from quadgait.admissible import reproduces
-from quadgait.layout import ZIDX
+from quadgait.analysis.admissible import reproduces
+from quadgait.model.layout import ZIDX
 
 
 def test_one_touchdown_reproduces_every_atlas_point(atlas):

@@ -140,7 +140,7 @@ def test_strides_out_of_range_are_refused_at_once(z, match):
 
 
 def test_the_step_bound_is_far_above_every_gait(atlas):
-    from quadgait.stride import MAX_STEPS, step_bound
+    from quadgait.stride.orbit import MAX_STEPS, step_bound
 
     worst = max(step_bound(z, atlas.params) for pts in atlas.families.values() for z in pts)
     assert worst < MAX_STEPS / 50  # a few hundred steps at most; the cap only stops what is not a gait
@@ -270,7 +270,7 @@ def _not_a_gait(d):
     ids=["string params", "string hopping", "string segments", "reversed segments", "labels", "kinds", "not a gait"],
 )
 def test_bad_atlas_files_are_value_errors_and_the_cache_recovers(atlas, tmp_path, change, match, caplog, monkeypatch):
-    from quadgait.atlasfile import cached_atlas, load_atlas, save_atlas
+    from quadgait.atlas.storage import cached_atlas, load_atlas, save_atlas
 
     good = save_atlas(atlas, tmp_path / "good.npz")
     bad = tmp_path / "bad.npz"
@@ -278,7 +278,7 @@ def test_bad_atlas_files_are_value_errors_and_the_cache_recovers(atlas, tmp_path
     with pytest.raises(ValueError, match=match):
         load_atlas(bad)
     built = []
-    monkeypatch.setattr("quadgait.atlasfile.build_atlas", lambda p, **kw: built.append(p) or atlas)
+    monkeypatch.setattr("quadgait.atlas.storage.build_atlas", lambda p, **kw: built.append(p) or atlas)
     with caplog.at_level("WARNING", logger="quadgait"):
         again = cached_atlas(path=bad)  # rebuilt, said in one line, and saved over the bad file
     assert built == [qg.Params()]
@@ -287,11 +287,11 @@ def test_bad_atlas_files_are_value_errors_and_the_cache_recovers(atlas, tmp_path
 
 
 def test_a_folder_at_the_cache_path_does_not_break_the_cache(atlas, tmp_path, caplog, monkeypatch):
-    from quadgait.atlasfile import cached_atlas
+    from quadgait.atlas.storage import cached_atlas
 
     folder = tmp_path / "atlas.npz"
     folder.mkdir()
-    monkeypatch.setattr("quadgait.atlasfile.build_atlas", lambda p, progress=False, reference=None: atlas)
+    monkeypatch.setattr("quadgait.atlas.storage.build_atlas", lambda p, progress=False, reference=None: atlas)
     with caplog.at_level("WARNING", logger="quadgait"):
         got = cached_atlas(path=folder)
     assert got is atlas and "not cached" in caplog.text and folder.is_dir()
@@ -432,7 +432,7 @@ def test_a_tiny_max_speed_stores_nothing_beyond_it():
 
 
 def test_a_read_only_z_is_not_a_new_kernel_type():
-    from quadgait.layout import check_z
+    from quadgait.model.layout import check_z
 
     z = qg.hopping_in_place()
     z.setflags(write=False)

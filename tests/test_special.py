@@ -1,16 +1,16 @@
-"""Every special point of the atlas explained (quadgait.special), folds located, and the table in the summary."""
+"""Every special point of the atlas explained (quadgait.analysis.special), folds located, and the table in the summary."""
 
 import numpy as np
 
 import quadgait as qg
 from helpers import energy_slope, family_tangent
-from quadgait.atlasfile import load_atlas, save_atlas
-from quadgait.layout import DX
-from quadgait.primaries import hopping_branch
-from quadgait.problems import GaitProblem
-from quadgait.special import CATEGORIES, diagnose
-from quadgait.stability import floquet
-from quadgait.symmetry import is_near, symmetry_of_label
+from quadgait.analysis.special import CATEGORIES, diagnose
+from quadgait.analysis.stability import floquet
+from quadgait.atlas.storage import load_atlas, save_atlas
+from quadgait.gaits.primaries import hopping_branch
+from quadgait.gaits.problems import GaitProblem
+from quadgait.gaits.symmetry import is_near, symmetry_of_label
+from quadgait.model.layout import DX
 
 
 def test_every_special_point_of_the_default_atlas_is_explained(atlas):

@@ -5,7 +5,7 @@ import pytest
 
 import quadgait as qg
 from helpers import family_tangent
-from quadgait.stability import (
+from quadgait.analysis.stability import (
     SECTION,
     difference_jacobian,
     floquet,
@@ -34,7 +34,7 @@ def test_jacobian_matches_central_differences_of_the_map(gaits, label):
 @pytest.mark.parametrize("label", ["PF", "BG", "HE", "GG"])
 def test_floquet_matches_central_differences_of_the_replay(gaits, label):
     # the multipliers come from the exact Jacobian; the replay finds every event by root finding
-    from quadgait.stability import replay_map, replay_map_jacobian
+    from quadgait.analysis.stability import replay_map, replay_map_jacobian
 
     z = gaits[label]
     M = return_map_jacobian(z)
@@ -78,7 +78,7 @@ def test_stability_flag():
 
 
 def test_stability_changes_along_the_atlas(atlas):
-    from quadgait.stability import stability_changes
+    from quadgait.analysis.stability import stability_changes
 
     pf = stability_changes(atlas.families["PF"], multipliers=atlas.multipliers["PF"])
     lost = [c for c in pf if 0.3 < c.dx < 1.0]
@@ -118,7 +118,7 @@ def test_stability_changes_are_special_points():
 
 
 def test_nudged_stable_and_unstable_gaits(atlas):
-    from quadgait.stability import apex_deviations, nudged_replay
+    from quadgait.analysis.stability import apex_deviations, nudged_replay
 
     slow, bound = atlas.point("PF", dx=0.3), atlas.point("BG", dx=6.0)
     mu_slow = np.abs(nontrivial(floquet(slow))).max()
@@ -138,7 +138,7 @@ def test_nudged_stable_and_unstable_gaits(atlas):
 
 def test_kept_jacobians_give_the_same_multipliers_as_recomputing_them(atlas):
     """The builder takes every point's multipliers from the Jacobians its continuation kept (Branch.data)."""
-    from quadgait.stability import floquet, floquet_many
+    from quadgait.analysis.stability import floquet, floquet_many
 
     for lab in ("PF", "BG", "HE", "GG"):
         pts = atlas.families[lab][:: max(1, len(atlas.families[lab]) // 5)]

@@ -86,8 +86,8 @@ def _segments(tr):
 
 def _stance_consistent(z, params):
     """Give every leg that is on the ground at t = 0 the rate at which its foot is at rest."""
-    from quadgait.dynamics import touchdown
-    from quadgait.layout import ZIDX
+    from quadgait.model.dynamics import touchdown
+    from quadgait.model.layout import ZIDX
 
     T = z[21]
     s = np.zeros(14)
@@ -177,7 +177,7 @@ def test_backends_agree_across_the_speed_range(pronking):
 @pytest.mark.slow
 def test_step_rule_is_converged_across_the_speed_range(pronking):
     """Ten times smaller steps change the residual by less than 1e-11, from hopping to apex speed 10.5."""
-    from quadgait import stride
+    from quadgait.stride import orbit as stride
 
     P = qg.Params().to_array()
     fine = stride.STEP_RULE.copy()

@@ -5,7 +5,7 @@ into one document, after a title page and a table of contents. Every id
 gets its page's prefix, so that links between chapters become links inside
 the PDF; images are referred to by absolute path. Scripts are left out:
 MathJax (shipped with the book) typesets the document once, animations
-print as the strip of frames that :func:`quadgait.drawing.animation_html`
+print as the strip of frames that :func:`quadgait.figures.drawing.animation_html`
 puts after each player, and the interactive atlas gives way to the static
 figure. Chromium prints A4 pages with page numbers and PDF bookmarks from
 the headings::

@@ -1,7 +1,7 @@
 """Sphinx extension of the book: references to the package resolved the way readers write them.
 
 - ``quadgait.simulate`` (a name the package re-exports at its top) resolves
-  to where it is documented, ``quadgait.trajectory.simulate``; likewise
+  to where it is documented, ``quadgait.stride.trajectory.simulate``; likewise
   ``quadgait.Atlas.point``, and ``simulate`` in the package's own docstring.
   The chapters and docstrings can use the short public names, and every object is documented once, on its module's page.
 - The reference list labels its entries by author and year ("Allgower and
@@ -26,8 +26,8 @@ from pathlib import Path
 
 _PROSE = re.compile(r"^(?:[a-z_][a-z_0-9]*|\d+|ndarray|[A-Z])$")
 #: Data the package re-exports (data carry no ``__module__``): where each is documented.
-_DATA = {"FAMILIES": "quadgait.gaits", "Z_NAMES": "quadgait.layout", "STATE_NAMES": "quadgait.layout"}
-_DATA["LEGS"] = "quadgait.params"
+_DATA = {"FAMILIES": "quadgait.gaits.families", "Z_NAMES": "quadgait.model.layout", "STATE_NAMES": "quadgait.model.layout"}
+_DATA["LEGS"] = "quadgait.model.params"
 
 
 def _canonical(target: str):

@@ -85,7 +85,7 @@ assert all(abs(standing_height(k_) - want_) < 1e-9 for k_, want_ in REF["standin
 # # BEGIN QUESTION
 # name: q2
 # points: 2
-# forbid: [qg.Params.leg_stiffness, qg.Params.to_array, quadgait.params.packed]
+# forbid: [qg.Params.leg_stiffness, qg.Params.to_array, quadgait.model.params.packed]
 
 # %% [markdown]
 # **Stiffness per leg.** Write a function `leg_stiffness(k, kr)` that returns
@@ -140,7 +140,7 @@ assert all(close(leg_stiffness(k_, kr_), want_, 1e-9) for k_, kr_, want_ in case
 # # BEGIN QUESTION
 # name: q3
 # points: 3
-# forbid: [qg.kinematics.joints, qg.kinematics.feet, qg.Params.joint_offsets, qg.Params.to_array, quadgait.params.packed]
+# forbid: [qg.kinematics.joints, qg.kinematics.feet, qg.Params.joint_offsets, qg.Params.to_array, quadgait.model.params.packed]
 
 # %% [markdown]
 # **Where the legs are attached.** Write a function `joints(x, y, phi, lb)`

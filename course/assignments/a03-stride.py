@@ -34,7 +34,7 @@ import quadgait as qg
 # # BEGIN QUESTION
 # name: q1
 # points: 4
-# forbid: [qg.hopping_in_place, quadgait.seeds.hopping_period]
+# forbid: [qg.hopping_in_place, quadgait.gaits.seeds.hopping_period]
 
 # %% [markdown]
 # **The stance time and the period.** Write `hop_times(h, k)` that returns
@@ -106,7 +106,7 @@ z = qg.find_pronking(2.0)
 # # BEGIN QUESTION
 # name: q2
 # points: 2
-# forbid: [qg.energy, quadgait.dynamics.energy_kernel, qg.simulate, qg.replay]
+# forbid: [qg.energy, quadgait.model.dynamics.energy_kernel, qg.simulate, qg.replay]
 
 # %% [markdown]
 # **The energy of a gait.** Write `apex_energy(z)`: the total energy of the

@@ -36,7 +36,7 @@ guess = qg.find_pronking(2.0) + 1e-3 * np.random.default_rng(1).standard_normal(
 # # BEGIN QUESTION
 # name: q1
 # points: 4
-# forbid: [quadgait.solve.correct, qg.find_pronking, qg.continuation, qg.cached_atlas, qg.build_atlas, qg.load_atlas, cache]
+# forbid: [quadgait.engine.corrector.correct, qg.find_pronking, qg.continuation, qg.cached_atlas, qg.build_atlas, qg.load_atlas, cache]
 
 # %% [markdown]
 # **Your Newton iteration.** Write `newton(z0, tol=1e-11, max_iter=20)` that

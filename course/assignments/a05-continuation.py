@@ -35,8 +35,8 @@
 import numpy as np
 
 import quadgait as qg
-from quadgait.problems import GaitProblem
-from quadgait.solve import correct
+from quadgait.engine.corrector import correct
+from quadgait.gaits.problems import GaitProblem
 
 prob = GaitProblem(symmetry="both")
 

@@ -31,7 +31,7 @@
 import numpy as np
 
 import quadgait as qg
-from quadgait.problems import GaitProblem
+from quadgait.gaits.problems import GaitProblem
 
 atlas = qg.cached_atlas()  # all gait families of the default body (built once, then cached)
 
@@ -39,7 +39,7 @@ atlas = qg.cached_atlas()  # all gait families of the default body (built once, 
 # # BEGIN QUESTION
 # name: q1
 # points: 4
-# forbid: [qg.footfall, quadgait.gaits.fine_label, quadgait.gaits.footfall_sequence]
+# forbid: [qg.footfall, quadgait.gaits.families.fine_label, quadgait.gaits.families.footfall_sequence]
 
 # %% [markdown]
 # **Duty factors.** Write `duty_factor(z, leg)`, the duty factor of leg
@@ -107,7 +107,7 @@ assert all(ok_)
 # # BEGIN QUESTION
 # name: q2
 # points: 3
-# forbid: [quadgait.branching.first_pronking_branch_point, qg.cached_atlas, qg.build_atlas, qg.load_atlas, cache]
+# forbid: [quadgait.gaits.branching.first_pronking_branch_point, qg.cached_atlas, qg.build_atlas, qg.load_atlas, cache]
 
 # %% [markdown]
 # **The junction against the torso inertia.** Write `junction_a(p)`, the

@@ -47,7 +47,7 @@ atlas = qg.cached_atlas()
 # # BEGIN QUESTION
 # name: q1
 # points: 3
-# forbid: [quadgait.gaits.footfall_sequence, quadgait.gaits.fine_label, quadgait.atlas.Atlas.fine_labels]
+# forbid: [quadgait.gaits.families.footfall_sequence, quadgait.gaits.families.fine_label, quadgait.atlas.core.Atlas.fine_labels]
 
 # %% [markdown]
 # **The footfall sequence.** Write `footfall_order(td, T)` that takes the
@@ -97,7 +97,7 @@ assert all(list(footfall_order(td_, T_)) == want_ for td_, T_, want_ in REF["ord
 # # BEGIN QUESTION
 # name: q2
 # points: 4
-# forbid: [quadgait.gaits.footfall_sequence, quadgait.gaits.fine_label, quadgait.atlas.Atlas.fine_labels]
+# forbid: [quadgait.gaits.families.footfall_sequence, quadgait.gaits.families.fine_label, quadgait.atlas.core.Atlas.fine_labels]
 
 # %% [markdown]
 # **Which gallop?** Write `gallop_kind(td, T)` that reads the footfall

@@ -50,7 +50,7 @@ atlas = qg.cached_atlas()
 # # BEGIN QUESTION
 # name: q1
 # points: 6
-# forbid: [qg.classify, quadgait.gaits.fine_label, quadgait.gaits.footfall_sequence, quadgait.problems.GaitProblem.label]
+# forbid: [qg.classify, quadgait.gaits.families.fine_label, quadgait.gaits.families.footfall_sequence, quadgait.gaits.problems.GaitProblem.label]
 
 # %% [markdown]
 # **The classifier.** Write `classify(z, tol=1e-6)` returning one of the

@@ -42,7 +42,7 @@ atlas = qg.cached_atlas()
 # # BEGIN QUESTION
 # name: q1
 # points: 5
-# forbid: [qg.clearance, qg.early_crossings, quadgait.admissible.measure]
+# forbid: [qg.clearance, qg.early_crossings, quadgait.analysis.admissible.measure]
 
 # %% [markdown]
 # **The lowest swinging foot.** Write `lowest_swing_foot(z)`: the smallest

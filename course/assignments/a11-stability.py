@@ -41,7 +41,7 @@ body = qg.Params(k=12.0)
 # # BEGIN QUESTION
 # name: q1
 # points: 3
-# forbid: [quadgait.stability.nontrivial, quadgait.atlas.Atlas.largest_multiplier]
+# forbid: [quadgait.analysis.stability.nontrivial, quadgait.atlas.core.Atlas.largest_multiplier]
 
 # %% [markdown]
 # **The trivial multiplier.** Write `largest_nontrivial(mu)`: the largest
@@ -103,7 +103,7 @@ assert abs(mu_max_2 - want) < 1e-6
 # # BEGIN QUESTION
 # name: q2
 # points: 3
-# forbid: [qg.cached_atlas, qg.build_atlas, qg.load_atlas, quadgait.stability.stability_changes, quadgait.stability.locate_change, quadgait.atlas.Atlas.stable, cache]
+# forbid: [qg.cached_atlas, qg.build_atlas, qg.load_atlas, quadgait.analysis.stability.stability_changes, quadgait.analysis.stability.locate_change, quadgait.atlas.core.Atlas.stable, cache]
 
 # %% [markdown]
 # **Where slow pronking stops being stable.** Pronking of `body` is stable

@@ -36,7 +36,7 @@ import quadgait as qg
 # # BEGIN QUESTION
 # name: q1
 # points: 4
-# forbid: [qg.balanced_kr, qg.is_balanced, quadgait.primaries.reference_params]
+# forbid: [qg.balanced_kr, qg.is_balanced, quadgait.gaits.primaries.reference_params]
 
 # %% [markdown]
 # **Balance.** A hind leg has stiffness $2k\,k_r/(1+k_r)$, a front leg

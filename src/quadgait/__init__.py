@@ -17,9 +17,9 @@ Public API (the model's conventions are on the book's page :ref:`conventions`):
 - :func:`~quadgait.clearance`, :func:`~quadgait.early_crossings` - where the swinging feet go;
 - :func:`~quadgait.replay` - the event-driven simulation; :func:`~quadgait.floquet` - the
   multipliers of a gait;
-- :mod:`quadgait.bodies`, :mod:`quadgait.morphology` - other bodies;
-  :func:`~quadgait.morphology.body_map` and :func:`~quadgait.open_map` - gaits over a grid of bodies
-  (:mod:`quadgait.mapplots` draws them).
+- :mod:`quadgait.gaits.bodies`, :mod:`quadgait.maps.morphology` - other bodies;
+  :func:`~quadgait.maps.morphology.body_map` and :func:`~quadgait.open_map` - gaits over a grid of bodies
+  (:mod:`quadgait.figures.mapplots` draws them).
 
 How the package is built
 ------------------------
@@ -104,7 +104,7 @@ def __getattr__(name):
     if name in _EXPORTS:
         value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
     else:
-        try:  # a module of the package (quadgait.bodies, quadgait.plotting, ...)
+        try:  # a module of the package (quadgait.gaits.bodies, quadgait.figures.plotting, ...)
             value = importlib.import_module(f".{name}", __name__)
         except ModuleNotFoundError as exc:
             if exc.name != f"{__name__}.{name}":

@@ -15,7 +15,7 @@ Commands
     leaves no file behind).
 ``sweep --lb 0.35:0.65:31 --kr 0.5:2:31 [--J 2 | --J START:STOP:N] --out map.zarr [--jobs N | --scheduler ADDRESS]``
     A body map: the atlas of every body of the grid, summarized, written to
-    a Zarr store body by body (:func:`quadgait.morphology.body_map`).
+    a Zarr store body by body (:func:`quadgait.maps.morphology.body_map`).
     ``START:STOP:N`` is ``N`` evenly spaced values including both ends; a
     single number is a one-value axis. Running it again resumes: finished
     bodies are skipped. ``--scheduler`` runs the bodies on a Dask cluster.
@@ -43,16 +43,16 @@ from ._checks import MAX_JOBS
 from ._files import atomic_write, check_writable
 from ._interrupt import deferred, pending, report
 from ._version import __version__
-from .atlasfile import save_atlas
-from .builder import build_atlas
+from .atlas.builder import build_atlas
+from .atlas.storage import save_atlas
 from .course.gradebook import DEFAULT_AUTOGRADER, TIMEOUT, grade
-from .gaits import SPEED_BOUND
-from .layout import Z_NAMES, check_z
-from .mapfile import grid_axis
-from .morphology import body_map
-from .params import Params
-from .seeds import find_pronking
-from .stride import residual
+from .gaits.families import SPEED_BOUND
+from .gaits.seeds import find_pronking
+from .maps.morphology import body_map
+from .maps.store import grid_axis
+from .model.layout import Z_NAMES, check_z
+from .model.params import Params
+from .stride.orbit import residual
 
 
 def _finite_float(text: str) -> float:

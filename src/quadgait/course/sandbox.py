@@ -176,7 +176,7 @@ def _warm_stamp(bodies: list) -> str:
     import numba  # start-up: only grading warms caches
 
     from .._kernel_cache import kernel_hash  # start-up: as above
-    from ..atlas import build_id  # start-up: as above
+    from ..atlas.core import build_id  # start-up: as above
 
     h = hashlib.sha256()
     h.update(f"{sys.version}|{numba.__version__}|{_version.__version__}|{platform.machine()}".encode())

@@ -146,7 +146,7 @@ def load(path) -> Spec:
 
 
 def _atlases(bodies, path: Path) -> tuple:
-    from ..params import Params  # start-up: the model, only to check the bodies
+    from ..model.params import Params  # start-up: the model, only to check the bodies
 
     out = []
     for b in bodies if isinstance(bodies, list) else [None]:

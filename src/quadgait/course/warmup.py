@@ -17,8 +17,8 @@ import os
 
 def main() -> None:
     import quadgait as qg  # start-up: everything below is what the warm-up is for
-    from quadgait.problems import GaitProblem  # start-up: as above
-    from quadgait.solve import correct  # start-up: as above
+    from quadgait.engine.corrector import correct  # start-up: as above
+    from quadgait.gaits.problems import GaitProblem  # start-up: as above
 
     plt = importlib.import_module("matplotlib.pyplot")  # its font list (the figures' module is imported by name)
     plt.figure()

@@ -150,7 +150,7 @@ def _type_name(v) -> str:
 def _params_type():
     import sys  # start-up: as above
 
-    mod = sys.modules.get("quadgait.params")
+    mod = sys.modules.get("quadgait.model.params")
     return getattr(mod, "Params", None) if mod is not None else None
 
 
@@ -236,7 +236,7 @@ def _dec_array(body, counter):
 
 
 def _dec_params(body, depth, counter):
-    from ..params import Params  # start-up: the model is imported when Params cross
+    from ..model.params import Params  # start-up: the model is imported when Params cross
 
     if not isinstance(body, dict) or not body:
         raise WireError("Params are a set of fields")

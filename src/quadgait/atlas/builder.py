@@ -1,0 +1,497 @@
+"""The gait atlas: every family from hopping in place, found automatically.
+
+:func:`build_atlas` does, with no input but the parameters:
+
+1. **Hopping in place** (closed form, :func:`quadgait.hopping_in_place` at
+   apex height 1.2) is continued to lower apex heights inside the fully
+   symmetric subspace until the apex reaches one leg length
+   (:mod:`quadgait.gaits.primaries`). At each of its first two branch points a
+   family of forward gaits branches off: pronking (``PF``) and a second
+   pronking family (``P2``).
+2. Both are continued in the sense of increasing apex speed up to
+   ``max_speed``, recording their branch points.
+3. **Switching and recursion**, level by level: at every simple branch point
+   of a branch of the previous level the new branch is followed
+   (:func:`quadgait.gaits.branching.switch`). At the **multiple point** on
+   pronking (junction A, :mod:`quadgait.gaits.multiple`) the null space is
+   analysed and every family through it is started there: bounding in both
+   senses (``BG``, ``BE``) on the same level; on the next, both half-bound
+   lines in both senses (``FG``, ``FE``, ``HG``, ``HE``, each ending where
+   it meets bounding, at B to E) and the pace (``GP``). A symmetry-breaking
+   switch is followed in one sense: the other is its image under the pair
+   exchange that the switch breaks, the same family mirrored. A symmetric
+   branch point off the first branches (two families of one symmetry
+   crossing) is switched at last, when no level is left, unless a branch
+   followed by then passes through it: then it is that crossing.
+4. A new branch ends when it reaches a junction already known, comes back
+   to a more symmetric family, leaves the speed range or uses up its point
+   budget (:func:`quadgait.gaits.branching.gait_stop`); where its touchdowns cross
+   the apex it goes on (:func:`quadgait.gaits.branching.gait_continuation`). The
+   speed range starts at ``dx = 0`` on every body: the atlas holds forward
+   gaits only, and a family that runs down to ``dx = 0`` ends there, at the
+   bound (going on would spawn backward gaits at every crossing of
+   ``dx = 0``). A switch at a junction
+   that an earlier branch has reached, or whose branch reproduces an earlier
+   one, is not repeated; every branch point not switched at is kept with
+   the reason (``AtlasBuilder.skipped``).
+5. Every point is **classified** (:func:`quadgait.classify`) and the branches
+   are split into labelled families (the pace and ``P2`` under their own
+   keys, :data:`quadgait.gaits.families.NEW_FAMILIES`), with every family's **mirror
+   images** under the pair exchanges (``Atlas.mirrors``).
+
+On a body that is not fore-aft balanced (``lb * kr != 1 - lb``,
+:func:`quadgait.model.params.is_balanced`) there is no hopping in place and no
+pronking: steps 1 and 2 are replaced by the symmetric branches carried over
+from the balanced body with the same ``lb`` (continuation in ``kr`` at
+fixed apex speed, :func:`quadgait.gaits.bodies.continue_parameter`), each
+continued from ``dx = 0`` to ``max_speed``; steps 3 to 5 are the same.
+
+6. Every point gets its **Floquet multipliers**. With ``locate_changes``
+   (the default) the folds are located (:func:`quadgait.analysis.stability.locate_folds`),
+   and every multiplier crossing the unit circle between two points is
+   located (:func:`quadgait.analysis.stability.mark_changes`, ``Atlas.stability``).
+   Each family's **admissibility** is measured (:mod:`quadgait.analysis.admissible`;
+   ``build_atlas(admissibility=False)`` leaves it out).
+7. Every **special point** of every branch gets its explanation
+   (:mod:`quadgait.analysis.special`, ``Atlas.special``).
+
+Every stored point was accepted by the corrector at ``max |R| <= 1e-10`` and
+is checked again (``<= 1e-9``) when the atlas is assembled, mirror images
+included. The file format is in :mod:`quadgait.atlas.storage`.
+"""
+
+from __future__ import annotations
+
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .._checks import jobs as check_jobs
+from .._checks import positive_float
+from .._interrupt import ignore_in_worker
+from .._progress import BranchProgress
+from ..analysis.special import LOCATED, explain
+from ..analysis.stability import floquet_many, locate_folds, mark_changes, unlocated_reason
+from ..engine.core import Branch, ContinuationOptions, Kind, SpecialPoint
+from ..engine.errors import ContinuationError
+from ..gaits.branching import GaitEnd, Switch, switch, switch_direction
+from ..gaits.families import SPEED_BOUND, family_of
+from ..gaits.multiple import analyse as analyse_multiple
+from ..gaits.multiple import switches as multiple_switches
+from ..gaits.primaries import SEED_FRACTIONS, from_balanced_body, from_hopping, reference_params
+from ..gaits.problems import GaitProblem, gait_options
+from ..gaits.symmetry import images, is_near, near_polyline, symmetry_of_label
+from ..model.params import as_params, is_balanced
+from .core import SAME_POINT, Atlas, Junction, assemble, distinct_junctions, junction_name
+
+#: A multiple point whose reduced equations keep terms that symmetry forbids above this (relative) is not used.
+FORBIDDEN = 1e-3
+#: A symmetric branch point this close (in ``Z``) to another followed branch is where they cross.
+CROSSING = 0.05
+#: What :meth:`AtlasBuilder._skip_reason` says of a branch point to be switched at when no level is left.
+DEFER = "deferred"
+#: Why a switch is not kept whose new branch comes back onto the branch it left (no other branch crosses there).
+OWN = "runs back onto the branch it left (no other branch crosses there)"
+#: The largest apex speed an atlas may reach (the default is 10; gaits there need a few hundred steps a stride).
+MAX_SPEED = 50.0
+
+
+def default_options(max_speed: float = SPEED_BOUND) -> ContinuationOptions:
+    """Continuation options used by the atlas (:func:`quadgait.gaits.problems.gait_options`; ``p``, the apex speed, up to
+    ``max_speed``)."""
+    return gait_options(step=0.05, step_max=0.25, max_points=500, p_max=max_speed)
+
+
+@dataclass
+class _Traced:
+    """A continued branch and the symmetry subspace it was continued in."""
+
+    branch: Branch
+    symmetry: str
+
+
+@dataclass
+class _Candidate:
+    """A branch point of a traced branch at which to switch."""
+
+    parent: _Traced
+    point: SpecialPoint
+    multiple: bool = False
+
+    @property
+    def parent_label(self) -> str:
+        labels = self.parent.branch.labels
+        return labels[min(self.point.index, len(labels) - 1)]
+
+
+@dataclass
+class _Task:
+    """One branch to follow: a switch, its sense and the known junctions where the new branch ends."""
+
+    switch: Switch
+    sign: int
+    targets: list
+    candidate: _Candidate
+    family: str = ""  # the key of a family found by how it is started (gaits.NEW_FAMILIES), not by its labels
+    through_multiple: bool = False
+
+
+def _run_switch(args, progress=None):
+    """Follow one switch (picklable arguments, for the process pool); ``None`` if it finds no branch."""
+    sw, params, opts, sign, targets, known = args
+    try:
+        return switch(sw, params, opts, sign=sign, targets=targets, progress=progress, known=known)
+    except ContinuationError:
+        return None
+
+
+def _first_own_label(branch: Branch, symmetry: str) -> str:
+    for lab in branch.labels:
+        if symmetry_of_label(lab) == symmetry and lab != "PF":
+            return lab
+    return branch.labels[-1]
+
+
+def _closest(z, candidates):
+    best = min(candidates, key=lambda c: min(np.linalg.norm(w - c) for w in images(z)))
+    return np.asarray(best, dtype=float)
+
+
+class AtlasBuilder:
+    """The atlas of one body, built level by level (module docstring); :meth:`build` runs it.
+
+    Attributes
+    ----------
+    params : Params
+    options : ContinuationOptions
+    jobs : int
+        Processes for the branches of one level.
+    traced : list
+        Every branch followed so far, with its symmetry.
+    junctions : list of Junction
+    multiple : list of ndarray
+        Multiple points found (where test functions of different kinds vanish together).
+    reached : list of ndarray
+        Known junctions that a branch has ended on.
+    ends : list
+        ``(start junction, end junction or None)`` of every switched branch.
+    skipped : list
+        ``(branch point, reason)`` for every branch point not switched at, and every switch whose new branch
+        was not kept (:func:`quadgait.analysis.special.explain` lists them).
+    """
+
+    def __init__(self, params, options: ContinuationOptions, jobs: int = 1, progress: bool = False, reference=None):
+        if options.p_min < 0.0:  # forward gaits only (module docstring): refused, not changed behind the caller
+            raise ValueError(
+                f"an atlas holds forward gaits only: options.p_min must be at least 0, got {options.p_min:g}"
+            )
+        self.params = as_params(params)
+        self.options = options
+        self.jobs = jobs
+        self.bar = BranchProgress(progress)  # the tqdm bars live here, in the builder; the algorithms get callbacks
+        self.progress = self.bar if progress else None
+        self.reference = reference
+        self.traced: list[_Traced] = []
+        self.junctions: list[Junction] = []
+        self.multiple: list[np.ndarray] = []
+        self.reached: list[np.ndarray] = []
+        self.ends: list = []
+        self.hopping = np.zeros((0, 22))
+        self.hop = None  # the hopping-in-place branch (balanced bodies)
+        self.n_primaries = 0
+        self.level_candidates: list[_Candidate] = []
+        self.pending: list = []  # multiple points analysed, whose other branches the next level follows
+        self.skipped: list = []  # (branch point, why it was not switched at, or why its switch was not kept)
+        self.deferred: list[_Candidate] = []  # symmetric branch points off the first branches, switched last
+
+    # -- one level
+    def candidates(self, level) -> list:
+        """The branch points of this level's branches at which to switch (the module docstring's rules); the
+        others are kept in ``skipped`` with the reason."""
+        cands: list[_Candidate] = []
+        for tr in level:
+            bpl = tr.branch.of_kind(Kind.BP)
+            for s in bpl:
+                others = [o for o in bpl if o is not s and np.linalg.norm(o.z - s.z) < 1e-3]
+                is_multiple = any(o.test != s.test for o in others)
+                if is_multiple and not is_near(s.z, self.multiple, 1e-3):
+                    self.multiple.append(s.z)
+                why = self._skip_reason(s, tr, is_multiple, cands)
+                if why == DEFER:
+                    self.deferred.append(_Candidate(tr, s))
+                elif why:
+                    self.skipped.append((s.z, why))
+                else:
+                    cands.append(_Candidate(tr, s, is_multiple))
+        return cands
+
+    def late_candidates(self) -> list:
+        """The deferred symmetric branch points off the first branches, once no level is left: those where another
+        followed branch of the same symmetry crosses are that crossing (both families are in the atlas); the others
+        are switched at like any branch point."""
+        cands: list[_Candidate] = []
+        for c in self.deferred:
+            s = c.point
+            crossing = [
+                t for t in self.traced if t is not c.parent and near_polyline(s.z, t.branch.points, CROSSING)
+            ]  # fmt: skip
+            why = f"where the followed branch of {crossing[0].branch.labels[0]} crosses" if crossing else ""
+            why = why or self._skip_reason(s, c.parent, False, cands, defer=False)
+            if why:
+                self.skipped.append((s.z, why))
+            else:
+                cands.append(c)
+        self.deferred = []
+        return cands
+
+    def _skip_reason(self, s, tr, is_multiple, cands, defer: bool = True) -> str:
+        test = s.test
+        if is_multiple and test != "sym":
+            return "the multiple point, analysed at its symmetric test"
+        if not is_multiple and is_near(s.z, self.multiple, 1e-2):
+            return "a poorly located echo of the multiple point"
+        if s.du > LOCATED and not is_multiple:  # a multiple one is checked by its analysis
+            return f"not a cleanly located simple branch point (|du| = {s.du:.1e})"
+        if defer and test == "sym" and not any(tr is q for q in self.traced[: self.n_primaries]):
+            return DEFER  # switched when no level is left, unless a branch followed by then crosses there
+        if is_near(s.z, self.reached, 1e-3) or is_near(s.z, [j.z for j in self.junctions], SAME_POINT):
+            return "a junction reached already"
+        if is_near(s.z, [c.point.z for c in cands], SAME_POINT):
+            return "the same point as another branch point of this level"
+        return ""
+
+    def tasks(self, cands) -> list:
+        """The switches to follow from the candidates (symmetric ones in both senses)."""
+        stops = [j.z for j in self.junctions] + self.multiple + [c.point.z for c in cands]
+        tasks = []
+        for c in cands:
+            prob = GaitProblem(self.params, c.parent.symmetry)
+            s = c.point
+            t_old = prob.embed(c.parent.branch.tangents[s.index])
+            sw = self._at_multiple(c, t_old) if c.multiple else None
+            sw = sw or switch_direction(prob, s.z, t_old, s.test)
+            targets = [z for z in stops if not is_near(z, [s.z], 1e-3)]
+            for sign in (1, -1) if s.test == "sym" else (1,):
+                tasks.append(_Task(sw, sign, targets, c))
+        return tasks
+
+    def _at_multiple(self, c: _Candidate, t_old):
+        """The bounding switch at a multiple point of pronking's kind (:func:`quadgait.gaits.multiple.analyse`), its
+        other branches kept for the next level; ``None`` (a switch in the symmetric block only) if it is not one."""
+        try:
+            mp = analyse_multiple(c.point.z, t_old, self.params)
+        except ValueError:
+            return None
+        if mp.forbidden() > FORBIDDEN:
+            return None  # too poorly located for its reduced equations
+        self.pending.append((c, mp))
+        return Switch(c.point.z, "both", mp.directions[0].vector, "sym")
+
+    def through_multiple(self, cands) -> list:
+        """The branches through the multiple points analysed on the last level, other than bounding: each
+        half-bound line in both senses, the pace in one (the other arm is its mirror image, and the trot its
+        image under ``S_H``). They end on this level's branch points (where the half-bounds meet bounding)."""
+        stops = [j.z for j in self.junctions] + [x.point.z for x in cands]
+        tasks = []
+        for c, mp in self.pending:
+            targets = [z for z in stops if not is_near(z, [c.point.z], 1e-3)]
+            for d, sense, sw in multiple_switches(mp, skip=("bounding", "trot")):
+                tasks.append(_Task(sw, sense, targets, c, "GP" if d.name == "pace" else "", True))
+        self.pending = []
+        return tasks
+
+    def follow(self, tasks) -> list:
+        """The new branch of every task (``None`` where a switch finds none), in parallel when ``jobs > 1``."""
+        known = [t.branch.points for t in self.traced]  # a new branch that retraces one of these stops at once
+        args = [(t.switch, self.params, self.options, t.sign, t.targets, known) for t in tasks]
+        if self.jobs > 1 and len(tasks) > 1:
+            with ProcessPoolExecutor(max_workers=self.jobs, initializer=ignore_in_worker) as ex:
+                return list(ex.map(_run_switch, args))
+        results = []
+        for task, a in zip(tasks, args, strict=True):
+            results.append(_run_switch(a, progress=self.bar.tick(task.candidate.parent_label)))
+            self.bar.done()
+        return results
+
+    def record(self, task: _Task, nb: Branch | None):
+        """Keep a new branch and its junctions, unless it retraces one found already; returns it traced or ``None``."""
+        if nb is None or len(nb.points) < 2:
+            self.skipped.append((task.candidate.point.z, "the switch found no branch (no point could be corrected)"))
+            return None
+        s, sw = task.candidate.point, task.switch
+        if task.family:
+            nb.labels[:] = [task.family] * len(nb.labels)
+        target = _closest(nb.points[-1], task.targets) if nb.end.reason is GaitEnd.JUNCTION else None
+        # the same branch again, from its other end (or mirrored): keep the first
+        if target is not None and any(
+            e is not None and is_near(target, [st], 1e-3) and is_near(s.z, [e], 1e-3) for st, e in self.ends
+        ):
+            self.skipped.append((s.z, "switched: the new branch is one found already, from its other end"))
+            return None
+        hits = [t for t in self.traced if near_polyline(nb.points[min(2, len(nb.points) - 1)], t.branch.points)]
+        if hits:
+            own = any(t is task.candidate.parent for t in hits)
+            self.skipped.append((s.z, f"switched: the new branch {OWN if own else 'retraces one found already'}"))
+            return None
+        parent = task.candidate.parent_label
+        child = _first_own_label(nb, sw.symmetry)
+        start = (self._name_of(s.z) if task.through_multiple else "") or junction_name(parent, child)
+        self.junctions.append(Junction(parent, child, "switch", s.z.copy(), start))
+        if target is not None:
+            self.reached.append(target)
+            last = nb.labels[-2] if len(nb.labels) > 1 else nb.labels[-1]
+            host = self._host_label(target)
+            # an end is named by the host's kind only ("BG" ending on "H*" elsewhere is not junction B), unless
+            # the branch comes from the multiple point: it ends where its family meets bounding
+            name = self._name_of(target) or junction_name(host if task.through_multiple else family_of(host), last)
+            self.junctions.append(Junction(host, last, "end", target.copy(), name))
+        self.ends.append((s.z, target))
+        traced = _Traced(nb, sw.symmetry)
+        self.traced.append(traced)
+        return traced
+
+    def _record_all(self, tasks, results) -> list:
+        return [t for t in (self.record(task, nb) for task, nb in zip(tasks, results, strict=True)) if t]
+
+    def _host_label(self, z) -> str:
+        """The family on which the junction ``z`` lies (pronking for the multiple point)."""
+        for j in self.junctions:
+            if j.kind == "switch" and is_near(z, [j.z], SAME_POINT):
+                return j.parent
+        for c in self.level_candidates:
+            if is_near(z, [c.point.z], SAME_POINT):
+                return c.parent_label
+        return "PF"
+
+    def _name_of(self, z) -> str:
+        for j in self.junctions:
+            if j.name and is_near(z, [j.z], SAME_POINT):
+                return j.name
+        return ""
+
+    # -- the whole atlas
+    def build(self, stability: bool = True, locate_changes: bool = True, admissibility: bool = True) -> Atlas:
+        """Build the atlas: the first branches, then switching level by level, then (if ``stability``) multipliers.
+
+        With ``locate_changes`` the stability changes between points are
+        located too (``Atlas.stability``); with ``admissibility`` (and
+        ``stability``) each family's admissibility is measured
+        (``Atlas.admissibility``, ``None`` without).
+        """
+        t_start = time.perf_counter()
+        p = self.params
+        if is_balanced(p):
+            primaries, self.hop, extra = from_hopping(p, self.options, progress=self.progress)
+            self.hopping = self.hop.points.copy()
+            self.junctions += [Junction(a, b, "switch", z, "") for a, b, z in extra]
+        else:
+            ref = self.reference or AtlasBuilder(reference_params(p), self.options).build(stability=False)
+            primaries = from_balanced_body(p, self.options, ref, progress=self.progress)
+        self.traced = [_Traced(br, "both") for br in primaries]
+        self.n_primaries = len(primaries)
+        level = list(self.traced)
+        while level:
+            self.level_candidates = self.candidates(level)
+            extra = []
+            if self.pending:  # first the branches through a multiple point, which end on this level's junctions
+                tasks = self.through_multiple(self.level_candidates)
+                extra = self._record_all(tasks, self.follow(tasks))
+                self.level_candidates = self.candidates(level)
+            tasks = self.tasks(self.level_candidates)
+            level = extra + self._record_all(tasks, self.follow(tasks))
+            if not level and self.deferred:
+                self.level_candidates = self.late_candidates()
+                tasks = self.tasks(self.level_candidates)
+                level = self._record_all(tasks, self.follow(tasks))
+        self.bar.done()
+        atlas = self._assemble(stability, locate_changes, admissibility)
+        return replace(atlas, seconds=time.perf_counter() - t_start)
+
+    def _assemble(self, stability: bool, locate_changes: bool = True, admissibility: bool = True) -> Atlas:
+        p = self.params
+        branches = [t.branch for t in self.traced]
+        junctions = distinct_junctions(self.junctions, SAME_POINT)
+        kept = [br.data for br in branches]  # the Jacobians kept at every point (GaitProblem.point_data) ...
+        for br in branches:
+            br.data = None  # ... are used here, then freed
+        if not stability:  # a reference body, used only for its branches
+            return assemble(branches, self.hopping, junctions, p)
+        mults = [floquet_many(br.points, p, J) for br, J in zip(branches, kept, strict=True)]
+        atlas = assemble(branches, self.hopping, junctions, p, mults, measure_admissibility=admissibility)
+        located, unlocated = [], []
+        if locate_changes:
+            for t in self.traced:
+                locate_folds(t.branch, p, t.symmetry)
+            changes = [mark_changes(t.branch, p, t.symmetry, m) for t, m in zip(self.traced, mults, strict=True)]
+            for c in (c for found in changes for c in found):
+                reason = unlocated_reason(c, p)
+                (unlocated if reason else located).append(replace(c, z=c.z.copy(), reason=reason))
+        hop = [self.hop] if self.hop is not None else []
+        a = self.multiple[0] if self.multiple else None
+        special = explain(branches, junctions, a, hop, self.skipped, p)
+        return replace(atlas, stability=located, unlocated=unlocated, special=special)
+
+
+def build_atlas(
+    params=None,
+    max_speed: float | None = None,
+    options: ContinuationOptions | None = None,
+    jobs: int = 1,
+    progress: bool = False,
+    reference: Atlas | None = None,
+    locate_changes: bool = True,
+    admissibility: bool = True,
+) -> Atlas:
+    """Build the atlas of gait families from hopping in place (module docstring).
+
+    Parameters
+    ----------
+    params : Params, optional
+    max_speed : float, optional
+        Upper bound of the apex speed (default :data:`quadgait.gaits.families.SPEED_BOUND`, at most :data:`MAX_SPEED`).
+        Give either this or ``options``, not both.
+    options : ContinuationOptions, optional
+        Defaults to :func:`quadgait.atlas.builder.default_options` with ``p_min = 0`` (``options.p_max`` is the
+        largest apex speed). An atlas holds forward gaits only: options with ``p_min < 0`` are refused.
+    jobs : int
+        Branches of one level are followed in parallel processes when > 1
+        (at most 32); the result is identical to ``jobs = 1``.
+    progress : bool
+        Show a tqdm bar per branch.
+    reference : Atlas, optional
+        For a body that is not balanced: the atlas of the balanced body with
+        the same ``lb`` (:func:`quadgait.model.params.balanced_kr`), whose gaits
+        seed this one; built if not given (:func:`quadgait.cached_atlas`
+        passes the cached one).
+    locate_changes : bool
+        Locate where a multiplier crosses the unit circle between points
+        (``Atlas.stability``, ``Atlas.unlocated``). Without, the
+        atlas has the multipliers of its points only (a body map needs no
+        more) and is built about a fifth faster.
+    admissibility : bool
+        Measure each family's admissibility (``Atlas.admissibility``,
+        :mod:`quadgait.analysis.admissible`; about a second for the default atlas).
+        Without, it is ``None`` (a body map needs none).
+
+    Returns
+    -------
+    Atlas
+    """
+    p = as_params(params)
+    if options is not None and max_speed is not None:
+        raise ValueError("give max_speed or options, not both (the largest apex speed is options.p_max)")
+    if options is not None and not isinstance(options, ContinuationOptions):
+        raise ValueError(f"options must be a ContinuationOptions, got {type(options).__name__}")
+    if max_speed is not None and not positive_float("max_speed", max_speed) <= MAX_SPEED:
+        raise ValueError(f"max_speed must be at most {MAX_SPEED:g} (apex speed in sqrt(g l0)), got {max_speed!r}")
+    opts = options or replace(default_options(SPEED_BOUND if max_speed is None else float(max_speed)), p_min=0.0)
+    jobs = check_jobs(jobs)
+    if reference is not None and reference.params != reference_params(p):
+        raise ValueError(f"reference must be the atlas of the balanced body with lb = {p.lb:g}, got {reference.params}")
+    builder = AtlasBuilder(p, opts, jobs, progress, reference)
+    return builder.build(locate_changes=bool(locate_changes), admissibility=bool(admissibility))
+
+
+__all__ = ["LOCATED", "MAX_SPEED", "SAME_POINT", "SEED_FRACTIONS", "AtlasBuilder", "build_atlas", "default_options"]

@@ -1,0 +1,439 @@
+"""What an atlas is: the gait families of one body, their junctions and their multipliers.
+
+:class:`Atlas` holds the result of :func:`quadgait.build_atlas`
+(:mod:`quadgait.atlas.builder`); :mod:`quadgait.atlas.storage` writes and reads it.
+:data:`PAPER_JUNCTIONS` are the seed paper's junctions A to G, which the
+builder names the junctions it finds after (:func:`junction_name`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .._version import ALGORITHM, __version__
+from ..analysis.admissible import admissibility
+from ..analysis.admissible import table as admissibility_table
+from ..analysis.stability import is_stable, nontrivial
+from ..gaits.families import (
+    ATLAS_FAMILIES,
+    BOUNDING,
+    FAMILIES,
+    FRONT_SPLIT,
+    GALLOP,
+    HIND_SPLIT,
+    PRONKING,
+    Family,
+    check_label,
+    family_of,
+    fine_label,
+    footfall,
+    mirror_key,
+)
+from ..gaits.symmetry import is_near, swap
+from ..model.layout import DPHI, DX
+from ..model.params import Params
+from ..stride.orbit import residual
+
+#: The junctions of the seed paper, apex speeds read off its figures (rounded).
+PAPER_JUNCTIONS = {
+    "A": ("PF", "BG/BE", 4.4),
+    "B": ("BG", "HG", 4.6),
+    "C": ("BE", "HE", 6.1),
+    "D": ("BG", "FG", 5.7),
+    "E": ("BE", "FE", 4.8),
+    "F": ("FG", "GG", 6.0),
+    "G": ("HE", "GE", 6.2),
+}
+#: Tolerance (in ``Z``) under which two junctions are the same point (:func:`distinct_junctions`).
+SAME_POINT = 1e-4
+#: The paper's letter of a junction, by (parent family or its kind, the child's kind: :class:`quadgait.gaits.families.Family`).
+_NAMES = {(PRONKING, BOUNDING): "A", ("BG", HIND_SPLIT): "B", ("BE", HIND_SPLIT): "C", ("BG", FRONT_SPLIT): "D"}
+_NAMES.update({("BE", FRONT_SPLIT): "E", (FRONT_SPLIT, GALLOP): "F", (HIND_SPLIT, GALLOP): "G"})
+
+
+def build_id() -> str:
+    """What cached atlases and shipped maps are stamped with (the file's ``version``): the algorithm's version.
+
+    It is ``quadgait._version.ALGORITHM``, bumped by hand whenever the
+    computed values change (``tests/test_golden.py`` holds that to a golden
+    atlas), so a change that computes the same values leaves every cache
+    and the shipped map valid.
+    """
+    return f"algorithm-{ALGORITHM}"
+
+
+def junction_name(parent: str | Family, child: str) -> str:
+    """The paper's letter (A to G) of a junction from family ``parent`` (a label, or a
+    :class:`quadgait.gaits.families.Family`: any family of that kind) to ``child``, or ``""``."""
+    kind = family_of(child)
+    by_kind = family_of(parent) if isinstance(parent, str) else parent
+    return _NAMES.get((parent, kind)) or _NAMES.get((by_kind, kind), "")
+
+
+def _read_only(a):
+    """``a`` itself, marked read-only if it is an array (the atlas's arrays are not to be changed in place)."""
+    if isinstance(a, np.ndarray):
+        a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True)
+class Junction:
+    """A point where two families meet: ``kind`` ``"switch"`` (``child`` branches off) or ``"end"`` (it ends there).
+
+    Frozen, its ``z`` read-only.
+    """
+
+    parent: str
+    child: str
+    kind: str
+    z: np.ndarray
+    name: str = ""
+
+    def __post_init__(self):
+        object.__setattr__(self, "z", _read_only(np.array(self.z, dtype=float)))
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self.__post_init__()
+
+
+@dataclass(frozen=True)
+class Atlas:
+    """All gait families and their junctions (the file format is in :mod:`quadgait.atlas.storage`).
+
+    An atlas is complete when made (:func:`quadgait.build_atlas`,
+    :func:`assemble`, :func:`quadgait.load_atlas`) and immutable: its fields
+    cannot be reassigned, the sequences are tuples and the arrays of
+    ``families``, ``segments``, ``multipliers``, ``mirrors``, ``hopping``
+    and the junctions are read-only. :func:`with_admissibility` returns a
+    new atlas.
+
+    Attributes
+    ----------
+    families : dict
+        ``label -> ndarray (n, 22)``, for the labels of :data:`quadgait.gaits.families.FAMILIES` found.
+    segments : dict
+        ``label -> ndarray (k, 2)``: row ranges of each branch piece in ``families[label]``.
+    hopping : ndarray (n, 22)
+        Hopping-in-place points from apex height 1.2 down to where pronking branches off.
+    junctions : tuple of Junction
+    params : Params
+    version : str
+    branches : tuple of Branch
+        The continued branches (not saved to file).
+    seconds : float
+        Time to build (not saved).
+    multipliers : dict
+        ``label -> ndarray (n, 12) complex``: Floquet multipliers of every
+        point (:func:`quadgait.analysis.stability.floquet`), sorted by modulus.
+    stability : tuple of StabilityChange
+        Where a multiplier crosses the unit circle, located on the branches
+        (also in the branches' special points, kind :attr:`quadgait.gaits.problems.GaitKind.STABILITY`): each is
+        a gait (``max |R| <= 1e-9``) with a multiplier on the unit circle.
+    unlocated : tuple of StabilityChange
+        Crossings found between two points but not located (each with its
+        ``reason``); their ``z`` is not a gait, only where to look.
+    mirrors : dict
+        ``"<label>~<pair>" -> ndarray (n, 22)``: each family's image under
+        every pair exchange that does not fix it (:attr:`quadgait.gaits.families.Family.mirrors`,
+        :func:`mirror_families`), point for point; the same dynamics and
+        multipliers, another footfall order (:meth:`fine_labels`). Made
+        by :func:`assemble` (and every point's residual checked, ``<= 1e-9``,
+        when the atlas has multipliers), and on load.
+    special : tuple of Special
+        Every special point of every branch with its category and
+        explanation (:func:`quadgait.analysis.special.explain`).
+    admissibility : tuple of Admissibility, or None
+        Per family: stance forces, leg lengths, swing-foot clearance and the
+        one-touchdown replay (:func:`quadgait.analysis.admissible.admissibility`),
+        measured by the builder (about a second for the default atlas) and
+        kept in the atlas file. ``None``: not measured (an atlas built with
+        ``admissibility=False``, as a body map's are, or read from a file
+        of format 4 or older that has none); :func:`with_admissibility`
+        measures it.
+    """
+
+    families: dict
+    segments: dict
+    hopping: np.ndarray
+    junctions: tuple
+    params: Params
+    version: str = __version__
+    branches: tuple = ()
+    seconds: float = 0.0
+    multipliers: dict = field(default_factory=dict)
+    stability: tuple = ()
+    unlocated: tuple = ()
+    mirrors: dict = field(default_factory=dict)
+    special: tuple = ()
+    admissibility: tuple | None = None
+
+    def __post_init__(self):
+        for name in ("junctions", "branches", "stability", "unlocated", "special"):
+            object.__setattr__(self, name, tuple(getattr(self, name)))
+        if self.admissibility is not None:
+            object.__setattr__(self, "admissibility", tuple(self.admissibility))
+        for name in ("families", "segments", "multipliers", "mirrors"):
+            object.__setattr__(self, name, {k: _read_only(v) for k, v in getattr(self, name).items()})
+        _read_only(self.hopping)
+
+    def __setstate__(self, state):
+        """Unpickled (from a process pool, say) as made: its arrays read-only again."""
+        self.__dict__.update(state)
+        self.__post_init__()
+
+    def gaits(self, key: str) -> np.ndarray:
+        """The points of a family (``"FG"``) or of a mirror image (``"FG~F"``)."""
+        if key in self.families:
+            return self.families[key]
+        if key in self.mirrors:
+            return self.mirrors[key]
+        raise ValueError(f"no family or mirror image {key!r} in this atlas; it has {', '.join(self.keys())}")
+
+    def keys(self) -> list:
+        """Every family key, then every mirror key."""
+        return [*self.families, *self.mirrors]
+
+    def fine_labels(self, key: str) -> list:
+        """The fine label (:func:`quadgait.gaits.families.fine_label`, footfall order) of every point of a family or mirror."""
+        return [fine_label(z) for z in self.gaits(key)]
+
+    def stable(self, label: str) -> np.ndarray:
+        """Stability flag (bool, one per point) of a family, from its Floquet multipliers."""
+        return np.array([is_stable(m) for m in self.multipliers[label]], dtype=bool)
+
+    def largest_multiplier(self, label: str) -> np.ndarray:
+        """Largest non-trivial multiplier modulus per point of a family."""
+        return np.array([np.abs(nontrivial(m)).max() for m in self.multipliers[label]])
+
+    @property
+    def junction_labels(self) -> np.ndarray:
+        """``(m, 2)`` strings: parent and child family of each junction."""
+        return np.array([[j.parent, j.child] for j in self.junctions], dtype=str).reshape(-1, 2)
+
+    @property
+    def junction_z(self) -> np.ndarray:
+        """``(m, 22)``: the gait at each junction."""
+        return np.array([j.z for j in self.junctions], dtype=float).reshape(-1, 22)
+
+    def junction(self, name: str) -> Junction:
+        """The junction with the paper's letter ``name`` (the switch onto the new family when there are two)."""
+        found = sorted((j for j in self.junctions if j.name == name), key=lambda j: j.kind != "switch")
+        if not found:
+            names = sorted({j.name for j in self.junctions if j.name})
+            raise ValueError(f"no junction {name!r} in the atlas of {self.params}; it has {', '.join(names)}")
+        return found[0]
+
+    def point(self, label: str, dx: float | None = None) -> np.ndarray:
+        """The gait of family ``label`` whose apex speed is closest to ``dx`` (default: the family's median speed)."""
+        check_label(label)
+        if label not in self.families:
+            raise ValueError(f"family {label!r} is not in this atlas (it has {', '.join(self.families)})")
+        pts = self.families[label]
+        target = np.median(pts[:, DX]) if dx is None else dx
+        return pts[int(np.argmin(np.abs(pts[:, DX] - target)))].copy()
+
+    def typical(self, label: str) -> np.ndarray:
+        """The gait of family ``label`` that shows its footfall pattern most clearly, for pictures.
+
+        The one whose split pair is split the most (``H*``: the hind pair,
+        ``F*``: the front pair, gallops: the less split of the two), bounding
+        with the largest fore lead, pronking at its median speed. Near a
+        junction a family looks like the one it branches off; this picks the
+        gait farthest from looking so.
+        """
+        if label == "PF" or label not in self.families:
+            return self.point(label)  # pronking at its median speed, or point()'s error
+        ff = [footfall(z) for z in self.families[label]]
+        score = {
+            HIND_SPLIT: [f["hind_split"] for f in ff],
+            FRONT_SPLIT: [f["fore_split"] for f in ff],
+            GALLOP: [min(f["hind_split"], f["fore_split"]) for f in ff],
+            BOUNDING: [abs(f["fore_lead"]) for f in ff],
+        }[family_of(label)]
+        return self.families[label][int(np.argmax(score))].copy()
+
+    def n_points(self) -> int:
+        """Number of gaits in all families."""
+        return sum(len(v) for v in self.families.values())
+
+    def summary(self) -> str:
+        """A printable summary: families with point counts and speed ranges, then the junction table."""
+        lines = [f"quadgait atlas ({self.version}), {self.n_points()} points, {self.params}"]
+        lines.append(f"{'family':<7}{'points':>7}{'dx min':>9}{'dx max':>9}{'stable':>8}{'min |mu|max':>13}")
+        for lab in ATLAS_FAMILIES:
+            if lab not in self.families and lab not in FAMILIES:
+                continue  # a family beyond the paper's nine is listed only where it is found
+            if lab not in self.families:
+                lines.append(f"{lab:<7}{0:>7}{'-':>9}{'-':>9}")
+                continue
+            pts = self.families[lab]
+            stab = (
+                f"{int(self.stable(lab).sum()):>8}{self.largest_multiplier(lab).min():>13.3f}"
+                if self.multipliers
+                else ""
+            )
+            lines.append(f"{lab:<7}{len(pts):>7}{pts[:, DX].min():>9.3f}{pts[:, DX].max():>9.3f}{stab}")
+        lines.append("")
+        lines.append(f"{'junction':<9}{'kind':<8}{'families':<12}{'dx':>9}{'dphi':>9}{'paper dx':>10}")
+        default = self.params == Params()  # the paper's speeds are for the default body only
+        for j in self.junctions:
+            paper = f"{PAPER_JUNCTIONS[j.name][2]:.1f}" if default and j.name in PAPER_JUNCTIONS else ""
+            fam = f"{j.parent}-{j.child}"
+            lines.append(f"{j.name or '-':<9}{j.kind:<8}{fam:<12}{j.z[DX]:>9.4f}{j.z[DPHI]:>9.4f}{paper:>10}")
+        if self.mirrors:
+            lines += ["", f"{'mirror':<8}{'points':>7}  footfall order (fine labels)"]
+            for key in self.mirrors:
+                labels = self.fine_labels(key)
+                fine = sorted(set(labels), key=labels.count, reverse=True)
+                lines.append(f"{key:<8}{len(self.mirrors[key]):>7}  {', '.join(fine)}")
+        if self.admissibility is not None:
+            lines += ["", admissibility_table(self.admissibility)]
+        elif self.families:
+            lines += ["", "admissibility: not measured (quadgait.atlas.core.with_admissibility measures it)"]
+        if self.special:
+            lines += ["", f"{'family':<7}{'kind':<10}{'test':<9}{'dx':>9}  {'category':<16}explanation"]
+            for s in self.special:
+                test = s.test if len(s.test) <= 8 else ""
+                lines.append(f"{s.label:<7}{s.kind:<10}{test:<9}{s.dx:>9.4f}  {s.category:<16}{s.note}")
+        return "\n".join(lines)
+
+
+def distinct_junctions(junctions, same_point: float = SAME_POINT, by_kind: bool = True) -> list:
+    """The junctions without repeats, in their order: the first of those with the same parent and child family
+    (and the same kind, with ``by_kind``) at the same point, within ``same_point`` in ``Z`` up to the pair exchanges
+    (:func:`quadgait.gaits.symmetry.is_near`).
+
+    The one rule for both: the builder keeps a switch and an end at one place apart (``by_kind``), a body
+    map keeps each place once (:func:`quadgait.maps.store.summarize`, ``by_kind=False``).
+    """
+    out = []
+    for j in junctions:
+        if not any(
+            (o.parent, o.child) == (j.parent, j.child)
+            and (not by_kind or o.kind == j.kind)
+            and is_near(j.z, [o.z], same_point)
+            for o in out
+        ):
+            out.append(j)
+    return out
+
+
+def split_families(branches, per_point=None):
+    """Points (and, if given, one aligned array per branch) split into labelled families in branch order."""
+    families: dict = {}
+    segments: dict = {}
+    extra: dict = {}
+    for b, br in enumerate(branches):
+        labels = br.labels
+        start = 0
+        for i in range(1, len(labels) + 1):
+            if i == len(labels) or labels[i] != labels[start]:
+                lab = labels[start]
+                pts = br.points[start:i]
+                prev = families.get(lab, np.zeros((0, 22)))
+                segments.setdefault(lab, []).append((len(prev), len(prev) + len(pts)))
+                families[lab] = np.vstack([prev, pts])
+                if per_point is not None:
+                    extra.setdefault(lab, []).append(per_point[b][start:i])
+                start = i
+    order = {lab: i for i, lab in enumerate(ATLAS_FAMILIES)}
+    families = dict(sorted(families.items(), key=lambda kv: order.get(kv[0], 99)))
+    segments = {k: np.array(segments[k], dtype=np.int64).reshape(-1, 2) for k in families}  # in the same order
+    per_family = {lab: np.concatenate(extra[lab]) for lab in families} if per_point is not None else None
+    return families, segments, per_family
+
+
+def assemble(
+    branches,
+    hopping,
+    junctions,
+    params,
+    multipliers=None,
+    *,
+    stability=(),
+    unlocated=(),
+    special=(),
+    measure_admissibility: bool = True,
+    seconds: float = 0.0,
+) -> Atlas:
+    """The complete atlas of continued ``branches``: their points split into labelled families, and their mirror
+    images (:func:`mirror_families`).
+
+    With ``multipliers`` (one array per branch, aligned with its points) the
+    atlas has them per family, every stored point (families and mirror
+    images) is checked to be a gait (:func:`check_points`) and, with
+    ``measure_admissibility``, each family's admissibility is measured
+    (:func:`quadgait.analysis.admissible.admissibility`; ``None`` without);
+    without multipliers it is a reference body's, used only for its branches.
+    ``stability``, ``unlocated``, ``special`` and ``seconds`` are stored as given.
+    """
+    families, segments, per_family = split_families(branches, multipliers)
+    mirrors = mirror_families(families)
+    measured = None
+    if multipliers is not None:
+        check_points(params, families)
+        check_points(params, mirrors)
+        measured = admissibility(families, params) if measure_admissibility else None
+    return Atlas(
+        families,
+        segments,
+        hopping,
+        junctions,
+        params,
+        build_id(),
+        branches,
+        seconds,
+        multipliers=per_family or {},
+        stability=stability,
+        unlocated=unlocated,
+        mirrors=mirrors,
+        special=special,
+        admissibility=measured,
+    )
+
+
+def with_admissibility(atlas: Atlas) -> Atlas:
+    """A new atlas, ``atlas`` with each family's admissibility measured (:func:`quadgait.analysis.admissible.admissibility`).
+
+    For an atlas that has none (``Atlas.admissibility`` is ``None``); the
+    values are those :func:`quadgait.build_atlas` measures.
+    """
+    return replace(atlas, admissibility=admissibility(atlas.families, atlas.params))
+
+
+def mirror_families(families: dict) -> dict:
+    """The images of every family under the pair exchanges that do not fix it: ``{"<label>~<pair>": points}``."""
+    out = {}
+    for key, pts in families.items():
+        for pair in family_of(key).mirrors:
+            out[mirror_key(key, pair)] = np.array([swap(z, pair) for z in pts], dtype=float).reshape(-1, 22)
+    return out
+
+
+def check_points(params, families: dict, limit: float = 1e-9):
+    """Measure the residual of every point of ``families`` (``key -> points``); refuse one above ``limit``."""
+    for lab, pts in families.items():
+        for k, z in enumerate(pts):
+            r = np.abs(residual(z, params)).max()
+            if not r <= limit:
+                raise RuntimeError(f"atlas point {lab}[{k}] has max|R| = {r:.2e} > {limit:g}; not stored")
+
+
+__all__ = [
+    "PAPER_JUNCTIONS",
+    "SAME_POINT",
+    "Atlas",
+    "Junction",
+    "assemble",
+    "build_id",
+    "check_points",
+    "distinct_junctions",
+    "junction_name",
+    "mirror_families",
+    "split_families",
+    "with_admissibility",
+]

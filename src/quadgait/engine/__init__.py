@@ -1,0 +1,45 @@
+"""The continuation engine: generic, it knows nothing of the quadruped.
+
+Owns the problem protocol, the options, the corrector (:mod:`.corrector`:
+Newton with the pseudo-arclength condition, the safeguarded secant
+search), pseudo-arclength continuation with its special points and
+branches (:mod:`.core`), and the package's exception
+:class:`~quadgait.ContinuationError` (:mod:`.errors`).
+
+May import: nothing else of quadgait (a contract of the package, checked by
+``tests/test_layers.py``). The gait problems are in :mod:`quadgait.gaits`.
+
+The names of :mod:`.core` are re-exported here (``quadgait.engine.continuation``).
+"""
+
+from .core import (
+    Branch,
+    ContinuationOptions,
+    EndReason,
+    Kind,
+    Problem,
+    SpecialPoint,
+    Stop,
+    continuation,
+    join_branches,
+    locate_branch_point,
+    orient,
+    prepend_point,
+)
+from .errors import ContinuationError
+
+__all__ = [
+    "ContinuationError",
+    "Branch",
+    "ContinuationOptions",
+    "EndReason",
+    "Kind",
+    "Problem",
+    "SpecialPoint",
+    "Stop",
+    "continuation",
+    "join_branches",
+    "locate_branch_point",
+    "orient",
+    "prepend_point",
+]

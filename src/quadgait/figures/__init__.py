@@ -1,0 +1,11 @@
+"""Figures: the quadruped drawn, branch diagrams, footfalls, body-map plots, the interactive atlas.
+
+Owns the drawing and animation of the quadruped (:mod:`.drawing`), the
+book's figures and colours (:mod:`.plotting`), figures of body maps
+(:mod:`.mapplots`) and the interactive atlas (:mod:`.explorer`). Needs the
+``figures`` extra (matplotlib).
+
+May import: :mod:`quadgait.gaits`, :mod:`quadgait.stride`,
+:mod:`quadgait.model` and the package's helpers (a figure is drawn from
+what it is given: an atlas, a map).
+"""

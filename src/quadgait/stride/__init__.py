@@ -1,0 +1,42 @@
+"""One stride: the periodic-orbit residual and its exact Jacobian, the stride sampled, the event-driven replay.
+
+Owns the integration of one stride from the apex: the compiled steps of a
+contact configuration (``_steps``, ``_flight``, the DOP853 tableau
+``_dop853``), the residual and its Jacobian (:mod:`.orbit`), one stride
+sampled for looking at it (:mod:`.trajectory`), the readable SciPy
+reference (:mod:`.scipy_backend`) and the simulation whose events are found
+by the motion (:mod:`.eventdriven`).
+
+May import: :mod:`quadgait.model`, :mod:`quadgait.engine` (for
+:class:`~quadgait.ContinuationError`) and the package's helpers.
+
+The names of :mod:`.orbit` are re-exported here (``quadgait.stride.residual``).
+"""
+
+from .orbit import (
+    C_STEP,
+    DT_EULER,
+    MAX_ENTRY,
+    MAX_STEPS,
+    MAX_WRAPS,
+    STEP_RULE,
+    check_stride,
+    jacobian,
+    residual,
+    residual_and_jacobian,
+    step_bound,
+)
+
+__all__ = [
+    "C_STEP",
+    "DT_EULER",
+    "MAX_ENTRY",
+    "MAX_STEPS",
+    "MAX_WRAPS",
+    "STEP_RULE",
+    "check_stride",
+    "jacobian",
+    "residual",
+    "residual_and_jacobian",
+    "step_bound",
+]
