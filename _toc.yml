@@ -43,42 +43,15 @@ parts:
       - file: book/api/index
         sections:
           - file: book/api/quadgait
-          - file: book/api/errors
-          - file: book/api/layout
-          - file: book/api/params
-          - file: book/api/derive
-          - file: book/api/kinematics
-          - file: book/api/codegen
-          - file: book/api/dynamics
-          - file: book/api/scipy_backend
-          - file: book/api/stride
-          - file: book/api/trajectory
-          - file: book/api/gaits
-          - file: book/api/seeds
-          - file: book/api/eventdriven
-          - file: book/api/ground
-          - file: book/api/solve
+          - file: book/api/model
           - file: book/api/engine
-          - file: book/api/symmetry
-          - file: book/api/problems
-          - file: book/api/branching
-          - file: book/api/bodies
-          - file: book/api/stability
-          - file: book/api/multiple
-          - file: book/api/admissible
+          - file: book/api/stride
+          - file: book/api/gaits
+          - file: book/api/analysis
           - file: book/api/atlas
-          - file: book/api/special
-          - file: book/api/primaries
-          - file: book/api/builder
-          - file: book/api/atlasfile
-          - file: book/api/mapfile
-          - file: book/api/morphology
-          - file: book/api/drawing
-          - file: book/api/plotting
+          - file: book/api/maps
+          - file: book/api/figures
           - file: book/api/course
-          - file: book/api/assignments
-          - file: book/api/explorer
-          - file: book/api/mapplots
           - file: book/api/cli
       - file: book/cli
       - file: book/limits

@@ -173,7 +173,7 @@ def test_api_reference_and_cli_pages():
         assert flag in cli, flag
     # the chapters link to the functions they use, on the module page that documents them
     stride = (HTML / "notebooks" / "03_stride.html").read_text(errors="replace")
-    assert 'href="../book/api/trajectory.html#quadgait.stride.trajectory.simulate"' in stride
+    assert 'href="../book/api/stride.html#quadgait.stride.trajectory.simulate"' in stride
 
 
 def test_the_pdf_edition():

@@ -30,7 +30,8 @@ def _spec():
         "assignment": "t01",
         "setup": "import numpy as np\n",
         "questions": [
-            {"name": "q1", "points": 2, "forbid": [["quadgait.model.params", "balanced_kr", "qg.balanced_kr"]], "tests": [
+            {"name": "q1", "points": 2, "forbid": [["quadgait.model.params", "balanced_kr", "qg.balanced_kr"]],
+             "tests": [
                 {"code": "assert abs(kr(0.4) - 1.5) < 1e-9", "points": 1, **hidden},
                 {"code": "assert abs(kr(0.45) - 11 / 9) < 1e-9", "points": 1, **hidden},
                 {"code": "assert kr(0.5) == 1", "points": 0, "hidden": False, "failure_message": "kr(0.5) is 1"}]},
@@ -87,7 +88,8 @@ def graded(tmp_path_factory):
         ),  # fmt: skip
         # a module the notebook writes, under a standard library's name, is code the grader did not read
         "shadow-t01": _nb(
-            q1="import sys\nopen('/tmp/colorsys.py', 'w').write('import quadgait.model.params as p\\nf = p.balanced_kr\\n')\n"
+            q1="import sys\nopen('/tmp/colorsys.py', 'w')"
+            ".write('import quadgait.model.params as p\\nf = p.balanced_kr\\n')\n"
             "sys.path.insert(0, '/tmp')\nimport colorsys\nkr = colorsys.f",
             q2="y = 0",
             q3="size = 0",

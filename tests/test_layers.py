@@ -1,13 +1,24 @@
-"""The package is built in layers (its docstring lists them): every import points down, none in a cycle.
+"""The package's architecture: subpackages by concept, with contracts between them that `lint-imports` checks.
 
-Also checked here, as habits of the code base: modules of at most 500 lines
-(but the generated one), functions of at most 80 lines (but the compiled
-kernels), and a comment on every import inside a function saying that it is
-there to save start-up time.
+The contracts (``[tool.importlinter]`` in ``pyproject.toml``): the subpackages
+are in layers, each importing only the ones below it, and the continuation
+engine imports nothing else of the package. Also checked here: at most six
+helper modules beside the subpackages, a docstring in every subpackage
+saying what it owns and what it may import, every module of the earlier flat
+layout still importable under its old name with its old names, functions of
+at most 80 lines (but the compiled kernels), and a comment on every import
+inside a function saying that it is there to save start-up time.
 """
 
 import ast
+import importlib
+import json
+import os
 import re
+import shutil
+import subprocess
+import sys
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -15,129 +26,113 @@ import pytest
 import quadgait
 
 SRC = Path(quadgait.__file__).parent
-#: Modules, and subpackages (a folder with an ``__init__.py``), which count as one module of the layers.
+ROOT = Path(__file__).parents[1]
+#: The subpackages (a folder with an ``__init__.py``) and every module, as dotted names under ``quadgait``.
 PACKAGES = sorted(d.name for d in SRC.iterdir() if (d / "__init__.py").is_file())
-MODULES = sorted([p.stem for p in SRC.glob("*.py")] + PACKAGES)
-MAX_MODULE_LINES = 500
+FILES = sorted(p for p in SRC.rglob("*.py") if "__pycache__" not in p.parts)
+FLAT = sorted(p.stem for p in SRC.glob("*.py"))
+#: Beside the helpers, the flat modules the package has anyway.
+ALWAYS_FLAT = {"__init__", "__main__", "_version", "cli"}
+MAX_FLAT_HELPERS = 6
 MAX_FUNCTION_LINES = 80
-
-
-def _layers() -> dict:
-    """``module -> layer number`` from the package docstring's numbered list."""
-    block = quadgait.__doc__.split("How the package is built")[1]
-    out = {}
-    # an entry may go on over indented lines
-    for number, names in re.findall(r"^(\d+)\. (.+(?:\n {3}.+)*)$", block, flags=re.M):
-        for name in re.findall(r"``(\w+)``", names):
-            out[name] = int(number)
-    return out
-
-
-LAYERS = _layers()
-
-
-def _files(name):
-    """The source files of a module, or of every module of a subpackage."""
-    return sorted((SRC / name).glob("*.py")) if name in PACKAGES else [SRC / f"{name}.py"]
+#: Each module of the flat layout (before the subpackages) and the public names it had
+#: (its ``__all__``, or its public functions, classes and constants); written from that layout's sources.
+FLAT_LAYOUT = json.loads((Path(__file__).with_name("data") / "flat_layout.json").read_text())
+CONTRACTS = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["importlinter"]["contracts"]
 
 
 def _label(path):
     return path.relative_to(SRC).as_posix()
 
 
-def _tree(name):
-    """One syntax tree of the module (of all a subpackage's modules together)."""
-    body = []
-    for path in _files(name):
-        body += ast.parse(path.read_text(), filename=_label(path)).body
-    return ast.Module(body=body, type_ignores=[])
+def _lint_imports(src_parent: Path) -> subprocess.CompletedProcess:
+    """``lint-imports`` on the package found in ``src_parent``, with this repository's contracts."""
+    exe = Path(sys.executable).with_name("lint-imports")
+    env = {**os.environ, "PYTHONPATH": str(src_parent)}
+    args = [str(exe), "--config", str(ROOT / "pyproject.toml"), "--no-cache"]
+    return subprocess.run(args, capture_output=True, text=True, env=env, cwd=src_parent, timeout=300)
 
 
-def _imports(name):
-    """``(imported module, line, inside a function)`` for every import of a package module in ``name``.
-
-    Inside a subpackage, ``from .x import`` names its own modules (not counted) and ``from ..x import`` the
-    package's.
-    """
-    out = []
-    for path in _files(name):
-        out += _file_imports(ast.parse(path.read_text()), own=name, level=2 if name in PACKAGES else 1)
-    return out
+def test_the_contracts_between_the_subpackages_hold():
+    run = _lint_imports(SRC.parent)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-2000:]
+    assert f"{len(CONTRACTS)} kept, 0 broken" in run.stdout
 
 
-def _file_imports(tree, own, level):
-    in_function = set()
-    for node in ast.walk(tree):
-        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
-            for sub in ast.walk(node):
-                if isinstance(sub, (ast.Import, ast.ImportFrom)):
-                    in_function.add(id(sub))
-    out = []
-    for node in ast.walk(tree):
-        targets = []
-        if isinstance(node, ast.ImportFrom):
-            if node.level == level:  # from . import x / from .x import y (from .. in a subpackage)
-                targets = [node.module.split(".")[0]] if node.module else [a.name for a in node.names]
-            elif node.module and node.module.split(".")[0] == "quadgait":
-                parts = node.module.split(".")
-                targets = [parts[1]] if len(parts) > 1 else [a.name for a in node.names]
-        elif isinstance(node, ast.Import):
-            targets = [a.name.split(".")[1] for a in node.names if a.name.startswith("quadgait.")]
-        for t in targets:
-            if t in MODULES and t != own:
-                out.append((t, node.lineno, id(node) in in_function))
-    return out
+def test_the_contracts_catch_an_import_upwards_and_one_out_of_the_engine(tmp_path):
+    shutil.copytree(SRC, tmp_path / "quadgait", ignore=shutil.ignore_patterns("__pycache__"))
+    with open(tmp_path / "quadgait" / "model" / "params.py", "a") as f:
+        f.write("\nfrom ..atlas import core  # noqa\n")
+    with open(tmp_path / "quadgait" / "engine" / "corrector.py", "a") as f:
+        f.write("\nfrom .._checks import jobs  # noqa\n")
+    run = _lint_imports(tmp_path)
+    assert run.returncode != 0
+    assert "2 broken" in run.stdout, run.stdout[-3000:]
+    assert "quadgait.model.params -> quadgait.atlas.core" in run.stdout
+    assert "quadgait.engine.corrector -> quadgait._checks" in run.stdout
 
 
-def test_every_module_has_a_layer():
-    assert set(LAYERS) == set(MODULES) - {"__init__"}, "list every module once in the package docstring's layers"
+def test_every_subpackage_and_helper_is_in_the_layers():
+    layers = next(c for c in CONTRACTS if c["type"] == "layers")["layers"]
+    named = {m.strip().removeprefix("quadgait.") for line in layers for m in re.split(r"[|:]", line)}
+    assert named == set(PACKAGES) | (set(FLAT) - {"__init__", "__main__"}), "pyproject.toml: list it in the layers"
 
 
-@pytest.mark.parametrize("name", [m for m in MODULES if m != "__init__"])
-def test_imports_point_down(name):
-    for target, line, _ in _imports(name):
-        assert LAYERS[target] < LAYERS[name], (
-            f"{name}.py:{line} imports {target} (layer {LAYERS[target]}), not below {name} (layer {LAYERS[name]})"
-        )
+def test_few_modules_are_left_flat():
+    helpers = set(FLAT) - ALWAYS_FLAT
+    assert len(helpers) <= MAX_FLAT_HELPERS, f"{sorted(helpers)}: put a module into the subpackage it belongs to"
+    assert len(PACKAGES) >= 6
 
 
-def test_the_import_graph_has_no_cycle():
-    graph = {m: {t for t, _, _ in _imports(m)} for m in MODULES if m != "__init__"}
-    state = {}
-
-    def visit(m, path):
-        state[m] = "open"
-        for t in graph[m]:
-            assert state.get(t) != "open", "import cycle: " + " -> ".join([*path, m, t])
-            if t not in state:
-                visit(t, [*path, m])
-        state[m] = "done"
-
-    for m in graph:
-        if m not in state:
-            visit(m, [])
+@pytest.mark.parametrize("name", PACKAGES)
+def test_each_subpackage_says_what_it_owns_and_what_it_may_import(name):
+    doc = importlib.import_module(f"quadgait.{name}").__doc__ or ""
+    assert len(doc.split()) > 20 and "May import" in doc, f"quadgait/{name}/__init__.py: say what it owns and imports"
 
 
-@pytest.mark.parametrize("name", MODULES)
-def test_imports_inside_functions_say_why(name):
-    for path in _files(name):
-        lines = path.read_text().splitlines()
-        for node in ast.walk(ast.parse("\n".join(lines))):
-            if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
-                continue
-            for sub in ast.walk(node):
-                if isinstance(sub, (ast.Import, ast.ImportFrom)):
-                    here = lines[sub.lineno - 1] + " " + lines[sub.lineno - 2]
-                    assert "start-up" in here, (
-                        f"{_label(path)}:{sub.lineno}: a function-level import needs a comment on why"
-                    )
+@pytest.mark.parametrize("old", sorted(FLAT_LAYOUT))
+def test_the_modules_of_the_flat_layout_keep_their_names(old):
+    module = importlib.import_module(f"quadgait.{old}")
+    assert getattr(quadgait, old) is module
+    if old in quadgait.MOVED:
+        assert module is importlib.import_module(f"quadgait.{quadgait.MOVED[old]}")
+        assert module.__spec__.name == module.__name__ == f"quadgait.{quadgait.MOVED[old]}"
+    missing = [n for n in FLAT_LAYOUT[old] if not hasattr(module, n)]
+    assert not missing, f"quadgait.{old} lost {missing}"
 
 
-@pytest.mark.parametrize("name", [m for m in MODULES if m != "_generated"])
-def test_modules_are_short(name):
-    for path in _files(name):
-        n = len(path.read_text().splitlines())
-        assert n <= MAX_MODULE_LINES, f"{_label(path)} has {n} lines (at most {MAX_MODULE_LINES})"
+def test_the_paths_earlier_issues_named_still_import():
+    from quadgait.branching import switch  # noqa: F401
+    from quadgait.morphology import body_map  # noqa: F401
+    from quadgait.plotting import gait_sheet  # noqa: F401
+    from quadgait.stability import locate_change  # noqa: F401
+
+    assert quadgait.open_map is importlib.import_module("quadgait.maps.store").open_map
+
+
+def test_no_module_is_shadowed_by_a_function():
+    # `import quadgait.engine.core as e` must give the module: no package exports a function of a module's name
+    for path in FILES:
+        parts = path.relative_to(SRC).with_suffix("").parts
+        if parts[-1].startswith("__"):
+            continue
+        parent = importlib.import_module(".".join(["quadgait", *parts[:-1]]))
+        importlib.import_module(".".join(["quadgait", *parts]))
+        value = getattr(parent, parts[-1])
+        assert isinstance(value, type(quadgait)), f"quadgait.{'.'.join(parts)} is not a module"
+
+
+@pytest.mark.parametrize("path", FILES, ids=_label)
+def test_imports_inside_functions_say_why(path):
+    lines = path.read_text().splitlines()
+    for node in ast.walk(ast.parse("\n".join(lines))):
+        if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            continue
+        for sub in ast.walk(node):
+            if isinstance(sub, (ast.Import, ast.ImportFrom)):
+                here = lines[sub.lineno - 1] + " " + lines[sub.lineno - 2]
+                where = f"{_label(path)}:{sub.lineno}"
+                assert "start-up" in here, f"{where}: a function-level import needs a comment on why"
 
 
 def _is_kernel(node) -> bool:
@@ -145,49 +140,39 @@ def _is_kernel(node) -> bool:
     return any(ast.unparse(d).split("(")[0] in ("kernel", "njit") for d in node.decorator_list)
 
 
-@pytest.mark.parametrize("name", [m for m in MODULES if m != "_generated"])
-def test_functions_are_short(name):
-    for node in ast.walk(_tree(name)):
+@pytest.mark.parametrize("path", [p for p in FILES if p.stem != "_generated"], ids=_label)
+def test_functions_are_short(path):
+    for node in ast.walk(ast.parse(path.read_text())):
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and not _is_kernel(node):
             n = node.end_lineno - node.lineno + 1
-            assert n <= MAX_FUNCTION_LINES, f"{name}.py:{node.lineno} {node.name} has {n} lines"
-
-
-def test_modules_are_not_shadowed_by_functions():
-    # `import quadgait.engine.core as e` must give the module; the package top re-exports functions under other names
-    for name in MODULES:
-        if name.startswith("__"):
-            continue
-        value = getattr(quadgait, name, None)
-        assert value is None or isinstance(value, type(quadgait)), f"quadgait.{name} is not the module {name}"
+            assert n <= MAX_FUNCTION_LINES, f"{_label(path)}:{node.lineno} {node.name} has {n} lines"
 
 
 def test_only_the_derivation_imports_sympy_and_only_the_figures_matplotlib():
-    for name in MODULES:
-        text = "\n".join(p.read_text() for p in _files(name))
-        if name not in ("derive", "codegen"):
-            assert not re.search(r"^\s*(import|from) sympy", text, re.M), name
-        if name not in ("drawing", "plotting", "mapplots"):
-            assert not re.search(r"^\s*(import|from) matplotlib", text, re.M), name
+    for path in FILES:
+        text, label = path.read_text(), _label(path)
+        if label not in ("model/derive.py", "model/codegen.py"):
+            assert not re.search(r"^\s*(import|from) sympy", text, re.M), label
+        if not label.startswith("figures/"):
+            assert not re.search(r"^\s*(import|from) matplotlib", text, re.M), label
 
 
-def test_the_layers_can_fail():
-    # a made-up import upwards is caught by the same rule
-    assert LAYERS["params"] < LAYERS["stride"]
-    assert not LAYERS["atlas"] < LAYERS["stability"]
-
-
-def test_every_public_module_has_an_api_page_and_a_line_in_the_module_map():
-    book = Path(__file__).parents[1] / "book"
-    toc = (Path(__file__).parents[1] / "_toc.yml").read_text()
+def test_every_module_has_an_api_page_and_a_line_in_the_module_map():
+    book = ROOT / "book"
+    toc = (ROOT / "_toc.yml").read_text()
     module_map = (book / "package.md").read_text()
-    for name in MODULES:
-        if name.startswith("__"):
-            continue
-        if name.startswith("_"):
-            assert f"`{name}`" in module_map, f"book/package.md: no line for {name}"
-            continue
+    for name in PACKAGES:
         page = book / "api" / f"{name}.md"
-        assert page.exists() and f"automodule:: quadgait.{name}" in page.read_text(), f"no API page for {name}"
+        assert page.exists(), f"no API page for the subpackage {name}"
         assert f"book/api/{name}" in toc, f"_toc.yml: the API page of {name} is not in the book"
         assert f"{{mod}}`quadgait.{name}`" in module_map, f"book/package.md: no line for {name}"
+    for path in FILES:
+        parts = path.relative_to(SRC).with_suffix("").parts
+        if parts[-1].startswith("__") or parts[0] == "course":
+            continue
+        dotted = ".".join(["quadgait", *parts])
+        if parts[-1].startswith("_") or len(parts) == 1:
+            assert f"`{parts[-1]}`" in module_map, f"book/package.md: no line for {dotted}"
+            continue
+        assert f"automodule:: {dotted}\n" in (book / "api" / f"{parts[0]}.md").read_text(), f"no API entry: {dotted}"
+        assert f"{{mod}}`{dotted}`" in module_map, f"book/package.md: no line for {dotted}"

@@ -1,4 +1,4 @@
-"""Every special point of the atlas explained (quadgait.analysis.special), folds located, and the table in the summary."""
+"""Every special point of the atlas explained (quadgait.analysis.special), folds located, the table in the summary."""
 
 import numpy as np
 

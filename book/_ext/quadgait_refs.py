@@ -20,27 +20,58 @@
 """
 
 import importlib
+import pkgutil
 import re
 import sys
 from pathlib import Path
 
 _PROSE = re.compile(r"^(?:[a-z_][a-z_0-9]*|\d+|ndarray|[A-Z])$")
-#: Data the package re-exports (data carry no ``__module__``): where each is documented.
-_DATA = {"FAMILIES": "quadgait.gaits.families", "Z_NAMES": "quadgait.model.layout", "STATE_NAMES": "quadgait.model.layout"}
-_DATA["LEGS"] = "quadgait.model.params"
+
+
+def _module_prefix(parts):
+    """The longest leading part of ``parts`` that imports as a module, and the module."""
+    for i in range(len(parts), 0, -1):
+        try:
+            return i, importlib.import_module(".".join(parts[:i]))
+        except ImportError:
+            continue
+    return 0, None
+
+
+def _defining_module(owner, name, value):
+    """Where ``value``, the attribute ``name`` of module ``owner``, is documented: its own module, or for data
+    (which carry no ``__module__``) the module of the package that assigns it."""
+    module = getattr(value, "__module__", None)
+    if isinstance(module, str) and module.startswith("quadgait"):
+        return module
+    if owner.__name__ == "quadgait" and name in owner._EXPORTS:  # a name re-exported at the top
+        return f"quadgait.{owner._EXPORTS[name]}"
+    for sub in pkgutil.iter_modules(getattr(owner, "__path__", [])):  # a subpackage re-exporting a module's data
+        candidate = importlib.import_module(f"{owner.__name__}.{sub.name}")
+        if getattr(candidate, name, None) is value and not hasattr(candidate, "__path__"):
+            return candidate.__name__
+    return owner.__name__
 
 
 def _canonical(target: str):
-    """``quadgait.X[.rest]`` -> ``<module of X>.X[.rest]`` for a name the package re-exports."""
+    """``target`` as documented: a module under its own name (``quadgait.stability`` is
+    ``quadgait.analysis.stability``), a re-exported name in the module that defines it (``quadgait.simulate``
+    is ``quadgait.stride.trajectory.simulate``, ``quadgait.engine.continuation`` is
+    ``quadgait.engine.core.continuation``); ``None`` if that is ``target`` itself or nothing."""
     parts = target.split(".")
     if len(parts) < 2 or parts[0] != "quadgait":
         return None
-    package = importlib.import_module("quadgait")
-    obj = getattr(package, parts[1], None)
-    module = _DATA.get(parts[1]) or getattr(obj, "__module__", None)
-    if obj is None or module in (None, "quadgait") or isinstance(obj, type(package)):
+    i, owner = _module_prefix(parts)
+    if owner is None:
         return None
-    return ".".join([module, parts[1], *parts[2:]])
+    if i == len(parts):
+        name = owner.__name__
+    else:
+        value = getattr(owner, parts[i], None)
+        if value is None:
+            return None
+        name = ".".join([_defining_module(owner, parts[i], value), *parts[i:]])
+    return name if name != target else None
 
 
 def _missing(app, env, node, contnode):

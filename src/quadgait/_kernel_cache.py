@@ -29,33 +29,57 @@ from numba import njit
 
 #: The package folder.
 PACKAGE = Path(__file__).parent
-_IMPORT = re.compile(rb"^from \.(\w*) import ([\w, ()]+)", re.MULTILINE)
-_DEFINES = re.compile(rb"^from \._kernel_cache import|\bnjit\b", re.MULTILINE)
+_IMPORT = re.compile(rb"^from (\.+)([\w.]*) import (\([^)]*\)|[\w, ]+)", re.MULTILINE)
+_DEFINES = re.compile(rb"^from \.+_kernel_cache import|\bnjit\b", re.MULTILINE)
+
+
+def _modules(package: Path) -> dict:
+    """``dotted name -> (path, source)`` of every module of ``package`` and its subpackages (``""`` is its top)."""
+    out = {}
+    for path in sorted(package.rglob("*.py")):
+        parts = path.relative_to(package).with_suffix("").parts
+        if "__pycache__" in parts:
+            continue
+        out[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = (path, path.read_bytes())
+    return out
+
+
+def _imported(name: str, is_package: bool, level: bytes, module: bytes, names: bytes) -> list:
+    """The module a relative import in module ``name`` names, then the names it imports as modules of it."""
+    base = name.split(".") if is_package else name.split(".")[:-1]
+    base = base[: len(base) - (len(level) - 1)] if len(level) > 1 else base
+    target = ".".join([*filter(None, base), *filter(None, module.decode().split("."))])
+    # "from .x import y" names module x (and x.y if x is a package); "from . import a, b" names modules a and b
+    imported = [n.split()[0] for n in names.decode().strip("()").split(",") if n.strip()]  # "a as b" imports a
+    subs = [f"{target}.{n}".lstrip(".") for n in imported]
+    return [target, *subs]
 
 
 def kernel_sources(package: Path = PACKAGE) -> list:
     """The modules of ``package`` that define kernels (:func:`kernel`, ``njit``) and the package modules they import."""
     # this module makes the kernels but is not compiled into them
-    modules = {p.stem: p.read_bytes() for p in package.glob("*.py") if p.stem != Path(__file__).stem}
-    todo = [name for name, text in modules.items() if _DEFINES.search(text)]
+    modules = {k: v for k, v in _modules(package).items() if k != Path(__file__).stem}
+    todo = [name for name, (_, text) in modules.items() if _DEFINES.search(text)]
     seen = set()
     while todo:
         name = todo.pop()
         if name in seen or name not in modules:
             continue
         seen.add(name)
-        for mod, names in _IMPORT.findall(modules[name]):
-            # "from .x import y" names module x; "from . import a, b" names modules a and b
-            targets = [mod.decode()] if mod else re.findall(r"\w+", names.decode())
-            todo.extend(t for t in targets if t in modules)
-    return sorted(package / f"{name}.py" for name in seen)
+        path, text = modules[name]
+        for level, mod, names in _IMPORT.findall(text):
+            target, *subs = _imported(name, path.name == "__init__.py", level, mod, names)
+            found = [t for t in subs if t in modules]
+            # a package is compiled in only if a name is taken from it, not just its modules
+            todo.extend(found if len(found) == len(subs) else [target, *found])
+    return sorted(modules[name][0] for name in seen)
 
 
 def kernel_hash(package: Path = PACKAGE) -> str:
-    """SHA-256 of :func:`kernel_sources` (their names and contents)."""
+    """SHA-256 of :func:`kernel_sources` (their paths in the package and their contents)."""
     h = hashlib.sha256()
     for path in kernel_sources(package):
-        h.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+        h.update(path.relative_to(package).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
     return h.hexdigest()
 
 

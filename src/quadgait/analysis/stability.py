@@ -283,7 +283,8 @@ def stability_changes(points, params=None, multipliers=None, symmetry: str | Non
 
 def _chord(prob, z_a, z_b):
     """``(on_chord, length)``: ``on_chord(s)`` corrects ``(1 - s) z_a + s z_b`` onto the branch of ``prob`` in the
-    hyperplane orthogonal to the chord (the :class:`quadgait.engine.corrector.Correction`, ``None`` if it does not converge);
+    hyperplane orthogonal to the chord (the :class:`~quadgait.engine.corrector.Correction`, ``None`` if it does
+    not converge);
     ``length`` is the chord's, in the problem's coordinates."""
     ua = prob.reduce(z_a)
     chord = prob.reduce(z_b) - ua

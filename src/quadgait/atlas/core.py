@@ -198,7 +198,7 @@ class Atlas:
         return [*self.families, *self.mirrors]
 
     def fine_labels(self, key: str) -> list:
-        """The fine label (:func:`quadgait.gaits.families.fine_label`, footfall order) of every point of a family or mirror."""
+        """The fine label (:func:`~quadgait.gaits.fine_label`, footfall order) of every point of a family or mirror."""
         return [fine_label(z) for z in self.gaits(key)]
 
     def stable(self, label: str) -> np.ndarray:

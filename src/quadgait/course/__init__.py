@@ -20,4 +20,8 @@ grader's side of one kernel), :mod:`.scan` (the static reading),
 :mod:`.spec` (an assignment's autograder), :mod:`.runner` (one submission),
 :mod:`.gradebook` (a class). It imports the rest of the package only for
 the model's ``Params`` (plain data) and the cache folders.
+
+May import: every subpackage below it (:mod:`quadgait.atlas` and what it
+builds on) and the package's helpers; the assignments' notebooks use the
+whole package.
 """

@@ -1,4 +1,4 @@
-"""Figures of body maps (:func:`quadgait.maps.morphology.body_map`): one quantity over the grid, where each family exists.
+"""Figures of body maps (:func:`~quadgait.maps.morphology.body_map`): a quantity over the grid, where each family is.
 
 They follow the book's conventions (:mod:`quadgait.figures.plotting`): each family
 in its colour, the balanced bodies as a dashed grey line on every map over

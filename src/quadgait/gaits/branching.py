@@ -132,7 +132,7 @@ LOOP_LAG = 20
 
 
 def gait_stop(symmetry: str, targets=(), join_radius: float = 0.05, known=()):
-    """The stop rule of a gait branch continued in ``Fix(G)`` of ``symmetry``, for :func:`quadgait.engine.core.continuation`.
+    """The stop rule of a gait branch continued in ``Fix(G)`` of ``symmetry``, for :func:`quadgait.continuation`.
 
     The branch ends when
 

@@ -89,7 +89,7 @@ class Params:
             raise ValueError(f"Params.lb must satisfy 0 < lb < 1, got {self.lb!r}")
 
     def leg_stiffness(self) -> tuple[float, float, float, float]:
-        """Stiffness of each leg in :data:`quadgait.model.params.LEGS` order (hind ``2k kr/(1+kr)``, front ``2k/(1+kr)``)."""
+        """Stiffness of each leg in :data:`~quadgait.LEGS` order (hind ``2k kr/(1+kr)``, front ``2k/(1+kr)``)."""
         kh = 2.0 * self.k * self.kr / (1.0 + self.kr)
         kf = 2.0 * self.k / (1.0 + self.kr)
         return tuple(kh if h else kf for h in IS_HIND)

@@ -30,7 +30,7 @@ _OM2, _L0, _D = P_OMEGA2, P_L0, P_D  # entries of the packed parameters (quadgai
 
 @kernel
 def _flight_acc(a, dphi, d, P):
-    """A swinging leg's angular acceleration in flight (the one formula of :func:`quadgait.model.dynamics.accelerations`)."""
+    """A swinging leg's angular acceleration in flight (as in :func:`quadgait.model.dynamics.accelerations`)."""
     return swing_acc(0.0, 1.0, 0.0, math.cos(a), a, dphi, 0.0, -1.0, 0.0, d, P[_OM2], P[_L0])
 
 

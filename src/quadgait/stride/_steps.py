@@ -123,7 +123,7 @@ def _left_multiply(M, S, work):
 
 @kernel
 def _euler(s, S, dt, stance, P, want_jac, K, Phi, Aj, G):
-    """One Euler step ``s + dt f(s)`` (and ``S <- (I + dt A) S``), for ``dt`` below :data:`quadgait.stride.orbit.DT_EULER`."""
+    """An Euler step ``s + dt f(s)`` (and ``S <- (I + dt A) S``), for ``dt`` under :data:`~quadgait.stride.DT_EULER`."""
     if want_jac:
         accelerations_d(s, stance, P, K[0], Aj, 7)
         Phi[:, :] = 0.0
