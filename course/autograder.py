@@ -101,7 +101,11 @@ def _thin_wrappers() -> dict:
 
     out: dict = {}
     root = Path(quadgait.__file__).parent
-    for path in sorted(root.glob("*.py")):
+    for path in sorted(root.rglob("*.py")):
+        parts = path.relative_to(root).with_suffix("").parts
+        if "__pycache__" in parts:
+            continue
+        module = ".".join(["quadgait", *(parts[:-1] if parts[-1] == "__init__" else parts)])
         tree = ast.parse(path.read_text())
         for parent, prefix in [(tree, "")] + [(c, c.name + ".") for c in tree.body if isinstance(c, ast.ClassDef)]:
             for node in parent.body:
@@ -112,7 +116,7 @@ def _thin_wrappers() -> dict:
                     func = body[0].value.func
                     called = func.id if isinstance(func, ast.Name) else getattr(func, "attr", None)
                     if called:
-                        out.setdefault(called, []).append((f"quadgait.{path.stem}", prefix + node.name))
+                        out.setdefault(called, []).append((module, prefix + node.name))
     return out
 
 

@@ -39,7 +39,7 @@ def _run(pkg) -> str:
 def test_the_kernel_sources_are_the_kernel_modules_and_what_they_import(tmp_path):
     pkg = _package(tmp_path)
     assert [p.name for p in kc.kernel_sources(pkg)] == ["consts.py", "helpers.py", "kernels.py"]
-    assert {p.name for p in kc.kernel_sources()} >= {"stride.py", "_steps.py", "dynamics.py", "_generated.py"}
+    assert {p.name for p in kc.kernel_sources()} >= {"orbit.py", "_steps.py", "dynamics.py", "_generated.py"}
     assert "_kernel_cache.py" not in {p.name for p in kc.kernel_sources()}
 
 

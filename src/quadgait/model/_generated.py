@@ -2,13 +2,13 @@
 
 Generator: python -m quadgait.model.codegen (src/quadgait/model/codegen.py)
 SymPy version: 1.14.0
-Derivation hash (sha256 of the code of derive.py and codegen.py, and LEGS): ba615b2270ecbf5ec08a60367ceb3d1b237cb2f7abc4d72e4e5fdaa5f0bd1dfd
+Derivation hash (sha256 of the code of derive.py and codegen.py, and LEGS): 2c4dd1707f318c9125e99b03482b5494440af002e850ed3de60d317f0d8ddd62
 """
 
 import math
 
 SYMPY_VERSION = '1.14.0'
-DERIVATION_HASH = 'ba615b2270ecbf5ec08a60367ceb3d1b237cb2f7abc4d72e4e5fdaa5f0bd1dfd'
+DERIVATION_HASH = '2c4dd1707f318c9125e99b03482b5494440af002e850ed3de60d317f0d8ddd62'
 
 
 def stance_force(y, sphi, cphi, sth, cth, d, k_leg, l0):
