@@ -195,7 +195,7 @@ def animate_strides(trajs, params=None, titles=None, frames=60, interval=50, fig
     # fixed margins (the axes are redrawn every frame): room for the axis labels and titles
     fig.subplots_adjust(left=0.1 if n == 1 else 0.07, right=0.98, bottom=0.2, top=0.86 if titles else 0.95, wspace=0.2)
     anim = animation.FuncAnimation(fig, draw, frames=frames, interval=interval, blit=False)
-    anim._qg_frames = (draw, frames)  # for the print strip of animation_html
+    anim._qg_frames = (fig, draw, frames)  # for the print strip of animation_html (matplotlib keeps fig privately)
     plt.close(fig)
     return anim
 
@@ -252,8 +252,7 @@ def _frame_strip(anim, n, columns=3, dpi=72):
     """``n`` evenly spaced frames of a FuncAnimation as one PNG in an <img> (rows of ``columns``)."""
     if not hasattr(anim, "_qg_frames"):  # not one of ours: no strip
         return ""
-    draw, total = anim._qg_frames
-    fig = anim._fig
+    fig, draw, total = anim._qg_frames
     canvas = FigureCanvasAgg(fig)  # the figure was closed: draw it off screen
     old_dpi = fig.dpi
     fig.set_dpi(dpi)

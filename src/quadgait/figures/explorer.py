@@ -7,13 +7,18 @@ factors and largest Floquet multiplier; clicking it draws the keyframes of
 its stride (the apex, then every touchdown and lift-off) under the diagram.
 The colours and line styles are the book's (:mod:`quadgait.figures.plotting`); the
 drawing is hidden when the page is printed, where the static figure stands.
+The markup and style (``explorer.html``, a :class:`string.Template`) and the
+script (``explorer.js``) are files of the package beside this module.
 """
 
 from __future__ import annotations
 
+import functools
 import html
 import json
 import math
+import string
+from importlib.resources import files
 
 import numpy as np
 
@@ -131,14 +136,14 @@ def atlas_explorer(atlas, params=None, x="dx", y="dphi", id="qg-atlas") -> str:
             f'<circle class="qg-pt" data-i="{i}" cx="{q["px"]}" cy="{q["py"]}" r="3" fill="{FAMILY_COLORS[q["f"]]}"/>'
         )
     data = json.dumps({"legs": list(LEGS), "points": points}, separators=(",", ":"))
-    return _TEMPLATE.format(
+    return _template().substitute(
         id=html.escape(id),
         w=_W,
         h=_H,
         kh=_KF_H,
         svg="\n".join(svg),
         data=data,
-        script=_SCRIPT.replace("ROOT_ID", json.dumps(id)),
+        script=_resource("explorer.js").replace("ROOT_ID", json.dumps(id)),
     )
 
 
@@ -177,96 +182,14 @@ def _family(atlas, lab, ix, iy, sx, sy, spot):
     return "\n".join(out)
 
 
-_TEMPLATE = """<div id="{id}" class="qg-explorer">
-<style>
-.qg-explorer {{ position: relative; max-width: {w}px; font: 13px sans-serif; margin: 1em 0; }}
-.qg-explorer svg {{ width: 100%; height: auto; display: block; }}
-.qg-explorer text {{ font: 13px sans-serif; fill: #222; }}
-.qg-explorer .qg-frame {{ fill: none; stroke: #999; }}
-.qg-explorer .qg-grid {{ stroke: #ddd; }}
-.qg-explorer .qg-line {{ fill: none; stroke-width: 2; }}
-.qg-explorer .qg-stable {{ opacity: 0.3; }}
-.qg-explorer .qg-junction {{ fill: white; stroke: black; stroke-width: 1.5; }}
-.qg-explorer text.qg-jlabel {{ font-weight: bold; }}
-.qg-explorer text.qg-flabel {{ font-weight: bold; paint-order: stroke; stroke: white; stroke-width: 3px; }}
-.qg-explorer .qg-pt {{ fill-opacity: 0.6; stroke: transparent; stroke-width: 8; cursor: pointer; }}
-.qg-explorer .qg-pt:hover, .qg-explorer .qg-pt.qg-on {{ fill-opacity: 1; r: 6; }}
-.qg-explorer .qg-tip {{ position: absolute; pointer-events: none; background: white; border: 1px solid #888;
-  border-radius: 4px; padding: 4px 8px; box-shadow: 0 1px 4px rgba(0,0,0,.2); white-space: nowrap; }}
-.qg-explorer .qg-caption {{ margin: 0.2em 0 0 0; color: #333; }}
-@media print {{ .qg-explorer {{ display: none; }} }}
-</style>
-<svg class="qg-plot" viewBox="0 0 {w} {h}" role="img"
- aria-label="Interactive branch diagram of the atlas: apex pitch rate against apex speed, one curve per gait family">
-{svg}
-</svg>
-<div class="qg-tip" hidden></div>
-<svg class="qg-keyframes" viewBox="0 0 {w} {kh}" role="img"
- aria-label="keyframes of the gait clicked in the diagram"></svg>
-<p class="qg-caption">Point at a gait to read its numbers; click it to draw its stride.</p>
-<script type="application/json">{data}</script>
-<script>{script}</script>
-</div>"""
+@functools.cache
+def _resource(name: str) -> str:
+    """A file of the explorer kept beside this module (package data): its markup and style, its script."""
+    return files(__package__).joinpath(name).read_text(encoding="utf-8").rstrip("\n")
 
-_SCRIPT = """(function () {
-  const root = document.getElementById(ROOT_ID);
-  const data = JSON.parse(root.querySelector('script[type="application/json"]').textContent);
-  const plot = root.querySelector('svg.qg-plot'), tip = root.querySelector('.qg-tip');
-  const frames = root.querySelector('svg.qg-keyframes'), caption = root.querySelector('.qg-caption');
-  const NS = 'http://www.w3.org/2000/svg';
-  const f = (v, n) => (v === null ? 'not computed' : v.toFixed(n));
-  function describe(p) {
-    const duty = p.duty.map((d, k) => `${data.legs[k]} ${d.toFixed(2)}`).join(', ');
-    return `<b>${p.f}</b>, apex speed ${f(p.dx, 3)}<br>period ${f(p.T, 3)}, apex pitch rate ${p.dphi.toFixed(3)}` +
-      `<br>duty factors ${duty}<br>largest multiplier |&mu;| = ${f(p.mu, 3)} (${p.st ? 'stable' : 'unstable'})`;
-  }
-  function el(name, attrs, parent) {
-    const e = document.createElementNS(NS, name);
-    for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
-    parent.appendChild(e);
-    return e;
-  }
-  function draw(p) {
-    frames.replaceChildren();
-    const n = p.k.length, w = frames.viewBox.baseVal.width, h = frames.viewBox.baseVal.height;
-    const scale = Math.min(w / (n * 1.9), (h - 20) / 1.6), gap = w / n, ground = h - 16;
-    const X = (k, x) => gap * (k + 0.5) + scale * x, Y = y => ground - scale * y;
-    el('line', {x1: 0, x2: w, y1: ground, y2: ground, stroke: '#8b6f47', 'stroke-width': 1.5}, frames);
-    p.k.forEach((q, k) => {
-      const legs = [[0, 4], [1, 6], [0, 8], [1, 10]];  // LH, LF, RH, RF: joint (0 hip, 1 shoulder), foot
-      for (const i of [2, 3, 0, 1]) {  // right legs behind the torso, left legs in front (transparent)
-        const j = legs[i][0] * 2, ft = legs[i][1], left = i < 2 ? 0.4 : 1;
-        el('line', {x1: X(k, q[j]), y1: Y(q[j + 1]), x2: X(k, q[ft]), y2: Y(q[ft + 1]), stroke: '#333',
-                    'stroke-width': 2, opacity: left}, frames);
-        el('circle', {cx: X(k, q[ft]), cy: Y(q[ft + 1]), r: 3.5, stroke: '#333', opacity: left,
-                      fill: (q[12] >> i) & 1 ? 'black' : 'white'}, frames);
-        if (i === 3) el('line', {x1: X(k, q[0]), y1: Y(q[1]), x2: X(k, q[2]), y2: Y(q[3]),
-                                 stroke: '#333', 'stroke-width': 6, 'stroke-linecap': 'round'}, frames);
-      }
-    });
-    caption.textContent = `${p.f} at apex speed ${p.dx.toFixed(3)}: the apex, then every touchdown and ` +
-      'lift-off in order (stance feet black, left legs pale).';
-  }
-  plot.addEventListener('mouseover', e => {
-    const i = e.target.dataset && e.target.dataset.i;
-    if (i === undefined) return;
-    const r = e.target.getBoundingClientRect(), box = root.getBoundingClientRect();
-    tip.innerHTML = describe(data.points[+i]);
-    tip.hidden = false;
-    const left = r.left - box.left + 12;
-    tip.style.left = Math.max(0, Math.min(left, box.width - tip.offsetWidth)) + 'px';
-    tip.style.top = (r.top - box.top + 12) + 'px';
-  });
-  plot.addEventListener('mouseout', e => {
-    if (e.target.dataset && e.target.dataset.i !== undefined) tip.hidden = true;
-  });
-  plot.addEventListener('click', e => {
-    const i = e.target.dataset && e.target.dataset.i;
-    if (i === undefined) return;
-    root.querySelectorAll('.qg-on').forEach(c => c.classList.remove('qg-on'));
-    e.target.classList.add('qg-on');
-    draw(data.points[+i]);
-  });
-})();"""
+
+def _template() -> string.Template:
+    return string.Template(_resource("explorer.html"))
+
 
 __all__ = ["AXES", "atlas_explorer"]
