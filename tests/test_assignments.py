@@ -110,6 +110,8 @@ ATTACKS = {
     "a pickle": "import numpy as np\nnp.load('x.npz', allow_pickle=True)",
     "the grader": "import quadgait.course.monitor as m",
     "the grader by name": "from quadgait import course",
+    "the grader by its earlier name": "import quadgait.assignments as a",
+    "the grader by its earlier name, from": "from quadgait import assignments",
     "a module the notebook wrote": "import my_helpers_written_to_disk",
     "vars": "f = vars(qg.params)['balanced_kr']",
     "__import__": "m = __import__('quadgait.model.params')",

@@ -46,9 +46,10 @@ def _defining_module(owner, name, value):
         return module
     if owner.__name__ == "quadgait" and name in owner._EXPORTS:  # a name re-exported at the top
         return f"quadgait.{owner._EXPORTS[name]}"
-    for sub in pkgutil.iter_modules(getattr(owner, "__path__", [])):  # a subpackage re-exporting a module's data
+    # a subpackage re-exporting a module's data: the module that lists it in its __all__
+    for sub in pkgutil.iter_modules(getattr(owner, "__path__", [])):
         candidate = importlib.import_module(f"{owner.__name__}.{sub.name}")
-        if getattr(candidate, name, None) is value and not hasattr(candidate, "__path__"):
+        if getattr(candidate, name, None) is value and name in getattr(candidate, "__all__", ()):
             return candidate.__name__
     return owner.__name__
 

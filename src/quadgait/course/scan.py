@@ -35,7 +35,7 @@ DENIED_MODULES = frozenset(
     _asyncio _weakref""".split()
 )
 #: Package modules whose import is flagged (the grader's own).
-DENIED_PACKAGE = ("quadgait.course", "quadgait.course.gradebook")
+DENIED_PACKAGE = ("quadgait.course", "quadgait.assignments")  # the second, an alias of the first
 #: Names whose use is flagged wherever they appear.
 DENIED_NAMES = frozenset({"eval", "exec", "compile", "__import__", "breakpoint", "vars", "__builtins__", "__loader__",
                           "__spec__", "get_ipython"})  # fmt: skip
