@@ -51,10 +51,12 @@ def offences(source: str, name: str = "") -> list:
 
 
 def _modules():
-    return [p for p in sorted(SRC.glob("*.py")) if p.name != "assignments.py"]
+    """The package's modules, in every subpackage but the grading's (``course``)."""
+    paths = sorted(p for p in SRC.rglob("*.py") if "__pycache__" not in p.parts)
+    return [p for p in paths if p.relative_to(SRC).parts[0] != "course"]
 
 
-@pytest.mark.parametrize("path", _modules(), ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", _modules(), ids=lambda p: p.relative_to(SRC).as_posix())
 def test_no_module_reads_first_letters_or_parses_messages(path):
     assert offences(path.read_text(), path.name) == []
 

@@ -8,7 +8,7 @@ import functools
 class BranchProgress:
     """One tqdm bar per continued branch, showing points and apex speed; does nothing if not ``enabled``.
 
-    It is the ``progress(label, n, p)`` callback of :mod:`quadgait.gaits.primaries` (called after each accepted point of a
+    It is the ``progress(label, n, p)`` callback of :mod:`.primaries` (called after each accepted point of a
     branch on family ``label``, with its ``n`` points so far and the apex speed ``p``): a new bar opens when the
     label changes or a new run starts (``n`` does not grow); :meth:`done` closes it.
     """

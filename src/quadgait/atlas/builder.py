@@ -99,7 +99,7 @@ MAX_SPEED = 50.0
 
 
 def default_options(max_speed: float = SPEED_BOUND) -> ContinuationOptions:
-    """Continuation options used by the atlas (:func:`quadgait.gaits.problems.gait_options`; ``p``, the apex speed, up to
+    """Continuation options used by the atlas (:func:`.problems.gait_options`; ``p``, the apex speed, up to
     ``max_speed``)."""
     return gait_options(step=0.05, step_max=0.25, max_points=500, p_max=max_speed)
 

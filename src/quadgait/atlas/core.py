@@ -48,7 +48,7 @@ PAPER_JUNCTIONS = {
 }
 #: Tolerance (in ``Z``) under which two junctions are the same point (:func:`distinct_junctions`).
 SAME_POINT = 1e-4
-#: The paper's letter of a junction, by (parent family or its kind, the child's kind: :class:`quadgait.gaits.families.Family`).
+#: The paper's letter of a junction, by (parent family or its kind, the child's kind: :class:`quadgait.gaits.Family`).
 _NAMES = {(PRONKING, BOUNDING): "A", ("BG", HIND_SPLIT): "B", ("BE", HIND_SPLIT): "C", ("BG", FRONT_SPLIT): "D"}
 _NAMES.update({("BE", FRONT_SPLIT): "E", (FRONT_SPLIT, GALLOP): "F", (HIND_SPLIT, GALLOP): "G"})
 
@@ -397,7 +397,7 @@ def assemble(
 
 
 def with_admissibility(atlas: Atlas) -> Atlas:
-    """A new atlas, ``atlas`` with each family's admissibility measured (:func:`quadgait.analysis.admissible.admissibility`).
+    """A new atlas, ``atlas`` with each family's admissibility measured (:func:`.admissible.admissibility`).
 
     For an atlas that has none (``Atlas.admissibility`` is ``None``); the
     values are those :func:`quadgait.build_atlas` measures.

@@ -17,7 +17,7 @@ One step (the paper's Fig. 2, with its fixed secant step made adaptive):
 Folds (``p`` turns back) need no special handling: the arclength parametrisation passes them, and they are
 recorded as special points of kind :attr:`Kind.FOLD`. Branch points show themselves as sign changes of the
 problem's test functions between two consecutive points; they are located by a safeguarded secant search along
-the branch to ``|du| <= bp_tol`` (:func:`quadgait.engine.corrector.secant_search`) and recorded with kind :attr:`Kind.BP`. A
+the branch to ``|du| <= bp_tol`` (:func:`.corrector.secant_search`) and recorded with kind :attr:`Kind.BP`. A
 branch ends (kind :attr:`Kind.END`) when ``p`` leaves ``[p_min, p_max]``, at the point budget, when the step falls
 below ``step_min``, at the first branch point or fold if the options say so, or when the run's stop rule says so.
 
@@ -166,7 +166,7 @@ class Problem:
 class Kind(enum.StrEnum):
     """Kinds of special point the engine marks (equal to their strings: ``Kind.BP == "bp"``).
 
-    The gait layer adds its own kinds (:class:`quadgait.gaits.problems.GaitKind`); all are :class:`SpecialPoint` objects.
+    The gait layer adds its own kinds (:class:`.problems.GaitKind`); all are :class:`SpecialPoint` objects.
     """
 
     BP = "bp"  #: A branch point, where a test function changes sign (see ``test`` and ``du``).
@@ -277,7 +277,7 @@ def locate_branch_point(problem, u_a, t_a, s_b, which, tau_a, tau_b, opts: Conti
     """Locate a sign change of test function ``which`` between ``u_a`` and the point at step ``s_b``.
 
     Points between are found by correcting ``u_a + s t_a`` in the hyperplane orthogonal to ``t_a``; ``s`` is
-    narrowed by the safeguarded secant search (:func:`quadgait.engine.corrector.secant_search`) until the two corrected points
+    narrowed by the safeguarded secant search (:func:`.corrector.secant_search`) until the two corrected points
     that bracket the change are at most ``opts.bp_tol`` apart. Returns ``(u, width)``: the located point and the
     final bracket width in ``u``.
     """
@@ -388,7 +388,7 @@ def continuation(
     progress : callable, optional
         Called as ``progress(branch_length, p)`` after each accepted point.
 
-    Returns a :class:`Branch`; raises :class:`quadgait.engine.errors.ContinuationError` if ``u0`` cannot be corrected onto
+    Returns a :class:`Branch`; raises :class:`quadgait.ContinuationError` if ``u0`` cannot be corrected onto
     the curve, or lies outside ``[p_min, p_max]``.
     """
     opts = options or ContinuationOptions()

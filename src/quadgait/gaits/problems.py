@@ -70,7 +70,7 @@ GAIT_SPEEDS = (-0.5, 10.5)
 
 
 def gait_options(**changes) -> ContinuationOptions:
-    """:class:`quadgait.engine.core.ContinuationOptions` for a gait problem: apex speed in :data:`GAIT_SPEEDS` by default,
+    """:class:`quadgait.ContinuationOptions` for a gait problem: apex speed in :data:`GAIT_SPEEDS` by default,
     the engine's other defaults; ``changes`` set any field (none is overridden)."""
     return ContinuationOptions(**{"p_min": GAIT_SPEEDS[0], "p_max": GAIT_SPEEDS[1], **changes})
 
@@ -79,7 +79,7 @@ class GaitKind(enum.StrEnum):
     """Kinds of special point of gait branches beyond the engine's :class:`quadgait.engine.core.Kind` (equal to their
     strings); every point is a :class:`quadgait.engine.core.SpecialPoint`."""
 
-    STABILITY = "stability"  #: A Floquet multiplier crossing the unit circle (:func:`quadgait.analysis.stability.mark_changes`).
+    STABILITY = "stability"  #: A Floquet multiplier crossing the unit circle (:func:`.stability.mark_changes`).
     SECTION = (
         "section"  #: Touchdowns crossing the apex, continued through (:func:`quadgait.gaits.branching.across_apex`).
     )
