@@ -46,5 +46,5 @@ def atlas():
 
 @pytest.fixture(scope="session")
 def unbalanced():
-    """The atlas of the body with soft hind legs (kr = 0.75), from the run's cache (built once)."""
-    return qg.cached_atlas(qg.Params(kr=0.75))
+    """The atlas of the body with soft hind legs (kr = 0.75), without admissibility, from the run's cache."""
+    return qg.cached_atlas(qg.Params(kr=0.75), admissibility=False)

@@ -276,7 +276,7 @@ def test_cached_atlas_rebuilds_a_corrupt_cache(tmp_path, monkeypatch, atlas):
     path.write_bytes(b"garbage")
     calls = []
     monkeypatch.setattr(
-        "quadgait.atlas.storage.build_atlas", lambda p, progress=False, reference=None: calls.append(p) or atlas
+        "quadgait.atlas.storage.build_atlas", lambda p, progress=False, reference=None, **kw: calls.append(p) or atlas
     )
     assert cached_atlas(path=path).n_points() == atlas.n_points()
     assert calls, "a corrupt cache must be rebuilt"
@@ -288,7 +288,8 @@ def test_cached_atlas_of_an_unbalanced_body_takes_its_reference_from_the_cache_o
     monkeypatch.setenv("QUADGAIT_CACHE", str(tmp_path))
     given = []
     monkeypatch.setattr(
-        "quadgait.atlas.storage.build_atlas", lambda p, progress=False, reference=None: given.append(reference) or atlas
+        "quadgait.atlas.storage.build_atlas",
+        lambda p, progress=False, reference=None, **kw: given.append(reference) or atlas,
     )
     soft = qg.Params(kr=0.75)
     cached_atlas(soft, path=tmp_path / "soft.npz")
@@ -296,6 +297,47 @@ def test_cached_atlas_of_an_unbalanced_body_takes_its_reference_from_the_cache_o
     save_atlas(atlas, cache_path(qg.Params()))
     cached_atlas(soft, path=tmp_path / "soft2.npz")
     assert given[-1] is not None and given[-1].params == qg.Params()
+
+
+def test_an_atlas_without_admissibility_is_the_same_whatever_the_cache_held(tmp_path, monkeypatch, atlas):
+    # a study over bodies asks for atlases without admissibility (a replay per point); what it gets must not depend
+    # on whether the complete atlas was cached before, and asking for the complete one must measure it, not drop it
+    monkeypatch.setenv("QUADGAIT_CACHE", str(tmp_path))
+    built = []
+    monkeypatch.setattr("quadgait.atlas.storage.build_atlas", lambda p, **kw: built.append(kw) or atlas)
+    save_atlas(atlas, cache_path())
+    partial = cached_atlas(admissibility=False)
+    assert partial.admissibility is None and not built  # taken from the complete one, not built again
+    assert cache_path(admissibility=False).name.endswith("_without-admissibility.npz")
+    assert load_atlas(cache_path(admissibility=False)).admissibility is None
+    assert partial.n_points() == atlas.n_points() and len(partial.junctions) == len(atlas.junctions)
+    assert all(
+        np.array_equal(a.z, b.z) and a.name == b.name for a, b in zip(partial.junctions, atlas.junctions, strict=True)
+    )
+    cache_path().unlink()
+    assert cached_atlas(admissibility=False).admissibility is None and not built  # its own file now
+    complete = cached_atlas()  # only the one without is cached: its admissibility is measured
+    assert not built and _admissibility_values(complete) == _admissibility_values(atlas)
+    assert _admissibility_values(load_atlas(cache_path())) == _admissibility_values(atlas)
+
+
+def _admissibility_values(atlas):
+    return [(a.label, np.asarray(a.values()).tobytes()) for a in atlas.admissibility]
+
+
+def test_a_morphology_sweep_builds_its_atlases_without_admissibility(tmp_path, monkeypatch, atlas):
+    from quadgait.maps import morphology
+
+    monkeypatch.setenv("QUADGAIT_CACHE", str(tmp_path))
+    asked = []
+
+    def build(p, admissibility=True, **kw):
+        asked.append(admissibility)
+        return atlas if admissibility else dataclasses.replace(atlas, admissibility=None)
+
+    monkeypatch.setattr("quadgait.atlas.storage.build_atlas", build)
+    assert [a.admissibility for a in morphology.morphology_sweep([qg.Params()])] == [None]
+    assert asked == [False]
 
 
 def test_every_body_has_a_cache_file_of_its_own():

@@ -291,7 +291,7 @@ def test_a_folder_at_the_cache_path_does_not_break_the_cache(atlas, tmp_path, ca
 
     folder = tmp_path / "atlas.npz"
     folder.mkdir()
-    monkeypatch.setattr("quadgait.atlas.storage.build_atlas", lambda p, progress=False, reference=None: atlas)
+    monkeypatch.setattr("quadgait.atlas.storage.build_atlas", lambda p, progress=False, reference=None, **kw: atlas)
     with caplog.at_level("WARNING", logger="quadgait"):
         got = cached_atlas(path=folder)
     assert got is atlas and "not cached" in caplog.text and folder.is_dir()

@@ -56,7 +56,7 @@ the problem. The cache (:func:`cached_atlas`) rebuilds what does not load.
 from __future__ import annotations
 
 import logging
-from dataclasses import fields
+from dataclasses import fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -71,7 +71,7 @@ from ..gaits.primaries import reference_params
 from ..model.params import Params, as_params, is_balanced
 from ..stride.orbit import residual
 from .builder import build_atlas
-from .core import PAPER_JUNCTIONS, Atlas, Junction, build_id, mirror_families
+from .core import PAPER_JUNCTIONS, Atlas, Junction, build_id, mirror_families, with_admissibility
 
 _log = logging.getLogger("quadgait")
 #: Format version written into every atlas file (3 keeps the stability changes that could not be located
@@ -407,22 +407,41 @@ def params_tag(params=None) -> str:
     return "_".join(f"{f.name}{_number_tag(getattr(p, f.name))}" for f in fields(Params))
 
 
-def cache_path(params=None) -> Path:
-    """Where :func:`cached_atlas` keeps the atlas for ``params``.
+def cache_path(params=None, admissibility: bool = True) -> Path:
+    """Where :func:`cached_atlas` keeps the atlas for ``params`` (with its admissibility, or without).
 
     The folder is ``$QUADGAIT_CACHE`` if set, else ``~/.cache/quadgait``;
     the file name encodes the file format (:data:`ATLAS_FORMAT`, so that a
-    file of an older format is never read as a cached atlas) and the parameters.
+    file of an older format is never read as a cached atlas), the parameters
+    and, for an atlas without admissibility, ``_without-admissibility``.
     """
-    return cache_dir() / f"atlas_f{ATLAS_FORMAT}_{params_tag(params)}.npz"
+    tail = "" if admissibility else "_without-admissibility"
+    return cache_dir() / f"atlas_f{ATLAS_FORMAT}_{params_tag(params)}{tail}.npz"
 
 
-def cached_atlas(params=None, path=None, rebuild: bool = False, progress: bool = False) -> Atlas:
+def _cached(path, p):
+    """The atlas cached at ``path`` if it is there and valid, else ``None``."""
+    try:
+        return load_atlas(path, params=p, version=build_id())
+    except (OSError, ValueError):
+        return None
+
+
+def cached_atlas(
+    params=None, path=None, rebuild: bool = False, progress: bool = False, admissibility: bool = True
+) -> Atlas:
     """The atlas for ``params`` from the cache, built (and saved) when missing, stale or corrupt.
 
     A cached file is used only if it loads, validates, and was built with
     the same parameters by the same algorithm (:func:`quadgait.atlas.core.build_id`,
     bumped whenever what the builder computes changes).
+    With ``admissibility=False`` the atlas has no admissibility
+    (``Atlas.admissibility`` is ``None``; measuring it is about a replay per
+    point, a minute for some bodies): studies over many bodies ask for that.
+    It is kept in a file of its own (:func:`cache_path`), and taken from the
+    complete one when that is cached; a complete atlas is measured from the
+    one without when only that is cached. Either way the atlas returned is
+    the same for the same arguments, whatever the cache held.
     For a body that is not balanced, the balanced body's atlas it starts
     from is taken from the cache when it is there; otherwise the builder
     makes the branches it needs (without multipliers) and does not keep
@@ -432,14 +451,17 @@ def cached_atlas(params=None, path=None, rebuild: bool = False, progress: bool =
     p = as_params(params)
 
     def build():
+        if not rebuild and path is None:
+            other = _cached(cache_path(p, not admissibility), p)
+            if other is not None:  # the same atlas with its admissibility, or without it
+                return with_admissibility(other) if admissibility else replace(other, admissibility=None)
         reference = None
         if not is_balanced(p):
             ref = reference_params(p)
-            try:
-                reference = load_atlas(cache_path(ref), params=ref, version=build_id())
-            except (OSError, ValueError):
-                reference = None  # not cached (or stale): build_atlas seeds from the branches alone
-        return build_atlas(p, progress=progress, reference=reference)
+            reference = _cached(cache_path(ref), ref)
+            if reference is None:  # if neither is cached (or they are stale), build_atlas seeds from the branches
+                reference = _cached(cache_path(ref, False), ref)
+        return build_atlas(p, progress=progress, reference=reference, admissibility=admissibility)
 
     def load(f):
         return load_atlas(f, params=p, version=build_id())
@@ -447,8 +469,8 @@ def cached_atlas(params=None, path=None, rebuild: bool = False, progress: bool =
     def save(f, atlas):
         save_atlas(atlas, f)
 
-    path = Path(path) if path is not None else cache_path(p)
-    return cached(path, load, build, save, "atlas", rebuild)
+    where = Path(path) if path is not None else cache_path(p, admissibility)
+    return cached(where, load, build, save, "atlas", rebuild)
 
 
 def save_junction_path(path, jp: JunctionPath) -> Path:

@@ -9,6 +9,7 @@ many bodies and keeps the results.
 
 from __future__ import annotations
 
+import functools
 import tempfile
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -52,7 +53,7 @@ def junction_path(name: str, params=None, *, parameter: str, bounds, cache: bool
     p = as_params(params)
     check_parameter(parameter)
     lo, hi = (float(b) for b in bounds)
-    j = cached_atlas(p).junction(name)
+    j = cached_atlas(p, admissibility=False).junction(name)
     symmetry, test = junction_test(j.parent, j.child)
 
     def build():
@@ -77,7 +78,7 @@ def junction_sensitivity(name: str, parameter: str, params=None) -> float:
     """
     p = as_params(params)
     check_parameter(parameter)
-    j = cached_atlas(p).junction(name)
+    j = cached_atlas(p, admissibility=False).junction(name)
     symmetry, test = junction_test(j.parent, j.child)
     return junction_slope(j.z, p, parameter, symmetry=symmetry, test=test)
 
@@ -88,18 +89,23 @@ def sweep_bodies(lbs=SWEEP_LB, krs=SWEEP_KR, base=None) -> list:
     return list(dict.fromkeys([with_value(b, "lb", v) for v in lbs] + [with_value(b, "kr", v) for v in krs]))
 
 
-def morphology_sweep(bodies=None, jobs: int = 1, progress: bool = False) -> list:
+def morphology_sweep(bodies=None, jobs: int = 1, progress: bool = False, admissibility: bool = False) -> list:
     """The atlas of every body of a sweep (default :func:`sweep_bodies`), from the cache or built and cached.
 
     Bodies are built in ``jobs`` processes. Each atlas is kept by
     :func:`quadgait.cached_atlas`, so a second call only loads files.
+    Without ``admissibility`` (the default) the atlases have none: measuring
+    it replays every point, which for some bodies of the default sweep takes
+    longer than the rest of their atlas
+    (:func:`quadgait.atlas.with_admissibility` measures it for one).
     Returns the atlases in the order of ``bodies``.
     """
     bodies = sweep_bodies() if bodies is None else [as_params(b) for b in bodies]
     jobs = check_jobs(jobs)
     pool = ProcessPoolExecutor(max_workers=jobs, initializer=ignore_in_worker) if jobs > 1 else nullcontext()
     with pool as ex:
-        it = ex.map(cached_atlas, bodies) if ex is not None else map(cached_atlas, bodies)
+        one = functools.partial(cached_atlas, admissibility=bool(admissibility))
+        it = ex.map(one, bodies) if ex is not None else map(one, bodies)
         return list(iterate(it, progress, total=len(bodies), desc="bodies", unit="atlas"))
 
 
@@ -117,7 +123,7 @@ def map_body(params, max_speed: float | None = None) -> dict:
     """
     p = as_params(params)
     try:
-        reference = None if is_balanced(p) else cached_atlas(reference_params(p))
+        reference = None if is_balanced(p) else cached_atlas(reference_params(p), admissibility=False)
         return summarize(
             build_atlas(p, max_speed=max_speed, reference=reference, locate_changes=False, admissibility=False)
         )
