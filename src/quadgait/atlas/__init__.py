@@ -11,32 +11,7 @@ below them.
 The names of :mod:`.core` are re-exported here (``quadgait.atlas.Atlas``).
 """
 
-from .core import (
-    PAPER_JUNCTIONS,
-    SAME_POINT,
-    Atlas,
-    Junction,
-    assemble,
-    build_id,
-    check_points,
-    distinct_junctions,
-    junction_name,
-    mirror_families,
-    split_families,
-    with_admissibility,
-)
+from .core import *  # noqa: F403 (the names of the module whose path this package took)
+from .core import __all__ as _names
 
-__all__ = [
-    "PAPER_JUNCTIONS",
-    "SAME_POINT",
-    "Atlas",
-    "Junction",
-    "assemble",
-    "build_id",
-    "check_points",
-    "distinct_junctions",
-    "junction_name",
-    "mirror_families",
-    "split_families",
-    "with_admissibility",
-]
+__all__ = list(_names)

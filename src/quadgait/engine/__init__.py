@@ -12,34 +12,8 @@ May import: nothing else of quadgait (a contract of the package, checked by
 The names of :mod:`.core` are re-exported here (``quadgait.engine.continuation``).
 """
 
-from .core import (
-    Branch,
-    ContinuationOptions,
-    EndReason,
-    Kind,
-    Problem,
-    SpecialPoint,
-    Stop,
-    continuation,
-    join_branches,
-    locate_branch_point,
-    orient,
-    prepend_point,
-)
+from .core import *  # noqa: F403 (the names of the module whose path this package took)
+from .core import __all__ as _names
 from .errors import ContinuationError
 
-__all__ = [
-    "ContinuationError",
-    "Branch",
-    "ContinuationOptions",
-    "EndReason",
-    "Kind",
-    "Problem",
-    "SpecialPoint",
-    "Stop",
-    "continuation",
-    "join_branches",
-    "locate_branch_point",
-    "orient",
-    "prepend_point",
-]
+__all__ = ["ContinuationError", *_names]

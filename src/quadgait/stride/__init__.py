@@ -13,30 +13,7 @@ May import: :mod:`quadgait.model`, :mod:`quadgait.engine` (for
 The names of :mod:`.orbit` are re-exported here (``quadgait.stride.residual``).
 """
 
-from .orbit import (
-    C_STEP,
-    DT_EULER,
-    MAX_ENTRY,
-    MAX_STEPS,
-    MAX_WRAPS,
-    STEP_RULE,
-    check_stride,
-    jacobian,
-    residual,
-    residual_and_jacobian,
-    step_bound,
-)
+from .orbit import *  # noqa: F403 (the names of the module whose path this package took)
+from .orbit import __all__ as _names
 
-__all__ = [
-    "C_STEP",
-    "DT_EULER",
-    "MAX_ENTRY",
-    "MAX_STEPS",
-    "MAX_WRAPS",
-    "STEP_RULE",
-    "check_stride",
-    "jacobian",
-    "residual",
-    "residual_and_jacobian",
-    "step_bound",
-]
+__all__ = list(_names)
