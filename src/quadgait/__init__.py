@@ -45,7 +45,7 @@ it (the contracts are in ``pyproject.toml``, ``[tool.importlinter]``;
 
 Modules of the earlier flat layout (``quadgait.stability``,
 ``quadgait.morphology``, ...) are still importable under their old names:
-each is the module it became (:data:`MOVED` lists them).
+each is the module it became (``quadgait.MOVED`` lists them).
 """
 
 import importlib
