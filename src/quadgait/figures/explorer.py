@@ -7,7 +7,7 @@ factors and largest Floquet multiplier; clicking it draws the keyframes of
 its stride (the apex, then every touchdown and lift-off) under the diagram.
 The colours and line styles are the book's (:mod:`quadgait.figures.plotting`); the
 drawing is hidden when the page is printed, where the static figure stands.
-The markup and style (``explorer.html``, a :class:`string.Template`) and the
+The markup and style (``explorer.html``, a ``string.Template``) and the
 script (``explorer.js``) are files of the package beside this module.
 """
 
