@@ -75,7 +75,9 @@ def page_problems():
 @needs_browser
 @pytest.mark.parametrize("kind", list(browser.CHECKS))
 def test_every_page_in_chromium(page_problems, kind):
-    assert len(page_problems["pages"]) > 60
+    # every page of the table of contents was inspected (and the index and search pages)
+    toc = (Path(__file__).parents[1] / "_toc.yml").read_text()
+    assert len(page_problems["pages"]) > len(re.findall(r"^\s*- file: ", toc, flags=re.M))
     bad = page_problems[kind]
     assert not bad, f"{browser.CHECKS[kind]}: {len(bad)} times, e.g.\n" + "\n".join(bad[:8])
 
@@ -160,12 +162,14 @@ def test_printed_tables_render_as_tables():
 
 
 def test_api_reference_and_cli_pages():
-    # one page per public module, generated from the docstrings, and the command line from its parser
+    # one page per subpackage, with each of its public modules, generated from the docstrings; the command line
+    # from its parser
     _need_book()
     api = HTML / "book" / "api"
-    for name in ("engine", "problems", "builder", "atlasfile", "stability", "bodies", "layout"):
-        text = (api / f"{name}.html").read_text(errors="replace")
-        assert f'id="quadgait.{name}' in text, f"{name}: no documented object"
+    for module in ("engine.core", "gaits.problems", "atlas.builder", "atlas.storage", "analysis.stability",
+                   "gaits.bodies", "model.layout", "stride.orbit", "maps.store", "figures.plotting"):  # fmt: skip
+        text = (api / f"{module.split('.')[0]}.html").read_text(errors="replace")
+        assert f'id="quadgait.{module}.' in text, f"{module}: no documented object"
     engine = (api / "engine.html").read_text(errors="replace")
     assert 'id="quadgait.engine.core.continuation"' in engine and "p_max" in engine
     cli = (HTML / "book" / "cli.html").read_text(errors="replace")

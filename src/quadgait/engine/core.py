@@ -55,7 +55,7 @@ class ContinuationOptions:
         Point budget of one branch (default 400).
     p_min, p_max : float
         The branch ends when the problem's parameter ``p`` leaves this interval (default: unbounded; the gait
-        problems' defaults are :func:`quadgait.gaits.problems.gait_options`).
+        problems' defaults are :func:`~quadgait.gaits.problems.gait_options`).
     detect_bp : bool
         Watch the test functions for sign changes (default True).
     stop_at_bp, stop_at_fold : bool
@@ -202,7 +202,7 @@ class SpecialPoint:
     kind: enum.Enum  #: A :class:`Kind`, or a kind of the problem's layer (:class:`quadgait.gaits.problems.GaitKind`).
     index: int  #: Index of the branch point just before it, or of the last point (end).
     u: np.ndarray  #: The point in the problem's coordinates (located to ``bp_tol`` for a branch point).
-    z: np.ndarray  #: The same point as stored (:meth:`quadgait.engine.core.Problem.embed`).
+    z: np.ndarray  #: The same point as stored (:meth:`Problem.embed`).
     test: str = ""  #: For a branch point, the name of the test function that changes sign.
     du: float = float("nan")  #: For a branch point, the final bracket width in ``u``.
     reason: enum.Enum | None = None  #: For an end, an :class:`EndReason` or the stop rule's (:class:`Stop`).
@@ -383,7 +383,7 @@ def continuation(
     options : ContinuationOptions, optional
     stop : callable, optional
         The run's stop rule, ``stop(points, labels) -> Stop, str or None``, called after each accepted point (not
-        the first) with the stored points (:meth:`quadgait.engine.core.Problem.embed`) and labels so far; a
+        the first) with the stored points (:meth:`Problem.embed`) and labels so far; a
         :class:`Stop` ends the branch there with its reason, a string with :attr:`EndReason.STOPPED` and that text.
     progress : callable, optional
         Called as ``progress(branch_length, p)`` after each accepted point.

@@ -50,7 +50,7 @@ class Correction:
         Residual and Jacobian at ``u`` (reused by the continuation).
     context : object
         The third item ``evaluate`` returned at ``u``, if it returns three
-        (:meth:`quadgait.engine.core.Problem.evaluation`), else ``None``.
+        (:meth:`~quadgait.engine.core.Problem.evaluation`), else ``None``.
     """
 
     u: np.ndarray
