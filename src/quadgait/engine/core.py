@@ -388,8 +388,14 @@ def continuation(
     progress : callable, optional
         Called as ``progress(branch_length, p)`` after each accepted point.
 
-    Returns a :class:`Branch`; raises :class:`quadgait.ContinuationError` if ``u0`` cannot be corrected onto
-    the curve, or lies outside ``[p_min, p_max]``.
+    Returns
+    -------
+    Branch
+
+    Raises
+    ------
+    ContinuationError
+        If ``u0`` cannot be corrected onto the curve, or lies outside ``[p_min, p_max]``.
     """
     opts = options or ContinuationOptions()
     c = correct(_evaluator(problem), np.asarray(u0, float), None, opts.tol, opts.max_iterations, problem.project)
