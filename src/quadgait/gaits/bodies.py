@@ -21,11 +21,11 @@ from ..engine.errors import ContinuationError
 from ..model.layout import DX, check_z
 from ..model.params import BODY_PARAMETERS, as_params
 from ..stride.orbit import residual
-from .problems import JunctionProblem, ParameterProblem, check_parameter, test_scale
+from .problems import GAIT_SPEEDS, JunctionProblem, ParameterProblem, check_parameter, test_scale
 from .symmetry import SYMMETRIES, polyline_distance, symmetry_of_label
 
-#: The junction's path ends where its apex speed leaves this interval.
-JUNCTION_SPEEDS = (0.0, 10.5)
+#: The junction's path ends where its apex speed leaves this interval: at rest, or above the gaits' speeds.
+JUNCTION_SPEEDS = (0.0, GAIT_SPEEDS[1])
 
 
 def range_options(a: float, b: float, **kw) -> ContinuationOptions:

@@ -114,6 +114,46 @@ def _plan(z):
 
 
 @kernel
+def intervals(z):
+    """The stride of ``Z`` cut at its events: the one plan the residual, the trajectory and the SciPy reference follow.
+
+    Returns ``(bounds, contacts, events, tau, nwrap)``:
+
+    - ``bounds`` (10,): interval ``q`` (0..8) runs from ``bounds[q]`` to ``bounds[q + 1]``; ``bounds[0] = 0``,
+      ``bounds[9] = T``;
+    - ``contacts`` (9, 4) int: the legs on the ground (LH, LF, RH, RF) during interval ``q``;
+    - ``events`` (8,) int: the event that ends interval ``q`` (``e`` is leg ``e // 2``'s touchdown for even
+      ``e``, its lift-off for odd ``e``), so ``contacts[q + 1]`` is ``contacts[q]`` with that leg changed;
+    - ``tau`` (8,): the event times wrapped into ``[0, T)``, in the order of ``Z[13:21]``;
+    - ``nwrap`` (8,): how many periods each raw event time was wrapped by (``Z[13 + e] = tau[e] + nwrap[e] T``).
+
+    Events that coincide keep the order of ``Z`` (a stable sort); the interval between them has length 0.
+    """
+    tau, nwrap, order, stance = _plan(z)
+    bounds = np.empty(10)
+    contacts = np.empty((9, 4), dtype=np.int64)
+    events = np.empty(8, dtype=np.int64)
+    bounds[0] = 0.0
+    contacts[0] = stance
+    for q in range(8):
+        e = order[q]
+        events[q] = e
+        bounds[q + 1] = tau[e]
+        contacts[q + 1] = contacts[q]
+        contacts[q + 1, e // 2] = 1 if e % 2 == 0 else 0
+    bounds[9] = z[PERIOD]
+    return bounds, contacts, events, tau, nwrap
+
+
+@kernel
+def apply_event(s, e, P):
+    """Event ``e`` of :func:`intervals` applied to the state ``s`` in place: a touchdown resets its leg's rate
+    (:func:`quadgait.model.dynamics.touchdown`); at a lift-off nothing jumps."""
+    if e % 2 == 0:
+        touchdown(s, e // 2, P)
+
+
+@kernel
 def _nsteps(dt, stance, z, P, rule):
     """Number of equal DOP853 steps for an interval of length ``dt`` (module docstring).
 
@@ -140,8 +180,7 @@ def _nsteps(dt, stance, z, P, rule):
 @kernel
 def _stride(z, P, want_jac, cstep):
     """Residual (22,) and, if ``want_jac``, its Jacobian (22, 22) of one stride."""
-    T = z[PERIOD]
-    tau, nwrap, order, stance = _plan(z)
+    bounds, contacts, events, _, nwrap = intervals(z)
     s = np.zeros(14)
     for i in range(13):
         s[ZIDX[i]] = z[i]
@@ -178,10 +217,9 @@ def _stride(z, P, want_jac, cstep):
         M = KP
         TM = S
     KL = np.empty((_NS, 8))
-    t = 0.0
     for q in range(9):
-        t_next = T if q == 8 else tau[order[q]]
-        dt = t_next - t
+        stance = contacts[q]
+        dt = bounds[q + 1] - bounds[q]
         n = _nsteps(dt, stance, z, P, cstep)
         if 0.0 < dt < DT_EULER:
             _euler(s, S, dt, stance, P, want_jac, K, Phi, Aj, G)
@@ -202,47 +240,40 @@ def _stride(z, P, want_jac, cstep):
             else:
                 for _ in range(n):
                     _step(s, h, stance, P, K, tmp)
-        t = t_next
         if q == 8:
             break
-        e = order[q]
+        e = events[q]
         leg = e // 2
         R[_E0 + e] = leg_height(s, leg, P)
-        if want_jac:
-            gh = leg_height_d(s, leg, P)
-            rhs(s, stance, P, fm)
-            for c in range(22):
-                Jac[_E0 + e, c] = gh[1] * S[1, c] + gh[2] * S[2, c] + gh[3] * S[3 + leg, c]
-            # moving the event time moves the evaluation point along the pre-event flow
-            Jac[_E0 + e, _E0 + e] += gh[1] * fm[1] + gh[2] * fm[2] + gh[3] * fm[3 + leg]
-        if e % 2 == 0:  # touchdown
-            if want_jac:
-                touchdown_d(s, leg, P, G)
-                stance[leg] = 1
-                rhs(s, stance, P, fp)
-                _left_multiply(G, S, Phi)
-                # d s+ / d tau = G f- - f+
-                for r in range(14):
-                    acc = -fp[r]
-                    for c in range(14):
-                        acc += G[r, c] * fm[c]
-                    col[r] = acc
-                for r in range(14):
-                    S[r, _E0 + e] += col[r]
-            else:
-                touchdown(s, leg, P)
-                stance[leg] = 1
+        if not want_jac:
+            apply_event(s, e, P)
+            continue
+        gh = leg_height_d(s, leg, P)
+        rhs(s, stance, P, fm)
+        for c in range(22):
+            Jac[_E0 + e, c] = gh[1] * S[1, c] + gh[2] * S[2, c] + gh[3] * S[3 + leg, c]
+        # moving the event time moves the evaluation point along the pre-event flow
+        Jac[_E0 + e, _E0 + e] += gh[1] * fm[1] + gh[2] * fm[2] + gh[3] * fm[3 + leg]
+        if e % 2 == 0:  # touchdown: the reset's Jacobian G, and d s+ / d tau = G f- - f+
+            touchdown_d(s, leg, P, G)
+            rhs(s, contacts[q + 1], P, fp)
+            _left_multiply(G, S, Phi)
+            for r in range(14):
+                acc = -fp[r]
+                for c in range(14):
+                    acc += G[r, c] * fm[c]
+                col[r] = acc
+            for r in range(14):
+                S[r, _E0 + e] += col[r]
         else:  # lift-off: nothing jumps, the vector field changes
-            stance[leg] = 0
-            if want_jac:
-                rhs(s, stance, P, fp)
-                for r in range(14):
-                    S[r, _E0 + e] += fm[r] - fp[r]
+            rhs(s, contacts[q + 1], P, fp)
+            for r in range(14):
+                S[r, _E0 + e] += fm[r] - fp[r]
     for i in range(13):
         R[i] = s[ZIDX[i]] - z[i]
     R[PERIOD] = s[S_DY]
     if want_jac:
-        rhs(s, stance, P, fp)
+        rhs(s, contacts[8], P, fp)
         for r in range(14):
             S[r, PERIOD] += fp[r]
         for i in range(13):

@@ -14,8 +14,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..model import _generated as g
-from ..model.layout import APEX, EVENTS, PERIOD, ZIDX, apex_state, event_times, stance_at_start
+from ..model.layout import APEX, EVENTS, PERIOD, ZIDX, apex_state
 from ..model.params import Params
+from .orbit import intervals
 
 RTOL = 1e-12
 ATOL = 1e-12
@@ -44,39 +45,36 @@ def flow(s, stance, p: Params):
 
 
 def residual_scipy(z: np.ndarray, p: Params) -> np.ndarray:
-    """The 22 equations (:ref:`conventions`), integrating with SciPy (``z`` already validated)."""
-    T = z[PERIOD]
-    tau = event_times(z)
+    """The 22 equations (:ref:`conventions`), integrating with SciPy (``z`` already validated).
+
+    The stride is cut at its events as the compiled residual cuts it (:func:`quadgait.stride.orbit.intervals`).
+    """
+    bounds, contacts, events, _, _ = intervals(z)
     d = p.joint_offsets()
-    stance = [bool(v) for v in stance_at_start(tau)]
     s = apex_state(z)
     R = np.zeros(22)
-    t = 0.0
-    for e in list(np.argsort(tau, kind="stable")) + [None]:
-        t_next = T if e is None else tau[e]
-        if t_next > t:
+    for q in range(9):
+        stance = contacts[q]
+        if bounds[q + 1] > bounds[q]:
             sol = solve_ivp(
-                lambda _t, u: flow(u, stance, p),
-                (t, t_next),
+                lambda _t, u, on=stance: flow(u, on, p),
+                (bounds[q], bounds[q + 1]),
                 s,
                 method="DOP853",
                 rtol=RTOL,
                 atol=ATOL,
             )
             if not sol.success:
-                raise RuntimeError(f"solve_ivp failed on [{t}, {t_next}]: {sol.message}")
+                raise RuntimeError(f"solve_ivp failed on [{bounds[q]}, {bounds[q + 1]}]: {sol.message}")
             s = sol.y[:, -1].copy()
-            t = t_next
-        if e is None:
+        if q == 8:
             break
+        e = events[q]
         leg = e // 2
         trig = (np.sin(s[2]), np.cos(s[2]), np.sin(s[2] + s[3 + leg]), np.cos(s[2] + s[3 + leg]))
         R[EVENTS.start + e] = g.foot_height(s[1], *trig, d[leg], p.l0)
         if e % 2 == 0:  # touchdown: the foot stops, the leg rate jumps
             s[10 + leg] = g.touchdown_rate(s[7], s[1], s[8], *trig, s[9], d[leg])
-            stance[leg] = True
-        else:
-            stance[leg] = False
     R[APEX] = s[ZIDX] - z[APEX]
     R[PERIOD] = s[8]  # dy(T): the apex condition
     return R

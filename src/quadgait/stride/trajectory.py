@@ -15,11 +15,11 @@ import numpy as np
 from .._checks import positive_int
 from .._interrupt import check as check_interrupt
 from .._kernel_cache import kernel
-from ..model.dynamics import energy_kernel, leg_length_force, touchdown
+from ..model.dynamics import energy_kernel, leg_length_force
 from ..model.kinematics import feet
 from ..model.layout import PERIOD, ZIDX
 from ..model.params import as_params, packed
-from .orbit import _NS, STEP_RULE, _nsteps, _plan, _step, check_stride
+from .orbit import _NS, STEP_RULE, _nsteps, _step, apply_event, check_stride, intervals
 
 #: Most samples :func:`simulate` records over one stride.
 MAX_SAMPLES = 1_000_000
@@ -28,21 +28,14 @@ MAX_SAMPLES = 1_000_000
 @kernel(contract=False)
 def _record(z, P, min_steps, cstep):
     """States at every step node of a stride (both sides of each event), contacts and times."""
-    T = z[PERIOD]
-    tau, nwrap, order, stance = _plan(z)
+    bounds, contacts, events, tau, _ = intervals(z)
+    T = bounds[9]
     counts = np.zeros(9, dtype=np.int64)
-    st = stance.copy()
-    t = 0.0
     for q in range(9):
-        t_next = T if q == 8 else tau[order[q]]
-        dt = t_next - t
-        n = _nsteps(dt, st, z, P, cstep)
+        dt = bounds[q + 1] - bounds[q]
+        n = _nsteps(dt, contacts[q], z, P, cstep)
         nmin = int(math.ceil(min_steps * dt / T)) if dt > 0.0 else 0
         counts[q] = max(n, nmin)
-        t = t_next
-        if q < 8:
-            e = order[q]
-            st[e // 2] = 1 if e % 2 == 0 else 0
     npts = 1 + counts.sum() + 8
     ts = np.empty(npts)
     ss = np.empty((npts, 14))
@@ -56,34 +49,27 @@ def _record(z, P, min_steps, cstep):
     k = 0
     ts[k] = 0.0
     ss[k] = s
-    cs[k] = stance
+    cs[k] = contacts[0]
     k += 1
-    t = 0.0
     for q in range(9):
-        t_next = T if q == 8 else tau[order[q]]
+        t, t_next = bounds[q], bounds[q + 1]
         n = counts[q]
         if n > 0:
             h = (t_next - t) / n
             for j in range(n):
-                _step(s, h, stance, P, K, tmp)
+                _step(s, h, contacts[q], P, K, tmp)
                 ts[k] = t_next if j == n - 1 else t + (j + 1) * h
                 ss[k] = s
-                cs[k] = stance
+                cs[k] = contacts[q]
                 k += 1
-        t = t_next
         if q == 8:
             break
-        e = order[q]
-        leg = e // 2
+        e = events[q]
         ev[e] = s
-        if e % 2 == 0:
-            touchdown(s, leg, P)
-            stance[leg] = 1
-        else:
-            stance[leg] = 0
-        ts[k] = t
+        apply_event(s, e, P)
+        ts[k] = t_next
         ss[k] = s
-        cs[k] = stance
+        cs[k] = contacts[q + 1]
         k += 1
     return ts[:k], ss[:k], cs[:k], ev, tau
 
