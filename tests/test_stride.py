@@ -373,3 +373,65 @@ def test_classify_patterns():
     assert qg.classify(w, check=False) == "PF"
     with pytest.raises(ValueError, match="tol"):
         qg.classify(z, tol=0, check=False)
+
+
+# ----------------------------------------------------------------- one plan, one flight
+
+
+def test_the_interval_plan_changes_one_leg_at_each_event(pronking):
+    from quadgait.model.layout import stance_at_start
+    from quadgait.stride.orbit import intervals
+
+    for z in (_all_events_apart(), pronking[3.0], mirror(_all_events_apart())):
+        bounds, contacts, events, tau, nwrap = intervals(z)
+        assert bounds[0] == 0.0 and bounds[9] == z[21] and np.all(np.diff(bounds) >= 0)
+        assert sorted(events) == list(range(8))
+        np.testing.assert_array_equal(contacts[0], stance_at_start(tau))
+        np.testing.assert_allclose(tau + nwrap * z[21], z[13:21], rtol=0, atol=1e-12)
+        for q, e in enumerate(events):
+            assert bounds[q + 1] == tau[e]
+            changed = np.flatnonzero(contacts[q + 1] != contacts[q])
+            assert list(changed) == [e // 2] and contacts[q + 1, e // 2] == (1 if e % 2 == 0 else 0)
+        # the trajectory follows the same plan: its contacts between events are the plan's
+        tr = qg.simulate(z, samples=50)
+        np.testing.assert_array_equal(tr.event_times, tau)
+        for q in range(9):
+            inside = (tr.t > bounds[q]) & (tr.t < bounds[q + 1])
+            assert (tr.contacts[inside] == contacts[q].astype(bool)).all()
+
+
+def test_flight_kernels_are_the_general_step_with_every_leg_in_the_air():
+    """The flight kernels integrate the legs alone and take the leg's derivatives from the generated code
+    (``swing_acc_d``); the general step integrates all 14 states with the 14 x 14 variational equations. Both
+    are the same DOP853 steps of the same equations, so they agree to rounding."""
+    from quadgait.model.params import packed
+    from quadgait.stride import _flight, _steps
+
+    P = packed(qg.Params())
+    rng = np.random.default_rng(5)
+    air = np.zeros(4, dtype=np.int64)
+    for _ in range(5):
+        s = np.zeros(14)
+        s[1], s[2] = 1.3, 0.2 * rng.standard_normal()
+        s[3:7] = 0.4 * rng.standard_normal(4)
+        s[7:14] = rng.standard_normal(7) * [3.0, 1.0, 1.5, 2.0, 2.0, 2.0, 2.0]
+        dt, n = 0.3, 12
+        S0 = rng.standard_normal((14, 22))
+        a, S = s.copy(), S0.copy()
+        _flight.flight_var(a, S, dt, n, P, np.empty((_steps._NS, 8)), *_flight_work())
+        b = s.copy()
+        Phi = np.eye(14)
+        K, KP = np.empty((_steps._NS, 14)), np.empty((_steps._NS, 14, 14))
+        for _ in range(n):
+            _steps._step_var(b, Phi, dt / n, air, P, K, KP, np.empty(14), np.empty((14, 14)), np.empty((7, 14)))
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-13)
+        np.testing.assert_allclose(S, Phi @ S0, rtol=0, atol=1e-12 * np.abs(Phi @ S0).max())
+        c = s.copy()
+        _flight.flight(c, dt, n, P, np.empty((_steps._NS, 8)))
+        np.testing.assert_array_equal(c, a)  # the residual's flight and the Jacobian's are the same steps
+
+
+def _flight_work():
+    from quadgait.stride import _steps
+
+    return np.empty((_steps._NS, 4, 2, 3)), np.empty((4, 2, 3)), np.empty((2, 3))

@@ -36,7 +36,7 @@ from ..engine.core import Kind, SpecialPoint
 from ..engine.corrector import correct, secant_search
 from ..engine.errors import ContinuationError
 from ..gaits.families import check_residual, classify
-from ..gaits.problems import GaitKind, GaitProblem
+from ..gaits.problems import GaitKind, GaitProblem, gait_options
 from ..model.layout import APEX, DPHI, DX, DY, PERIOD, PHI, ZIDX, Y, check_z
 from ..model.params import as_params
 from ..stride.eventdriven import replay
@@ -144,14 +144,17 @@ def return_map(z, params=None, state=None, tol: float = 1e-12, max_iter: int = 2
     """
     p = as_params(params)
     z = _on_section(z, state)
-    for _ in range(max_iter):
-        R, J = residual_and_jacobian(z, p)
-        E = R[APEX.stop :]
-        if np.abs(E).max() <= tol:
-            break
-        z[_TAU] -= np.linalg.solve(J[APEX.stop :][:, _TAU], E)
-    else:
-        raise ContinuationError(f"return_map: event conditions not met (max |E| = {np.abs(E).max():.1e})")
+
+    def events(tau):  # the event conditions R[13:22] and their Jacobian in the event times and T
+        w = z.copy()
+        w[_TAU] = tau
+        R, J = residual_and_jacobian(w, p)
+        return R[APEX.stop :], J[APEX.stop :][:, _TAU]
+
+    c = correct(events, z[_TAU], None, tol, max_iter)
+    if not c.converged:
+        raise ContinuationError(f"return_map: event conditions not met (max |E| = {c.residual:.1e}, {c.reason})")
+    z[_TAU] = c.u
     end = residual(z, p)[APEX] + z[APEX]  # the state at the next apex
     return end[list(SECTION)]
 
@@ -284,15 +287,16 @@ def stability_changes(points, params=None, multipliers=None, symmetry: str | Non
 def _chord(prob, z_a, z_b):
     """``(on_chord, length)``: ``on_chord(s)`` corrects ``(1 - s) z_a + s z_b`` onto the branch of ``prob`` in the
     hyperplane orthogonal to the chord (the :class:`~quadgait.engine.corrector.Correction`, ``None`` if it does
-    not converge);
+    not converge), with the tolerance and Newton steps of the gait continuation (:func:`gait_options`);
     ``length`` is the chord's, in the problem's coordinates."""
     ua = prob.reduce(z_a)
     chord = prob.reduce(z_b) - ua
     length = float(np.linalg.norm(chord))
     t = chord / length
+    opts = gait_options()
 
     def on_chord(s):
-        c = correct(prob.evaluation, ua + s * chord, t, 1e-10, 8, prob.project)
+        c = correct(prob.evaluation, ua + s * chord, t, opts.tol, opts.max_iterations, prob.project)
         return c if c.converged else None
 
     return on_chord, length

@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from .._kernel_cache import kernel
-from ..model.dynamics import swing_acc
+from ..model.dynamics import swing_acc, swing_acc_d
 from ..model.layout import P_D, P_L0, P_OMEGA2, S_ALPHA, S_DALPHA, S_DPHI, S_DX, S_DY, S_PHI, S_X, S_Y
 from . import _dop853
 
@@ -32,6 +32,14 @@ _OM2, _L0, _D = P_OMEGA2, P_L0, P_D  # entries of the packed parameters (quadgai
 def _flight_acc(a, dphi, d, P):
     """A swinging leg's angular acceleration in flight (as in :func:`quadgait.model.dynamics.accelerations`)."""
     return swing_acc(0.0, 1.0, 0.0, math.cos(a), a, dphi, 0.0, -1.0, 0.0, d, P[_OM2], P[_L0])
+
+
+@kernel
+def _flight_acc_d(a, dphi, d, P):
+    """The derivatives of :func:`_flight_acc` with respect to the leg angle and the pitch rate, from the
+    generated ``swing_acc_d`` (the torso's angle drops out in flight, so it is evaluated at ``phi = 0``)."""
+    r = swing_acc_d(0.0, 1.0, math.sin(a), math.cos(a), a, dphi, 0.0, -1.0, 0.0, d, P[_OM2], P[_L0])
+    return r[2], r[3]
 
 
 @kernel
@@ -84,7 +92,8 @@ def flight_var(s, S, dt, n, P, KL, KM, M, TM):
 
     Each leg's angle and rate depend on their own start and on the pitch
     rate only; ``M[leg]`` (2, 3) holds that derivative of the discrete
-    steps, with respect to ``(alpha, dalpha, dphi)`` at the start of the flight.
+    steps, with respect to ``(alpha, dalpha, dphi)`` at the start of the flight. The derivatives of the
+    leg's acceleration come from the generated code (:func:`_flight_acc_d`).
     """
     h = dt / n
     dphi = s[S_DPHI]
@@ -110,8 +119,7 @@ def flight_var(s, S, dt, n, P, KL, KM, M, TM):
                             TM[1, c] += co * KM[j, leg, 1, c]
                 KL[i, leg] = da
                 KL[i, 4 + leg] = _flight_acc(a, dphi, d, P)
-                f_a = -(P[_L0] * P[_OM2] + d * dphi * dphi * math.sin(a)) / P[_L0]
-                f_w = 2.0 * d * dphi * math.cos(a) / P[_L0]
+                f_a, f_w = _flight_acc_d(a, dphi, d, P)
                 for c in range(3):
                     KM[i, leg, 0, c] = TM[1, c]
                     KM[i, leg, 1, c] = f_a * TM[0, c]
