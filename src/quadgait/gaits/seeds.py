@@ -134,4 +134,4 @@ def _at_speed(p, z, target):
     return c if c.converged else None
 
 
-__all__ = ["find_pronking", "hopping_in_place", "hopping_period"]
+__all__ = ["MAX_HALVINGS", "find_pronking", "hopping_in_place", "hopping_period"]

@@ -5,7 +5,9 @@ contact configuration (``_steps``, ``_flight``, the DOP853 tableau
 ``_dop853``), the residual and its Jacobian (:mod:`.orbit`), one stride
 sampled for looking at it (:mod:`.trajectory`), the readable SciPy
 reference (:mod:`.scipy_backend`) and the simulation whose events are found
-by the motion (:mod:`.eventdriven`).
+by the motion (:mod:`.eventdriven`). The residual, the sampled stride and
+the SciPy reference cut the stride at its events by one plan
+(:func:`.orbit.intervals`).
 
 May import: :mod:`quadgait.model`, :mod:`quadgait.engine` (for
 :class:`~quadgait.ContinuationError`) and the package's helpers.
