@@ -372,23 +372,38 @@ def locate_fold(params, z_a, z_b, symmetry: str = "both", tol: float = 1e-6):
     return None if b.failed or b.last is None else b.last
 
 
-def locate_folds(branch, params, symmetry: str = "both") -> int:
-    """Move every fold of ``branch`` from the point before it to the located fold (:func:`locate_fold`);
-    their ``located`` says which were. Returns how many were located."""
+def locate_folds(branch, params, symmetry: str = "both"):
+    """A new branch, ``branch`` with every fold moved from the point before it to the located fold
+    (:func:`locate_fold`); ``branch`` itself is not changed.
+
+    Parameters
+    ----------
+    branch : Branch
+        A gait branch (:class:`quadgait.engine.core.Branch`), continued in the subspace ``symmetry``.
+    params : Params or None
+    symmetry : str
+
+    Returns
+    -------
+    Branch
+        A copy of ``branch`` (``dataclasses.replace``) whose folds have ``located`` set, ``True`` or
+        ``False``, and, where located, ``z`` and ``u`` at the fold; a fold at the last point is kept as it is.
+    int
+        How many folds were located.
+    """
     prob = GaitProblem(as_params(params), symmetry)
-    n = 0
+    n, points = 0, []
     for sp in branch.special_points:
         if sp.kind is not Kind.FOLD or sp.index + 1 >= len(branch.points):
+            points.append(sp)
             continue
         z = None
         for i in (sp.index, sp.index - 1, sp.index + 1):  # the turn lies next to the point marked
             if z is None and 0 <= i < len(branch.points) - 1:
                 z = locate_fold(params, branch.points[i], branch.points[i + 1], symmetry)
-        sp.located = z is not None
-        if z is not None:
-            sp.z, sp.u = z, prob.reduce(z)
-            n += 1
-    return n
+        points.append(replace(sp, located=False) if z is None else replace(sp, located=True, z=z, u=prob.reduce(z)))
+        n += int(z is not None)
+    return replace(branch, special_points=tuple(points)), n
 
 
 #: A located change is kept when its multiplier is this close to the unit circle (else two multipliers met there).
@@ -412,21 +427,38 @@ def unlocated_reason(change: StabilityChange, params=None) -> str:
     return ""
 
 
-def mark_changes(branch, params, symmetry: str, multipliers) -> list:
-    """Locate the stability changes of a gait branch and add them to its special points (kind
-    :attr:`quadgait.gaits.problems.GaitKind.STABILITY`).
+def mark_changes(branch, params, symmetry: str, multipliers):
+    """Locate the stability changes of a gait branch: a new branch with them among its special points (kind
+    :attr:`quadgait.gaits.problems.GaitKind.STABILITY`), and the changes; ``branch`` itself is not changed.
 
-    ``multipliers`` are those of the branch's points. Returns the changes
-    (:class:`StabilityChange`), in branch order.
+    Parameters
+    ----------
+    branch : Branch
+        A gait branch (:class:`quadgait.engine.core.Branch`), continued in the subspace ``symmetry``.
+    params : Params or None
+    symmetry : str
+    multipliers : array_like
+        The Floquet multipliers of the branch's points (:func:`floquet_many`).
+
+    Returns
+    -------
+    Branch
+        A copy of ``branch`` (``dataclasses.replace``) with a special point for every change, the special
+        points sorted by index (an end after the others at its index).
+    list of StabilityChange
+        The changes (:func:`stability_changes`), in branch order.
     """
     p = as_params(params)
     prob = GaitProblem(p, symmetry)
     found = stability_changes(branch.points, p, multipliers, symmetry=symmetry, labels=branch.labels)
-    for c in found:
-        mark = SpecialPoint(GaitKind.STABILITY, c.index, prob.reduce(c.z), c.z, change=c.kind, mu=c.mu)
-        branch.special_points.append(replace(mark, located=c.located, label=c.label))
-    branch.special_points.sort(key=lambda sp: (sp.index, sp.kind is Kind.END))
-    return found
+    marks = [
+        SpecialPoint(
+            GaitKind.STABILITY, c.index, prob.reduce(c.z), c.z, change=c.kind, mu=c.mu, located=c.located, label=c.label
+        )
+        for c in found
+    ]
+    points = sorted([*branch.special_points, *marks], key=lambda sp: (sp.index, sp.kind is Kind.END))
+    return replace(branch, special_points=tuple(points)), found
 
 
 def nudged_replay(z, params=None, eps: float = 1e-3, strides: int = 4):

@@ -49,7 +49,8 @@ continued from ``dx = 0`` to ``max_speed``; steps 3 to 5 are the same.
 6. Every point gets its **Floquet multipliers**. With ``locate_changes``
    (the default) the folds are located (:func:`quadgait.analysis.stability.locate_folds`),
    and every multiplier crossing the unit circle between two points is
-   located (:func:`quadgait.analysis.stability.mark_changes`, ``Atlas.stability``).
+   located (:func:`quadgait.analysis.stability.mark_changes`, ``Atlas.stability``). Both return new
+   branches, which the atlas keeps: no branch is changed once continued.
    Each family's **admissibility** is measured (:mod:`quadgait.analysis.admissible`;
    ``build_atlas(admissibility=False)`` leaves it out).
 7. Every **special point** of every branch gets its explanation
@@ -169,7 +170,8 @@ class AtlasBuilder:
     jobs : int
         Processes for the branches of one level.
     traced : list
-        Every branch followed so far, with its symmetry.
+        Every branch followed so far, with its symmetry; once built, the atlas's branches (new branches, with
+        their folds located and their stability changes marked).
     junctions : list of Junction
     multiple : list of ndarray
         Multiple points found (where test functions of different kinds vanish together).
@@ -322,7 +324,7 @@ class AtlasBuilder:
             return None
         s, sw = task.candidate.point, task.switch
         if task.family:
-            nb.labels[:] = [task.family] * len(nb.labels)
+            nb = replace(nb, labels=[task.family] * len(nb.labels))
         target = _closest(nb.points[-1], task.targets) if nb.end.reason is GaitEnd.JUNCTION else None
         # the same branch again, from its other end (or mirrored): keep the first
         if target is not None and any(
@@ -411,27 +413,39 @@ class AtlasBuilder:
 
     def _assemble(self, stability: bool, locate_changes: bool = True, admissibility: bool = True) -> Atlas:
         p = self.params
-        branches = [t.branch for t in self.traced]
         junctions = distinct_junctions(self.junctions, SAME_POINT)
-        kept = [br.data for br in branches]  # the Jacobians kept at every point (GaitProblem.point_data) ...
-        for br in branches:
-            br.data = None  # ... are used here, then freed
+        kept = [t.branch.data for t in self.traced]  # the Jacobians kept at every point (GaitProblem.point_data) ...
+        for t in self.traced:  # ... are used here, then freed: each traced branch becomes a new one, without them
+            t.branch = replace(t.branch, data=None)
         if not stability:  # a reference body, used only for its branches
-            return assemble(branches, self.hopping, junctions, p)
-        mults = [floquet_many(br.points, p, J) for br, J in zip(branches, kept, strict=True)]
-        atlas = assemble(branches, self.hopping, junctions, p, mults, measure_admissibility=admissibility)
+            return assemble([t.branch for t in self.traced], self.hopping, junctions, p)
+        mults = [floquet_many(t.branch.points, p, J) for t, J in zip(self.traced, kept, strict=True)]
         located, unlocated = [], []
-        if locate_changes:
+        if locate_changes:  # the branches with their folds located and their stability changes marked: new ones
             for t in self.traced:
-                locate_folds(t.branch, p, t.symmetry)
-            changes = [mark_changes(t.branch, p, t.symmetry, m) for t, m in zip(self.traced, mults, strict=True)]
+                t.branch = locate_folds(t.branch, p, t.symmetry)[0]
+            changes = []
+            for t, m in zip(self.traced, mults, strict=True):
+                t.branch, found = mark_changes(t.branch, p, t.symmetry, m)
+                changes.append(found)
             for c in (c for found in changes for c in found):
                 reason = unlocated_reason(c, p)
                 (unlocated if reason else located).append(replace(c, z=c.z.copy(), reason=reason))
+        branches = [t.branch for t in self.traced]
         hop = [self.hop] if self.hop is not None else []
         a = self.multiple[0] if self.multiple else None
         special = explain(branches, junctions, a, hop, self.skipped, p)
-        return replace(atlas, stability=located, unlocated=unlocated, special=special)
+        return assemble(
+            branches,
+            self.hopping,
+            junctions,
+            p,
+            mults,
+            stability=located,
+            unlocated=unlocated,
+            special=special,
+            measure_admissibility=admissibility,
+        )
 
 
 def build_atlas(

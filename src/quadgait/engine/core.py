@@ -195,9 +195,12 @@ class Stop:
     label: str = ""  #: A label the rule names (e.g. the family a branch came back to).
 
 
-@dataclass
+@dataclass(frozen=True)
 class SpecialPoint:
-    """A special point of a branch, of any kind: fields that do not apply to its kind keep their defaults."""
+    """A special point of a branch, of any kind: fields that do not apply to its kind keep their defaults.
+
+    Frozen: a changed special point is a new one (``dataclasses.replace``, :meth:`shifted`).
+    """
 
     kind: enum.Enum  #: A :class:`Kind`, or a kind of the problem's layer (:class:`quadgait.gaits.problems.GaitKind`).
     index: int  #: Index of the branch point just before it, or of the last point (end).
@@ -228,9 +231,14 @@ class SpecialPoint:
         return {**out, **({"reason": self.text} if self.kind == Kind.END else {})}
 
 
-@dataclass
+@dataclass(frozen=True)
 class Branch:
-    """A continued branch: points in order, with labels and special points."""
+    """A continued branch: points in order, with labels and special points.
+
+    Frozen, and never changed once made: its fields cannot be reassigned and ``special_points`` is a tuple. Code
+    that adds to a branch (:func:`quadgait.analysis.stability.locate_folds`,
+    :func:`quadgait.analysis.stability.mark_changes`) returns a new one (``dataclasses.replace``).
+    """
 
     points: np.ndarray  #: The points as stored, shape (n, dim) (:meth:`Problem.embed`; ``Z`` vectors for gaits).
     coords: np.ndarray  #: The same points in the problem's coordinates, shape (n, k).
@@ -238,8 +246,11 @@ class Branch:
     labels: list  #: A label per point (:meth:`Problem.label`).
     residuals: np.ndarray  #: The ``max |F|`` measured at each stored point, shape (n,).
     tests: np.ndarray  #: The test-function values, shape (n, len(test_names)).
-    special_points: list  #: The :class:`SpecialPoint` objects, in branch order.
+    special_points: tuple  #: The :class:`SpecialPoint` objects, in branch order (a tuple; a list given is copied).
     data: list | None = None  #: :meth:`Problem.point_data` of each point, if the problem keeps any.
+
+    def __post_init__(self):
+        object.__setattr__(self, "special_points", tuple(self.special_points))
 
     def of_kind(self, kind: str) -> list:
         """Special points of one kind."""

@@ -286,9 +286,9 @@ def gait_continuation(problem: GaitProblem, u0, direction, options: Continuation
             break
         if k == MAX_CROSSINGS:
             text = f"crossing budget ({MAX_CROSSINGS} crossings of the apex)"
-            pts, end = br.special_points, br.end
-            at = next(i for i, sp in enumerate(pts) if sp is end)
-            pts[at] = replace(end, reason=GaitEnd.CROSSING_BUDGET, text=text)
+            end = br.end
+            budget = replace(end, reason=GaitEnd.CROSSING_BUDGET, text=text)
+            br = replace(br, special_points=tuple(budget if sp is end else sp for sp in br.special_points))
             break
         u, v, legs = past
         head = br

@@ -81,7 +81,7 @@ def from_hopping(params, options, *, progress=None) -> tuple:
                 raise ContinuationError(f"could not switch from hopping in place onto pronking ({exc})") from None
             continue
         br = prepend_point(br, sym, bp.u)  # it starts where it leaves hopping in place, at dx = 0
-        br.labels[:] = [key] * len(br.labels)
+        br = replace(br, labels=[key] * len(br.labels))
         branches.append(br)
         if key != "PF":
             junctions.append(("PF", key, bp.z.copy()))
