@@ -1,5 +1,6 @@
 """The continuation engine on small problems with known answers (no quadruped involved)."""
 
+import dataclasses
 import pickle
 
 import numpy as np
@@ -302,6 +303,31 @@ def test_join_and_prepend():
     np.testing.assert_array_equal(longer.points[0], u)
     assert longer.tangents[0] @ up.tangents[0] > 0.9
     assert [s.index for s in longer.special_points] == [s.index + 1 for s in up.special_points]
+
+
+def test_a_branch_and_its_special_points_cannot_be_changed_once_returned():
+    opts = ContinuationOptions(step=0.01, step_max=0.2, max_points=60, p_min=-2, p_max=2)
+    br = continuation(Circle(), [1.0, 0.0], [0.0, 1.0], opts)
+    fold, end = br.of_kind(Kind.FOLD)[0], br.end
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        fold.index = 0
+    assert isinstance(br.special_points, tuple)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        end.text = "another reason"
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        br.special_points = ()
+    with pytest.raises(AttributeError):  # a tuple: nothing to append to, sort or assign into
+        br.special_points.append(fold)
+    with pytest.raises(TypeError):
+        br.special_points[0] = end
+    # what changes one makes a new one, and leaves the old as it was
+    moved = fold.shifted(fold.index + 3)
+    assert moved is not fold and moved.index == fold.index + 3 and moved.z is fold.z
+    assert end.info == {"reason": "max_points"} and end.info is not end.info  # the read-only view is a copy
+    longer = dataclasses.replace(br, special_points=[*br.special_points, moved])
+    assert isinstance(longer.special_points, tuple) and longer.special_points[-1] is moved
+    assert len(br.special_points) == len(longer.special_points) - 1
+    pickle.loads(pickle.dumps(br))  # a frozen branch still travels between processes
 
 
 class Cliff(Problem):

@@ -1,5 +1,8 @@
 """Floquet multipliers: the exact return-map Jacobian against differences of the map, and the trivial multiplier."""
 
+import copy
+from dataclasses import fields, replace
+
 import numpy as np
 import pytest
 
@@ -115,6 +118,51 @@ def test_stability_changes_are_special_points():
     for br in atlas.branches:
         idx = [s.index for s in br.special_points]
         assert idx == sorted(idx) and br.special_points[-1].kind == "end"
+
+
+def _values(points) -> list:
+    """Every field of every special point, arrays as their bytes (``nan`` fields compare equal, as their repr)."""
+    out = []
+    for s in points:
+        v = [getattr(s, f.name) for f in fields(s)]
+        out.append([(a.dtype, a.shape, a.tobytes()) if isinstance(a, np.ndarray) else repr(a) for a in v])
+    return out
+
+
+def _as_continued(br):
+    """``br`` with its special points as the engine marks them: each fold at the point before it, no stability
+    changes (a new branch)."""
+    raw = [
+        replace(s, located=None, u=br.coords[s.index].copy(), z=br.points[s.index].copy()) if s.kind == "fold" else s
+        for s in br.special_points
+        if s.kind != "stability"
+    ]
+    return replace(br, special_points=raw)
+
+
+def test_locate_folds_and_mark_changes_return_new_branches_and_change_none(atlas):
+    from quadgait.analysis.stability import floquet_many, locate_folds, mark_changes
+
+    built = next(b for b in atlas.branches if b.labels[0] == "BG")  # a primary branch: symmetry "both"
+    kept = copy.deepcopy(_values(built.special_points))
+    raw = _as_continued(built)
+    before = copy.deepcopy(_values(raw.special_points))
+    located, n = locate_folds(raw, atlas.params, "both")
+    assert _values(raw.special_points) == before  # the branch given is not changed ...
+    fold, was = located.of_kind("fold")[0], raw.of_kind("fold")[0]
+    assert located is not raw and n == 1 and fold.located and was.located is None  # ... the new one has its fold
+    assert not np.array_equal(fold.z, was.z) and np.array_equal(located.points, raw.points)
+    mults = floquet_many(built.points, atlas.params)
+    at_folds = _values(located.special_points)
+    marked, found = mark_changes(located, atlas.params, "both", mults)
+    assert _values(located.special_points) == at_folds and len(found) == 4
+    assert len(marked.special_points) == len(located.special_points) + len(found)
+    assert _values(marked.special_points) == kept  # the same as the atlas's branch, as the builder made it
+    # the atlas's own branch, given to both again, is not changed either
+    assert locate_folds(built, atlas.params, "both")[0] is not built
+    assert mark_changes(built, atlas.params, "both", mults)[0] is not built
+    assert _values(built.special_points) == kept
+    assert all(isinstance(b.special_points, tuple) for b in atlas.branches)
 
 
 def test_nudged_stable_and_unstable_gaits(atlas):
