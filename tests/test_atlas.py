@@ -230,6 +230,13 @@ def test_an_atlas_is_immutable(atlas):
         atlas.junctions[0].name = "Z"
     with pytest.raises(AttributeError):
         atlas.junctions.append(atlas.junctions[0])  # a tuple
+    for br in atlas.branches:  # its branches and their special points too
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            br.special_points = ()
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            br.special_points[0].located = True
+        with pytest.raises(AttributeError):
+            br.special_points.append(br.end)  # a tuple
     for one in (atlas, pickle.loads(pickle.dumps(atlas))):  # the same after a process pool's pickling
         arrays = [one.families["BG"], one.segments["BG"], one.multipliers["BG"], one.mirrors["GG~H"]]
         for a in [*arrays, one.hopping, one.junctions[0].z]:
