@@ -66,7 +66,7 @@ def test_bounding_of_the_soft_hind_body_goes_on_through_the_apex(bounding):
     # touchdowns on the apex are the hind pair's, at the last points up to the first crossing's mark only, closing in
     first = bounding
     secs = first.of_kind(GaitKind.SECTION)
-    assert secs and secs[0].events == "td_LH td_RH"
+    assert secs and secs[0].detail.events == "td_LH td_RH"
     k = secs[0].index
     np.testing.assert_array_equal(first.points[k], secs[0].z)
     d = np.array([apex_offsets(z)[0] / z[PERIOD] for z in first.points[: k + 2]])  # LH, LF, RH, RF; of the stride
@@ -86,7 +86,7 @@ def test_every_crossing_is_continuous_in_the_gait_and_jumps_only_in_the_legs_rat
     for br, s in crossings:
         a, b = br.points[s.index], br.points[s.index + 1]
         assert max(np.abs(qg.residual(a, p)).max(), np.abs(qg.residual(b, p)).max()) <= 1e-9
-        legs = _legs(s.events)
+        legs = _legs(s.detail.events)
         da, db = apex_offsets(a)[0], apex_offsets(b)[0]
         T = a[PERIOD]
         assert all(da[leg] * db[leg] < 0 and abs(db[leg]) < 2e-3 * T for leg in legs)  # just across the apex
@@ -94,7 +94,7 @@ def test_every_crossing_is_continuous_in_the_gait_and_jumps_only_in_the_legs_rat
         others[RATE[legs]] = False
         assert np.abs(b - a)[others].max() < default_options().step_max  # at most one continuation step apart
         on_ground = stance_at_start(event_times(b))
-        assert all(bool(on_ground[leg]) == (s.into == "stance") for leg in legs)
+        assert all(bool(on_ground[leg]) == (s.detail.into == "stance") for leg in legs)
         for leg in legs:
             if on_ground[leg]:  # the rate at t = 0 is the one the touchdown sets
                 st = apex_state(b)

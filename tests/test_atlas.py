@@ -154,6 +154,9 @@ def test_load_rejects_bad_files(atlas, tmp_path):
         "multipliers": (lambda d: d.pop("BG_multipliers"), "missing key 'BG_multipliers'"),
         "future format": (lambda d: d.__setitem__("format", np.array(ATLAS_FORMAT + 1)), "format [0-9]+ is not one"),
         "bad format": (lambda d: d.__setitem__("format", np.array("two")), "'format' must be an integer"),
+        "special kind": (lambda d: d["special_kinds"].__setitem__(0, "kink"), "unknown kinds of special point"),
+        "junction kind": (lambda d: d["junction_kinds"].__setitem__(0, "swap"), "unknown junction kinds"),
+        "category": (lambda d: d["special_categories"].__setitem__(0, "odd"), "unknown categories"),
     }
     for name, (change, match) in cases.items():
         bad = tmp_path / f"{name}.npz"

@@ -1,6 +1,7 @@
 """Every special point of the atlas explained (quadgait.analysis.special), folds located, the table in the summary."""
 
 import numpy as np
+import pytest
 
 import quadgait as qg
 from helpers import energy_slope, family_tangent
@@ -140,3 +141,30 @@ def test_diagnose_names_the_events_that_meet():
     assert diagnose(_events([0.1, 0.3, 0.1, 0.7], [0.2, 0.45, 0.2, 0.85])) == ""
     # wrapped times: a lift-off just before the end of the stride meets the apex at t = 0
     assert "lo_RF meets the apex" in diagnose(_events([0.1, 0.3, 0.5, 0.7], [0.2, 0.45, 0.65, 0.9995]))
+
+
+def test_kinds_and_categories_are_typed_and_equal_to_their_strings(atlas):
+    from quadgait.analysis.special import Category, Special
+    from quadgait.analysis.stability import StabilityChange
+    from quadgait.engine.core import Kind
+    from quadgait.gaits.branching import JunctionKind
+    from quadgait.gaits.problems import GaitKind, SectionCrossing, point_kind
+
+    assert all(isinstance(j.kind, JunctionKind) for j in atlas.junctions)
+    assert {j.kind for j in atlas.junctions} == {"switch", "end"}
+    assert all(isinstance(s.kind, (Kind, GaitKind)) and isinstance(s.category, Category) for s in atlas.special)
+    assert point_kind("stability") is GaitKind.STABILITY and point_kind(Kind.FOLD) is Kind.FOLD
+    with pytest.raises(ValueError, match="unknown kind of special point 'kink'"):
+        point_kind("kink")
+    with pytest.raises(ValueError):
+        Special("BG", "fold", "", atlas.special[0].z, "no such category", "")
+    # a gait-layer point carries its layer's typed record; the engine's own kinds carry none
+    for br in atlas.branches:
+        for sp in br.special_points:
+            if sp.kind is GaitKind.STABILITY:
+                assert isinstance(sp.detail, StabilityChange) and sp.info["change"] == sp.detail.kind
+                assert any(c is sp.detail for c in [*atlas.stability, *atlas.unlocated]) or not sp.detail.located
+            elif sp.kind is GaitKind.SECTION:
+                assert isinstance(sp.detail, SectionCrossing) and sp.detail.into in ("stance", "flight")
+            else:
+                assert sp.detail is None

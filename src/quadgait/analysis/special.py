@@ -59,13 +59,14 @@ category               meaning
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..engine.core import EndReason, Kind
-from ..gaits.branching import GaitEnd
-from ..gaits.problems import GaitKind
+from ..gaits.branching import GaitEnd, JunctionKind
+from ..gaits.problems import GaitKind, point_kind
 from ..gaits.symmetry import images, is_near, near_polyline
 from ..model.dynamics import energy
 from ..model.layout import DX, EVENTS, PERIOD, Z_NAMES, apex_state, event_times, stance_at_start
@@ -75,56 +76,81 @@ from .stability import ON_CIRCLE, ChangeKind
 SAME_SPEED = 2e-3
 #: Branch points bracketed wider than this are not cleanly located, and the builder does not switch at them.
 LOCATED = 1e-5
-#: Categories of :func:`explain` (module docstring).
-CATEGORIES = (
-    "fold",
-    "multiple point",
-    "junction",
-    "crossing",
-    "echo",
-    "not followed",
-    "at a fold",
-    "at a branch pt",
-    "at its end",
-    "not located",
-    "period doubling",
-    "torus",
-    "bound",
-    "end",
-    "budget",
-    "through the apex",
-    "non-smooth",
-    "failed",
-    "unexplained",
-)
 
 
-@dataclass
+class Category(enum.StrEnum):
+    """What explains a special point (:func:`explain`, module docstring); equal to its string
+    (``Category.AT_FOLD == "at a fold"``)."""
+
+    FOLD = "fold"
+    MULTIPLE_POINT = "multiple point"
+    JUNCTION = "junction"
+    CROSSING = "crossing"
+    ECHO = "echo"
+    NOT_FOLLOWED = "not followed"
+    AT_FOLD = "at a fold"
+    AT_BRANCH_POINT = "at a branch pt"
+    AT_END = "at its end"
+    NOT_LOCATED = "not located"
+    PERIOD_DOUBLING = "period doubling"
+    TORUS = "torus"
+    BOUND = "bound"
+    END = "end"
+    BUDGET = "budget"
+    THROUGH_APEX = "through the apex"
+    NON_SMOOTH = "non-smooth"
+    FAILED = "failed"
+    UNEXPLAINED = "unexplained"
+
+
+#: The categories of :func:`explain`, in the order of :class:`Category`.
+CATEGORIES = tuple(Category)
+
+
+@dataclass(frozen=True)
+class Skipped:
+    """A branch point the atlas builder did not switch at, or a switch whose new branch it did not keep."""
+
+    z: np.ndarray  #: The branch point (22,).
+    reason: str  #: Why, as :func:`explain` shows it ("switched: the new branch is one found already, ...").
+
+
+@dataclass(frozen=True)
 class Special:
-    """One special point of an atlas branch and its explanation.
+    """One special point of an atlas branch and its explanation (frozen, its ``z`` read-only).
 
     Attributes
     ----------
     label : str
         The family at the point.
-    kind : str
-        ``"fold"``, ``"bp"``, ``"stability"`` or ``"end"``.
+    kind : Kind or GaitKind
+        The kind of the branch's :class:`~quadgait.engine.core.SpecialPoint` (``Kind.FOLD``, ``Kind.BP``,
+        ``Kind.END``, ``GaitKind.STABILITY``, ``GaitKind.SECTION``; equal to their strings, which it may be
+        given as: :func:`quadgait.gaits.problems.point_kind`).
     test : str
-        The test function of a branch point (``"sym"``, ``"hind"``, ``"front"``), the change of a stability
-        point (``"+1"``, ``"-1"``, ``"complex"``), the reason of an end; empty for a fold.
+        What the point says of itself, as shown: the test function of a branch point (``"sym"``,
+        ``"hind"``, ``"front"``), the change of a stability point (``"+1"``, ``"-1"``, ``"complex"``), the
+        touchdowns of a section crossing, the reason of an end; empty for a fold.
     z : ndarray (22,)
-    category : str
-        One of :data:`CATEGORIES`.
+    category : Category
+        What explains it (may be given as its string).
     note : str
         The explanation, one sentence.
     """
 
     label: str
-    kind: str
+    kind: enum.Enum
     test: str
     z: np.ndarray
-    category: str
+    category: Category
     note: str
+
+    def __post_init__(self):
+        object.__setattr__(self, "kind", point_kind(self.kind))
+        object.__setattr__(self, "category", Category(self.category))
+        z = np.array(self.z, dtype=float)
+        z.flags.writeable = False
+        object.__setattr__(self, "z", z)
 
     @property
     def dx(self) -> float:
@@ -145,25 +171,34 @@ def _bp(s, label, branch, others, junctions, multiple, skipped):
     starts = [o for o in others if np.linalg.norm(o.points[0] - s.z) < 1e-6]
     if starts and not at_a:
         j = _junction_at(s.z, junctions, 1e-6)
-        return "junction", f"where {starts[0].labels[0]} branches off" + (f" ({_name(j)})" if j else "")
+        return Category.JUNCTION, f"where {starts[0].labels[0]} branches off" + (f" ({_name(j)})" if j else "")
     if at_a:
-        return "multiple point", "junction A: the null space is four-dimensional; every family through it starts there"
+        return (
+            Category.MULTIPLE_POINT,
+            "junction A: the null space is four-dimensional; every family through it starts there",
+        )
     j = _junction_at(s.z, junctions)
     if j is not None and du <= LOCATED:
-        return "junction", f"{_name(j)}, {'switched here' if j.kind == 'switch' else 'where a branch ends'}"
+        return (
+            Category.JUNCTION,
+            f"{_name(j)}, {'switched here' if j.kind is JunctionKind.SWITCH else 'where a branch ends'}",
+        )
     j = _junction_at(s.z, junctions, max(1e-3, 3 * du))
     if j is not None and test == "sym":  # a half-bound meeting bounding: a pitchfork at its own fold
-        return "junction", f"{_name(j)}: this family meets the more symmetric one (located to |du| = {du:.1e})"
+        return Category.JUNCTION, f"{_name(j)}: this family meets the more symmetric one (located to |du| = {du:.1e})"
     if j is not None or (multiple is not None and is_near(s.z, [multiple], 1e-2)):
-        return "echo", f"{test} test, located to |du| = {du:.1e}: a repeat of the junction or multiple point nearby"
+        return (
+            Category.ECHO,
+            f"{test} test, located to |du| = {du:.1e}: a repeat of the junction or multiple point nearby",
+        )
     crossing = [o for o in others if near_polyline(s.z, o.points, 0.02)] if test == "sym" else []
     if crossing:
         labels = sorted({lab for o in crossing for lab in o.labels})
-        return "crossing", f"sym test: the branch crosses the followed branch of {'/'.join(labels)}"
-    why = next((w for z, w in skipped if np.linalg.norm(np.asarray(z) - s.z) < 1e-9), "")
+        return Category.CROSSING, f"sym test: the branch crosses the followed branch of {'/'.join(labels)}"
+    why = next((k.reason for k in skipped if np.linalg.norm(np.asarray(k.z) - s.z) < 1e-9), "")
     if why:
-        return "not followed", f"{test} test: {why}"
-    return "unexplained", f"{test} test (|du| = {du:.1e}) with no junction or crossing branch here; not followed"
+        return Category.NOT_FOLLOWED, f"{test} test: {why}"
+    return Category.UNEXPLAINED, f"{test} test (|du| = {du:.1e}) with no junction or crossing branch here; not followed"
 
 
 def _energy_turns(branch, index, params) -> bool:
@@ -176,11 +211,11 @@ def _energy_turns(branch, index, params) -> bool:
 
 
 def _stability(s, label, branch, params=None):
-    change = s.change
+    change = s.detail.kind
     if change == ChangeKind.MINUS:
-        return "period doubling", "a multiplier through -1: period-two gaits branch off (not followed)"
+        return Category.PERIOD_DOUBLING, "a multiplier through -1: period-two gaits branch off (not followed)"
     if change == ChangeKind.COMPLEX:
-        return "torus", "a complex pair crosses the unit circle (torus bifurcation, not followed)"
+        return Category.TORUS, "a complex pair crosses the unit circle (torus bifurcation, not followed)"
     # a fold or branch point within SAME_SPEED, or between the same two points of the branch (a change whose
     # location stopped short of its cause is still between the points that bracket it)
     near = [
@@ -189,30 +224,42 @@ def _stability(s, label, branch, params=None):
         if o.kind in (Kind.FOLD, Kind.BP) and (abs(o.z[DX] - s.z[DX]) < SAME_SPEED or o.index == s.index)
     ]
     if any(o.kind is Kind.FOLD for o in near):
-        return "at a fold", "a real multiplier through +1 at the fold of the branch"
+        return Category.AT_FOLD, "a real multiplier through +1 at the fold of the branch"
     if _energy_turns(branch, s.index, params):
-        return "at a fold", "a real multiplier through +1 where the family's energy turns back (a fold in energy)"
+        return Category.AT_FOLD, "a real multiplier through +1 where the family's energy turns back (a fold in energy)"
     if any(o.kind is GaitKind.SECTION and abs(o.index - s.index) <= 1 for o in branch.special_points):
         return (
-            "through the apex",
+            Category.THROUGH_APEX,
             "a real multiplier through +1 where touchdowns cross the apex (the start of the stride)",
         )
     if abs(s.z[DX] - branch.points[0, DX]) < SAME_SPEED and s.index == 0:
-        return "at a branch pt", "a real multiplier through +1 where the branch leaves the family it branches off"
+        return (
+            Category.AT_BRANCH_POINT,
+            "a real multiplier through +1 where the branch leaves the family it branches off",
+        )
     end = branch.end.reason
     if abs(s.z[DX] - branch.points[-1, DX]) < SAME_SPEED and end is EndReason.STEP_MIN:
-        return "at its end", "a real multiplier through +1 next to where the branch ends (the corrector failed there)"
+        return (
+            Category.AT_END,
+            "a real multiplier through +1 next to where the branch ends (the corrector failed there)",
+        )
     if abs(s.z[DX] - branch.points[-1, DX]) < SAME_SPEED and end in (GaitEnd.JUNCTION, GaitEnd.REJOINED):
-        return "at a branch pt", "a real multiplier through +1 where the branch ends on a junction (a branch point)"
+        return (
+            Category.AT_BRANCH_POINT,
+            "a real multiplier through +1 where the branch ends on a junction (a branch point)",
+        )
     if near:
-        return "at a branch pt", f"a real multiplier through +1 at the branch point ({near[0].test or None} test)"
-    mu = complex(s.mu)
+        return (
+            Category.AT_BRANCH_POINT,
+            f"a real multiplier through +1 at the branch point ({near[0].test or None} test)",
+        )
+    mu = complex(s.detail.mu)
     if not s.located or abs(abs(mu) - 1.0) > ON_CIRCLE:
-        return "not located", (
+        return Category.NOT_LOCATED, (
             f"the count of multipliers outside the unit circle changes between two points, but no gait between them "
             f"has one on it (|mu| = {abs(mu):.1e} where the location ends): not a single crossing of +1"
         )
-    return "unexplained", "a real multiplier through +1 with no fold or branch point within 2e-3 in apex speed"
+    return Category.UNEXPLAINED, "a real multiplier through +1 with no fold or branch point within 2e-3 in apex speed"
 
 
 #: Two events closer than this fraction of the stride count as meeting (:func:`diagnose`).
@@ -257,24 +304,24 @@ def diagnose(z, meet: float = MEET) -> str:
 def _end(s, junctions):
     why, reason = s.reason, s.text
     if why is EndReason.PARAMETER_BOUND:
-        return "bound", "the branch reaches the bound of apex speed"
+        return Category.BOUND, "the branch reaches the bound of apex speed"
     if why is EndReason.MAX_POINTS:
-        return "budget", "the branch used up its point budget"
+        return Category.BUDGET, "the branch used up its point budget"
     if why is GaitEnd.CROSSING_BUDGET:
-        return "budget", f"the branch used up its {reason} ({diagnose(s.z) or 'touchdowns on the apex'})"
+        return Category.BUDGET, f"the branch used up its {reason} ({diagnose(s.z) or 'touchdowns on the apex'})"
     if why in (GaitEnd.JUNCTION, GaitEnd.REJOINED, GaitEnd.CLOSED_LOOP, GaitEnd.LOOP_FROM_BP):
         ws = images(s.z)
         dist = {id(j): min(np.linalg.norm(w - j.z) for w in ws) for j in junctions}
         j = min(junctions, key=lambda j: dist[id(j)], default=None)
         j = j if j is not None and dist[id(j)] < 0.3 else None
         where = f" ({_name(j)})" if j is not None and why is GaitEnd.JUNCTION else ""
-        return "end", f"{reason}{where}"
+        return Category.END, f"{reason}{where}"
     if why is EndReason.STEP_MIN:
         cause = diagnose(s.z)
         if cause:
-            return "non-smooth", f"the corrector failed ({reason}) where {cause}"
-        return "failed", f"the corrector failed: {reason}; no two events meet there"
-    return "unexplained", reason or "no reason recorded"
+            return Category.NON_SMOOTH, f"the corrector failed ({reason}) where {cause}"
+        return Category.FAILED, f"the corrector failed: {reason}; no two events meet there"
+    return Category.UNEXPLAINED, reason or "no reason recorded"
 
 
 def explain(branches, junctions, multiple=None, hopping=(), skipped=(), params=None) -> list:
@@ -283,7 +330,7 @@ def explain(branches, junctions, multiple=None, hopping=(), skipped=(), params=N
     ``junctions`` are the atlas's; ``multiple`` the gait at the multiple
     point (junction A), if there is one; ``hopping`` the hopping-in-place
     branch, explained too (its points are labelled ``PF``); ``skipped`` the
-    builder's ``(branch point, reason)`` pairs for those it did not follow; ``params`` the body, for the
+    builder's :class:`Skipped` points, those it did not follow; ``params`` the body, for the
     energy along a branch (a multiplier through +1 where the energy turns back is at a fold in energy). Starts of
     branches (where they leave their junction) are not listed: the junction
     is.
@@ -298,21 +345,32 @@ def explain(branches, junctions, multiple=None, hopping=(), skipped=(), params=N
             if kind is Kind.END and s.index == 0:
                 continue  # the start of a branch joined from two halves: its other end is listed
             if kind is Kind.FOLD:
-                cat, note, test = "fold", "the family turns back in apex speed", ""
+                cat, note, test = Category.FOLD, "the family turns back in apex speed", ""
             elif kind is Kind.BP:
                 cat, note = _bp(s, label, br, others, junctions, multiple, skipped)
                 test = s.test
             elif kind is GaitKind.SECTION:
-                cat, test = "through the apex", s.events
-                note = f"{test} cross the apex: the legs are in {s.into or '?'} at t = 0 beyond; continued"
+                cat, test = Category.THROUGH_APEX, s.detail.events
+                note = f"{test} cross the apex: the legs are in {s.detail.into} at t = 0 beyond; continued"
             elif kind is GaitKind.STABILITY:
                 cat, note = _stability(s, label, br, params)
-                test = str(s.change)
+                test = str(s.detail.kind)
             else:
                 cat, note = _end(s, junctions)
                 test = s.text
-            out.append(Special(label, str(kind), test, np.asarray(s.z, dtype=float).copy(), cat, note))
+            out.append(Special(label, kind, test, s.z, cat, note))
     return out
 
 
-__all__ = ["CATEGORIES", "LOCATED", "MEET", "SAME_EVENT", "SAME_SPEED", "Special", "diagnose", "explain"]
+__all__ = [
+    "CATEGORIES",
+    "LOCATED",
+    "Category",
+    "MEET",
+    "SAME_EVENT",
+    "SAME_SPEED",
+    "Skipped",
+    "Special",
+    "diagnose",
+    "explain",
+]

@@ -190,9 +190,13 @@ def replay_map_jacobian(z, params=None, h: float = 1e-5) -> np.ndarray:
     return difference_jacobian(lambda s: replay_map(z, params, s), z[list(SECTION)], h)
 
 
-@dataclass
+@dataclass(frozen=True)
 class StabilityChange:
-    """A multiplier crossing the unit circle between two points of a branch."""
+    """A multiplier crossing the unit circle between two points of a branch (frozen).
+
+    On the branch it is the :attr:`~quadgait.engine.core.SpecialPoint.detail` of a special point of kind
+    :attr:`quadgait.gaits.problems.GaitKind.STABILITY` (:func:`mark_changes`): the same object the atlas lists.
+    """
 
     label: str  #: The family on the side of the point before it along the branch.
     kind: ChangeKind  #: Through +1 (as at a branch point or a fold), -1 (period doubling), or a complex pair (torus).
@@ -207,12 +211,17 @@ class StabilityChange:
     reason: str = ""
 
     def __post_init__(self):
-        self.kind = ChangeKind(self.kind)
+        object.__setattr__(self, "kind", ChangeKind(self.kind))
 
     @property
     def dx(self) -> float:
         """Apex speed of the change."""
         return float(self.z[DX])
+
+    @property
+    def info(self) -> dict:
+        """``{"change": kind, "mu": mu}``, for :attr:`quadgait.engine.core.SpecialPoint.info`."""
+        return {"change": self.kind, "mu": self.mu}
 
 
 def _crossing(a, b, tol):
@@ -450,15 +459,15 @@ def mark_changes(branch, params, symmetry: str, multipliers):
         A copy of ``branch`` (``dataclasses.replace``) with a special point for every change, the special
         points sorted by index (an end after the others at its index).
     list of StabilityChange
-        The changes (:func:`stability_changes`), in branch order.
+        The changes (:func:`stability_changes`), in branch order, each with its ``reason`` if it is not a
+        located one (:func:`unlocated_reason`); each is the ``detail`` of its special point.
     """
     p = as_params(params)
     prob = GaitProblem(p, symmetry)
     found = stability_changes(branch.points, p, multipliers, symmetry=symmetry, labels=branch.labels)
+    found = [replace(c, reason=unlocated_reason(c, p)) for c in found]
     marks = [
-        SpecialPoint(
-            GaitKind.STABILITY, c.index, prob.reduce(c.z), c.z, change=c.kind, mu=c.mu, located=c.located, label=c.label
-        )
+        SpecialPoint(GaitKind.STABILITY, c.index, prob.reduce(c.z), c.z, located=c.located, label=c.label, detail=c)
         for c in found
     ]
     points = sorted([*branch.special_points, *marks], key=lambda sp: (sp.index, sp.kind is Kind.END))

@@ -73,11 +73,11 @@ from .._checks import jobs as check_jobs
 from .._checks import positive_float
 from .._interrupt import ignore_in_worker
 from .._progress import BranchProgress
-from ..analysis.special import LOCATED, explain
-from ..analysis.stability import floquet_many, locate_folds, mark_changes, unlocated_reason
+from ..analysis.special import LOCATED, Skipped, explain
+from ..analysis.stability import floquet_many, locate_folds, mark_changes
 from ..engine.core import Branch, ContinuationOptions, Kind, SpecialPoint
 from ..engine.errors import ContinuationError
-from ..gaits.branching import GaitEnd, Switch, switch, switch_direction
+from ..gaits.branching import GaitEnd, JunctionKind, Switch, switch, switch_direction
 from ..gaits.families import SPEED_BOUND, family_of
 from ..gaits.multiple import analyse as analyse_multiple
 from ..gaits.multiple import switches as multiple_switches
@@ -179,9 +179,9 @@ class AtlasBuilder:
         Known junctions that a branch has ended on.
     ends : list
         ``(start junction, end junction or None)`` of every switched branch.
-    skipped : list
-        ``(branch point, reason)`` for every branch point not switched at, and every switch whose new branch
-        was not kept (:func:`quadgait.analysis.special.explain` lists them).
+    skipped : list of Skipped
+        Every branch point not switched at, and every switch whose new branch was not kept, with the reason
+        (:class:`~quadgait.analysis.special.Skipped`; :func:`quadgait.analysis.special.explain` lists them).
     """
 
     def __init__(self, params, options: ContinuationOptions, jobs: int = 1, progress: bool = False, reference=None):
@@ -224,7 +224,7 @@ class AtlasBuilder:
                 if why == DEFER:
                     self.deferred.append(_Candidate(tr, s))
                 elif why:
-                    self.skipped.append((s.z, why))
+                    self.skipped.append(Skipped(s.z, why))
                 else:
                     cands.append(_Candidate(tr, s, is_multiple))
         return cands
@@ -242,7 +242,7 @@ class AtlasBuilder:
             why = f"where the followed branch of {crossing[0].branch.labels[0]} crosses" if crossing else ""
             why = why or self._skip_reason(s, c.parent, False, cands, defer=False)
             if why:
-                self.skipped.append((s.z, why))
+                self.skipped.append(Skipped(s.z, why))
             else:
                 cands.append(c)
         self.deferred = []
@@ -320,7 +320,9 @@ class AtlasBuilder:
     def record(self, task: _Task, nb: Branch | None):
         """Keep a new branch and its junctions, unless it retraces one found already; returns it traced or ``None``."""
         if nb is None or len(nb.points) < 2:
-            self.skipped.append((task.candidate.point.z, "the switch found no branch (no point could be corrected)"))
+            self.skipped.append(
+                Skipped(task.candidate.point.z, "the switch found no branch (no point could be corrected)")
+            )
             return None
         s, sw = task.candidate.point, task.switch
         if task.family:
@@ -330,17 +332,19 @@ class AtlasBuilder:
         if target is not None and any(
             e is not None and is_near(target, [st], 1e-3) and is_near(s.z, [e], 1e-3) for st, e in self.ends
         ):
-            self.skipped.append((s.z, "switched: the new branch is one found already, from its other end"))
+            self.skipped.append(Skipped(s.z, "switched: the new branch is one found already, from its other end"))
             return None
         hits = [t for t in self.traced if near_polyline(nb.points[min(2, len(nb.points) - 1)], t.branch.points)]
         if hits:
             own = any(t is task.candidate.parent for t in hits)
-            self.skipped.append((s.z, f"switched: the new branch {OWN if own else 'retraces one found already'}"))
+            self.skipped.append(
+                Skipped(s.z, f"switched: the new branch {OWN if own else 'retraces one found already'}")
+            )
             return None
         parent = task.candidate.parent_label
         child = _first_own_label(nb, sw.symmetry)
         start = (self._name_of(s.z) if task.through_multiple else "") or junction_name(parent, child)
-        self.junctions.append(Junction(parent, child, "switch", s.z.copy(), start))
+        self.junctions.append(Junction(parent, child, JunctionKind.SWITCH, s.z.copy(), start))
         if target is not None:
             self.reached.append(target)
             last = nb.labels[-2] if len(nb.labels) > 1 else nb.labels[-1]
@@ -348,7 +352,7 @@ class AtlasBuilder:
             # an end is named by the host's kind only ("BG" ending on "H*" elsewhere is not junction B), unless
             # the branch comes from the multiple point: it ends where its family meets bounding
             name = self._name_of(target) or junction_name(host if task.through_multiple else family_of(host), last)
-            self.junctions.append(Junction(host, last, "end", target.copy(), name))
+            self.junctions.append(Junction(host, last, JunctionKind.END, target.copy(), name))
         self.ends.append((s.z, target))
         traced = _Traced(nb, sw.symmetry)
         self.traced.append(traced)
@@ -360,7 +364,7 @@ class AtlasBuilder:
     def _host_label(self, z) -> str:
         """The family on which the junction ``z`` lies (pronking for the multiple point)."""
         for j in self.junctions:
-            if j.kind == "switch" and is_near(z, [j.z], SAME_POINT):
+            if j.kind is JunctionKind.SWITCH and is_near(z, [j.z], SAME_POINT):
                 return j.parent
         for c in self.level_candidates:
             if is_near(z, [c.point.z], SAME_POINT):
@@ -387,7 +391,7 @@ class AtlasBuilder:
         if is_balanced(p):
             primaries, self.hop, extra = from_hopping(p, self.options, progress=self.progress)
             self.hopping = self.hop.points.copy()
-            self.junctions += [Junction(a, b, "switch", z, "") for a, b, z in extra]
+            self.junctions += [Junction(a, b, JunctionKind.SWITCH, z, "") for a, b, z in extra]
         else:
             ref = self.reference or AtlasBuilder(reference_params(p), self.options).build(stability=False)
             primaries = from_balanced_body(p, self.options, ref, progress=self.progress)
@@ -428,9 +432,8 @@ class AtlasBuilder:
             for t, m in zip(self.traced, mults, strict=True):
                 t.branch, found = mark_changes(t.branch, p, t.symmetry, m)
                 changes.append(found)
-            for c in (c for found in changes for c in found):
-                reason = unlocated_reason(c, p)
-                (unlocated if reason else located).append(replace(c, z=c.z.copy(), reason=reason))
+            for c in (c for found in changes for c in found):  # the branches' own records, as they are
+                (unlocated if c.reason else located).append(c)
         branches = [t.branch for t in self.traced]
         hop = [self.hop] if self.hop is not None else []
         a = self.multiple[0] if self.multiple else None

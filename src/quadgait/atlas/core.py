@@ -16,6 +16,7 @@ from .._version import ALGORITHM, __version__
 from ..analysis.admissible import admissibility
 from ..analysis.admissible import table as admissibility_table
 from ..analysis.stability import is_stable, nontrivial
+from ..gaits.branching import JunctionKind
 from ..gaits.families import (
     ATLAS_FAMILIES,
     BOUNDING,
@@ -81,18 +82,20 @@ def _read_only(a):
 
 @dataclass(frozen=True)
 class Junction:
-    """A point where two families meet: ``kind`` ``"switch"`` (``child`` branches off) or ``"end"`` (it ends there).
+    """A point where two families meet, of a :class:`~quadgait.gaits.branching.JunctionKind`: ``SWITCH``
+    (``child`` branches off ``parent`` there) or ``END`` (``child`` ends there, on ``parent``).
 
-    Frozen, its ``z`` read-only.
+    Frozen, its ``z`` read-only. ``kind`` may be given as its string (``"switch"``, ``"end"``).
     """
 
     parent: str
     child: str
-    kind: str
+    kind: JunctionKind
     z: np.ndarray
     name: str = ""
 
     def __post_init__(self):
+        object.__setattr__(self, "kind", JunctionKind(self.kind))
         object.__setattr__(self, "z", _read_only(np.array(self.z, dtype=float)))
 
     def __setstate__(self, state):
@@ -221,7 +224,7 @@ class Atlas:
 
     def junction(self, name: str) -> Junction:
         """The junction with the paper's letter ``name`` (the switch onto the new family when there are two)."""
-        found = sorted((j for j in self.junctions if j.name == name), key=lambda j: j.kind != "switch")
+        found = sorted((j for j in self.junctions if j.name == name), key=lambda j: j.kind is not JunctionKind.SWITCH)
         if not found:
             names = sorted({j.name for j in self.junctions if j.name})
             raise ValueError(f"no junction {name!r} in the atlas of {self.params}; it has {', '.join(names)}")

@@ -65,9 +65,12 @@ from .._files import atomic_savez, cache_dir, cached, load_npz
 from ..analysis.admissible import N_VALUES, Admissibility
 from ..analysis.special import CATEGORIES, Special
 from ..analysis.stability import CHANGE_KINDS, StabilityChange
+from ..engine.core import Kind
 from ..gaits.bodies import JunctionPath
+from ..gaits.branching import JunctionKind
 from ..gaits.families import ATLAS_FAMILIES, family_of, mirror_key
 from ..gaits.primaries import reference_params
+from ..gaits.problems import GaitKind
 from ..model.params import Params, as_params, is_balanced
 from ..stride.orbit import residual
 from .builder import build_atlas
@@ -194,16 +197,15 @@ def _junctions(data, need) -> list:
         set(jl.ravel().tolist()) <= set(ATLAS_FAMILIES),
         f"unknown family labels in junction_labels: {sorted(set(jl.ravel().tolist()) - set(ATLAS_FAMILIES))}",
     )
-    need(
-        set(jk.tolist()) <= {"switch", "end"}, f"unknown junction kinds {sorted(set(jk.tolist()) - {'switch', 'end'})}"
-    )
+    kinds = {k.value for k in JunctionKind}
+    need(set(jk.tolist()) <= kinds, f"unknown junction kinds {sorted(set(jk.tolist()) - kinds)}")
     need(
         set(jn.tolist()) <= {"", *PAPER_JUNCTIONS},
         f"unknown junction names {sorted(set(jn.tolist()) - {'', *PAPER_JUNCTIONS})}",
     )
     need(jz.ndim == 2 and jz.shape[1] == 22 and np.isfinite(jz).all(), "junction_z must be a finite (m, 22) array")
     rows = zip(jl, jk, jz, jn, strict=True)
-    return [Junction(str(a), str(b), str(k), z.copy(), str(n)) for (a, b), k, z, n in rows]
+    return [Junction(str(a), str(b), JunctionKind(str(k)), z.copy(), str(n)) for (a, b), k, z, n in rows]
 
 
 def _changes(data, need, keys, located) -> list:
@@ -270,6 +272,8 @@ def _special(data, need) -> list:
         set(text[3].tolist()) <= set(CATEGORIES),
         f"unknown categories {sorted(set(text[3].tolist()) - set(CATEGORIES))}",
     )
+    kinds = {k.value for k in (*Kind, *GaitKind)}
+    need(set(text[1].tolist()) <= kinds, f"unknown kinds of special point {sorted(set(text[1].tolist()) - kinds)}")
     return [
         Special(str(a), str(b), str(c), w.copy(), str(d), str(e)) for a, b, c, d, e, w in zip(*text, z, strict=True)
     ]

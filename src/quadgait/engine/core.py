@@ -212,12 +212,14 @@ class SpecialPoint:
     text: str = ""  #: For an end, the reason as shown (:attr:`Branch.end_reason`).
     corrector: str = ""  #: For an end at :attr:`EndReason.STEP_MIN`, why the last correction failed.
     junction: int | None = None  #: For an end, :attr:`Stop.junction`.
-    label: str = ""  #: For an end, :attr:`Stop.label`; for a stability change, the family before it.
-    change: str = ""  #: For a stability change, ``"+1"``, ``"-1"`` or ``"complex"``.
-    mu: complex = complex("nan")  #: For a stability change, the multiplier on the unit circle.
-    located: bool | None = None  #: For a fold or a stability change, whether it was located (``None`` if not tried).
-    events: str = ""  #: For a section crossing, the touchdowns that cross the apex.
-    into: str = ""  #: For a section crossing, ``"stance"`` or ``"flight"`` (the legs at ``t = 0`` beyond).
+    label: str = ""  #: For an end, :attr:`Stop.label`; for a point of the problem's layer, the label it gives.
+    located: bool | None = (
+        None  #: For a fold or a point the problem's layer locates, whether it was (``None``: not tried).
+    )
+    #: For a kind of the problem's layer, what that layer knows of the point, as its own typed, frozen record (for
+    #: gait branches: :class:`quadgait.analysis.stability.StabilityChange`,
+    #: :class:`quadgait.gaits.problems.SectionCrossing`); ``None`` for the engine's kinds.
+    detail: object = None
 
     def shifted(self, index: int) -> SpecialPoint:
         """The same special point at another index (when branches are joined)."""
@@ -225,10 +227,13 @@ class SpecialPoint:
 
     @property
     def info(self) -> dict:
-        """The fields set, as the ``info`` dict of earlier versions (a copy: ``"reason"`` is the text)."""
-        out = {f.name: getattr(self, f.name) for f in fields(self)[4:] if f.name not in ("reason", "text")}
+        """The fields set, as the ``info`` dict of earlier versions (a copy: ``"reason"`` is the text; the
+        ``detail``'s own ``info``, if it has one, is merged in)."""
+        skip = ("reason", "text", "detail")
+        out = {f.name: getattr(self, f.name) for f in fields(self)[4:] if f.name not in skip}
         out = {k: v for k, v in out.items() if v is not None and v != "" and v == v}  # nan != nan: unset
-        return {**out, **({"reason": self.text} if self.kind == Kind.END else {})}
+        extra = dict(getattr(self.detail, "info", None) or {})
+        return {**out, **extra, **({"reason": self.text} if self.kind == Kind.END else {})}
 
 
 @dataclass(frozen=True)

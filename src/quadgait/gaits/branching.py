@@ -58,7 +58,7 @@ from ..model.layout import (
 )
 from ..model.params import packed
 from .families import SPEED_BOUND
-from .problems import GaitKind, GaitProblem, gait_options
+from .problems import GaitKind, GaitProblem, SectionCrossing, gait_options
 from .seeds import find_pronking
 from .symmetry import (
     broken_by,
@@ -113,6 +113,14 @@ def switch_direction(problem: GaitProblem, z_bp, t_old_z, test: str) -> Switch:
     v = C @ vt[-1]
     new_sym = broken_by(problem.symmetry, "H" if test == "hind" else "F")
     return Switch(np.asarray(z_bp, float), new_sym, v / np.linalg.norm(v), test)
+
+
+class JunctionKind(enum.StrEnum):
+    """How two families meet at a :class:`quadgait.atlas.Junction` (equal to their strings:
+    ``JunctionKind.END == "end"``)."""
+
+    SWITCH = "switch"  #: The child family branches off the parent there (the builder switched).
+    END = "end"  #: The child family ends there, on the parent.
 
 
 class GaitEnd(enum.StrEnum):
@@ -246,12 +254,12 @@ def across_apex(problem: GaitProblem, u, t, options: ContinuationOptions):
     return c.u, t_new * np.sign(_apex_offsets(zc, problem.embed(t_new))[1][legs[0]] * dd[legs[0]]), legs
 
 
-def _continued(first: Branch, second: Branch, info: dict) -> Branch:
+def _continued(first: Branch, second: Branch, crossing: SectionCrossing) -> Branch:
     """``first`` followed by ``second``, which starts just past its end: its end becomes a
-    :attr:`quadgait.gaits.problems.GaitKind.SECTION` (``info``: its fields)."""
+    :attr:`quadgait.gaits.problems.GaitKind.SECTION` point (``crossing``: its detail)."""
     n = len(first.points)
     end = first.end
-    mark = SpecialPoint(GaitKind.SECTION, n - 1, first.coords[-1].copy(), first.points[-1].copy(), **info)
+    mark = SpecialPoint(GaitKind.SECTION, n - 1, first.coords[-1].copy(), first.points[-1].copy(), detail=crossing)
     both = (first, second)
     return Branch(
         points=np.vstack([b.points for b in both]),
@@ -273,7 +281,8 @@ def gait_continuation(problem: GaitProblem, u0, direction, options: Continuation
     (:func:`across_apex`), the branch goes on past it, up to
     :data:`MAX_CROSSINGS` times (then it ends with the reason ``"crossing
     budget"``, :attr:`GaitEnd.CROSSING_BUDGET`) and within the point budget of ``options``; each crossing is a
-    special point of kind :attr:`quadgait.gaits.problems.GaitKind.SECTION` whose ``events`` name the touchdowns.
+    special point of kind :attr:`quadgait.gaits.problems.GaitKind.SECTION` whose detail (a
+    :class:`~quadgait.gaits.problems.SectionCrossing`) names the touchdowns.
     The stop rule sees the whole branch.
     """
     br = continuation(problem, u0, direction, options, stop=stop, progress=progress)
@@ -302,7 +311,7 @@ def gait_continuation(problem: GaitProblem, u0, direction, options: Continuation
             break
         names = " ".join(Z_NAMES[int(TOUCHDOWN[leg])] for leg in legs)
         into = stance_at_start(event_times(nxt.points[0]))[legs[0]]
-        br = _continued(br, nxt, {"events": names, "into": "stance" if into else "flight"})
+        br = _continued(br, nxt, SectionCrossing(names, "stance" if into else "flight"))
     return br
 
 
@@ -372,6 +381,7 @@ def first_pronking_branch_point(params=None, start: float = 1.0, p_max: float = 
 
 
 __all__ = [
+    "JunctionKind",
     "AT_APEX",
     "LOOP_LAG",
     "MAX_CROSSINGS",

@@ -58,7 +58,7 @@ import enum
 
 import numpy as np
 
-from ..engine.core import ContinuationOptions, Problem
+from ..engine.core import ContinuationOptions, Kind, Problem
 from ..model.layout import DX, PERIOD, Y, apex_offsets, check_z
 from ..model.params import BODY_PARAMETERS, Params, as_params
 from ..stride.orbit import residual, residual_and_jacobian
@@ -83,6 +83,35 @@ class GaitKind(enum.StrEnum):
     SECTION = (
         "section"  #: Touchdowns crossing the apex, continued through (:func:`quadgait.gaits.branching.across_apex`).
     )
+
+
+@dataclasses.dataclass(frozen=True)
+class SectionCrossing:
+    """What a :attr:`GaitKind.SECTION` point knows (its :attr:`~quadgait.engine.core.SpecialPoint.detail`)."""
+
+    events: str  #: The touchdowns that cross the apex there (``"td_LH td_RH"``).
+    into: str  #: ``"stance"`` or ``"flight"``: where those legs are at ``t = 0`` beyond the crossing.
+
+    @property
+    def info(self) -> dict:
+        """The fields, for :attr:`quadgait.engine.core.SpecialPoint.info`."""
+        return {"events": self.events, "into": self.into}
+
+
+def point_kind(value) -> enum.Enum:
+    """The kind of special point of a gait branch named ``value``: a :class:`quadgait.engine.core.Kind` or a
+    :class:`GaitKind` (from either, or from its string, as read from a file).
+
+    Raises
+    ------
+    ValueError
+        If ``value`` names no kind.
+    """
+    for kinds in (Kind, GaitKind):
+        if value in kinds.__members__.values():
+            return kinds(value)
+    allowed = ", ".join(k.value for k in (*Kind, *GaitKind))
+    raise ValueError(f"unknown kind of special point {value!r}; allowed: {allowed}")
 
 
 class GaitProblem(Problem):
@@ -334,9 +363,11 @@ __all__ = [
     "GaitKind",
     "GaitProblem",
     "JunctionProblem",
+    "SectionCrossing",
     "ParameterProblem",
     "check_parameter",
     "gait_options",
+    "point_kind",
     "test_scale",
     "with_value",
 ]
