@@ -7,13 +7,11 @@ import math
 import numpy as np
 
 from .._checks import finite_float, positive_int
-from ..engine.corrector import correct
 from ..engine.errors import ContinuationError
 from ..model.layout import DX, LIFTOFF, PERIOD, TOUCHDOWN, Y, check_z
 from ..model.params import as_params, is_balanced
-from ..stride.orbit import residual_and_jacobian
+from ..stride.orbit import jacobian, residual
 from .families import classify
-from .problems import gait_options
 
 
 def hopping_period(apex_height: float = 1.2, params=None) -> tuple[float, float, float]:
@@ -61,52 +59,50 @@ def hopping_in_place(apex_height: float = 1.2, params=None) -> np.ndarray:
     return z
 
 
-#: Most times :func:`find_pronking` halves a speed increment whose correction failed.
-MAX_HALVINGS = 12
-
-
 def find_pronking(dx: float = 1.0, params=None, z0=None, steps: int = 4) -> np.ndarray:
     """A pronking solution at apex speed ``dx``, from hopping in place.
 
-    The target speed is stepped from the starting point in ``steps`` equal
-    increments; at each the package's corrector
-    (:func:`quadgait.engine.corrector.correct`, Gauss-Newton with the
-    options of a gait continuation, :func:`quadgait.gaits.problems.gait_options`)
-    solves the 22 equations plus ``Z[0] - target = 0`` (the 23rd equation
-    fixes where on the one-parameter family to land) with the exact
-    Jacobian of :func:`quadgait.jacobian`. An increment whose correction
-    fails is halved (at most :data:`MAX_HALVINGS` times in all).
-    Continuation proper is in the atlas.
+    A plain corrector: ``scipy.optimize.least_squares`` on the 22 equations
+    plus ``Z[0] - target = 0`` (the 23rd equation fixes where on the
+    one-parameter family to land), stepping the target speed from the
+    starting point in ``steps`` equal increments. The Jacobian is the exact
+    one of :func:`quadgait.jacobian`. Continuation proper is in the atlas.
+
+    This is the one place that does not use the package's corrector
+    (:func:`quadgait.engine.corrector.correct`): hopping in place is not on
+    the pronking family, and each step jumps onto it. Pronking at a given
+    speed is not unique, and where the jump lands depends on the method:
+    from the same start, Gauss-Newton lands at ``k = 5`` on a pronking gait
+    at apex height 1.002 (a foot grazing the ground at touchdown), from
+    which the first junction of chapter 10 is not found, where
+    Levenberg-Marquardt lands at 1.045.
 
     Raises
     ------
     ValueError
         If ``dx`` is not a finite number or ``steps`` not a positive integer.
     ContinuationError
-        If the corrector does not reach ``max |R| <= 1e-10`` within the
-        halvings, or lands on a gait that is not pronking (at high speeds
-        the corrector can slide onto a bound).
+        If the corrector does not reach ``max |R| <= 1e-10``, leaves the
+        strides the model accepts on the way, or lands on a gait that is not
+        pronking (at high speeds the corrector can slide onto a bound).
     """
+    from scipy.optimize import least_squares  # imported here: SciPy's optimizers cost start-up time
+
     dx = finite_float("dx", dx)
     steps = positive_int("steps", steps)
     p = as_params(params)
     z = hopping_in_place(params=p) if z0 is None else check_z(z0).copy()
-    targets = list(np.linspace(z[DX], dx, steps + 1)[1:])
-    halvings = 0
-    while targets:
-        c = _at_speed(p, z, targets[0])
-        if c is not None:
-            z = c.u
-            targets.pop(0)
-            continue
-        halvings += 1
-        if halvings > MAX_HALVINGS:
-            raise ContinuationError(
-                f"pronking corrector failed on the way to dx = {dx:g}: no convergence from apex speed "
-                f"{z[DX]:.4g} after {MAX_HALVINGS} halvings of the speed step"
-            )
-        targets.insert(0, 0.5 * (z[DX] + targets[0]))
-    label = classify(z, check=False)  # converged: max |R| <= the corrector's tolerance
+    try:
+        for target in np.linspace(z[DX], dx, steps + 1)[1:]:
+            z[DX] = target
+            fun, jac = _speed_equations(p, target)
+            z = least_squares(fun, z, jac=jac, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15).x
+        r = np.abs(residual(z, p)).max()
+    except ValueError as exc:  # a Newton step reached a Z that is not a stride (T <= 0, y <= 0, ...)
+        raise ContinuationError(f"pronking corrector failed on the way to dx = {dx:g}: {exc}") from None
+    if not r <= 1e-10:
+        raise ContinuationError(f"pronking corrector did not converge at dx = {dx:g}: max|R| = {r:.2e}")
+    label = classify(z, check=False)  # its residual was just measured
     if label != "PF":
         raise ContinuationError(
             f"the corrector reached a {label} gait at dx = {dx:g}, not pronking (try more steps, or a z0 nearer dx)"
@@ -114,24 +110,19 @@ def find_pronking(dx: float = 1.0, params=None, z0=None, steps: int = 4) -> np.n
     return z
 
 
-def _at_speed(p, z, target):
-    """The :class:`~quadgait.engine.corrector.Correction` of ``z`` moved to apex speed ``target``, onto the
-    22 equations and ``Z[0] = target``; ``None`` if it does not converge or leaves the strides the model accepts."""
-    opts = gait_options()
+def _speed_equations(p, target):
+    """``(fun, jac=...)`` for least_squares: the 22 equations and ``Z[0] = target``."""
 
-    def evaluate(u):
-        R, J = residual_and_jacobian(u, p)
-        row = np.zeros((1, 22))
-        row[0, DX] = 1.0
-        return np.append(R, u[DX] - target), np.vstack([J, row])
+    def fun(u):
+        return np.append(residual(u, p), u[DX] - target)
 
-    u = z.copy()
-    u[DX] = target
-    try:
-        c = correct(evaluate, u, None, opts.tol, opts.max_iterations)
-    except ValueError:  # a Newton step reached a Z that is not a stride (T <= 0, y <= 0, ...)
-        return None
-    return c if c.converged else None
+    def jac(u):
+        J = np.zeros((23, 22))
+        J[:22] = jacobian(u, p)
+        J[22, DX] = 1.0
+        return J
+
+    return fun, jac
 
 
-__all__ = ["MAX_HALVINGS", "find_pronking", "hopping_in_place", "hopping_period"]
+__all__ = ["find_pronking", "hopping_in_place", "hopping_period"]

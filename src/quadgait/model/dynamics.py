@@ -63,6 +63,28 @@ def _legs_trig(s):
 
 
 @kernel
+def flight_swing_acc(a, dphi, d, P):
+    """A swinging leg's angular acceleration in flight (no leg on the ground), from its angle ``a``, the pitch
+    rate ``dphi`` and its joint offset ``d``.
+
+    The torso is ballistic (``xdd = phidd = 0``, ``ydd = -1``), so the swing
+    equation depends on the angles only through ``cos(alpha)``: it is
+    ``-omega2*alpha + d*dphi**2*cos(alpha)/l0``. The generated formula is
+    evaluated with ``phi = 0`` and ``sin(theta) = 0``, which leaves that
+    value unchanged and needs one cosine instead of four trigonometric calls.
+    """
+    return swing_acc(0.0, 1.0, 0.0, math.cos(a), a, dphi, 0.0, -1.0, 0.0, d, P[_OM2], P[_L0])
+
+
+@kernel
+def flight_swing_acc_d(a, dphi, d, P):
+    """The derivatives of :func:`flight_swing_acc` with respect to the leg's angle and the pitch rate, from the
+    generated ``swing_acc_d`` (evaluated at ``phi = 0``, where the torso's angle drops out in flight)."""
+    r = swing_acc_d(0.0, 1.0, math.sin(a), math.cos(a), a, dphi, 0.0, -1.0, 0.0, d, P[_OM2], P[_L0])
+    return r[2], r[3]
+
+
+@kernel
 def accelerations(s, stance, P, out, o=0):
     """Write the 7 accelerations ``(xdd, ydd, phidd, a_LH'', ...)`` into ``out[o:o + 7]``.
 
@@ -72,32 +94,16 @@ def accelerations(s, stance, P, out, o=0):
     the massless swing equation (eq. `swing`), both driven by the torso's
     accelerations.
 
-    In flight (no leg on the ground) the torso is ballistic (``xdd = phidd =
-    0``, ``ydd = -1``), so the swing equation depends on the angles only
-    through ``cos(alpha)``: it reduces to ``-omega2*alpha + d*dphi**2*cos(alpha)/l0``.
-    The same generated formula is then evaluated with ``phi = 0`` and
-    ``sin(theta) = 0``, which leaves that value unchanged and needs four
-    cosines instead of ten trigonometric calls.
+    In flight (no leg on the ground) the torso is ballistic and each leg's
+    acceleration is :func:`flight_swing_acc` (four cosines instead of ten
+    trigonometric calls).
     """
     if stance[0] + stance[1] + stance[2] + stance[3] == 0:
         out[o + S_X] = 0.0
         out[o + S_Y] = -1.0
         out[o + S_PHI] = 0.0
         for i in range(4):
-            out[o + S_ALPHA + i] = swing_acc(
-                0.0,
-                1.0,
-                0.0,
-                math.cos(s[S_ALPHA + i]),
-                s[S_ALPHA + i],
-                s[S_DPHI],
-                0.0,
-                -1.0,
-                0.0,
-                P[_D + i],
-                P[_OM2],
-                P[_L0],
-            )
+            out[o + S_ALPHA + i] = flight_swing_acc(s[S_ALPHA + i], s[S_DPHI], P[_D + i], P)
         return
     sphi, cphi = math.sin(s[S_PHI]), math.cos(s[S_PHI])
     sth, cth = _legs_trig(s)
@@ -332,4 +338,14 @@ def energy(state, params=None, contacts=None):
     return np.array([energy_kernel(si, ci, P) for si, ci in zip(s, c, strict=True)])
 
 
-__all__ = ["accelerations", "energy", "energy_kernel", "leg_height", "leg_length_force", "rhs", "touchdown"]
+__all__ = [
+    "accelerations",
+    "energy",
+    "energy_kernel",
+    "flight_swing_acc",
+    "flight_swing_acc_d",
+    "leg_height",
+    "leg_length_force",
+    "rhs",
+    "touchdown",
+]

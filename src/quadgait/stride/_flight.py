@@ -13,33 +13,17 @@ equations, and it gives the same stride to rounding.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from .._kernel_cache import kernel
-from ..model.dynamics import swing_acc, swing_acc_d
-from ..model.layout import P_D, P_L0, P_OMEGA2, S_ALPHA, S_DALPHA, S_DPHI, S_DX, S_DY, S_PHI, S_X, S_Y
+from ..model.dynamics import flight_swing_acc, flight_swing_acc_d
+from ..model.layout import P_D, S_ALPHA, S_DALPHA, S_DPHI, S_DX, S_DY, S_PHI, S_X, S_Y
 from . import _dop853
 
 _A = np.ascontiguousarray(_dop853.A)
 _B = np.ascontiguousarray(_dop853.B)
 _NS = _dop853.N_STAGES
-_OM2, _L0, _D = P_OMEGA2, P_L0, P_D  # entries of the packed parameters (quadgait.model.layout)
-
-
-@kernel
-def _flight_acc(a, dphi, d, P):
-    """A swinging leg's angular acceleration in flight (as in :func:`quadgait.model.dynamics.accelerations`)."""
-    return swing_acc(0.0, 1.0, 0.0, math.cos(a), a, dphi, 0.0, -1.0, 0.0, d, P[_OM2], P[_L0])
-
-
-@kernel
-def _flight_acc_d(a, dphi, d, P):
-    """The derivatives of :func:`_flight_acc` with respect to the leg angle and the pitch rate, from the
-    generated ``swing_acc_d`` (the torso's angle drops out in flight, so it is evaluated at ``phi = 0``)."""
-    r = swing_acc_d(0.0, 1.0, math.sin(a), math.cos(a), a, dphi, 0.0, -1.0, 0.0, d, P[_OM2], P[_L0])
-    return r[2], r[3]
+_D = P_D  # the joint offsets in the packed parameters (quadgait.model.layout)
 
 
 @kernel
@@ -81,7 +65,7 @@ def flight(s, dt, n, P, KL):
                         a += c * KL[j, leg]
                         da += c * KL[j, 4 + leg]
                 KL[i, leg] = da
-                KL[i, 4 + leg] = _flight_acc(a, dphi, P[_D + leg], P)
+                KL[i, 4 + leg] = flight_swing_acc(a, dphi, P[_D + leg], P)
         _advance_legs(s, KL, h)
     _parabola(s, dt)
 
@@ -118,8 +102,8 @@ def flight_var(s, S, dt, n, P, KL, KM, M, TM):
                             TM[0, c] += co * KM[j, leg, 0, c]
                             TM[1, c] += co * KM[j, leg, 1, c]
                 KL[i, leg] = da
-                KL[i, 4 + leg] = _flight_acc(a, dphi, d, P)
-                f_a, f_w = _flight_acc_d(a, dphi, d, P)
+                KL[i, 4 + leg] = flight_swing_acc(a, dphi, d, P)
+                f_a, f_w = flight_swing_acc_d(a, dphi, d, P)
                 for c in range(3):
                     KM[i, leg, 0, c] = TM[1, c]
                     KM[i, leg, 1, c] = f_a * TM[0, c]
