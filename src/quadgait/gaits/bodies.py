@@ -24,7 +24,7 @@ from ..stride.orbit import residual
 from .problems import GAIT_SPEEDS, JunctionProblem, ParameterProblem, check_parameter, test_scale
 from .symmetry import SYMMETRIES, polyline_distance, symmetry_of_label
 
-#: The junction's path ends where its apex speed leaves this interval: at rest, or above the gaits' speeds.
+#: The junction's path ends where its apex speed leaves this interval (at rest, or above the gaits' speeds).
 JUNCTION_SPEEDS = (0.0, GAIT_SPEEDS[1])
 
 
