@@ -112,7 +112,7 @@ class Skipped:
     """A branch point the atlas builder did not switch at, or a switch whose new branch it did not keep."""
 
     z: np.ndarray  #: The branch point (22,).
-    reason: str  #: Why, as :func:`explain` shows it ("switched: the new branch is one found already, ...").
+    reason: str  #: Why it was not followed, in the words :func:`explain` shows.
 
 
 @dataclass(frozen=True)

@@ -213,9 +213,8 @@ class SpecialPoint:
     corrector: str = ""  #: For an end at :attr:`EndReason.STEP_MIN`, why the last correction failed.
     junction: int | None = None  #: For an end, :attr:`Stop.junction`.
     label: str = ""  #: For an end, :attr:`Stop.label`; for a point of the problem's layer, the label it gives.
-    located: bool | None = (
-        None  #: For a fold or a point the problem's layer locates, whether it was (``None``: not tried).
-    )
+    #: For a fold or a point that the problem's layer locates, whether it was located (``None`` if not tried).
+    located: bool | None = None
     #: For a kind of the problem's layer, what that layer knows of the point, as its own typed, frozen record (for
     #: gait branches: :class:`quadgait.analysis.stability.StabilityChange`,
     #: :class:`quadgait.gaits.problems.SectionCrossing`); ``None`` for the engine's kinds.

@@ -90,7 +90,7 @@ class SectionCrossing:
     """What a :attr:`GaitKind.SECTION` point knows (its :attr:`~quadgait.engine.core.SpecialPoint.detail`)."""
 
     events: str  #: The touchdowns that cross the apex there (``"td_LH td_RH"``).
-    into: str  #: ``"stance"`` or ``"flight"``: where those legs are at ``t = 0`` beyond the crossing.
+    into: str  #: Where those legs are at ``t = 0`` beyond the crossing, ``"stance"`` or ``"flight"``.
 
     @property
     def info(self) -> dict:
