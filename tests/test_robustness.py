@@ -448,3 +448,73 @@ def test_a_closed_pipe_is_not_a_traceback():
     cmd = f"{sys.executable} -m quadgait info | head -c 10"
     done = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, timeout=60)
     assert "Traceback" not in done.stderr and "BrokenPipe" not in done.stderr, done.stderr
+
+
+# ----------------------------------------------------------------- output that cannot be written
+
+
+def _full_device_run(tmp_path, argv, stdout="/dev/full", stderr=None):
+    """``python -m quadgait argv`` with standard output (and, if asked, standard error) on ``/dev/full``:
+    ``(exit code, what reached standard error)``."""
+    import subprocess
+    import sys
+
+    env = dict(os.environ, QUADGAIT_CACHE=str(tmp_path / "cache"))
+    with open(stdout, "w") as out, open(stderr or os.devnull, "w") as err_full:
+        done = subprocess.run(
+            [sys.executable, "-m", "quadgait", *argv],
+            env=env,
+            stdout=out,
+            stderr=err_full if stderr else subprocess.PIPE,
+            text=True,
+            timeout=120,  # the hang limit: every case here ends in a few seconds
+            cwd=tmp_path,
+        )
+    return done.returncode, done.stderr or ""
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["info"],
+        ["--help"],
+        ["--version"],
+        ["atlas", "--help"],
+        ["pronking", "--dx", "0.5"],
+        ["residual", "z.npy"],
+        ["atlas", "--max-speed", "0.5", "--out", "a.npz", "--quiet"],
+        ["sweep", "--lb", "0.5", "--kr", "1", "--max-speed", "0.5", "--out", "m.zarr", "--quiet"],
+        ["grade", "subs", "--out", "g.csv", "--quiet"],
+    ],
+    ids=lambda a: " ".join(a[:2]),
+)
+def test_output_to_a_full_device_ends_in_one_line_and_a_nonzero_code(tmp_path, argv):
+    np.save(tmp_path / "z.npy", qg.hopping_in_place())
+    (tmp_path / "subs").mkdir()
+    code, err = _full_device_run(tmp_path, argv)
+    lines = err.strip().splitlines()
+    assert code != 0 and len(lines) == 1 and "Traceback" not in err, (code, err)
+    if argv[0] != "grade":  # grade stops first on the missing autograder (one line, exit code 2)
+        assert code == 74 and "could not write to standard output" in lines[0], err
+
+
+def test_errors_to_a_full_standard_error_end_with_a_nonzero_code(tmp_path):
+    code, _ = _full_device_run(tmp_path, ["residual", "missing.npy"], stdout=os.devnull, stderr="/dev/full")
+    assert code != 0
+    code, _ = _full_device_run(tmp_path, ["info", "--bogus"], stdout=os.devnull, stderr="/dev/full")
+    assert code != 0
+    code, _ = _full_device_run(tmp_path, ["info"], stdout=os.devnull, stderr="/dev/full")
+    assert code == 0  # nothing went wrong, and nothing had to be said
+
+
+def test_a_closed_pipe_on_the_help_is_quiet(tmp_path):
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        ["bash", "-c", f"{sys.executable} -m quadgait --help | head -c 0; exit ${{PIPESTATUS[0]}}"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert done.returncode == 141 and done.stderr == "", (done.returncode, done.stderr)

@@ -139,9 +139,20 @@ def _print_z(z: np.ndarray) -> None:
         print(f"  {name:>6} = {v: .12f}")
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser, except that a failed write of its help, version or usage message raises ``OSError``
+    (argparse ignores it, so ``--help > /dev/full`` would end with exit code 0 and nothing written)."""
+
+    def _print_message(self, message, file=None):
+        if message:
+            file = file or sys.stderr
+            file.write(message)
+            file.flush()
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The command line's parser (the book's CLI reference is generated from it)."""
-    parser = argparse.ArgumentParser(prog="quadgait", description=__doc__.split("\n")[0])
+    parser = _Parser(prog="quadgait", description=__doc__.split("\n")[0])
     parser.add_argument("--version", action="version", version=f"quadgait {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="command")
     sub.add_parser("info", help="version, parameters and the layout of Z", description="Version, parameters and Z.")
@@ -331,7 +342,9 @@ _COMMANDS = {
 def main(argv=None) -> int:
     """Run the command line with ``argv`` (default ``sys.argv[1:]``); returns the exit code.
 
-    Errors are one line on standard error (exit code 2). Ctrl-C is taken at
+    Errors are one line on standard error (exit code 2); a write that fails
+    (a full disk, standard output on a full device) is one line too, with
+    :data:`EXIT_WRITE`. Ctrl-C is taken at
     the next safe moment (``quadgait._interrupt``) and ends the command
     with one line and exit code 130; files are written atomically, so no
     partial file is left.
@@ -348,14 +361,49 @@ def main(argv=None) -> int:
     except (ValueError, RuntimeError) as exc:  # RuntimeError includes ContinuationError
         if pending():  # a worker pool broken by the same Ctrl-C
             return report(args.command)
-        print(f"quadgait {args.command}: error: {exc}", file=sys.stderr)
+        say(f"quadgait {args.command}: error: {exc}")
         return 2
+    except OSError as exc:  # a write that failed: a full disk, a device error, standard output itself
+        return write_failed(args.command, exc)
     return 0
+
+
+#: Exit code of a command whose output could not be written (to a file, standard output or standard error):
+#: ``EX_IOERR`` of ``sysexits.h``.
+EXIT_WRITE = 74
+
+
+def say(line: str) -> bool:
+    """Write ``line`` to standard error; ``False`` if that failed (standard error is then silenced)."""
+    try:
+        print(line, file=sys.stderr, flush=True)
+        return True
+    except OSError:
+        silence(sys.stderr)
+        return False
+
+
+def write_failed(command: str, exc: OSError) -> int:
+    """One line saying what could not be written (standard output unless ``exc`` names a file); :data:`EXIT_WRITE`."""
+    where = f"'{exc.filename}'" if exc.filename else "standard output"
+    if not exc.filename:
+        silence(sys.stdout)  # what is left in its buffer cannot be written either
+    say(f"quadgait{' ' + command if command else ''}: error: could not write to {where}: {exc.strerror or exc}")
+    return EXIT_WRITE
+
+
+def silence(stream) -> None:
+    """Send what is still to be written to ``stream`` nowhere (its reader has gone, or its device is full)."""
+    try:
+        fd = stream.fileno()
+    except (OSError, ValueError):  # not a real file (a test's capture): nothing to redirect
+        return
+    os.dup2(os.open(os.devnull, os.O_WRONLY), fd)
 
 
 def silence_stdout() -> None:
     """Send what is still to be printed nowhere: the reader of standard output has gone (a closed pipe)."""
-    os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    silence(sys.stdout)
 
 
 if __name__ == "__main__":
