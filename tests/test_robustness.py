@@ -397,6 +397,16 @@ CLI_CASES = [
     (["residual", "missing.npy"], "no such file"),
     (["residual", "z.txt"], "expected a .npy file"),
     (["nonsense"], "invalid choice"),
+    (["sweep", "--lb", "0.4:0.6:1000000000", "--out", "m.zarr"], "the grid would have 1000000000 bodies"),
+    (["sweep", "--lb", "0.4:0.6:3000", "--kr", "0.5:2:3000", "--out", "m.zarr"], "would have 9000000 bodies"),
+    (["sweep", "--out", "m.zarr", "--max-bodies", "0"], "expected a positive integer"),
+    (["sweep", "--out", "m.zarr", "--scheduler", ""], "the address is empty"),
+    (["sweep", "--out", "nowhere/m.zarr"], "the folder nowhere does not exist"),
+    (["sweep", "--out", "/etc/passwd/x.zarr"], "/etc/passwd is a file, not a folder"),
+    (["sweep", "--out", "/proc/x.zarr"], "the folder /proc cannot be written to"),
+    (["atlas", "--out", "nowhere/a.npz"], "the folder nowhere does not exist"),
+    (["pronking", "--out", "nowhere/z.npy"], "the folder nowhere does not exist"),
+    (["grade", ".", "--out", "nowhere/g.csv"], "the folder nowhere does not exist"),
 ]
 
 
@@ -518,3 +528,18 @@ def test_a_closed_pipe_on_the_help_is_quiet(tmp_path):
         timeout=60,
     )
     assert done.returncode == 141 and done.stderr == "", (done.returncode, done.stderr)
+
+
+def test_a_grid_too_large_is_refused_before_its_values_are_made():
+    from quadgait.maps.morphology import body_map
+    from quadgait.maps.store import MAX_BODIES, grid_axis
+
+    with pytest.raises(ValueError, match="would have 1000000000 bodies"):
+        body_map(lb="0.4:0.6:1000000000")
+    with pytest.raises(ValueError, match="would have 9000000 bodies"):
+        body_map(lb="0.4:0.6:3000", kr="0.5:2:3000")
+    with pytest.raises(ValueError, match="at most 10 are allowed"):
+        body_map(lb="0.4:0.6:11", max_bodies=10)
+    with pytest.raises(ValueError, match=f"at most {MAX_BODIES} bodies"):
+        grid_axis("lb", "0.4:0.6:1000000000")
+    assert len(grid_axis("lb", "0.4:0.6:5")) == 5

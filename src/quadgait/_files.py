@@ -51,6 +51,27 @@ def check_writable(path) -> Path:
     return path
 
 
+def check_output_folder(path) -> Path:
+    """``path`` as a ``Path`` if the folder it goes into exists and a file can be made there; else ``ValueError``
+    naming the missing or bad folder. For a command's ``--out``: a mistyped folder is refused, not made.
+
+    The folder is tried by making (and removing) a temporary file in it, so a read-only mount or a folder of
+    ``/proc`` is refused as well, also for root.
+    """
+    path = Path(path)
+    folder = path.parent
+    if not folder.exists():
+        raise ValueError(f"{path}: the folder {folder} does not exist (make it first; it is not made for you)")
+    if not folder.is_dir():
+        raise ValueError(f"{path}: {folder} is a file, not a folder")
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        raise ValueError(f"{path}: the folder {folder} cannot be written to ({exc.strerror or exc})") from None
+    return path
+
+
 def atomic_write(path, write) -> Path:
     """Write a file with ``write(fh)`` (``fh`` open in binary mode): a temporary file in the same folder, then a rename.
 

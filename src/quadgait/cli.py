@@ -40,7 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from ._checks import MAX_JOBS
-from ._files import atomic_write, check_writable
+from ._files import atomic_write, check_output_folder, check_writable
 from ._interrupt import deferred, pending, report
 from ._version import __version__
 from .atlas.builder import build_atlas
@@ -49,7 +49,7 @@ from .course.gradebook import DEFAULT_AUTOGRADER, TIMEOUT, grade
 from .gaits.families import SPEED_BOUND
 from .gaits.seeds import find_pronking
 from .maps.morphology import body_map
-from .maps.store import grid_axis
+from .maps.store import MAX_BODIES, axis_length
 from .model.layout import Z_NAMES, check_z
 from .model.params import Params
 from .stride.orbit import residual
@@ -72,6 +72,16 @@ def _positive_float(text: str) -> float:
     return v
 
 
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return v
+
+
 def _jobs(text: str) -> int:
     try:
         v = int(text)
@@ -83,11 +93,15 @@ def _jobs(text: str) -> int:
 
 
 def _axis(name: str):
-    def parse(text: str) -> np.ndarray:
+    """An argparse type for one grid axis: the text, checked (its values are made by the sweep, once the size of
+    the whole grid is known to be allowed)."""
+
+    def parse(text: str) -> str:
         try:
-            return grid_axis(name, text)
+            axis_length(name, text)
         except ValueError as exc:
             raise argparse.ArgumentTypeError(str(exc).split(": ", 1)[1]) from None
+        return text
 
     return parse
 
@@ -211,6 +225,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--jobs", type=_jobs, default=1, help=f"local processes, 1 to {MAX_JOBS} (default 1)", metavar="N"
     )
     where.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask scheduler (tcp://host:8786)")
+    p_sweep.add_argument(
+        "--max-bodies",
+        type=_positive_int,
+        default=MAX_BODIES,
+        metavar="N",
+        help=f"the most bodies the grid may have (default {MAX_BODIES}); a larger grid is refused at once",
+    )
     p_sweep.add_argument("--quiet", action="store_true", help="no progress bar")
     _add_grade(sub)
     return parser
@@ -246,6 +267,7 @@ def _add_grade(sub) -> None:
 
 
 def _grade(args) -> None:
+    check_writable(check_output_folder(args.out))  # before any notebook is run
     _needs("grade")
     rows = grade(
         args.submissions,
@@ -271,7 +293,7 @@ def _pronking(args) -> None:
     if args.out:
         if Path(args.out).suffix != ".npy":
             raise ValueError(f"--out {args.out}: the file name must end in .npy")
-        check_writable(args.out)  # before the work, not after it
+        check_writable(check_output_folder(args.out))  # before the work, not after it
     z = find_pronking(args.dx)
     print(f"pronking at dx = {args.dx:g}: max |R| = {np.abs(residual(z)).max():.2e}")
     _print_z(z)
@@ -283,7 +305,7 @@ def _pronking(args) -> None:
 def _atlas(args) -> None:
     if Path(args.out).suffix != ".npz":
         raise ValueError(f"--out {args.out}: the file name must end in .npz")
-    check_writable(args.out)  # before the build, not after it
+    check_writable(check_output_folder(args.out))  # before the build, not after it
     body = Params(lb=args.lb, kr=args.kr, J=args.J)  # a ValueError names a bad value and its range
     atlas = build_atlas(body, max_speed=args.max_speed, jobs=args.jobs, progress=not args.quiet)
     save_atlas(atlas, args.out)
@@ -298,10 +320,13 @@ def _sweep(args) -> None:
         raise ValueError(f"--out {args.out}: the store's name must end in .zarr")
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {args.out}: is a file, not a Zarr store")
+    check_output_folder(out)
+    if args.scheduler is not None and not args.scheduler.strip():
+        raise ValueError("--scheduler: the address is empty; give the scheduler's, e.g. tcp://host:8786")
     _needs("sweep")
     t0 = time.perf_counter()
-    grid = {"lb": args.lb, "kr": args.kr, "J": args.J, "max_speed": args.max_speed}
-    if args.scheduler:
+    grid = {"lb": args.lb, "kr": args.kr, "J": args.J, "max_speed": args.max_speed, "max_bodies": args.max_bodies}
+    if args.scheduler is not None:
         _needs("scheduler")
         from distributed import Client  # start-up: only --scheduler needs dask
 

@@ -20,7 +20,7 @@ import numpy as np
 
 from .. import _interrupt
 from .._checks import jobs as check_jobs
-from .._checks import positive_float
+from .._checks import positive_float, positive_int
 from .._files import cache_dir, cached
 from .._interrupt import ignore_in_worker
 from .._progress import counter, iterate
@@ -33,7 +33,18 @@ from ..gaits.primaries import reference_params
 from ..gaits.problems import check_parameter, with_value
 from ..model.layout import DX
 from ..model.params import as_params, is_balanced
-from .store import AXES, create_map, failed, finished, grid_axis, open_map, summarize, write_body
+from .store import (
+    AXES,
+    MAX_BODIES,
+    check_grid_size,
+    create_map,
+    failed,
+    finished,
+    grid_axis,
+    open_map,
+    summarize,
+    write_body,
+)
 
 #: The default morphology sweep, COM position at kr = 1 and stiffness ratio at lb = 0.5.
 SWEEP_LB = (0.35, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65)
@@ -148,6 +159,7 @@ def body_map(
     max_speed: float | None = None,
     jobs: int = 1,
     progress: bool = False,
+    max_bodies: int = MAX_BODIES,
 ):
     """Gaits over a grid of bodies: per body, its families, their speeds and stability, and its junctions.
 
@@ -175,6 +187,10 @@ def body_map(
         Processes of the default executor.
     progress : bool
         A progress bar with the time left.
+    max_bodies : int
+        The most bodies the grid may have (default
+        :data:`~quadgait.maps.store.MAX_BODIES`); a larger grid is refused
+        before any of its values is made.
 
     Returns
     -------
@@ -188,7 +204,9 @@ def body_map(
     written so far stay, and running it again computes only the others.
     """
     b = as_params(base)
-    axes = {"lb": grid_axis("lb", lb), "kr": grid_axis("kr", kr), "J": grid_axis("J", J)}
+    max_bodies = positive_int("max_bodies", max_bodies)
+    check_grid_size({"lb": lb, "kr": kr, "J": J}, max_bodies)
+    axes = {name: grid_axis(name, spec, max_bodies) for name, spec in (("lb", lb), ("kr", kr), ("J", J))}
     shape = tuple(len(axes[a]) for a in AXES)
     bodies = {}
     for idx in np.ndindex(*shape):

@@ -81,31 +81,66 @@ def map_id() -> str:
     return build_id()
 
 
-def grid_axis(name: str, spec) -> np.ndarray:
+#: Most bodies a grid may have unless the caller says more (``body_map(max_bodies=...)``, ``--max-bodies``).
+MAX_BODIES = 100_000
+
+
+def _range_spec(name: str, spec: str) -> tuple:
+    """``(start, stop, n)`` of ``"START:STOP:N"``, or ``(value, value, 1)`` of a number; ``ValueError`` otherwise."""
+    parts = spec.split(":")
+    try:
+        if len(parts) == 1:
+            v = float(parts[0])
+            return v, v, 1
+        if len(parts) == 3:
+            start, stop, n = float(parts[0]), float(parts[1]), int(parts[2])
+            if n >= 1 and (n > 1 or start == stop):
+                return start, stop, n
+    except ValueError:
+        pass
+    raise ValueError(
+        f"{name}: expected a number or START:STOP:N (N evenly spaced values including both ends, "
+        f"N a positive integer), got {spec!r}"
+    )
+
+
+def axis_length(name: str, spec) -> int:
+    """How many values :func:`grid_axis` would make of ``spec``, found without making them."""
+    if isinstance(spec, str):
+        return _range_spec(name, spec)[2]
+    return int(np.size(spec))
+
+
+def check_grid_size(axes: dict, max_bodies: int = MAX_BODIES) -> int:
+    """The number of bodies of the grid ``{name: spec}``; ``ValueError`` if it is more than ``max_bodies``
+    (checked before any value is made)."""
+    n = 1
+    for name, spec in axes.items():
+        n *= axis_length(name, spec)
+    if n > max_bodies:
+        sizes = " x ".join(f"{axis_length(k, v)} ({k})" for k, v in axes.items())
+        raise ValueError(
+            f"the grid would have {n} bodies ({sizes}); at most {max_bodies} are allowed "
+            "(max_bodies, or --max-bodies on the command line, says more)"
+        )
+    return n
+
+
+def grid_axis(name: str, spec, max_values: int = MAX_BODIES) -> np.ndarray:
     """The values of one grid parameter from ``spec``: a number, ``"START:STOP:N"`` or a sequence of numbers.
 
     ``"START:STOP:N"`` is ``N`` evenly spaced values from ``START`` to
     ``STOP``, both included (``N = 1`` needs ``START == STOP``); a single
     number is a one-value axis. Values must be finite and strictly
     increasing; whether they make a body is checked by :class:`~quadgait.Params`.
+    More than ``max_values`` values are refused before they are made.
     """
+    n = axis_length(name, spec)
+    if n > max_values:
+        raise ValueError(f"{name}: {n} values; a grid has at most {max_values} bodies (max_bodies, --max-bodies)")
     if isinstance(spec, str):
-        parts = spec.split(":")
-        try:
-            if len(parts) == 1:
-                values = np.array([float(parts[0])])
-            elif len(parts) == 3:
-                start, stop, n = float(parts[0]), float(parts[1]), int(parts[2])
-                if n < 1 or (n == 1 and start != stop):
-                    raise ValueError
-                values = np.linspace(start, stop, n)
-            else:
-                raise ValueError
-        except ValueError:
-            raise ValueError(
-                f"{name}: expected a number or START:STOP:N (N evenly spaced values including both ends, "
-                f"N a positive integer), got {spec!r}"
-            ) from None
+        start, stop, n = _range_spec(name, spec)
+        values = np.linspace(start, stop, n)
     else:
         try:
             values = np.atleast_1d(np.asarray(spec, dtype=float))
@@ -345,9 +380,12 @@ def open_map(path):
 __all__ = [
     "AXES",
     "MAP_FORMAT",
+    "MAX_BODIES",
     "MIN_POINTS",
     "MAX_JUNCTIONS",
     "STATUS",
+    "axis_length",
+    "check_grid_size",
     "create_map",
     "failed",
     "finished",
