@@ -293,8 +293,10 @@ def load_atlas(path, params=None, version: str | None = None) -> Atlas:
     """Read and validate an atlas file written by :func:`save_atlas` (module docstring).
 
     Besides the layout, a sample of the stored gaits (the first, middle and
-    last point of every family, and every junction) is checked to be a
-    solution (``max |R| <= 1e-9``) of the file's body.
+    last point of every family and of hopping in place, every junction and
+    every located stability change) is checked to be a solution
+    (``max |R| <= 1e-9``) of the file's body; a mirror family must be the
+    image of its family.
 
     Raises
     ------
@@ -382,11 +384,16 @@ def _mirrors(data, families, need) -> dict:
 
 
 def _check_sample(atlas: Atlas, need) -> None:
-    """The first, middle and last gait of every family, and every junction, solve the equations of the file's body."""
+    """The first, middle and last gait of every family and of hopping in place, every junction and every located
+    stability change solve the equations of the file's body (a mirror family is checked to be its family's image)."""
+    arrays = {**atlas.families, "hopping": atlas.hopping}
     sample = [
-        (f"{lab}[{k}]", pts[k]) for lab, pts in atlas.families.items() for k in sorted({0, len(pts) // 2, len(pts) - 1})
+        (f"{lab}[{k}]", pts[k])
+        for lab, pts in arrays.items()
+        for k in (sorted({0, len(pts) // 2, len(pts) - 1}) if len(pts) else ())
     ]
     sample += [(f"junction {j.name or j.parent + '-' + j.child}", j.z) for j in atlas.junctions]
+    sample += [(f"the stability change of {c.label} at {k}", c.z) for k, c in enumerate(atlas.stability)]
     for what, z in sample:
         try:
             r = float(np.abs(residual(z, atlas.params)).max())
