@@ -159,7 +159,7 @@ def test_load_rejects_bad_files(atlas, tmp_path):
         "category": (lambda d: d["special_categories"].__setitem__(0, "odd"), "unknown categories"),
         "hopping shifted": (lambda d: d["hopping"].__setitem__(slice(None), d["hopping"] + 0.1), "hopping.* not a"),
         "hopping zero": (lambda d: d["hopping"].__setitem__(slice(None), 0.0), "hopping.* not a stride"),
-        "mirror shifted": (lambda d: d["HG~H"].__setitem__(slice(None), d["HG~H"] * 1.01), "HG~H is not the image of HG"),
+        "mirror shifted": (lambda d: d["HG~H"].__setitem__(slice(None), d["HG~H"] * 1.01), "HG~H is not the image"),
         "change shifted": (lambda d: d["stability_z"].__setitem__(0, d["stability_z"][0] * 1.01), "stability change"),
     }
     for name, (change, match) in cases.items():

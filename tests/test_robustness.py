@@ -543,3 +543,46 @@ def test_a_grid_too_large_is_refused_before_its_values_are_made():
     with pytest.raises(ValueError, match=f"at most {MAX_BODIES} bodies"):
         grid_axis("lb", "0.4:0.6:1000000000")
     assert len(grid_axis("lb", "0.4:0.6:5")) == 5
+
+
+def _cli_run(tmp_path, argv, limit=60):
+    """``python -m quadgait argv`` in ``tmp_path``: ``(exit code, standard error)``; past ``limit`` seconds it is
+    a hang, and the test fails."""
+    import subprocess
+    import sys
+
+    env = dict(os.environ, QUADGAIT_CACHE=str(tmp_path / "cache"))
+    try:
+        done = subprocess.run(
+            [sys.executable, "-m", "quadgait", *argv], env=env, cwd=tmp_path, capture_output=True, text=True,
+            timeout=limit,
+        )  # fmt: skip
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"{' '.join(argv)}: a hang (no answer within {limit} s)")
+    return done.returncode, done.stderr
+
+
+def test_a_scheduler_address_that_is_not_a_scheduler_is_refused_within_a_bound(tmp_path):
+    import socket
+    import threading
+
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(4)
+    port = server.getsockname()[1]
+    held = []
+    threading.Thread(target=lambda: [held.append(server.accept()) for _ in range(4)], daemon=True).start()
+    try:  # something that accepts TCP connections and never speaks
+        code, err = _cli_run(tmp_path, ["sweep", "--out", "m.zarr", "--scheduler", f"tcp://127.0.0.1:{port}"])
+    finally:
+        server.close()
+    assert code == 2 and "is not a Dask scheduler" in err and "Traceback" not in err, err
+    free = socket.socket()
+    free.bind(("127.0.0.1", 0))
+    port = free.getsockname()[1]
+    free.close()  # a port where nothing listens
+    code, err = _cli_run(tmp_path, ["sweep", "--out", "m.zarr", "--scheduler", f"tcp://127.0.0.1:{port}"], limit=30)
+    assert code == 2 and "cannot connect within" in err and len(err.strip().splitlines()) == 1, err
+    code, err = _cli_run(tmp_path, ["sweep", "--out", "m.zarr", "--scheduler", "nonsense"], limit=30)
+    assert code == 2 and "expected tcp://HOST:PORT" in err, err
+    assert not (tmp_path / "m.zarr").exists()

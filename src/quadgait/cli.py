@@ -328,12 +328,7 @@ def _sweep(args) -> None:
     grid = {"lb": args.lb, "kr": args.kr, "J": args.J, "max_speed": args.max_speed, "max_bodies": args.max_bodies}
     if args.scheduler is not None:
         _needs("scheduler")
-        from distributed import Client  # start-up: only --scheduler needs dask
-
-        try:
-            client = Client(args.scheduler, timeout=30)
-        except (OSError, TimeoutError) as exc:
-            raise ValueError(f"--scheduler {args.scheduler}: cannot reach it ({exc})") from None
+        client = connect_scheduler(args.scheduler)
         with client:
             ds = body_map(**grid, executor=client.get_executor(), store=out, progress=not args.quiet)
     else:
@@ -345,6 +340,49 @@ def _sweep(args) -> None:
     )
     for lab in ds["family"].values:
         print(f"  {lab}: on {int(ds['exists'].sel(family=lab).sum())} bodies")
+
+
+#: Seconds a scheduler has to accept a connection, and then to identify itself as a Dask scheduler.
+SCHEDULER_CONNECT, SCHEDULER_HANDSHAKE = 5.0, 8.0
+
+
+def connect_scheduler(address: str, connect: float = SCHEDULER_CONNECT, handshake: float = SCHEDULER_HANDSHAKE):
+    """A ``distributed.Client`` of the scheduler at ``address``, within bounded time, or ``ValueError`` (one line).
+
+    First a plain TCP connection (``connect`` seconds: a host that does not answer, or a port where nothing
+    listens, is reported at once), then the Dask handshake (``handshake`` seconds: something that accepts the
+    connection but does not speak Dask is reported when they are up, not waited for).
+    """
+    import socket
+    import threading
+    from urllib.parse import urlsplit
+
+    from distributed import Client  # start-up: only --scheduler needs dask
+
+    url = urlsplit(address if "://" in address else f"tcp://{address}")
+    if url.scheme not in ("tcp", "tls") or not url.hostname or url.port is None:
+        raise ValueError(f"--scheduler {address}: expected tcp://HOST:PORT (or tls://HOST:PORT)")
+    try:
+        socket.create_connection((url.hostname, url.port), timeout=connect).close()
+    except OSError as exc:
+        raise ValueError(
+            f"--scheduler {address}: cannot connect within {connect:g} s ({exc.strerror or exc})"
+        ) from None
+    got = {}
+
+    def attempt():
+        try:
+            got["client"] = Client(address, timeout=handshake, set_as_default=False)
+        except BaseException as exc:  # reported by the caller
+            got["error"] = exc
+
+    thread = threading.Thread(target=attempt, daemon=True)  # a daemon: a scheduler that never answers is left
+    thread.start()
+    thread.join(handshake + 1.0)
+    if "client" in got:
+        return got["client"]
+    why = f"({got['error']})" if "error" in got else f"(no answer within {handshake:g} s)"
+    raise ValueError(f"--scheduler {address}: it accepts connections but is not a Dask scheduler {why}")
 
 
 def _residual(args) -> None:
