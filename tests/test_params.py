@@ -1,4 +1,5 @@
 import dataclasses
+import re
 
 import numpy as np
 import pytest
@@ -53,3 +54,27 @@ def test_to_array_layout():
     np.testing.assert_allclose(a[:4], p.leg_stiffness())
     np.testing.assert_allclose(a[4:8], [-0.4, 0.6, -0.4, 0.6])
     np.testing.assert_allclose(a[8:], [15.0, 3.0, 1.0])
+
+
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        ({"kr": 1e-6}, "Params.kr = 1e-06 is outside its range: from 0.05 to 20"),
+        ({"kr": 1e6}, "Params.kr = 1000000.0 is outside its range"),
+        ({"J": 1e-6}, "Params.J = 1e-06 is outside its range: from 0.05 to 50"),
+        ({"L": 1e3}, "Params.L = 1000.0 is outside its range: from 0.5 to 2"),
+        ({"k": 0.5}, "Params.k = 0.5 is outside its range"),
+        ({"omega2": 1e4}, "Params.omega2 = 10000.0 is outside its range"),
+        ({"lb": 0.99}, "Params.lb = 0.99 is outside its range: from 0.05 to 0.95"),
+        ({"l0": 2.0}, "Params.l0 = 2.0 is outside its range: 1, the unit of length"),
+    ],
+)
+def test_every_field_has_a_range_checked_when_made(kw, match):
+    from quadgait.model.params import BODY_PARAMETERS, RANGES
+
+    with pytest.raises(ValueError, match=re.escape(match)):
+        qg.Params(**kw)
+    assert set(RANGES) == {f.name for f in dataclasses.fields(qg.Params)} and RANGES.items() >= BODY_PARAMETERS.items()
+    for name, (lo, hi) in RANGES.items():  # both ends are allowed
+        qg.Params(**{name: lo})
+        qg.Params(**{name: hi})

@@ -21,6 +21,21 @@ LEGS = ("LH", "LF", "RH", "RF")
 IS_HIND = (True, False, True, False)
 
 
+#: Body parameters that continuation may change (fields of :class:`Params`), with the range allowed for each.
+BODY_PARAMETERS = {
+    "lb": (0.05, 0.95),
+    "kr": (0.05, 20.0),
+    "J": (0.05, 50.0),
+    "k": (1.0, 200.0),
+    "omega2": (1.0, 400.0),
+}
+#: The range (both ends included) of every field of :class:`Params`, refused when a :class:`Params` is made,
+#: before any work: those of :data:`BODY_PARAMETERS`, the torso's length ``L``, and ``l0``, the unit of length.
+#: At either end of each range (the other fields at their defaults) :func:`quadgait.build_atlas` returns an atlas
+#: or raises ``ContinuationError`` saying why, within half a minute.
+RANGES = {**BODY_PARAMETERS, "L": (0.5, 2.0), "l0": (1.0, 1.0)}
+
+
 @dataclass(frozen=True)
 class Params:
     """Parameters of the quadruped model.
@@ -44,13 +59,16 @@ class Params:
     L : float
         Torso length between hip and shoulder, in ``l0`` (default 1).
     l0 : float
-        Rest leg length (default 1, the unit of length).
+        Rest leg length: 1, the unit of length.
+
+    Every field has a range (:data:`RANGES`), within which an atlas can be
+    built.
 
     Raises
     ------
     ValueError
-        If a field is not a finite number in its allowed range; the message
-        names the field and the range.
+        If a field is not a finite number in its range; the message names
+        the field and the range.
 
     Examples
     --------
@@ -87,6 +105,11 @@ class Params:
                 raise ValueError(f"Params.{name} must be > 0, got {getattr(self, name)!r}")
         if not 0.0 < self.lb < 1.0:
             raise ValueError(f"Params.lb must satisfy 0 < lb < 1, got {self.lb!r}")
+        for name, (lo, hi) in RANGES.items():
+            v = getattr(self, name)
+            if not lo <= v <= hi:
+                allowed = "1, the unit of length" if lo == hi else f"from {lo:g} to {hi:g}"
+                raise ValueError(f"Params.{name} = {v!r} is outside its range: {allowed} (RANGES)")
 
     def leg_stiffness(self) -> tuple[float, float, float, float]:
         """Stiffness of each leg in :data:`~quadgait.LEGS` order (hind ``2k kr/(1+kr)``, front ``2k/(1+kr)``)."""
@@ -162,13 +185,3 @@ def is_balanced(params=None, tol: float = 1e-12) -> bool:
     """
     p = as_params(params)
     return abs(p.lb * p.kr - (1.0 - p.lb)) <= tol
-
-
-#: Body parameters that continuation may change (fields of :class:`Params`), with the range allowed for each.
-BODY_PARAMETERS = {
-    "lb": (0.05, 0.95),
-    "kr": (0.05, 20.0),
-    "J": (0.05, 50.0),
-    "k": (1.0, 200.0),
-    "omega2": (1.0, 400.0),
-}
