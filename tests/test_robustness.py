@@ -397,6 +397,16 @@ CLI_CASES = [
     (["residual", "missing.npy"], "no such file"),
     (["residual", "z.txt"], "expected a .npy file"),
     (["nonsense"], "invalid choice"),
+    (["sweep", "--lb", "0.4:0.6:1000000000", "--out", "m.zarr"], "the grid would have 1000000000 bodies"),
+    (["sweep", "--lb", "0.4:0.6:3000", "--kr", "0.5:2:3000", "--out", "m.zarr"], "would have 9000000 bodies"),
+    (["sweep", "--out", "m.zarr", "--max-bodies", "0"], "expected a positive integer"),
+    (["sweep", "--out", "m.zarr", "--scheduler", ""], "the address is empty"),
+    (["sweep", "--out", "nowhere/m.zarr"], "the folder nowhere does not exist"),
+    (["sweep", "--out", "/etc/passwd/x.zarr"], "/etc/passwd is a file, not a folder"),
+    (["sweep", "--out", "/proc/x.zarr"], "the folder /proc cannot be written to"),
+    (["atlas", "--out", "nowhere/a.npz"], "the folder nowhere does not exist"),
+    (["pronking", "--out", "nowhere/z.npy"], "the folder nowhere does not exist"),
+    (["grade", ".", "--out", "nowhere/g.csv"], "the folder nowhere does not exist"),
 ]
 
 
@@ -448,3 +458,131 @@ def test_a_closed_pipe_is_not_a_traceback():
     cmd = f"{sys.executable} -m quadgait info | head -c 10"
     done = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, timeout=60)
     assert "Traceback" not in done.stderr and "BrokenPipe" not in done.stderr, done.stderr
+
+
+# ----------------------------------------------------------------- output that cannot be written
+
+
+def _full_device_run(tmp_path, argv, stdout="/dev/full", stderr=None):
+    """``python -m quadgait argv`` with standard output (and, if asked, standard error) on ``/dev/full``:
+    ``(exit code, what reached standard error)``."""
+    import subprocess
+    import sys
+
+    env = dict(os.environ, QUADGAIT_CACHE=str(tmp_path / "cache"))
+    with open(stdout, "w") as out, open(stderr or os.devnull, "w") as err_full:
+        done = subprocess.run(
+            [sys.executable, "-m", "quadgait", *argv],
+            env=env,
+            stdout=out,
+            stderr=err_full if stderr else subprocess.PIPE,
+            text=True,
+            timeout=120,  # the hang limit: every case here ends in a few seconds
+            cwd=tmp_path,
+        )
+    return done.returncode, done.stderr or ""
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["info"],
+        ["--help"],
+        ["--version"],
+        ["atlas", "--help"],
+        ["pronking", "--dx", "0.5"],
+        ["residual", "z.npy"],
+        ["atlas", "--max-speed", "0.5", "--out", "a.npz", "--quiet"],
+        ["sweep", "--lb", "0.5", "--kr", "1", "--max-speed", "0.5", "--out", "m.zarr", "--quiet"],
+        ["grade", "subs", "--out", "g.csv", "--quiet"],
+    ],
+    ids=lambda a: " ".join(a[:2]),
+)
+def test_output_to_a_full_device_ends_in_one_line_and_a_nonzero_code(tmp_path, argv):
+    np.save(tmp_path / "z.npy", qg.hopping_in_place())
+    (tmp_path / "subs").mkdir()
+    code, err = _full_device_run(tmp_path, argv)
+    lines = err.strip().splitlines()
+    assert code != 0 and len(lines) == 1 and "Traceback" not in err, (code, err)
+    if argv[0] != "grade":  # grade stops first on the missing autograder (one line, exit code 2)
+        assert code == 74 and "could not write to standard output" in lines[0], err
+
+
+def test_errors_to_a_full_standard_error_end_with_a_nonzero_code(tmp_path):
+    code, _ = _full_device_run(tmp_path, ["residual", "missing.npy"], stdout=os.devnull, stderr="/dev/full")
+    assert code != 0
+    code, _ = _full_device_run(tmp_path, ["info", "--bogus"], stdout=os.devnull, stderr="/dev/full")
+    assert code != 0
+    code, _ = _full_device_run(tmp_path, ["info"], stdout=os.devnull, stderr="/dev/full")
+    assert code == 0  # nothing went wrong, and nothing had to be said
+
+
+def test_a_closed_pipe_on_the_help_is_quiet(tmp_path):
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        ["bash", "-c", f"{sys.executable} -m quadgait --help | head -c 0; exit ${{PIPESTATUS[0]}}"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert done.returncode == 141 and done.stderr == "", (done.returncode, done.stderr)
+
+
+def test_a_grid_too_large_is_refused_before_its_values_are_made():
+    from quadgait.maps.morphology import body_map
+    from quadgait.maps.store import MAX_BODIES, grid_axis
+
+    with pytest.raises(ValueError, match="would have 1000000000 bodies"):
+        body_map(lb="0.4:0.6:1000000000")
+    with pytest.raises(ValueError, match="would have 9000000 bodies"):
+        body_map(lb="0.4:0.6:3000", kr="0.5:2:3000")
+    with pytest.raises(ValueError, match="at most 10 are allowed"):
+        body_map(lb="0.4:0.6:11", max_bodies=10)
+    with pytest.raises(ValueError, match=f"at most {MAX_BODIES} bodies"):
+        grid_axis("lb", "0.4:0.6:1000000000")
+    assert len(grid_axis("lb", "0.4:0.6:5")) == 5
+
+
+def _cli_run(tmp_path, argv, limit=60):
+    """``python -m quadgait argv`` in ``tmp_path``: ``(exit code, standard error)``; past ``limit`` seconds it is
+    a hang, and the test fails."""
+    import subprocess
+    import sys
+
+    env = dict(os.environ, QUADGAIT_CACHE=str(tmp_path / "cache"))
+    try:
+        done = subprocess.run(
+            [sys.executable, "-m", "quadgait", *argv], env=env, cwd=tmp_path, capture_output=True, text=True,
+            timeout=limit,
+        )  # fmt: skip
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"{' '.join(argv)}: a hang (no answer within {limit} s)")
+    return done.returncode, done.stderr
+
+
+def test_a_scheduler_address_that_is_not_a_scheduler_is_refused_within_a_bound(tmp_path):
+    import socket
+    import threading
+
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(4)
+    port = server.getsockname()[1]
+    held = []
+    threading.Thread(target=lambda: [held.append(server.accept()) for _ in range(4)], daemon=True).start()
+    try:  # something that accepts TCP connections and never speaks
+        code, err = _cli_run(tmp_path, ["sweep", "--out", "m.zarr", "--scheduler", f"tcp://127.0.0.1:{port}"])
+    finally:
+        server.close()
+    assert code == 2 and "is not a Dask scheduler" in err and "Traceback" not in err, err
+    free = socket.socket()
+    free.bind(("127.0.0.1", 0))
+    port = free.getsockname()[1]
+    free.close()  # a port where nothing listens
+    code, err = _cli_run(tmp_path, ["sweep", "--out", "m.zarr", "--scheduler", f"tcp://127.0.0.1:{port}"], limit=30)
+    assert code == 2 and "cannot connect within" in err and len(err.strip().splitlines()) == 1, err
+    code, err = _cli_run(tmp_path, ["sweep", "--out", "m.zarr", "--scheduler", "nonsense"], limit=30)
+    assert code == 2 and "expected tcp://HOST:PORT" in err, err
+    assert not (tmp_path / "m.zarr").exists()

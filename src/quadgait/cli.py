@@ -40,7 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from ._checks import MAX_JOBS
-from ._files import atomic_write, check_writable
+from ._files import atomic_write, check_output_folder, check_writable
 from ._interrupt import deferred, pending, report
 from ._version import __version__
 from .atlas.builder import build_atlas
@@ -49,7 +49,7 @@ from .course.gradebook import DEFAULT_AUTOGRADER, TIMEOUT, grade
 from .gaits.families import SPEED_BOUND
 from .gaits.seeds import find_pronking
 from .maps.morphology import body_map
-from .maps.store import grid_axis
+from .maps.store import MAX_BODIES, axis_length
 from .model.layout import Z_NAMES, check_z
 from .model.params import Params
 from .stride.orbit import residual
@@ -72,6 +72,16 @@ def _positive_float(text: str) -> float:
     return v
 
 
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return v
+
+
 def _jobs(text: str) -> int:
     try:
         v = int(text)
@@ -83,11 +93,15 @@ def _jobs(text: str) -> int:
 
 
 def _axis(name: str):
-    def parse(text: str) -> np.ndarray:
+    """An argparse type for one grid axis: the text, checked (its values are made by the sweep, once the size of
+    the whole grid is known to be allowed)."""
+
+    def parse(text: str) -> str:
         try:
-            return grid_axis(name, text)
+            axis_length(name, text)
         except ValueError as exc:
             raise argparse.ArgumentTypeError(str(exc).split(": ", 1)[1]) from None
+        return text
 
     return parse
 
@@ -139,9 +153,20 @@ def _print_z(z: np.ndarray) -> None:
         print(f"  {name:>6} = {v: .12f}")
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser, except that a failed write of its help, version or usage message raises ``OSError``
+    (argparse ignores it, so ``--help > /dev/full`` would end with exit code 0 and nothing written)."""
+
+    def _print_message(self, message, file=None):
+        if message:
+            file = file or sys.stderr
+            file.write(message)
+            file.flush()
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The command line's parser (the book's CLI reference is generated from it)."""
-    parser = argparse.ArgumentParser(prog="quadgait", description=__doc__.split("\n")[0])
+    parser = _Parser(prog="quadgait", description=__doc__.split("\n")[0])
     parser.add_argument("--version", action="version", version=f"quadgait {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="command")
     sub.add_parser("info", help="version, parameters and the layout of Z", description="Version, parameters and Z.")
@@ -200,6 +225,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--jobs", type=_jobs, default=1, help=f"local processes, 1 to {MAX_JOBS} (default 1)", metavar="N"
     )
     where.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask scheduler (tcp://host:8786)")
+    p_sweep.add_argument(
+        "--max-bodies",
+        type=_positive_int,
+        default=MAX_BODIES,
+        metavar="N",
+        help=f"the most bodies the grid may have (default {MAX_BODIES}); a larger grid is refused at once",
+    )
     p_sweep.add_argument("--quiet", action="store_true", help="no progress bar")
     _add_grade(sub)
     return parser
@@ -235,6 +267,7 @@ def _add_grade(sub) -> None:
 
 
 def _grade(args) -> None:
+    check_writable(check_output_folder(args.out))  # before any notebook is run
     _needs("grade")
     rows = grade(
         args.submissions,
@@ -260,7 +293,7 @@ def _pronking(args) -> None:
     if args.out:
         if Path(args.out).suffix != ".npy":
             raise ValueError(f"--out {args.out}: the file name must end in .npy")
-        check_writable(args.out)  # before the work, not after it
+        check_writable(check_output_folder(args.out))  # before the work, not after it
     z = find_pronking(args.dx)
     print(f"pronking at dx = {args.dx:g}: max |R| = {np.abs(residual(z)).max():.2e}")
     _print_z(z)
@@ -272,7 +305,7 @@ def _pronking(args) -> None:
 def _atlas(args) -> None:
     if Path(args.out).suffix != ".npz":
         raise ValueError(f"--out {args.out}: the file name must end in .npz")
-    check_writable(args.out)  # before the build, not after it
+    check_writable(check_output_folder(args.out))  # before the build, not after it
     body = Params(lb=args.lb, kr=args.kr, J=args.J)  # a ValueError names a bad value and its range
     atlas = build_atlas(body, max_speed=args.max_speed, jobs=args.jobs, progress=not args.quiet)
     save_atlas(atlas, args.out)
@@ -287,17 +320,15 @@ def _sweep(args) -> None:
         raise ValueError(f"--out {args.out}: the store's name must end in .zarr")
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {args.out}: is a file, not a Zarr store")
+    check_output_folder(out)
+    if args.scheduler is not None and not args.scheduler.strip():
+        raise ValueError("--scheduler: the address is empty; give the scheduler's, e.g. tcp://host:8786")
     _needs("sweep")
     t0 = time.perf_counter()
-    grid = {"lb": args.lb, "kr": args.kr, "J": args.J, "max_speed": args.max_speed}
-    if args.scheduler:
+    grid = {"lb": args.lb, "kr": args.kr, "J": args.J, "max_speed": args.max_speed, "max_bodies": args.max_bodies}
+    if args.scheduler is not None:
         _needs("scheduler")
-        from distributed import Client  # start-up: only --scheduler needs dask
-
-        try:
-            client = Client(args.scheduler, timeout=30)
-        except (OSError, TimeoutError) as exc:
-            raise ValueError(f"--scheduler {args.scheduler}: cannot reach it ({exc})") from None
+        client = connect_scheduler(args.scheduler)
         with client:
             ds = body_map(**grid, executor=client.get_executor(), store=out, progress=not args.quiet)
     else:
@@ -309,6 +340,49 @@ def _sweep(args) -> None:
     )
     for lab in ds["family"].values:
         print(f"  {lab}: on {int(ds['exists'].sel(family=lab).sum())} bodies")
+
+
+#: Seconds a scheduler has to accept a connection, and then to identify itself as a Dask scheduler.
+SCHEDULER_CONNECT, SCHEDULER_HANDSHAKE = 5.0, 8.0
+
+
+def connect_scheduler(address: str, connect: float = SCHEDULER_CONNECT, handshake: float = SCHEDULER_HANDSHAKE):
+    """A ``distributed.Client`` of the scheduler at ``address``, within bounded time, or ``ValueError`` (one line).
+
+    First a plain TCP connection (``connect`` seconds: a host that does not answer, or a port where nothing
+    listens, is reported at once), then the Dask handshake (``handshake`` seconds: something that accepts the
+    connection but does not speak Dask is reported when they are up, not waited for).
+    """
+    import socket
+    import threading
+    from urllib.parse import urlsplit
+
+    from distributed import Client  # start-up: only --scheduler needs dask
+
+    url = urlsplit(address if "://" in address else f"tcp://{address}")
+    if url.scheme not in ("tcp", "tls") or not url.hostname or url.port is None:
+        raise ValueError(f"--scheduler {address}: expected tcp://HOST:PORT (or tls://HOST:PORT)")
+    try:
+        socket.create_connection((url.hostname, url.port), timeout=connect).close()
+    except OSError as exc:
+        raise ValueError(
+            f"--scheduler {address}: cannot connect within {connect:g} s ({exc.strerror or exc})"
+        ) from None
+    got = {}
+
+    def attempt():
+        try:
+            got["client"] = Client(address, timeout=handshake, set_as_default=False)
+        except BaseException as exc:  # reported by the caller
+            got["error"] = exc
+
+    thread = threading.Thread(target=attempt, daemon=True)  # a daemon: a scheduler that never answers is left
+    thread.start()
+    thread.join(handshake + 1.0)
+    if "client" in got:
+        return got["client"]
+    why = f"({got['error']})" if "error" in got else f"(no answer within {handshake:g} s)"
+    raise ValueError(f"--scheduler {address}: it accepts connections but is not a Dask scheduler {why}")
 
 
 def _residual(args) -> None:
@@ -331,7 +405,9 @@ _COMMANDS = {
 def main(argv=None) -> int:
     """Run the command line with ``argv`` (default ``sys.argv[1:]``); returns the exit code.
 
-    Errors are one line on standard error (exit code 2). Ctrl-C is taken at
+    Errors are one line on standard error (exit code 2); a write that fails
+    (a full disk, standard output on a full device) is one line too, with
+    :data:`EXIT_WRITE`. Ctrl-C is taken at
     the next safe moment (``quadgait._interrupt``) and ends the command
     with one line and exit code 130; files are written atomically, so no
     partial file is left.
@@ -348,14 +424,49 @@ def main(argv=None) -> int:
     except (ValueError, RuntimeError) as exc:  # RuntimeError includes ContinuationError
         if pending():  # a worker pool broken by the same Ctrl-C
             return report(args.command)
-        print(f"quadgait {args.command}: error: {exc}", file=sys.stderr)
+        say(f"quadgait {args.command}: error: {exc}")
         return 2
+    except OSError as exc:  # a write that failed: a full disk, a device error, standard output itself
+        return write_failed(args.command, exc)
     return 0
+
+
+#: Exit code of a command whose output could not be written (to a file, standard output or standard error):
+#: ``EX_IOERR`` of ``sysexits.h``.
+EXIT_WRITE = 74
+
+
+def say(line: str) -> bool:
+    """Write ``line`` to standard error; ``False`` if that failed (standard error is then silenced)."""
+    try:
+        print(line, file=sys.stderr, flush=True)
+        return True
+    except OSError:
+        silence(sys.stderr)
+        return False
+
+
+def write_failed(command: str, exc: OSError) -> int:
+    """One line saying what could not be written (standard output unless ``exc`` names a file); :data:`EXIT_WRITE`."""
+    where = f"'{exc.filename}'" if exc.filename else "standard output"
+    if not exc.filename:
+        silence(sys.stdout)  # what is left in its buffer cannot be written either
+    say(f"quadgait{' ' + command if command else ''}: error: could not write to {where}: {exc.strerror or exc}")
+    return EXIT_WRITE
+
+
+def silence(stream) -> None:
+    """Send what is still to be written to ``stream`` nowhere (its reader has gone, or its device is full)."""
+    try:
+        fd = stream.fileno()
+    except (OSError, ValueError):  # not a real file (a test's capture): nothing to redirect
+        return
+    os.dup2(os.open(os.devnull, os.O_WRONLY), fd)
 
 
 def silence_stdout() -> None:
     """Send what is still to be printed nowhere: the reader of standard output has gone (a closed pipe)."""
-    os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    silence(sys.stdout)
 
 
 if __name__ == "__main__":
