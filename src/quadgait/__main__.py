@@ -15,7 +15,7 @@ def run(argv=None) -> int:
     """Defer Ctrl-C, import the command line, run it; returns the exit code."""
     _interrupt.install()
     try:
-        from .cli import main  # imported here, once Ctrl-C is deferred: start-up is covered too
+        from .cli import flush_streams, main, silence, write_failed  # imported once Ctrl-C is deferred: start-up too
 
         _interrupt.check()
     except KeyboardInterrupt:
@@ -25,37 +25,14 @@ def run(argv=None) -> int:
     except SystemExit as exc:  # argparse's --help, --version (0) or a usage error (2), already printed
         code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
     except BrokenPipeError:  # the reader of the help went away (`--help | head`): quietly, as other tools do
-        from .cli import silence
-
         silence(sys.stdout)
         code = 141
     except OSError as exc:  # argparse could not write its help, version or usage message
-        from .cli import write_failed
-
         code = write_failed("", exc)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # what is left is shutting down, which a Ctrl-C must not break
-    code = _flush(code)
+    code = flush_streams(code)
     if code == 0 and _interrupt.pending():  # it came after the command's last step: still an interrupted command
         return _interrupt.report()
-    return code
-
-
-def _flush(code: int) -> int:
-    """Write what standard output and standard error still hold; a write that fails ends with one line and
-    :data:`quadgait.cli.EXIT_WRITE`, a reader that went away (`... | head`) quietly; never a traceback at exit."""
-    from .cli import EXIT_WRITE, silence, write_failed
-
-    try:
-        sys.stdout.flush()
-    except BrokenPipeError:
-        silence(sys.stdout)
-    except OSError as exc:
-        code = write_failed("", exc)
-    try:
-        sys.stderr.flush()
-    except OSError:
-        silence(sys.stderr)
-        code = code or EXIT_WRITE
     return code
 
 

@@ -33,9 +33,12 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import os
+import socket
 import sys
+import threading
 import time
 from pathlib import Path
+from urllib.parse import urlsplit
 
 import numpy as np
 
@@ -353,10 +356,6 @@ def connect_scheduler(address: str, connect: float = SCHEDULER_CONNECT, handshak
     listens, is reported at once), then the Dask handshake (``handshake`` seconds: something that accepts the
     connection but does not speak Dask is reported when they are up, not waited for).
     """
-    import socket
-    import threading
-    from urllib.parse import urlsplit
-
     from distributed import Client  # start-up: only --scheduler needs dask
 
     url = urlsplit(address if "://" in address else f"tcp://{address}")
@@ -453,6 +452,23 @@ def write_failed(command: str, exc: OSError) -> int:
         silence(sys.stdout)  # what is left in its buffer cannot be written either
     say(f"quadgait{' ' + command if command else ''}: error: could not write to {where}: {exc.strerror or exc}")
     return EXIT_WRITE
+
+
+def flush_streams(code: int) -> int:
+    """Write what standard output and standard error still hold; a write that fails ends with one line and
+    :data:`EXIT_WRITE`, a reader that went away (`... | head`) quietly; never a traceback at exit."""
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:
+        silence(sys.stdout)
+    except OSError as exc:
+        code = write_failed("", exc)
+    try:
+        sys.stderr.flush()
+    except OSError:
+        silence(sys.stderr)
+        code = code or EXIT_WRITE
+    return code
 
 
 def silence(stream) -> None:

@@ -148,6 +148,22 @@ def _stop_workers(executor) -> None:
         proc.terminate()
 
 
+def _grid(specs: dict, base, max_bodies: int):
+    """``(axes, bodies)`` of the grid ``{name: spec}``: its values per axis and its bodies by grid index; a grid of
+    more than ``max_bodies`` bodies is refused before any value is made, a body outside its ranges once made."""
+    max_bodies = positive_int("max_bodies", max_bodies)
+    check_grid_size(specs, max_bodies)
+    axes = {name: grid_axis(name, spec, max_bodies) for name, spec in specs.items()}
+    bodies = {}
+    for idx in np.ndindex(*(len(axes[a]) for a in AXES)):
+        values = {a: float(axes[a][i]) for a, i in zip(AXES, idx, strict=True)}
+        try:
+            bodies[idx] = replace(base, **values)
+        except ValueError as exc:
+            raise ValueError(f"the grid has a body that is not allowed: {exc}") from None
+    return axes, bodies
+
+
 def body_map(
     lb=0.5,
     kr=1.0,
@@ -204,17 +220,7 @@ def body_map(
     written so far stay, and running it again computes only the others.
     """
     b = as_params(base)
-    max_bodies = positive_int("max_bodies", max_bodies)
-    check_grid_size({"lb": lb, "kr": kr, "J": J}, max_bodies)
-    axes = {name: grid_axis(name, spec, max_bodies) for name, spec in (("lb", lb), ("kr", kr), ("J", J))}
-    shape = tuple(len(axes[a]) for a in AXES)
-    bodies = {}
-    for idx in np.ndindex(*shape):
-        values = {a: float(axes[a][i]) for a, i in zip(AXES, idx, strict=True)}
-        try:
-            bodies[idx] = replace(b, **values)
-        except ValueError as exc:
-            raise ValueError(f"the grid has a body that is not allowed: {exc}") from None
+    axes, bodies = _grid({"lb": lb, "kr": kr, "J": J}, b, max_bodies)
     if executor is None:
         jobs = check_jobs(jobs)
     elif not callable(getattr(executor, "submit", None)):
