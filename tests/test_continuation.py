@@ -371,3 +371,50 @@ def test_the_engine_kinds_are_generic_and_branch_points_have_typed_fields():
     br = continuation(Pitchfork(), [-1.0, 0.0], [1.0, 0.0], ContinuationOptions(step=0.1, p_min=-2, p_max=1.0))
     (bp,) = br.of_kind(Kind.BP)
     assert bp.test == "bordered" and bp.du <= 1e-6 and bp.info == {"test": "bordered", "du": bp.du}
+
+
+class Stuck(Problem):
+    """The circle, with a corrector that fails once ``x`` drops below 0: every step from there is tried and halved."""
+
+    def evaluate(self, u):
+        F, J = Circle().evaluate(u)
+        return (F if u[0] >= 0 else F + 1.0), J
+
+
+def test_a_branch_that_keeps_failing_runs_out_of_its_step_budget_and_says_so():
+    from quadgait.engine.errors import BudgetExceeded
+
+    # step_min so small that halving alone would try about 1000 steps at the place where every one fails
+    opts = ContinuationOptions(step=0.05, step_min=1e-300, max_points=200, max_steps=60)
+    with pytest.raises(BudgetExceeded, match=r"step budget ran out .*max_steps = 60") as info:
+        continuation(Stuck(), [1.0, 0.0], [0.0, 1.0], opts)
+    assert info.value.what == "steps" and isinstance(info.value, ContinuationError)
+    part = info.value.branch  # what was continued, up to where the steps ran out
+    assert part.steps == 60 and len(part.points) > 5 and part.points[:, 0].min() >= 0
+    # within its budget a branch reports the steps it tried: accepted ones and the halvings of failed ones
+    br = continuation(Circle(), [1.0, 0.0], [0.0, 1.0], ContinuationOptions(max_points=20))
+    assert br.steps >= len(br.points) - 1
+    assert join_branches(br, br).steps == 2 * br.steps
+    with pytest.raises(ValueError, match="max_steps must be an integer >= 1"):
+        ContinuationOptions(max_steps=0)
+
+
+def test_a_deadline_stops_a_continuation_only_where_one_is_set():
+    import pickle
+    import time
+
+    from quadgait.engine.core import check_deadline, deadline
+    from quadgait.engine.errors import BudgetExceeded
+
+    opts = ContinuationOptions(max_points=30)
+    with deadline(time.monotonic() - 1.0, "the test's time limit"):
+        with pytest.raises(BudgetExceeded, match=r"^the test's time limit ran out \(after 1 points") as info:
+            continuation(Circle(), [1.0, 0.0], [0.0, 1.0], opts)
+        with deadline(None):  # no limit inside does not lift the one outside
+            with pytest.raises(BudgetExceeded):
+                check_deadline("a stage")
+    assert info.value.what == "time"
+    again = pickle.loads(pickle.dumps(info.value))  # as a worker process hands it back
+    assert type(again) is BudgetExceeded and again.what == "time" and str(again) == str(info.value)
+    check_deadline("no limit here")  # outside: nothing is in force
+    assert len(continuation(Circle(), [1.0, 0.0], [0.0, 1.0], opts).points) == 30

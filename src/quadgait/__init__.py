@@ -69,6 +69,8 @@ _EXPORTS = {
     "ContinuationOptions": "engine.core",
     "continuation": "engine.core",
     "ContinuationError": "engine.errors",
+    "BudgetExceeded": "engine.errors",
+    "AtlasBudget": "atlas.builder",
     "replay": "stride.eventdriven",
     "FAMILIES": "gaits.families",
     "ATLAS_FAMILIES": "gaits.families",

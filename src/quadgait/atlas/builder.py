@@ -59,13 +59,24 @@ continued from ``dx = 0`` to ``max_speed``; steps 3 to 5 are the same.
 Every stored point was accepted by the corrector at ``max |R| <= 1e-10`` and
 is checked again (``<= 1e-9``) when the atlas is assembled, mirror images
 included. The file format is in :mod:`quadgait.atlas.storage`.
+
+**Bounded work.** Each branch has its point and step budgets
+(:class:`~quadgait.engine.core.ContinuationOptions` ``max_points``,
+``max_steps``), and the atlas as a whole an :class:`AtlasBudget` of
+branches, points and steps, counted over every branch followed (kept or
+not) in a fixed order. A budget that runs out raises
+:class:`~quadgait.engine.errors.BudgetExceeded` (a ``ContinuationError``)
+naming the branch and the budget, whatever ``jobs`` is, so whether an atlas
+can be built depends only on its parameters and options. A time limit
+(``build_atlas(time_limit=...)``) is there only for a caller who asks.
 """
 
 from __future__ import annotations
 
 import time
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, replace
+from contextlib import nullcontext
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
@@ -75,8 +86,8 @@ from .._interrupt import ignore_in_worker
 from .._progress import BranchProgress
 from ..analysis.special import LOCATED, Skipped, explain
 from ..analysis.stability import floquet_many, locate_folds, mark_changes
-from ..engine.core import Branch, ContinuationOptions, Kind, SpecialPoint
-from ..engine.errors import ContinuationError
+from ..engine.core import Branch, ContinuationOptions, Kind, SpecialPoint, check_deadline, deadline, deadline_now
+from ..engine.errors import BudgetExceeded, ContinuationError
 from ..gaits.branching import GaitEnd, JunctionKind, Switch, switch, switch_direction
 from ..gaits.families import SPEED_BOUND, family_of
 from ..gaits.multiple import analyse as analyse_multiple
@@ -84,6 +95,7 @@ from ..gaits.multiple import switches as multiple_switches
 from ..gaits.primaries import SEED_FRACTIONS, from_balanced_body, from_hopping, reference_params
 from ..gaits.problems import GaitProblem, gait_options
 from ..gaits.symmetry import images, is_near, near_polyline, symmetry_of_label
+from ..model.layout import DX
 from ..model.params import as_params, is_balanced
 from .core import SAME_POINT, Atlas, Junction, assemble, distinct_junctions, junction_name
 
@@ -97,6 +109,25 @@ DEFER = "deferred"
 OWN = "runs back onto the branch it left (no other branch crosses there)"
 #: The largest apex speed an atlas may reach (the default is 10; gaits there need a few hundred steps a stride).
 MAX_SPEED = 50.0
+
+
+@dataclass(frozen=True)
+class AtlasBudget:
+    """The work one atlas may do, counted over every branch followed, kept or not (module docstring).
+
+    The default atlas uses about a tenth of each (the "Errors and limits" page has the figures); a budget
+    that runs out raises :class:`~quadgait.engine.errors.BudgetExceeded` naming the branch at which it did.
+    """
+
+    branches: int = 500  #: Branches followed (the first ones, and one per switch).
+    points: int = 20_000  #: Points accepted on them.
+    steps: int = 40_000  #: Predictor-corrector steps tried on them, the failed ones included.
+
+    def __post_init__(self):
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if not isinstance(v, int) or isinstance(v, bool) or v < 1:
+                raise ValueError(f"AtlasBudget.{f.name} must be an integer >= 1, got {v!r}")
 
 
 def default_options(max_speed: float = SPEED_BOUND) -> ContinuationOptions:
@@ -140,10 +171,16 @@ class _Task:
 
 
 def _run_switch(args, progress=None):
-    """Follow one switch (picklable arguments, for the process pool); ``None`` if it finds no branch."""
-    sw, params, opts, sign, targets, known = args
+    """Follow one switch (picklable arguments, for the process pool); ``None`` if it finds no branch.
+
+    A :class:`BudgetExceeded` is returned, not raised, so that the builder meets it in task order.
+    """
+    sw, params, opts, sign, targets, known, limit = args
     try:
-        return switch(sw, params, opts, sign=sign, targets=targets, progress=progress, known=known)
+        with deadline(*limit) if limit else nullcontext():
+            return switch(sw, params, opts, sign=sign, targets=targets, progress=progress, known=known)
+    except BudgetExceeded as exc:
+        return exc
     except ContinuationError:
         return None
 
@@ -184,7 +221,15 @@ class AtlasBuilder:
         (:class:`~quadgait.analysis.special.Skipped`; :func:`quadgait.analysis.special.explain` lists them).
     """
 
-    def __init__(self, params, options: ContinuationOptions, jobs: int = 1, progress: bool = False, reference=None):
+    def __init__(
+        self,
+        params,
+        options: ContinuationOptions,
+        jobs: int = 1,
+        progress: bool = False,
+        reference=None,
+        budget: AtlasBudget | None = None,
+    ):
         if options.p_min < 0.0:  # forward gaits only (module docstring): refused, not changed behind the caller
             raise ValueError(
                 f"an atlas holds forward gaits only: options.p_min must be at least 0, got {options.p_min:g}"
@@ -207,6 +252,25 @@ class AtlasBuilder:
         self.pending: list = []  # multiple points analysed, whose other branches the next level follows
         self.skipped: list = []  # (branch point, why it was not switched at, or why its switch was not kept)
         self.deferred: list[_Candidate] = []  # symmetric branch points off the first branches, switched last
+        self.budget = budget or AtlasBudget()
+        self.spent = dict.fromkeys(("branches", "points", "steps"), 0)  # what the branches followed used (AtlasBudget)
+
+    def charge(self, branch: Branch | None, name: str) -> None:
+        """Count ``branch`` (``None``: a switch that found none, one branch) against the :class:`AtlasBudget`;
+        :class:`BudgetExceeded` naming it (``name``) if a budget ran out."""
+        self.spent["branches"] += 1
+        if branch is not None:
+            self.spent["points"] += len(branch.points)
+            self.spent["steps"] += branch.steps
+        for what, used in self.spent.items():
+            limit = getattr(self.budget, what)
+            if used > limit:
+                raise BudgetExceeded(
+                    f"build_atlas: the atlas's budget of {what} ran out at {name} ({used} {what} used by the "
+                    f"branches followed so far; AtlasBudget.{what} = {limit})",
+                    None,
+                    what,
+                )
 
     # -- one level
     def candidates(self, level) -> list:
@@ -305,16 +369,28 @@ class AtlasBuilder:
         return tasks
 
     def follow(self, tasks) -> list:
-        """The new branch of every task (``None`` where a switch finds none), in parallel when ``jobs > 1``."""
+        """The new branch of every task (``None`` where a switch finds none), in parallel when ``jobs > 1``.
+
+        Each is charged to the budget in task order (:meth:`charge`), so a budget runs out at the same branch
+        whatever ``jobs`` is; a branch that ran out of its own budget is named (:class:`BudgetExceeded`).
+        """
         known = [t.branch.points for t in self.traced]  # a new branch that retraces one of these stops at once
-        args = [(t.switch, self.params, self.options, t.sign, t.targets, known) for t in tasks]
+        args = [(t.switch, self.params, self.options, t.sign, t.targets, known, deadline_now()) for t in tasks]
         if self.jobs > 1 and len(tasks) > 1:
             with ProcessPoolExecutor(max_workers=self.jobs, initializer=ignore_in_worker) as ex:
-                return list(ex.map(_run_switch, args))
+                done = list(ex.map(_run_switch, args))
+            runs = iter(done)
+        else:
+            runs = (_run_switch(a, self.bar.tick(t.candidate.parent_label)) for t, a in zip(tasks, args, strict=True))
         results = []
-        for task, a in zip(tasks, args, strict=True):
-            results.append(_run_switch(a, progress=self.bar.tick(task.candidate.parent_label)))
+        for task, nb in zip(tasks, runs, strict=True):
             self.bar.done()
+            c = task.candidate
+            name = f"the branch switched from {c.parent_label} at apex speed {c.point.z[DX]:.6g} ({task.switch.test})"
+            if isinstance(nb, BudgetExceeded):
+                raise BudgetExceeded(f"build_atlas: {name}: {nb}", None, nb.what) from None
+            self.charge(nb, name)
+            results.append(nb)
         return results
 
     def record(self, task: _Task, nb: Branch | None):
@@ -387,14 +463,7 @@ class AtlasBuilder:
         (``Atlas.admissibility``, ``None`` without).
         """
         t_start = time.perf_counter()
-        p = self.params
-        if is_balanced(p):
-            primaries, self.hop, extra = from_hopping(p, self.options, progress=self.progress)
-            self.hopping = self.hop.points.copy()
-            self.junctions += [Junction(a, b, JunctionKind.SWITCH, z, "") for a, b, z in extra]
-        else:
-            ref = self.reference or AtlasBuilder(reference_params(p), self.options).build(stability=False)
-            primaries = from_balanced_body(p, self.options, ref, progress=self.progress)
+        primaries = self.first_branches()
         self.traced = [_Traced(br, "both") for br in primaries]
         self.n_primaries = len(primaries)
         level = list(self.traced)
@@ -415,6 +484,33 @@ class AtlasBuilder:
         atlas = self._assemble(stability, locate_changes, admissibility)
         return replace(atlas, seconds=time.perf_counter() - t_start)
 
+    def first_branches(self) -> list:
+        """The first branches (from hopping in place, or carried over from the balanced body), charged to the
+        budget; a branch among them that ran out of its own budget is named (:class:`BudgetExceeded`)."""
+        p = self.params
+        where = (
+            "the first branches (from hopping in place)"
+            if is_balanced(p)
+            else (f"the first branches (carried over from the balanced body, kr = {reference_params(p).kr:.6g})")
+        )
+        try:
+            if is_balanced(p):
+                primaries, self.hop, extra = from_hopping(p, self.options, progress=self.progress)
+                self.hopping = self.hop.points.copy()
+                self.junctions += [Junction(a, b, JunctionKind.SWITCH, z, "") for a, b, z in extra]
+            else:
+                ref = self.reference or AtlasBuilder(reference_params(p), self.options, budget=self.budget).build(
+                    stability=False
+                )
+                primaries = from_balanced_body(p, self.options, ref, progress=self.progress)
+        except BudgetExceeded as exc:
+            if str(exc).startswith("build_atlas:"):  # the reference atlas's own, named already
+                raise
+            raise BudgetExceeded(f"build_atlas: {where}: {exc}", None, exc.what) from None
+        for i, br in enumerate([*([self.hop] if self.hop is not None else []), *primaries]):
+            self.charge(br, f"{where}, branch {i + 1} ({br.labels[0]})")
+        return primaries
+
     def _assemble(self, stability: bool, locate_changes: bool = True, admissibility: bool = True) -> Atlas:
         p = self.params
         junctions = distinct_junctions(self.junctions, SAME_POINT)
@@ -423,13 +519,16 @@ class AtlasBuilder:
             t.branch = replace(t.branch, data=None)
         if not stability:  # a reference body, used only for its branches
             return assemble([t.branch for t in self.traced], self.hopping, junctions, p)
+        check_deadline("before the multipliers")
         mults = [floquet_many(t.branch.points, p, J) for t, J in zip(self.traced, kept, strict=True)]
         located, unlocated = [], []
         if locate_changes:  # the branches with their folds located and their stability changes marked: new ones
             for t in self.traced:
+                check_deadline("locating folds")
                 t.branch = locate_folds(t.branch, p, t.symmetry)[0]
             changes = []
             for t, m in zip(self.traced, mults, strict=True):
+                check_deadline("locating stability changes")
                 t.branch, found = mark_changes(t.branch, p, t.symmetry, m)
                 changes.append(found)
             for c in (c for found in changes for c in found):  # the branches' own records, as they are
@@ -460,6 +559,8 @@ def build_atlas(
     reference: Atlas | None = None,
     locate_changes: bool = True,
     admissibility: bool = True,
+    budget: AtlasBudget | None = None,
+    time_limit: float | None = None,
 ) -> Atlas:
     """Build the atlas of gait families from hopping in place (module docstring).
 
@@ -491,10 +592,23 @@ def build_atlas(
         Measure each family's admissibility (``Atlas.admissibility``,
         :mod:`quadgait.analysis.admissible`; about a second for the default atlas).
         Without, it is ``None`` (a body map needs none).
+    budget : AtlasBudget, optional
+        The branches, points and steps the atlas may use (default :class:`AtlasBudget`); each branch has its
+        own budgets in ``options`` (``max_points``, ``max_steps``).
+    time_limit : float, optional
+        Seconds the continuation may take (default: no limit, so that the result depends only on the
+        arguments). The limit is checked at every continuation step and between the stages of the build.
 
     Returns
     -------
     Atlas
+
+    Raises
+    ------
+    BudgetExceeded
+        If a budget or the time limit runs out, naming the branch and the budget (a :class:`ContinuationError`).
+    ContinuationError
+        If the atlas cannot be built, saying why.
     """
     p = as_params(params)
     if options is not None and max_speed is not None:
@@ -507,8 +621,23 @@ def build_atlas(
     jobs = check_jobs(jobs)
     if reference is not None and reference.params != reference_params(p):
         raise ValueError(f"reference must be the atlas of the balanced body with lb = {p.lb:g}, got {reference.params}")
-    builder = AtlasBuilder(p, opts, jobs, progress, reference)
-    return builder.build(locate_changes=bool(locate_changes), admissibility=bool(admissibility))
+    if budget is not None and not isinstance(budget, AtlasBudget):
+        raise ValueError(f"budget must be an AtlasBudget, got {type(budget).__name__}")
+    if time_limit is not None:
+        time_limit = positive_float("time_limit", time_limit)
+    builder = AtlasBuilder(p, opts, jobs, progress, reference, budget)
+    at = None if time_limit is None else time.monotonic() + time_limit
+    with deadline(at, f"build_atlas: the time limit ({time_limit:g} s)" if at is not None else ""):
+        return builder.build(locate_changes=bool(locate_changes), admissibility=bool(admissibility))
 
 
-__all__ = ["LOCATED", "MAX_SPEED", "SAME_POINT", "SEED_FRACTIONS", "AtlasBuilder", "build_atlas", "default_options"]
+__all__ = [
+    "LOCATED",
+    "MAX_SPEED",
+    "SAME_POINT",
+    "SEED_FRACTIONS",
+    "AtlasBudget",
+    "AtlasBuilder",
+    "build_atlas",
+    "default_options",
+]

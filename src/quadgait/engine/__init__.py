@@ -14,6 +14,6 @@ The names of :mod:`.core` are re-exported here (``quadgait.engine.continuation``
 
 from .core import *  # noqa: F403 (the names of the module whose path this package took)
 from .core import __all__ as _names
-from .errors import ContinuationError
+from .errors import BudgetExceeded, ContinuationError
 
-__all__ = ["ContinuationError", *_names]
+__all__ = ["BudgetExceeded", "ContinuationError", *_names]

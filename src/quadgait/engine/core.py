@@ -21,19 +21,27 @@ the branch to ``|du| <= bp_tol`` (:func:`.corrector.secant_search`) and recorded
 branch ends (kind :attr:`Kind.END`) when ``p`` leaves ``[p_min, p_max]``, at the point budget, when the step falls
 below ``step_min``, at the first branch point or fold if the options say so, or when the run's stop rule says so.
 
+Bounded work: a branch has at most ``max_points`` points (then it ends, as above) and tries at most ``max_steps``
+predictor-corrector steps, accepted or not (then :class:`~.errors.BudgetExceeded` is raised: a branch whose
+steps keep failing is not a result). Both are counts, so whether a branch runs out depends only on the problem and
+the options. A time limit applies only inside :func:`deadline`, where a caller asks for one.
+
 A problem is its equations and nothing else. What one run must remember (the branch so far, where to stop) lives
 in the run: the stop rule passed to :func:`continuation` sees the points and labels accepted so far.
 """
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import enum
+import time
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
 from .corrector import ACCEPT_MAX, correct, null_vector, secant_search
-from .errors import ContinuationError
+from .errors import BudgetExceeded, ContinuationError
 
 
 @dataclass(frozen=True)
@@ -52,7 +60,10 @@ class ContinuationOptions:
     tol : float
         Convergence threshold on ``max |R|`` (default 1e-10; at most 1e-9).
     max_points : int
-        Point budget of one branch (default 400).
+        Point budget of one branch (default 400): the branch ends there (reason :attr:`EndReason.MAX_POINTS`).
+    max_steps : int
+        Step budget of one branch (default 4000): predictor-corrector steps tried, the failed ones included;
+        :class:`~.errors.BudgetExceeded` when it runs out.
     p_min, p_max : float
         The branch ends when the problem's parameter ``p`` leaves this interval (default: unbounded; the gait
         problems' defaults are :func:`~quadgait.gaits.problems.gait_options`).
@@ -76,6 +87,7 @@ class ContinuationOptions:
     max_iterations: int = 8
     tol: float = 1e-10
     max_points: int = 400
+    max_steps: int = 4000
     p_min: float = -np.inf
     p_max: float = np.inf
     detect_bp: bool = True
@@ -99,7 +111,13 @@ class ContinuationOptions:
         need(0 < self.shrink < 1, f"shrink must be in (0, 1), got {self.shrink}")
         need(0 < self.tol <= ACCEPT_MAX, f"tol must be in (0, {ACCEPT_MAX}] (never accept more), got {self.tol}")
         need(self.bp_tol > 0, "bp_tol must be > 0")
-        for name, least in (("fast_iterations", 0), ("max_iterations", 1), ("max_points", 2), ("skip_start", 0)):
+        for name, least in (
+            ("fast_iterations", 0),
+            ("max_iterations", 1),
+            ("max_points", 2),
+            ("max_steps", 1),
+            ("skip_start", 0),
+        ):
             v = getattr(self, name)
             need(isinstance(v, int) and not isinstance(v, bool) and v >= least, f"{name} must be an integer >= {least}")
         need(self.p_min < self.p_max, "need p_min < p_max")
@@ -252,6 +270,7 @@ class Branch:
     tests: np.ndarray  #: The test-function values, shape (n, len(test_names)).
     special_points: tuple  #: The :class:`SpecialPoint` objects, in branch order (a tuple; a list given is copied).
     data: list | None = None  #: :meth:`Problem.point_data` of each point, if the problem keeps any.
+    steps: int = 0  #: The predictor-corrector steps tried (the failed ones included) to continue it.
 
     def __post_init__(self):
         object.__setattr__(self, "special_points", tuple(self.special_points))
@@ -269,6 +288,55 @@ class Branch:
     def end_reason(self) -> str:
         """Why the branch ended, for display (the ``text`` of its end point; read :attr:`end` ``.reason``)."""
         return self.end.text
+
+
+#: The time (``time.monotonic()``) by which every continuation in this context must be done (:func:`deadline`).
+_DEADLINE: contextvars.ContextVar = contextvars.ContextVar("quadgait_deadline", default=None)
+
+
+@contextlib.contextmanager
+def deadline(at: float | None, what: str = "the time limit"):
+    """Within this block, a continuation step taken after ``time.monotonic()`` passes ``at`` raises
+    :class:`~.errors.BudgetExceeded` (``what = "time"``) whose message starts with ``what``.
+
+    ``None`` sets no limit (an enclosing one still holds: the earlier of two deadlines counts). The default is
+    no limit at all: results never depend on the machine's speed unless a caller asks for a time limit. ``at`` is
+    an absolute time, so a worker process on the same machine can be handed the caller's deadline.
+    """
+    outer = _DEADLINE.get()
+    here = (at, what) if at is not None and (outer is None or at < outer[0]) else outer
+    token = _DEADLINE.set(here)
+    try:
+        yield
+    finally:
+        _DEADLINE.reset(token)
+
+
+def deadline_now():
+    """``(at, what)`` of the deadline in force here, or ``None`` (to hand on to a worker process)."""
+    return _DEADLINE.get()
+
+
+def _check_budget(run, opts, steps):
+    """Raise :class:`~.errors.BudgetExceeded` if this branch's step budget or the caller's deadline ran out."""
+    p = run.problem.parameter(run.u)
+    where = f"after {len(run.coords)} points and {steps} steps, at p = {p:.6g}"
+    if steps >= opts.max_steps:
+        raise BudgetExceeded(
+            f"continuation: the branch's step budget ran out ({where}; ContinuationOptions.max_steps = "
+            f"{opts.max_steps} steps tried, accepted or not)",
+            run.finish(Stop(EndReason.STOPPED, "step budget"), steps=steps),
+            "steps",
+        )
+    check_deadline(f"{where} of a branch")
+
+
+def check_deadline(where: str) -> None:
+    """Raise :class:`~.errors.BudgetExceeded` (``what = "time"``) if the :func:`deadline` in force has passed;
+    ``where`` says what was being done."""
+    limit = _DEADLINE.get()
+    if limit is not None and time.monotonic() > limit[0]:
+        raise BudgetExceeded(f"{limit[1]} ran out ({where})", None, "time")
 
 
 def orient(t, reference):
@@ -366,7 +434,7 @@ class _Run:
                 self.add(Kind.FOLD, i_prev, u.copy())
             self.last_dp = dp
 
-    def finish(self, why: Stop, **kw) -> Branch:
+    def finish(self, why: Stop, steps: int = 0, **kw) -> Branch:
         n = len(self.coords)
         text = why.text or str(why.reason.value)
         self.add(
@@ -381,6 +449,7 @@ class _Run:
             tests=np.array(self.tests).reshape(n, -1),
             special_points=self.special,
             data=None if all(d is None for d in self.data) else self.data,
+            steps=steps,
         )
 
 
@@ -411,6 +480,9 @@ def continuation(
     ------
     ContinuationError
         If ``u0`` cannot be corrected onto the curve, or lies outside ``[p_min, p_max]``.
+    BudgetExceeded
+        If the branch tries ``options.max_steps`` steps, or a :func:`deadline` in force passes (its ``branch`` is
+        the part continued so far, for a step budget).
     """
     opts = options or ContinuationOptions()
     c = correct(_evaluator(problem), np.asarray(u0, float), None, opts.tol, opts.max_iterations, problem.project)
@@ -423,16 +495,19 @@ def continuation(
     if not opts.p_min <= p0 <= opts.p_max:  # the branch would store a point outside its bounds
         raise ContinuationError(f"continuation: the start has p = {p0:.6g}, outside [{opts.p_min:g}, {opts.p_max:g}]")
     run = _Run(problem, opts, c, orient(problem.tangent(c.u, c.J), np.asarray(direction, float)))
-    ds, steps = opts.step, 0
+    ds, steps, tried = opts.step, 0, 0  # steps accepted, steps tried
     while True:
         if len(run.coords) >= opts.max_points:
-            return run.finish(Stop(EndReason.MAX_POINTS))
+            return run.finish(Stop(EndReason.MAX_POINTS), tried)
+        _check_budget(run, opts, tried)
         u, t = run.u, run.tangents[-1]
         c = correct(_evaluator(problem), u + ds * t, t, opts.tol, opts.max_iterations, problem.project)
+        tried += 1
         if not c.converged or (c.u - u) @ t <= 0 or not problem.same_chart(u, c.u):
             ds *= opts.shrink
             if ds < opts.step_min:
-                return run.finish(Stop(EndReason.STEP_MIN, f"step below step_min ({c.reason})"), corrector=c.reason)
+                why = Stop(EndReason.STEP_MIN, f"step below step_min ({c.reason})")
+                return run.finish(why, tried, corrector=c.reason)
             continue
         t_new = orient(problem.tangent(c.u, c.J), c.u - u)
         tau_new = _tests(problem, c, t_new)
@@ -442,7 +517,7 @@ def continuation(
             last = _land_on_bound(problem, u, c.u, opts)
             if last is not None:
                 run.accept(last[0], last[1], _tests(problem, last[0], last[1]))
-            return run.finish(Stop(EndReason.PARAMETER_BOUND))
+            return run.finish(Stop(EndReason.PARAMETER_BOUND), tried)
         run.accept(c, t_new, tau_new)
         if progress is not None:
             progress(len(run.coords), problem.parameter(c.u))
@@ -451,10 +526,11 @@ def continuation(
             (Kind.FOLD, opts.stop_at_fold, EndReason.FOLD),
         ):
             if on and any(s.kind is kind for s in run.special):
-                return run.finish(Stop(why))
+                return run.finish(Stop(why), tried)
         verdict = stop(run.points, run.labels) if stop is not None else None
         if verdict:
-            return run.finish(verdict if isinstance(verdict, Stop) else Stop(EndReason.STOPPED, str(verdict)))
+            why = verdict if isinstance(verdict, Stop) else Stop(EndReason.STOPPED, str(verdict))
+            return run.finish(why, tried)
         if c.iterations <= opts.fast_iterations:
             ds = min(ds * opts.grow, opts.step_max)
 
@@ -485,6 +561,7 @@ def join_branches(first: Branch, second: Branch | None = None) -> Branch:
         tests=np.vstack([b.tests[k] for b, k, _ in parts]),
         special_points=head + tail,
         data=None if any(b.data is None for b, _, _ in parts) else [d for b, k, _ in parts for d in b.data[k]],
+        steps=sum(b.steps for b, _, _ in parts),
     )
 
 
@@ -502,6 +579,7 @@ def prepend_point(branch: Branch, problem: Problem, u) -> Branch:
         tests=np.vstack([_tests(problem, c, t), branch.tests]),
         special_points=[s.shifted(s.index + 1) for s in branch.special_points],
         data=None if branch.data is None else [_data(problem, c), *branch.data],
+        steps=branch.steps,
     )
 
 
@@ -513,7 +591,10 @@ __all__ = [
     "Problem",
     "SpecialPoint",
     "Stop",
+    "check_deadline",
     "continuation",
+    "deadline",
+    "deadline_now",
     "join_branches",
     "locate_branch_point",
     "orient",

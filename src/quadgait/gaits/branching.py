@@ -40,7 +40,7 @@ import numpy as np
 
 from ..engine.core import Branch, ContinuationOptions, EndReason, Kind, SpecialPoint, Stop, continuation
 from ..engine.corrector import correct
-from ..engine.errors import ContinuationError
+from ..engine.errors import BudgetExceeded, ContinuationError
 from ..model.dynamics import touchdown
 from ..model.layout import (
     DX,
@@ -271,6 +271,7 @@ def _continued(first: Branch, second: Branch, crossing: SectionCrossing) -> Bran
         special_points=[*(s for s in first.special_points if s is not end), mark]
         + [s.shifted(s.index + n) for s in second.special_points],
         data=None if first.data is None or second.data is None else [*first.data, *second.data],
+        steps=first.steps + second.steps,
     )
 
 
@@ -280,16 +281,24 @@ def gait_continuation(problem: GaitProblem, u0, direction, options: Continuation
     Where the corrector fails because touchdowns meet the apex
     (:func:`across_apex`), the branch goes on past it, up to
     :data:`MAX_CROSSINGS` times (then it ends with the reason ``"crossing
-    budget"``, :attr:`GaitEnd.CROSSING_BUDGET`) and within the point budget of ``options``; each crossing is a
+    budget"``, :attr:`GaitEnd.CROSSING_BUDGET`) and within the point and step budgets of ``options`` (for the
+    whole branch, its pieces together); each crossing is a
     special point of kind :attr:`quadgait.gaits.problems.GaitKind.SECTION` whose detail (a
     :class:`~quadgait.gaits.problems.SectionCrossing`) names the touchdowns.
     The stop rule sees the whole branch.
     """
     br = continuation(problem, u0, direction, options, stop=stop, progress=progress)
     for k in range(MAX_CROSSINGS + 1):
-        room = options.max_points - len(br.points)
+        room, steps_left = options.max_points - len(br.points), options.max_steps - br.steps
         if br.end.reason is not EndReason.STEP_MIN or room < 2:
             break
+        if steps_left < 1:
+            raise BudgetExceeded(
+                f"continuation: the branch's step budget ran out at a crossing of the apex (after {len(br.points)} "
+                f"points; ContinuationOptions.max_steps = {options.max_steps} steps tried, accepted or not)",
+                br,
+                "steps",
+            )
         past = across_apex(problem, br.coords[-1], br.tangents[-1], options)
         if past is None:
             break
@@ -306,7 +315,10 @@ def gait_continuation(problem: GaitProblem, u0, direction, options: Continuation
             return stop([*head.points, *points], [*head.labels, *labels]) if stop is not None else None
 
         try:
-            nxt = continuation(problem, u, v, replace(options, max_points=room), stop=whole, progress=progress)
+            more = replace(options, max_points=room, max_steps=steps_left)
+            nxt = continuation(problem, u, v, more, stop=whole, progress=progress)
+        except BudgetExceeded:
+            raise
         except ContinuationError:
             break
         names = " ".join(Z_NAMES[int(TOUCHDOWN[leg])] for leg in legs)

@@ -25,7 +25,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..engine.core import Branch, Kind, continuation, join_branches, prepend_point
-from ..engine.errors import ContinuationError
+from ..engine.errors import BudgetExceeded, ContinuationError
 from ..model.layout import DX, Y
 from ..model.params import balanced_kr
 from .bodies import continue_parameter
@@ -76,6 +76,8 @@ def from_hopping(params, options, *, progress=None) -> tuple:
         sw = switch_direction(sym, bp.z, sym.embed(hop.tangents[bp.index]), "sym")
         try:
             br = switch(sw, params, options, sign=1 if sw.direction[DX] > 0 else -1, progress=_on(progress, key))
+        except BudgetExceeded:
+            raise
         except ContinuationError as exc:
             if key == "PF":
                 raise ContinuationError(f"could not switch from hopping in place onto pronking ({exc})") from None
@@ -107,6 +109,8 @@ def from_balanced_body(params, options, reference, *, progress=None) -> list:
                 continue  # a seed faster than this atlas goes (the reference's range may be wider)
             try:
                 z = continue_parameter(z0, reference.params, "kr", params.kr, "both").z
+            except BudgetExceeded:
+                raise
             except ContinuationError:
                 continue  # this gait does not reach the target body at its speed
             if any(near_polyline(z, br.points) for br in found):
