@@ -72,7 +72,7 @@ def test_atlas_of_another_body(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr("quadgait.cli.build_atlas", lambda p, **kw: asked.append((p, kw)) or small)
     out = tmp_path / "lopsided.npz"
     assert main(["atlas", "--out", str(out), "--kr", "0.75", "--J", "2", "--quiet"]) == 0
-    assert asked == [(qg.Params(kr=0.75), {"max_speed": 10.0, "jobs": 1, "progress": False})]
+    assert asked == [(qg.Params(kr=0.75), {"max_speed": 10.0, "jobs": 1, "progress": False, "time_limit": None})]
     a = qg.load_atlas(out)
     assert a.params == qg.Params(kr=0.75) and "PF" not in a.families
     assert "BE" in capsys.readouterr().out

@@ -407,6 +407,8 @@ CLI_CASES = [
     (["atlas", "--out", "nowhere/a.npz"], "the folder nowhere does not exist"),
     (["pronking", "--out", "nowhere/z.npy"], "the folder nowhere does not exist"),
     (["grade", ".", "--out", "nowhere/g.csv"], "the folder nowhere does not exist"),
+    (["atlas", "--out", "a.npz", "--time-limit", "0.01", "--quiet"], "the time limit (0.01 s) ran out"),
+    (["atlas", "--out", "a.npz", "--time-limit", "0"], "expected a positive number"),
 ]
 
 
@@ -483,38 +485,101 @@ def _full_device_run(tmp_path, argv, stdout="/dev/full", stderr=None):
     return done.returncode, done.stderr or ""
 
 
-@pytest.mark.parametrize(
-    "argv",
-    [
-        ["info"],
-        ["--help"],
-        ["--version"],
-        ["atlas", "--help"],
-        ["pronking", "--dx", "0.5"],
-        ["residual", "z.npy"],
-        ["atlas", "--max-speed", "0.5", "--out", "a.npz", "--quiet"],
-        ["sweep", "--lb", "0.5", "--kr", "1", "--max-speed", "0.5", "--out", "m.zarr", "--quiet"],
-        ["grade", "subs", "--out", "g.csv", "--quiet"],
-    ],
-    ids=lambda a: " ".join(a[:2]),
-)
-def test_output_to_a_full_device_ends_in_one_line_and_a_nonzero_code(tmp_path, argv):
-    np.save(tmp_path / "z.npy", qg.hopping_in_place())
-    (tmp_path / "subs").mkdir()
-    code, err = _full_device_run(tmp_path, argv)
-    lines = err.strip().splitlines()
-    assert code != 0 and len(lines) == 1 and "Traceback" not in err, (code, err)
-    if argv[0] != "grade":  # grade stops first on the missing autograder (one line, exit code 2)
-        assert code == 74 and "could not write to standard output" in lines[0], err
+#: Every command with tiny inputs, its output on ``/dev/full``.
+FULL_DEVICE_CASES = [
+    ["info"],
+    ["--help"],
+    ["--version"],
+    ["atlas", "--help"],
+    ["pronking", "--dx", "0.5"],
+    ["residual", "z.npy"],
+    ["atlas", "--max-speed", "0.5", "--out", "a.npz", "--quiet"],
+    ["sweep", "--lb", "0.5", "--kr", "1", "--max-speed", "0.5", "--out", "m.zarr", "--quiet"],
+    ["grade", "subs", "--out", "g.csv", "--quiet"],
+]
+
+#: A process that imports the command line once, then runs each case as ``python -m quadgait`` does
+#: (``quadgait.__main__.run``) in a forked child whose file descriptors 1 and 2 are the case's files: the
+#: imports are paid once, and each case still writes to a real ``/dev/full``. Each child is killed as a hang
+#: past its limit. Prints, per case, ``[exit code, standard error]`` as JSON.
+_FORKED_RUNS = """
+import json, os, sys, time
+import quadgait.cli, quadgait.course.gradebook, quadgait.maps.morphology
+from quadgait.__main__ import run
+cases, limit, out = json.loads(sys.argv[1]), float(sys.argv[2]), []
+for i, (argv, stdout, stderr, where) in enumerate(cases):
+    err_file = os.path.join(where, "stderr.txt")
+    pid = os.fork()
+    if pid == 0:
+        os.chdir(where)
+        os.environ["QUADGAIT_CACHE"] = os.path.join(where, "cache")
+        for fd, name in ((1, stdout), (2, stderr or err_file)):
+            os.dup2(os.open(name, os.O_WRONLY | os.O_CREAT | os.O_TRUNC), fd)
+        code = 99  # an exception out of run: a traceback on the case's standard error, then this code
+        try:
+            code = run(argv)
+        finally:
+            os._exit(code)
+    t0 = time.monotonic()
+    while (done := os.waitpid(pid, os.WNOHANG))[0] == 0 and time.monotonic() - t0 < limit:
+        time.sleep(0.02)
+    if done[0] == 0:
+        os.kill(pid, 9)
+        os.waitpid(pid, 0)
+        out.append([None, "a hang"])
+        continue
+    text = "" if stderr else open(err_file).read()
+    out.append([os.waitstatus_to_exitcode(done[1]), text])
+print(json.dumps(out))
+"""
+
+
+def _forked_runs(tmp_path, cases, limit=120):
+    """``[(exit code or None for a hang, standard error)]`` of ``cases`` (``(argv, stdout, stderr or None)``),
+    each in its own folder ``tmp_path/caseN`` holding ``z.npy`` and an empty ``subs`` folder (:data:`_FORKED_RUNS`)."""
+    import json
+    import subprocess
+    import sys
+
+    spec = []
+    for i, (argv, stdout, stderr) in enumerate(cases):
+        where = tmp_path / f"case{i}"
+        (where / "subs").mkdir(parents=True)
+        np.save(where / "z.npy", qg.hopping_in_place())
+        spec.append([argv, stdout, stderr, str(where)])
+    done = subprocess.run(
+        [sys.executable, "-c", _FORKED_RUNS, json.dumps(spec), str(limit)],
+        capture_output=True, text=True, timeout=limit * len(cases) + 60,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    return [tuple(r) for r in json.loads(done.stdout)]
+
+
+def test_output_to_a_full_device_ends_in_one_line_and_a_nonzero_code(tmp_path):
+    results = _forked_runs(tmp_path, [(argv, "/dev/full", None) for argv in FULL_DEVICE_CASES])
+    failures = []
+    for argv, (code, err) in zip(FULL_DEVICE_CASES, results, strict=True):
+        lines = err.strip().splitlines()
+        ok = code not in (0, None) and len(lines) == 1 and "Traceback" not in err
+        if argv[0] != "grade":  # grade stops first on the missing autograder (one line, exit code 2)
+            ok = ok and code == 74 and "could not write to standard output" in lines[0]
+        if not ok:
+            failures.append(f"{' '.join(argv)}: exit {code}, {err!r}")
+    assert not failures, failures
+
+
+def test_a_real_process_with_output_on_a_full_device(tmp_path):
+    """One case as a process of its own (the others above share their imports): the interpreter's own streams."""
+    code, err = _full_device_run(tmp_path, ["info"])
+    assert code == 74 and len(err.strip().splitlines()) == 1 and "could not write to standard output" in err, err
 
 
 def test_errors_to_a_full_standard_error_end_with_a_nonzero_code(tmp_path):
-    code, _ = _full_device_run(tmp_path, ["residual", "missing.npy"], stdout=os.devnull, stderr="/dev/full")
-    assert code != 0
-    code, _ = _full_device_run(tmp_path, ["info", "--bogus"], stdout=os.devnull, stderr="/dev/full")
-    assert code != 0
-    code, _ = _full_device_run(tmp_path, ["info"], stdout=os.devnull, stderr="/dev/full")
-    assert code == 0  # nothing went wrong, and nothing had to be said
+    cases = [(["residual", "missing.npy"], os.devnull, "/dev/full"), (["info", "--bogus"], os.devnull, "/dev/full")]
+    cases.append((["info"], os.devnull, "/dev/full"))
+    codes = [code for code, _ in _forked_runs(tmp_path, cases)]
+    assert codes[0] not in (0, None) and codes[1] not in (0, None), codes
+    assert codes[2] == 0  # nothing went wrong, and nothing had to be said
 
 
 def test_a_closed_pipe_on_the_help_is_quiet(tmp_path):
@@ -562,9 +627,26 @@ def _cli_run(tmp_path, argv, limit=60):
     return done.returncode, done.stderr
 
 
-def test_a_scheduler_address_that_is_not_a_scheduler_is_refused_within_a_bound(tmp_path):
+def test_a_scheduler_address_that_is_not_a_scheduler_is_refused_within_a_bound(tmp_path, monkeypatch, capsys):
     import socket
     import threading
+
+    from quadgait import cli
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(cli, "SCHEDULER_HANDSHAKE", 1.0)  # the command's own limit is 8 s; the logic is the same
+
+    def sweep(address, limit=30):  # in a thread: a run still going after ``limit`` seconds fails as a hang
+        got = []
+        run = threading.Thread(
+            target=lambda: got.append(cli.main(["sweep", "--out", "m.zarr", "--scheduler", address]))
+        )
+        run.daemon = True
+        run.start()
+        run.join(limit)
+        if run.is_alive():
+            pytest.fail(f"--scheduler {address}: a hang (no answer within {limit} s)")
+        return got[0], capsys.readouterr().err
 
     server = socket.socket()
     server.bind(("127.0.0.1", 0))
@@ -573,16 +655,22 @@ def test_a_scheduler_address_that_is_not_a_scheduler_is_refused_within_a_bound(t
     held = []
     threading.Thread(target=lambda: [held.append(server.accept()) for _ in range(4)], daemon=True).start()
     try:  # something that accepts TCP connections and never speaks
-        code, err = _cli_run(tmp_path, ["sweep", "--out", "m.zarr", "--scheduler", f"tcp://127.0.0.1:{port}"])
+        code, err = sweep(f"tcp://127.0.0.1:{port}")
     finally:
         server.close()
-    assert code == 2 and "is not a Dask scheduler" in err and "Traceback" not in err, err
+    assert code == 2 and "is not a Dask scheduler (no answer within 1 s)" in err and "Traceback" not in err, err
     free = socket.socket()
     free.bind(("127.0.0.1", 0))
     port = free.getsockname()[1]
     free.close()  # a port where nothing listens
-    code, err = _cli_run(tmp_path, ["sweep", "--out", "m.zarr", "--scheduler", f"tcp://127.0.0.1:{port}"], limit=30)
+    code, err = sweep(f"tcp://127.0.0.1:{port}")
     assert code == 2 and "cannot connect within" in err and len(err.strip().splitlines()) == 1, err
-    code, err = _cli_run(tmp_path, ["sweep", "--out", "m.zarr", "--scheduler", "nonsense"], limit=30)
+    code, err = sweep("nonsense")
     assert code == 2 and "expected tcp://HOST:PORT" in err, err
     assert not (tmp_path / "m.zarr").exists()
+
+
+def test_the_scheduler_handshake_limit_of_the_command_is_bounded():
+    from quadgait import cli
+
+    assert 0 < cli.SCHEDULER_CONNECT <= 5 and 0 < cli.SCHEDULER_HANDSHAKE <= 10  # "within a few seconds"

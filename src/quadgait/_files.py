@@ -29,39 +29,26 @@ def _umask() -> int:
 _UMASK = _umask()
 
 
-def check_writable(path) -> Path:
-    """``path`` as a ``Path`` if a file can be written there; else ``ValueError`` saying why (before any work starts).
+def check_writable(path, make_folders: bool = True, store: bool = False) -> Path:
+    """``path`` as a ``Path`` if it can be written; else ``ValueError`` naming what is wrong (before any work starts).
 
-    Refused: a folder, an existing read-only file (it is not replaced), a path
-    under a file, a folder that cannot be written to.
+    Refused: a folder (unless ``store``: a store that is a folder, such as a Zarr map, may exist and is
+    resumed), an existing read-only file (it is not replaced), a path under a file, a folder that cannot be
+    written to, and (with ``make_folders=False``, for a command's ``--out``: a mistyped folder is refused, not
+    made) a folder that does not exist. The folder is tried by making (and removing) a temporary file in it, so
+    a read-only mount or a folder of ``/proc`` is refused as well, also for root.
     """
     path = Path(path)
-    if path.is_dir():
+    if path.is_dir() and not store:
         raise ValueError(f"{path}: is a folder, not a file")
     # a file without write permission is kept, even for a user (root) whom the system would let replace it
-    if path.exists() and (not path.stat().st_mode & 0o222 or not os.access(path, os.W_OK)):
+    if path.exists() and not path.is_dir() and (not path.stat().st_mode & 0o222 or not os.access(path, os.W_OK)):
         raise ValueError(f"{path}: the file is read-only; it is not replaced")
-    parent = path.parent
-    while not parent.exists():  # the first folder that exists must be writable (the others are made)
-        parent = parent.parent
-    if not parent.is_dir():
-        raise ValueError(f"{path}: {parent} is a file, not a folder")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise ValueError(f"{path}: the folder {parent} cannot be written to")
-    return path
-
-
-def check_output_folder(path) -> Path:
-    """``path`` as a ``Path`` if the folder it goes into exists and a file can be made there; else ``ValueError``
-    naming the missing or bad folder. For a command's ``--out``: a mistyped folder is refused, not made.
-
-    The folder is tried by making (and removing) a temporary file in it, so a read-only mount or a folder of
-    ``/proc`` is refused as well, also for root.
-    """
-    path = Path(path)
     folder = path.parent
-    if not folder.exists():
+    if not make_folders and not folder.exists():
         raise ValueError(f"{path}: the folder {folder} does not exist (make it first; it is not made for you)")
+    while not folder.exists():  # the first folder that exists must be writable (the others are made)
+        folder = folder.parent
     if not folder.is_dir():
         raise ValueError(f"{path}: {folder} is a file, not a folder")
     try:

@@ -9,7 +9,7 @@ Commands
     its unknowns and residual, optionally save ``Z`` (atomically).
 ``residual FILE.npy``
     Residual of a saved ``Z`` (a ``.npy`` file holding 22 numbers).
-``atlas --out atlas.npz [--max-speed 10] [--jobs N] [--quiet]``
+``atlas --out atlas.npz [--max-speed 10] [--jobs N] [--time-limit SECONDS] [--quiet]``
     Build the atlas of all gait families from hopping in place, print its
     summary and junction table, and write it atomically (an interrupted run
     leaves no file behind).
@@ -31,6 +31,7 @@ Commands
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib.util
 import os
 import socket
@@ -43,7 +44,7 @@ from urllib.parse import urlsplit
 import numpy as np
 
 from ._checks import MAX_JOBS
-from ._files import atomic_write, check_output_folder, check_writable
+from ._files import atomic_write, check_writable
 from ._interrupt import deferred, pending, report
 from ._version import __version__
 from .atlas.builder import build_atlas
@@ -54,7 +55,7 @@ from .gaits.seeds import find_pronking
 from .maps.morphology import body_map
 from .maps.store import MAX_BODIES, axis_length
 from .model.layout import Z_NAMES, check_z
-from .model.params import Params
+from .model.params import RANGES, Params
 from .stride.orbit import residual
 
 
@@ -86,11 +87,8 @@ def _positive_int(text: str) -> int:
 
 
 def _jobs(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if not 1 <= v <= MAX_JOBS:
+    v = _positive_int(text)
+    if v > MAX_JOBS:
         raise argparse.ArgumentTypeError(f"expected a positive integer at most {MAX_JOBS}, got {text!r}")
     return v
 
@@ -192,14 +190,23 @@ def build_parser() -> argparse.ArgumentParser:
     p_atlas.add_argument(
         "--jobs", type=_jobs, default=1, help=f"parallel processes, 1 to {MAX_JOBS} (default 1)", metavar="N"
     )
+    p_atlas.add_argument(
+        "--time-limit",
+        type=_positive_float,
+        default=None,
+        metavar="SECONDS",
+        help="stop with an error if the build takes longer (default: no limit)",
+    )
     p_atlas.add_argument("--quiet", action="store_true", help="no progress bars")
     for name, meaning in (
-        ("lb", "COM position: the hip is lb*L behind the COM, 0 < lb < 1"),
-        ("kr", "hind/front leg stiffness ratio, > 0"),
-        ("J", "torso pitch inertia, > 0"),
+        ("lb", "COM position: the hip is lb*L behind the COM"),
+        ("kr", "hind/front leg stiffness ratio"),
+        ("J", "torso pitch inertia"),
     ):
-        default = getattr(Params(), name)
-        p_atlas.add_argument(f"--{name}", type=_finite_float, default=default, help=f"{meaning} (default {default:g})")
+        default, (lo, hi) = getattr(Params(), name), RANGES[name]
+        p_atlas.add_argument(
+            f"--{name}", type=_finite_float, default=default, help=f"{meaning}, {lo:g} to {hi:g} (default {default:g})"
+        )
     p_sweep = sub.add_parser(
         "sweep",
         help="a body map: the atlases of a grid of bodies, to a Zarr store",
@@ -270,7 +277,7 @@ def _add_grade(sub) -> None:
 
 
 def _grade(args) -> None:
-    check_writable(check_output_folder(args.out))  # before any notebook is run
+    check_writable(args.out, make_folders=False)  # before any notebook is run
     _needs("grade")
     rows = grade(
         args.submissions,
@@ -296,7 +303,7 @@ def _pronking(args) -> None:
     if args.out:
         if Path(args.out).suffix != ".npy":
             raise ValueError(f"--out {args.out}: the file name must end in .npy")
-        check_writable(check_output_folder(args.out))  # before the work, not after it
+        check_writable(args.out, make_folders=False)  # before the work, not after it
     z = find_pronking(args.dx)
     print(f"pronking at dx = {args.dx:g}: max |R| = {np.abs(residual(z)).max():.2e}")
     _print_z(z)
@@ -308,9 +315,11 @@ def _pronking(args) -> None:
 def _atlas(args) -> None:
     if Path(args.out).suffix != ".npz":
         raise ValueError(f"--out {args.out}: the file name must end in .npz")
-    check_writable(check_output_folder(args.out))  # before the build, not after it
+    check_writable(args.out, make_folders=False)  # before the build, not after it
     body = Params(lb=args.lb, kr=args.kr, J=args.J)  # a ValueError names a bad value and its range
-    atlas = build_atlas(body, max_speed=args.max_speed, jobs=args.jobs, progress=not args.quiet)
+    atlas = build_atlas(
+        body, max_speed=args.max_speed, jobs=args.jobs, progress=not args.quiet, time_limit=args.time_limit
+    )
     save_atlas(atlas, args.out)
     print(atlas.summary())
     ms = 1e3 * atlas.seconds / atlas.n_points()
@@ -323,7 +332,7 @@ def _sweep(args) -> None:
         raise ValueError(f"--out {args.out}: the store's name must end in .zarr")
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {args.out}: is a file, not a Zarr store")
-    check_output_folder(out)
+    check_writable(out, make_folders=False, store=True)
     if args.scheduler is not None and not args.scheduler.strip():
         raise ValueError("--scheduler: the address is empty; give the scheduler's, e.g. tcp://host:8786")
     _needs("sweep")
@@ -331,7 +340,7 @@ def _sweep(args) -> None:
     grid = {"lb": args.lb, "kr": args.kr, "J": args.J, "max_speed": args.max_speed, "max_bodies": args.max_bodies}
     if args.scheduler is not None:
         _needs("scheduler")
-        client = connect_scheduler(args.scheduler)
+        client = connect_scheduler(args.scheduler, SCHEDULER_CONNECT, SCHEDULER_HANDSHAKE)  # the limits now in force
         with client:
             ds = body_map(**grid, executor=client.get_executor(), store=out, progress=not args.quiet)
     else:
@@ -418,15 +427,15 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         return report(args.command)
     except BrokenPipeError:  # the reader of our output went away (`... | head`): stop quietly, as other tools do
-        silence_stdout()
+        silence(sys.stdout)  # what is still to be printed goes nowhere: its reader has gone
         return 141
     except (ValueError, RuntimeError) as exc:  # RuntimeError includes ContinuationError
         if pending():  # a worker pool broken by the same Ctrl-C
             return report(args.command)
         say(f"quadgait {args.command}: error: {exc}")
         return 2
-    except OSError as exc:  # a write that failed: a full disk, a device error, standard output itself
-        return write_failed(args.command, exc)
+    except OSError as exc:  # a write that failed (a full disk, a device error, standard output itself), or other
+        return write_failed(args.command, exc) if exc.errno in WRITE_ERRNOS else os_failed(args.command, exc)
     return 0
 
 
@@ -443,6 +452,19 @@ def say(line: str) -> bool:
     except OSError:
         silence(sys.stderr)
         return False
+
+
+#: The errors of a write that could not be done (a full disk or quota, a device error, a file too large, a
+#: read-only file system): what :func:`write_failed` reports as such.
+WRITE_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EIO, errno.EFBIG, errno.EROFS})
+
+
+def os_failed(command: str, exc: OSError) -> int:
+    """One line for an ``OSError`` that is not a failed write (a refused connection, a missing file): the error
+    itself, with the file it names; exit code 1."""
+    where = f" ({exc.filename})" if exc.filename else ""
+    say(f"quadgait {command}: error: {exc.strerror or exc}{where}")
+    return 1
 
 
 def write_failed(command: str, exc: OSError) -> int:
@@ -478,11 +500,6 @@ def silence(stream) -> None:
     except (OSError, ValueError):  # not a real file (a test's capture): nothing to redirect
         return
     os.dup2(os.open(os.devnull, os.O_WRONLY), fd)
-
-
-def silence_stdout() -> None:
-    """Send what is still to be printed nowhere: the reader of standard output has gone (a closed pipe)."""
-    silence(sys.stdout)
 
 
 if __name__ == "__main__":

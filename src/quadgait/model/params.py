@@ -100,13 +100,12 @@ class Params:
             if not finite:
                 raise ValueError(f"Params.{f.name} must be finite, got {v!r}")
             object.__setattr__(self, f.name, float(v))
-        for name in ("k", "omega2", "J", "kr", "L", "l0"):
-            if getattr(self, name) <= 0:
-                raise ValueError(f"Params.{name} must be > 0, got {getattr(self, name)!r}")
-        if not 0.0 < self.lb < 1.0:
-            raise ValueError(f"Params.lb must satisfy 0 < lb < 1, got {self.lb!r}")
-        for name, (lo, hi) in RANGES.items():
+        for name, (lo, hi) in RANGES.items():  # a value outside the physical limits is told so first
             v = getattr(self, name)
+            if name == "lb" and not 0.0 < v < 1.0:
+                raise ValueError(f"Params.lb must satisfy 0 < lb < 1, got {v!r}")
+            if v <= 0:
+                raise ValueError(f"Params.{name} must be > 0, got {v!r}")
             if not lo <= v <= hi:
                 allowed = "1, the unit of length" if lo == hi else f"from {lo:g} to {hi:g}"
                 raise ValueError(f"Params.{name} = {v!r} is outside its range: {allowed} (RANGES)")
