@@ -63,8 +63,9 @@ def test_a_branch_out_of_its_own_steps_is_named(monkeypatch):
         qg.build_atlas(locate_changes=False, admissibility=False)
 
 
-def test_a_time_limit_is_kept_only_where_one_is_asked_for():
-    with pytest.raises(BudgetExceeded, match=r"^build_atlas: the time limit \(0.01 s\) ran out") as info:
+def test_a_time_limit_is_kept_only_where_one_is_asked_for(monkeypatch):
+    start = r"^build_atlas: the first branches \(from hopping in place\): the time limit \(0.01 s\) ran out"
+    with pytest.raises(BudgetExceeded, match=start + r" \(on a branch, after \d+ points and \d+ steps") as info:
         qg.build_atlas(time_limit=0.01)
     assert info.value.what == "time"
     for bad in (0, -1.0, float("nan"), "1"):
@@ -88,3 +89,18 @@ def test_the_limits_page_states_the_budgets_the_code_has():
     assert f"{b.branches} branches, {grouped(b.points)} points, {grouped(b.steps)} steps" in page
     assert f"({default_options().max_points} in the atlas's" in page
     assert f"`max_steps` of {{class}}`~quadgait.ContinuationOptions` ({default_options().max_steps})" in page
+
+
+def test_a_time_limit_that_runs_out_between_the_stages_says_where(monkeypatch):
+    from quadgait.atlas import builder as atlas_builder
+    from quadgait.engine import core
+
+    real = atlas_builder.floquet_many
+
+    def late(*args, **kw):  # the multipliers take so long that the limit has passed when they are done
+        core._DEADLINE.set((0.0, core._DEADLINE.get()[1]))
+        return real(*args, **kw)
+
+    monkeypatch.setattr(atlas_builder, "floquet_many", late)
+    with pytest.raises(BudgetExceeded, match=r"^build_atlas: the time limit \(600 s\) ran out \(locating folds\)$"):
+        qg.build_atlas(time_limit=600, admissibility=False)

@@ -107,6 +107,9 @@ CROSSING = 0.05
 DEFER = "deferred"
 #: Why a switch is not kept whose new branch comes back onto the branch it left (no other branch crosses there).
 OWN = "runs back onto the branch it left (no other branch crosses there)"
+#: How the builder's :class:`BudgetExceeded` messages start, once they name the branch (or the stage) at which
+#: a budget ran out.
+NAMED = "build_atlas:"
 #: The largest apex speed an atlas may reach (the default is 10; gaits there need a few hundred steps a stride).
 MAX_SPEED = 50.0
 
@@ -266,7 +269,7 @@ class AtlasBuilder:
             limit = getattr(self.budget, what)
             if used > limit:
                 raise BudgetExceeded(
-                    f"build_atlas: the atlas's budget of {what} ran out at {name} ({used} {what} used by the "
+                    f"{NAMED} the atlas's budget of {what} ran out at {name} ({used} {what} used by the "
                     f"branches followed so far; AtlasBudget.{what} = {limit})",
                     None,
                     what,
@@ -388,7 +391,7 @@ class AtlasBuilder:
             c = task.candidate
             name = f"the branch switched from {c.parent_label} at apex speed {c.point.z[DX]:.6g} ({task.switch.test})"
             if isinstance(nb, BudgetExceeded):
-                raise BudgetExceeded(f"build_atlas: {name}: {nb}", None, nb.what) from None
+                raise BudgetExceeded(f"{NAMED} {name}: {nb}", None, nb.what) from None
             self.charge(nb, name)
             results.append(nb)
         return results
@@ -504,9 +507,9 @@ class AtlasBuilder:
                 )
                 primaries = from_balanced_body(p, self.options, ref, progress=self.progress)
         except BudgetExceeded as exc:
-            if str(exc).startswith("build_atlas:"):  # the reference atlas's own, named already
+            if str(exc).startswith(NAMED):  # the reference atlas's own, named already
                 raise
-            raise BudgetExceeded(f"build_atlas: {where}: {exc}", None, exc.what) from None
+            raise BudgetExceeded(f"{NAMED} {where}: {exc}", None, exc.what) from None
         for i, br in enumerate([*([self.hop] if self.hop is not None else []), *primaries]):
             self.charge(br, f"{where}, branch {i + 1} ({br.labels[0]})")
         return primaries
@@ -627,8 +630,13 @@ def build_atlas(
         time_limit = positive_float("time_limit", time_limit)
     builder = AtlasBuilder(p, opts, jobs, progress, reference, budget)
     at = None if time_limit is None else time.monotonic() + time_limit
-    with deadline(at, f"build_atlas: the time limit ({time_limit:g} s)" if at is not None else ""):
-        return builder.build(locate_changes=bool(locate_changes), admissibility=bool(admissibility))
+    try:
+        with deadline(at, f"the time limit ({time_limit:g} s)" if at is not None else ""):
+            return builder.build(locate_changes=bool(locate_changes), admissibility=bool(admissibility))
+    except BudgetExceeded as exc:  # one raised outside any branch (a stage of the build): said as the builder's
+        if str(exc).startswith(NAMED):
+            raise
+        raise BudgetExceeded(f"{NAMED} {exc}", None, exc.what) from None
 
 
 __all__ = [

@@ -328,7 +328,7 @@ def _check_budget(run, opts, steps):
             run.finish(Stop(EndReason.STOPPED, "step budget"), steps=steps),
             "steps",
         )
-    check_deadline(f"{where} of a branch")
+    check_deadline(f"on a branch, {where}")
 
 
 def check_deadline(where: str) -> None:
