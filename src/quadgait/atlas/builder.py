@@ -107,7 +107,7 @@ CROSSING = 0.05
 DEFER = "deferred"
 #: Why a switch is not kept whose new branch comes back onto the branch it left (no other branch crosses there).
 OWN = "runs back onto the branch it left (no other branch crosses there)"
-#: How the builder's :class:`BudgetExceeded` messages start, once they name the branch (or the stage) at which
+#: How the builder's :class:`~quadgait.engine.errors.BudgetExceeded` messages start, once they name the branch (or the stage) at which
 #: a budget ran out.
 NAMED = "build_atlas:"
 #: The largest apex speed an atlas may reach (the default is 10; gaits there need a few hundred steps a stride).
@@ -176,7 +176,7 @@ class _Task:
 def _run_switch(args, progress=None):
     """Follow one switch (picklable arguments, for the process pool); ``None`` if it finds no branch.
 
-    A :class:`BudgetExceeded` is returned, not raised, so that the builder meets it in task order.
+    A :class:`~quadgait.engine.errors.BudgetExceeded` is returned, not raised, so that the builder meets it in task order.
     """
     sw, params, opts, sign, targets, known, limit = args
     try:
@@ -260,7 +260,7 @@ class AtlasBuilder:
 
     def charge(self, branch: Branch | None, name: str) -> None:
         """Count ``branch`` (``None``: a switch that found none, one branch) against the :class:`AtlasBudget`;
-        :class:`BudgetExceeded` naming it (``name``) if a budget ran out."""
+        :class:`~quadgait.engine.errors.BudgetExceeded` naming it (``name``) if a budget ran out."""
         self.spent["branches"] += 1
         if branch is not None:
             self.spent["points"] += len(branch.points)
@@ -375,7 +375,7 @@ class AtlasBuilder:
         """The new branch of every task (``None`` where a switch finds none), in parallel when ``jobs > 1``.
 
         Each is charged to the budget in task order (:meth:`charge`), so a budget runs out at the same branch
-        whatever ``jobs`` is; a branch that ran out of its own budget is named (:class:`BudgetExceeded`).
+        whatever ``jobs`` is; a branch that ran out of its own budget is named (:class:`~quadgait.engine.errors.BudgetExceeded`).
         """
         known = [t.branch.points for t in self.traced]  # a new branch that retraces one of these stops at once
         args = [(t.switch, self.params, self.options, t.sign, t.targets, known, deadline_now()) for t in tasks]
@@ -489,7 +489,7 @@ class AtlasBuilder:
 
     def first_branches(self) -> list:
         """The first branches (from hopping in place, or carried over from the balanced body), charged to the
-        budget; a branch among them that ran out of its own budget is named (:class:`BudgetExceeded`)."""
+        budget; a branch among them that ran out of its own budget is named (:class:`~quadgait.engine.errors.BudgetExceeded`)."""
         p = self.params
         where = (
             "the first branches (from hopping in place)"
@@ -608,9 +608,9 @@ def build_atlas(
 
     Raises
     ------
-    BudgetExceeded
-        If a budget or the time limit runs out, naming the branch and the budget (a :class:`ContinuationError`).
-    ContinuationError
+    quadgait.engine.errors.BudgetExceeded
+        If a budget or the time limit runs out, naming the branch and the budget (a ``ContinuationError``).
+    quadgait.engine.errors.ContinuationError
         If the atlas cannot be built, saying why.
     """
     p = as_params(params)
