@@ -37,6 +37,7 @@ import socket
 import sys
 import threading
 import time
+import warnings
 from pathlib import Path
 from urllib.parse import urlsplit
 
@@ -317,6 +318,15 @@ def _atlas(args) -> None:
     print(f"\nbuilt in {atlas.seconds:.2f} s ({ms:.1f} ms per point); wrote {args.out}")
 
 
+def _warning_line(command: str):
+    """A ``warnings.showwarning`` writing ``quadgait COMMAND: warning: MESSAGE`` on one line of standard error."""
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        say(f"quadgait {command}: warning: {' '.join(str(message).split())}")
+
+    return show
+
+
 def _sweep(args) -> None:
     out = Path(args.out)
     if out.suffix != ".zarr":
@@ -329,13 +339,15 @@ def _sweep(args) -> None:
     _needs("sweep")
     t0 = time.perf_counter()
     grid = {"lb": args.lb, "kr": args.kr, "J": args.J, "max_speed": args.max_speed, "max_bodies": args.max_bodies}
-    if args.scheduler is not None:
-        _needs("scheduler")
-        client = connect_scheduler(args.scheduler)
-        with client:
-            ds = body_map(**grid, executor=client.get_executor(), store=out, progress=not args.quiet)
-    else:
-        ds = body_map(**grid, store=out, jobs=args.jobs, progress=not args.quiet)
+    with warnings.catch_warnings():  # a warning (damaged bodies computed again) is one line, as errors are
+        warnings.showwarning = _warning_line("sweep")
+        if args.scheduler is not None:
+            _needs("scheduler")
+            client = connect_scheduler(args.scheduler)
+            with client:
+                ds = body_map(**grid, executor=client.get_executor(), store=out, progress=not args.quiet)
+        else:
+            ds = body_map(**grid, store=out, jobs=args.jobs, progress=not args.quiet)
     status = ds["status"].values
     print(
         f"{status.size} bodies: {(status == 1).sum()} done, {(status == 2).sum()} failed; "

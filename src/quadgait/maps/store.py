@@ -42,13 +42,14 @@ from __future__ import annotations
 import os
 import shutil
 import uuid
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 from .._version import __version__
 from ..atlas.core import SAME_POINT, Atlas, build_id, distinct_junctions
-from ..gaits.families import FAMILIES, SPEED_BOUND
+from ..gaits.families import ATLAS_FAMILIES, FAMILIES, SPEED_BOUND
 from ..model.layout import DX
 from ..model.params import Params
 
@@ -69,6 +70,16 @@ JUNCTION_LABELS = ("junction_parent", "junction_child", "junction_name")
 MIN_POINTS = 2
 #: Longest ``reason`` kept (characters).
 REASON_CHARS = 240
+#: The variables a done body has a chunk of (all but ``junction_name`` are needed to open a map).
+BODY_VARS = ("status", "reason", "exists", *FAMILY_VARS, "junction_speed", *JUNCTION_LABELS)
+#: The variables a failed body has a chunk of.
+FAILED_VARS = ("status", "reason")
+#: The attribute of a store whose finished bodies have every chunk on disk, and its value. A store made before
+#: has none: a chunk that held only the fill value was left out, so a missing chunk there is not damage.
+CHUNKS_ATTR, CHUNKS_STORED = "quadgait_chunks", "every chunk of a finished body is stored"
+#: How far a stored apex speed may lie below 0 or above the map's largest speed (sqrt(g l0)). A junction
+#: located next to hopping in place lies up to 0.003 below 0 on the shipped map.
+SPEED_SLACK = 0.01
 
 
 def map_id() -> str:
@@ -233,6 +244,7 @@ def _template(axes: dict, base: Params, max_speed: float):
     attrs = {
         "title": "quadgait body map",
         "quadgait_map_format": MAP_FORMAT,
+        CHUNKS_ATTR: CHUNKS_STORED,
         "quadgait_version": __version__,
         "build_id": map_id(),
         **{f"param_{k}": v for k, v in fixed.items()},
@@ -260,7 +272,7 @@ def create_map(path, axes: dict, base: Params, max_speed: float = SPEED_BOUND):
 
     path = Path(path)
     if path.exists():
-        ds = open_map(path)
+        ds, damage = _open(path)
         for a in AXES:
             if ds.sizes[a] != len(axes[a]) or not np.array_equal(ds[a].values, axes[a]):
                 raise ValueError(
@@ -277,7 +289,13 @@ def create_map(path, axes: dict, base: Params, max_speed: float = SPEED_BOUND):
                 f"{path}: was made by another algorithm ({ds.attrs['build_id']}, this is {map_id()}); "
                 "its bodies would not match new ones: give another --out, or remove it to start again"
             )
-        return zarr.open_group(str(path), mode="r+")
+        group = zarr.open_group(str(path), mode="r+")
+        if damage:
+            status = _writer(group["status"])
+            for idx in damage:
+                status[idx] = PENDING
+            warnings.warn(f"{path}: {_summary(damage, ds)}: computed again", UserWarning, stacklevel=2)
+        return group
     ds = _template(axes, base, max_speed)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex[:8]}.partial")
@@ -296,11 +314,171 @@ def _show(values) -> str:
 
 
 def write_body(group, index: tuple, result: dict) -> None:
-    """Write one body's ``result`` (:func:`summarize` or :func:`failed`) at grid ``index``; its status last."""
+    """Write one body's ``result`` (:func:`summarize` or :func:`failed`) at grid ``index``; its status last.
+
+    Every chunk is written, also one that holds only the fill value (Zarr
+    leaves those out by default), so a chunk missing on disk is a damaged
+    body (:func:`check_bodies`), not an empty one.
+    """
     for key, value in result.items():
         if key != "status":
-            group[key][index] = value
-    group["status"][index] = result["status"]
+            _writer(group[key])[index] = value
+    _writer(group["status"])[index] = result["status"]
+
+
+def _writer(array):
+    """``array`` writing chunks that hold only the fill value too."""
+    return array.with_config({"write_empty_chunks": True})
+
+
+def _body_chunks(array) -> tuple:
+    """``(sizes, counts)``: the chunk size and the number of chunks of ``array`` along the grid's dimensions."""
+    sizes = tuple(array.chunks[: len(AXES)])
+    return sizes, tuple(-(-n // c) for n, c in zip(array.shape, sizes, strict=False))
+
+
+def _per_body(mask: np.ndarray, array) -> np.ndarray:
+    """``mask`` over the chunks of ``array`` along the grid, spread to the bodies they hold."""
+    for axis, c in enumerate(_body_chunks(array)[0]):
+        mask = np.repeat(mask, c, axis=axis)
+    return mask[tuple(slice(n) for n in array.shape[: len(AXES)])]
+
+
+def _stored(root: Path, name: str, array) -> np.ndarray:
+    """Per chunk of ``array`` along the grid: all its chunks are files of the store (the folder is listed once)."""
+    counts = _body_chunks(array)[1]
+    full = tuple(-(-n // c) for n, c in zip(array.shape, array.chunks, strict=True))
+    folder = root / name
+    if not folder.is_dir():
+        names = []
+    elif array.metadata.dimension_separator == "/":  # format 2 keys "0/0/0" (ours are "0.0.0")
+        names = [".".join(f.relative_to(folder).parts) for f in folder.rglob("*") if f.is_file()]
+    else:
+        names = os.listdir(folder)
+    keys = [k for k in names if k.count(".") == len(full) - 1 and k.replace(".", "").isdigit()]
+    present = np.zeros(full, bool)
+    if keys:
+        idx = np.array(".".join(keys).split("."), dtype=np.int64).reshape(len(keys), len(full))
+        idx = idx[(idx < np.array(full)).all(axis=1)]
+        present[tuple(idx.T)] = True
+    return present.reshape(*counts, -1).all(axis=-1)
+
+
+def _read(array) -> tuple:
+    """``(values, unreadable)``: the values of ``array`` (the fill value where a chunk cannot be read) and, per
+    chunk along the grid, whether one of its chunks cannot be read (a damaged file: the codec raises)."""
+    sizes, counts = _body_chunks(array)
+    unreadable = np.zeros(counts, bool)
+    try:
+        return np.asarray(array[...]), unreadable
+    except Exception:  # a codec's error (RuntimeError, ValueError, ...): find the chunks by halving the region
+        pass
+    values = np.full(array.shape, np.nan) if array.dtype.kind == "f" else np.zeros(array.shape, array.dtype)
+    boxes = [tuple((0, n) for n in counts)]
+    while boxes:
+        box = boxes.pop()
+        region = tuple(slice(a * c, min(b * c, n)) for (a, b), c, n in zip(box, sizes, array.shape, strict=False))
+        try:
+            values[region] = array[region]
+        except Exception:  # as above
+            axis = int(np.argmax([b - a for a, b in box]))
+            a, b = box[axis]
+            if b - a == 1:  # one chunk along every axis
+                unreadable[tuple(slice(a, b) for a, b in box)] = True
+                continue
+            boxes += [(*box[:axis], half, *box[axis + 1 :]) for half in ((a, (a + b) // 2), ((a + b) // 2, b))]
+    return values, unreadable
+
+
+def _out_of_range(v: dict, max_speed: float) -> dict:
+    """``{variable: (lb, kr, J) booleans}``: the bodies whose values of it are outside their range (a done
+    body's; for ``reason`` a failed body's: it must say why), as the module docstring states them."""
+    lo, hi = -SPEED_SLACK, max_speed + SPEED_SLACK
+    ex = v["exists"]
+    gone = ~ex.astype(bool)
+    smin, smax, length, js = v["speed_min"], v["speed_max"], v["stable_length"], v["junction_speed"]
+    fin = ~np.isnan(js)
+    with np.errstate(invalid="ignore"):
+        out = {
+            "status": ~np.isin(v["status"], list(STATUS)),
+            "reason": v["reason"] == "",
+            "exists": np.full(gone.shape[:-1], ex.dtype != bool),
+            "speed_min": ((np.isnan(smin) != gone) | (~gone & ~((lo <= smin) & (smin <= smax)))).any(-1),
+            "speed_max": ((np.isnan(smax) != gone) | (~gone & ~(smax <= hi))).any(-1),
+            "stable_length": (
+                (np.isnan(length) != gone) | (~gone & ~((length >= 0) & (length <= smax - smin + 1e-9 * hi)))
+            ).any(-1),
+            "junction_speed": (
+                (fin & ~((lo <= js) & (js <= hi))).any(-1)
+                | (fin[..., 1:] & ~fin[..., :-1]).any(-1)  # padding (NaN) only after the junctions
+                | (np.diff(js, axis=-1) < 0).any(-1)  # slowest first
+            ),
+        }
+        for name in ("stable_min", "stable_max"):
+            out[name] = (~np.isnan(v[name]) & ~((smin <= v[name]) & (v[name] <= smax))).any(-1)
+    for name in JUNCTION_LABELS[:2]:
+        out[name] = np.where(fin, ~np.isin(v[name], ATLAS_FAMILIES), v[name] != "").any(-1)
+    if "junction_name" in v:
+        out["junction_name"] = (~fin & (v["junction_name"] != "")).any(-1)
+    return out
+
+
+def _damage(root: Path, group, values: dict, unreadable: dict) -> dict:
+    """``{(lb, kr, J) index: what is wrong}``: the finished bodies of the store at ``root`` (``group``, read into
+    ``values``, with ``unreadable`` chunks) that are damaged (:func:`check_bodies`)."""
+    status = values["status"]
+    lost = _per_body(unreadable["status"], group["status"])
+    done, failed = (status == DONE) & ~lost, (status == FAILED) & ~lost
+    ranges = _out_of_range(values, float(group.attrs["max_speed"]))
+    listed = CHUNKS_ATTR in group.attrs or _body_chunks(group["status"])[0] != (1, 1, 1)  # save_map's: all chunks
+    found, wrong = [("unreadable status chunk", lost)], [("status out of range", ranges["status"] & ~lost)]
+    for name in (n for n in BODY_VARS if n in values and n != "status"):
+        needs = done | failed if name in FAILED_VARS else done
+        array = group[name]
+        missing = needs & ~_per_body(_stored(root, name, array), array) if listed else np.zeros_like(needs)
+        found += [(f"no {name} chunk", missing), (f"unreadable {name} chunk", needs & _per_body(unreadable[name], array))]
+        wrong.append((f"{name} out of range", ranges[name] & (failed if name == "reason" else done)))
+    lacking = np.logical_or.reduce([mask for _, mask in found])  # their values are fill values: not checked
+    damage: dict = {}
+    for what, mask in found + [(what, mask & ~lacking) for what, mask in wrong]:
+        for idx in np.argwhere(mask).tolist():
+            damage.setdefault(tuple(idx), []).append(what)
+    return {idx: ", ".join(damage[idx]) for idx in sorted(damage)}
+
+
+def check_bodies(store) -> dict:
+    """The finished bodies of a map's store that are damaged: ``{(lb, kr, J) grid index: what is wrong}``.
+
+    ``store`` is a path or the Zarr group of :func:`create_map`. A done
+    body is damaged if a chunk of one of its variables is missing from
+    the store or cannot be read (a truncated or overwritten file), or if
+    its values are outside their range (module docstring); a failed body
+    if its ``status`` or ``reason`` chunk is, or its reason is empty. A
+    body whose ``status`` chunk cannot be read is damaged too. Each
+    variable is read whole, and its folder listed once; the chunks of a
+    damaged file are found by halving the region read. Nothing is changed.
+    """
+    import zarr  # start-up: only maps need zarr (workers do not)
+
+    if isinstance(store, zarr.Group):
+        group, root = store, Path(store.store.root) / store.path
+    else:
+        group, root = zarr.open_group(str(store), mode="r"), Path(store)
+    values, unreadable = {}, {}
+    for name in (n for n in BODY_VARS if n in group):
+        values[name], unreadable[name] = _read(group[name])
+    return _damage(root, group, values, unreadable)
+
+
+def _summary(damage: dict, axes: dict, shown: int = 3) -> str:
+    """One line naming the first ``shown`` damaged bodies (``damage`` as :func:`check_bodies` gives it)."""
+    parts = []
+    for idx in list(damage)[:shown]:
+        where = " ".join(f"{a}={float(axes[a][i]):g}" for a, i in zip(AXES, idx, strict=True))
+        parts.append(f"{damage[idx]} at {where}")
+    more = f", and {len(damage) - shown} more" if len(damage) > shown else ""
+    n = len(damage)
+    return f"{n} finished {'body was' if n == 1 else 'bodies were'} damaged ({'; '.join(parts)}{more})"
 
 
 def finished(group) -> np.ndarray:
@@ -323,7 +501,7 @@ def save_map(ds, path) -> Path:
     clean = ds.copy()
     for v in clean.variables.values():
         v.encoding = {}
-    clean.to_zarr(tmp, mode="w", zarr_format=2, consolidated=True)
+    clean.to_zarr(tmp, mode="w", zarr_format=2, consolidated=True, write_empty_chunks=True)
     old = path.with_name(f".{path.name}.{uuid.uuid4().hex[:8]}.old")
     if path.exists():
         os.rename(path, old)
@@ -351,30 +529,63 @@ def junction_speeds(ds, parent: str, child: str, which: str = "slowest"):
 
 
 def open_map(path):
-    """The body map stored at ``path``, as an ``xarray.Dataset`` loaded into memory.
+    """The body map stored at ``path``, as an ``xarray.Dataset`` loaded into memory, its bodies checked.
 
     ``ValueError`` if there is no map there, it is not a quadgait map, or
-    it cannot be read (a damaged store), saying which.
+    it cannot be read (a damaged store), saying which. A store with a
+    chunk per body (a sweep's) whose finished bodies are damaged
+    (:func:`check_bodies`) is read with those bodies pending (status 0),
+    and a ``UserWarning`` says how many and why; the store is not changed
+    (resuming the sweep computes them again). In a store with a chunk per
+    variable (:func:`save_map`'s) a damaged chunk is every body's:
+    ``ValueError``.
     """
+    ds, damage = _open(path)
+    if damage:
+        ds["status"].values[tuple(np.array(list(damage)).T)] = PENDING
+        warnings.warn(
+            f"{path}: {_summary(damage, ds)}: read as pending (run the sweep again to compute them)",
+            UserWarning,
+            stacklevel=2,
+        )
+    return ds
+
+
+def _open(path) -> tuple:
+    """``(ds, damage)``: the map at ``path`` as it is stored and its damaged bodies (:func:`open_map`)."""
     import xarray as xr  # start-up: only maps need xarray (workers do not)
+    import zarr  # start-up: as xarray
 
     path = Path(path)
     if not path.is_dir():
         raise ValueError(f"{path}: no body map there" + (" (a file is)" if path.exists() else ""))
     try:
-        ds = xr.open_zarr(path, consolidated=True).load()
+        lazy = xr.open_zarr(path, consolidated=True)
+        group = zarr.open_group(str(path), mode="r", use_consolidated=True)
     except Exception as exc:  # KeyError, FileNotFoundError, a codec's error, ...
         raise ValueError(f"{path}: not a readable body map ({type(exc).__name__}: {exc})") from None
-    if ds.attrs.get("quadgait_map_format") != MAP_FORMAT:
+    if lazy.attrs.get("quadgait_map_format") != MAP_FORMAT:
         raise ValueError(
             f"{path}: not a quadgait body map of format {MAP_FORMAT} "
-            f"(its quadgait_map_format is {ds.attrs.get('quadgait_map_format')!r})"
+            f"(its quadgait_map_format is {lazy.attrs.get('quadgait_map_format')!r})"
         )
     need = {"status", "reason", "exists", *FAMILY_VARS, "junction_speed", "junction_parent", "junction_child"}
-    missing = sorted(need - set(ds.data_vars)) + sorted(set(AXES) - set(ds.dims))
+    missing = sorted(need - set(lazy.data_vars)) + sorted(set(AXES) - set(lazy.dims))
     if missing:
         raise ValueError(f"{path}: a damaged body map (no {', '.join(missing)})")
-    return ds
+    names = [n for n in BODY_VARS if n in lazy.data_vars]
+    try:
+        ds = lazy.load()  # the usual case: every chunk can be read
+        unreadable = {n: np.zeros(_body_chunks(group[n])[1], bool) for n in names}
+    except Exception:  # a codec's error: read each variable chunk-wise, the fill value where a chunk is damaged
+        read = {n: _read(group[n]) for n in names}
+        ds = lazy.copy(data={n: read[n][0] if n in read else lazy[n].values for n in lazy.data_vars}).load()
+        unreadable = {n: read[n][1] for n in names}
+    damage = _damage(path, group, {n: ds[n].values for n in names}, unreadable)
+    if damage and _body_chunks(group["status"])[0] != (1, 1, 1):
+        what = sorted({w for d in damage.values() for w in d.split(", ")})
+        raise ValueError(f"{path}: a damaged body map ({', '.join(what)}): make it again")
+    return ds, damage
 
 
 __all__ = [
@@ -385,6 +596,7 @@ __all__ = [
     "MAX_JUNCTIONS",
     "STATUS",
     "axis_length",
+    "check_bodies",
     "check_grid_size",
     "create_map",
     "failed",
