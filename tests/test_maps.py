@@ -225,7 +225,7 @@ def test_open_map_refuses_what_is_not_a_readable_map(tmp_path, reference):
         qg.open_map(tmp_path / "file.zarr")
     store = tmp_path / "map.zarr"
     reference.to_zarr(store, zarr_format=2, consolidated=True)
-    (store / "speed_min" / "0.0.0.0").write_bytes(b"not a chunk")
+    (store / ".zmetadata").write_text("{not json")
     with pytest.raises(ValueError, match="not a readable body map"):
         qg.open_map(store)
     other = tmp_path / "other.zarr"
@@ -240,6 +240,111 @@ def test_a_saved_map_is_one_chunk_per_variable_and_reads_back_the_same(tmp_path,
     assert len(list((out / "speed_min").iterdir())) <= 3  # .zarray, .zattrs and one chunk
     mapfile.save_map(reference.isel(J=[0]), out)  # replaced
     assert qg.open_map(out).sizes["J"] == 1
+
+
+# -- stores checked for what they claim (issue 26, item 3)
+BODY = (0, 0, 1)  # the middle body of GRID (J = 2)
+
+
+def _chunk(store, name, index=BODY) -> Path:
+    """The file of body ``index``'s chunk of variable ``name`` in a store with a chunk per body."""
+    return store / name / ".".join(map(str, index + (0,) * (zarr.open_array(store / name, mode="r").ndim - 3)))
+
+
+def _delete(store, name, index=BODY):
+    _chunk(store, name, index).unlink()
+
+
+def _junk(store, name, index=BODY):
+    _chunk(store, name, index).write_bytes(b"these are not the bytes of a chunk")
+
+
+def _truncate(store, name, index=BODY):
+    f = _chunk(store, name, index)
+    f.write_bytes(f.read_bytes()[: f.stat().st_size // 2])
+
+
+def _slower_than_zero(store, name, index=BODY):
+    zarr.open_group(str(store), mode="r+")[name][index + (0,)] = -5.0  # PF: on every body
+
+
+#: A way to damage a finished body's chunk, the variable, and what is said of it.
+DAMAGE = [
+    (_delete, "exists", "no exists chunk"),
+    (_junk, "speed_max", "unreadable speed_max chunk"),
+    (_truncate, "junction_name", "unreadable junction_name chunk"),
+    (_slower_than_zero, "speed_min", "speed_min out of range"),
+]
+DAMAGE_IDS = [f"{damage.__name__[1:]} {name}" for damage, name, _ in DAMAGE]
+
+
+def test_every_chunk_of_a_finished_body_is_stored_also_one_of_fill_values(reference_store):
+    """``reason`` is ``""`` and ``stable_min`` often NaN on a done body: Zarr leaves such chunks out by default."""
+    for name in mapfile.BODY_VARS:
+        assert all(_chunk(reference_store, name, (0, 0, j)).is_file() for j in range(3)), name
+    assert mapfile.check_bodies(reference_store) == {}
+
+
+@pytest.mark.parametrize(("damage", "name", "says"), DAMAGE, ids=DAMAGE_IDS)
+def test_a_resumed_store_computes_a_damaged_body_again(
+    tmp_path, reference_store, reference, monkeypatch, damage, name, says
+):
+    store = tmp_path / "map.zarr"
+    shutil.copytree(reference_store, store)
+    damage(store, name)
+    assert mapfile.check_bodies(store) == {BODY: says}
+    computed = []
+
+    def counted(params, max_speed=None):
+        computed.append(params.J)
+        return _real_map_body(params, max_speed)
+
+    monkeypatch.setattr(morphology, "map_body", counted)
+    with pytest.warns(UserWarning, match=rf"1 finished body was damaged \({says} at lb=0.5 kr=1 J=2\): computed again"):
+        ran = morphology.body_map(**GRID, store=store)
+    assert computed == [2.0]
+    xr.testing.assert_identical(ran, reference)
+    assert mapfile.check_bodies(store) == {}
+
+
+@pytest.mark.parametrize(("damage", "name", "says"), DAMAGE, ids=DAMAGE_IDS)
+def test_open_map_reads_a_damaged_body_as_pending_and_changes_nothing(
+    tmp_path, reference_store, reference, damage, name, says
+):
+    store = tmp_path / "map.zarr"
+    shutil.copytree(reference_store, store)
+    damage(store, name)
+    files = {f: f.read_bytes() for f in store.rglob("*") if f.is_file()}
+    with pytest.warns(UserWarning, match=rf"1 finished body was damaged \({says} at .*\): read as pending"):
+        ds = qg.open_map(store)
+    assert ds["status"].values.tolist() == [[[mapfile.DONE, mapfile.PENDING, mapfile.DONE]]]
+    others = {"J": [0, 2]}
+    xr.testing.assert_identical(ds.isel(others), reference.isel(others))
+    assert {f: f.read_bytes() for f in store.rglob("*") if f.is_file()} == files
+
+
+@pytest.mark.parametrize(("damage", "name", "says"), DAMAGE, ids=DAMAGE_IDS)
+def test_a_damaged_chunk_of_a_saved_map_is_every_body_s_and_refused(tmp_path, reference, damage, name, says):
+    store = mapfile.save_map(reference, tmp_path / "saved.zarr")
+    assert mapfile.check_bodies(store) == {}
+    damage(store, name, (0, 0, 0))  # the one chunk of the variable
+    with pytest.raises(ValueError, match=rf"a damaged body map \({says}\)"):
+        qg.open_map(store)
+
+
+def test_a_failed_body_needs_its_status_and_reason_only(tmp_path, reference_store):
+    store = tmp_path / "map.zarr"
+    shutil.copytree(reference_store, store)
+    group = zarr.open_group(str(store), mode="r+")
+    for name in mapfile.BODY_VARS:
+        if name not in mapfile.FAILED_VARS:
+            _delete(store, name)  # a failed body never had them: these are the done body's
+    mapfile.write_body(group, BODY, mapfile.failed("ContinuationError: no gait"))
+    assert mapfile.check_bodies(group) == {}
+    _delete(store, "reason")
+    assert mapfile.check_bodies(group) == {BODY: "no reason chunk"}
+    group["reason"].with_config({"write_empty_chunks": True})[BODY] = ""
+    assert mapfile.check_bodies(group) == {BODY: "reason out of range"}
 
 
 def test_junction_speeds_pick_a_pair_on_every_body(reference):
@@ -348,6 +453,7 @@ def test_the_shipped_map_is_complete_and_made_by_this_version_of_the_algorithm(s
     (the recomputed bodies below check the values; tests/test_golden.py holds the version to them)."""
     assert dict(shipped.sizes)["lb"] >= 11 and dict(shipped.sizes)["kr"] >= 11
     assert (shipped["status"] != mapfile.PENDING).all(), "the shipped map has bodies that were never computed"
+    assert mapfile.check_bodies(SHIPPED) == {}
     assert shipped.attrs["build_id"] == mapfile.map_id() == qg.atlas.build_id(), (
         "quadgait._version.ALGORITHM changed since the shipped map was made: run make map"
     )

@@ -436,7 +436,8 @@ def _damage(root: Path, group, values: dict, unreadable: dict) -> dict:
         needs = done | failed if name in FAILED_VARS else done
         array = group[name]
         missing = needs & ~_per_body(_stored(root, name, array), array) if listed else np.zeros_like(needs)
-        found += [(f"no {name} chunk", missing), (f"unreadable {name} chunk", needs & _per_body(unreadable[name], array))]
+        broken = needs & _per_body(unreadable[name], array)
+        found += [(f"no {name} chunk", missing), (f"unreadable {name} chunk", broken)]
         wrong.append((f"{name} out of range", ranges[name] & (failed if name == "reason" else done)))
     lacking = np.logical_or.reduce([mask for _, mask in found])  # their values are fill values: not checked
     damage: dict = {}
@@ -501,6 +502,7 @@ def save_map(ds, path) -> Path:
     clean = ds.copy()
     for v in clean.variables.values():
         v.encoding = {}
+    clean.attrs[CHUNKS_ATTR] = CHUNKS_STORED
     clean.to_zarr(tmp, mode="w", zarr_format=2, consolidated=True, write_empty_chunks=True)
     old = path.with_name(f".{path.name}.{uuid.uuid4().hex[:8]}.old")
     if path.exists():
@@ -541,6 +543,7 @@ def open_map(path):
     ``ValueError``.
     """
     ds, damage = _open(path)
+    ds.attrs.pop(CHUNKS_ATTR, None)  # it tells of the store, not of the map
     if damage:
         ds["status"].values[tuple(np.array(list(damage)).T)] = PENDING
         warnings.warn(
