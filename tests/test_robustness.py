@@ -586,3 +586,31 @@ def test_a_scheduler_address_that_is_not_a_scheduler_is_refused_within_a_bound(t
     code, err = _cli_run(tmp_path, ["sweep", "--out", "m.zarr", "--scheduler", "nonsense"], limit=30)
     assert code == 2 and "expected tcp://HOST:PORT" in err, err
     assert not (tmp_path / "m.zarr").exists()
+
+
+# -----------------------------------------------------------------
+# Stores checked for what they claim (issue 26, item 3)
+
+
+def _delete_a_chunk(store):
+    (store / "exists" / "0.0.0.0").unlink()  # the body then read as "no family", done
+
+
+#: A store damaged after a sweep, and the one line the resumed sweep says of it.
+DAMAGED_STORES = [
+    (_delete_a_chunk, "1 finished body was damaged (no exists chunk at lb=0.5 kr=1 J=2): computed again"),
+]
+
+
+@pytest.mark.parametrize("damage, says", DAMAGED_STORES, ids=[d.__name__ for d, _ in DAMAGED_STORES])
+def test_a_resumed_sweep_says_in_one_line_which_bodies_were_damaged_and_computes_them(tmp_path, damage, says):
+    argv = ["sweep", "--lb", "0.5", "--kr", "1", "--J", "2", "--max-speed", "0.5", "--out", "m.zarr", "--quiet"]
+    code, err = _cli_run(tmp_path, argv)
+    assert code == 0 and err == "", err
+    made = qg.open_map(tmp_path / "m.zarr")
+    assert made["exists"].any(), "the body has no family: deleting its exists chunk would change nothing"
+    damage(tmp_path / "m.zarr")
+    code, err = _cli_run(tmp_path, argv)
+    assert code == 0 and err.splitlines() == [f"quadgait sweep: warning: m.zarr: {says}"], err
+    resumed = qg.open_map(tmp_path / "m.zarr")
+    assert resumed.identical(made)
