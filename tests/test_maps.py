@@ -238,6 +238,7 @@ def test_a_saved_map_is_one_chunk_per_variable_and_reads_back_the_same(tmp_path,
     out = mapfile.save_map(reference, tmp_path / "shipped.zarr")
     xr.testing.assert_identical(qg.open_map(out), reference)
     assert len(list((out / "speed_min").iterdir())) <= 3  # .zarray, .zattrs and one chunk
+    assert mapfile.check_bodies(out) == {}
     mapfile.save_map(reference.isel(J=[0]), out)  # replaced
     assert qg.open_map(out).sizes["J"] == 1
 
@@ -280,7 +281,7 @@ DAMAGE_IDS = [f"{damage.__name__[1:]} {name}" for damage, name, _ in DAMAGE]
 
 def test_every_chunk_of_a_finished_body_is_stored_also_one_of_fill_values(reference_store):
     """``reason`` is ``""`` and ``stable_min`` often NaN on a done body: Zarr leaves such chunks out by default."""
-    for name in mapfile.BODY_VARS:
+    for name in (n for n, a in zarr.open_group(str(reference_store), mode="r").arrays() if a.ndim >= 3):
         assert all(_chunk(reference_store, name, (0, 0, j)).is_file() for j in range(3)), name
     assert mapfile.check_bodies(reference_store) == {}
 
@@ -292,7 +293,6 @@ def test_a_resumed_store_computes_a_damaged_body_again(
     store = tmp_path / "map.zarr"
     shutil.copytree(reference_store, store)
     damage(store, name)
-    assert mapfile.check_bodies(store) == {BODY: says}
     computed = []
 
     def counted(params, max_speed=None):
@@ -321,12 +321,12 @@ def test_open_map_reads_a_damaged_body_as_pending_and_changes_nothing(
     others = {"J": [0, 2]}
     xr.testing.assert_identical(ds.isel(others), reference.isel(others))
     assert {f: f.read_bytes() for f in store.rglob("*") if f.is_file()} == files
+    assert mapfile.check_bodies(store) == {BODY: says}
 
 
 @pytest.mark.parametrize(("damage", "name", "says"), DAMAGE, ids=DAMAGE_IDS)
 def test_a_damaged_chunk_of_a_saved_map_is_every_body_s_and_refused(tmp_path, reference, damage, name, says):
     store = mapfile.save_map(reference, tmp_path / "saved.zarr")
-    assert mapfile.check_bodies(store) == {}
     damage(store, name, (0, 0, 0))  # the one chunk of the variable
     with pytest.raises(ValueError, match=rf"a damaged body map \({says}\)"):
         qg.open_map(store)
