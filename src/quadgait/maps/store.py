@@ -35,6 +35,33 @@ status is 0 holds nothing that counts, and is computed again when the map
 is resumed. The store is made complete (with every body pending) in a
 temporary folder and renamed into place, so no half-made store exists
 under its name.
+
+Every chunk of a finished body is written, also one that holds only the
+fill value (Zarr leaves those out by default), so a chunk missing on disk
+is damage, not an empty body; a store says so in its attribute
+:data:`CHUNKS_ATTR` (a store made before that has none, and its missing
+chunks cannot be told from empty ones: only the checks below by value are
+made there). A store is checked for what it claims when it is opened
+(:func:`open_map`) and when it is resumed (:func:`create_map`), by
+:func:`check_bodies`: a done body must have a readable chunk of every
+variable of :data:`BODY_VARS`, a failed body of ``status`` and
+``reason`` (a reason that is not empty), and a done body's values must be
+in their range: ``status`` 0, 1 or 2; ``speed_min <= speed_max`` within 0
+to the attribute ``max_speed`` (give or take :data:`SPEED_SLACK`), NaN
+exactly where the family does not exist, as ``stable_length``, which is
+at least 0 and at most ``speed_max - speed_min``; ``stable_min`` and
+``stable_max`` NaN or within the family's speeds; ``junction_speed`` NaN
+or within 0 to ``max_speed`` (same slack), the junctions first, slowest
+first; ``junction_parent`` and ``junction_child`` a family of
+:data:`~quadgait.gaits.families.ATLAS_FAMILIES` at a junction and ``""`` elsewhere, as
+``junction_name`` is ``""`` where there is no junction. Resuming sets a
+damaged body pending again (its ``status`` 0), says so in a one-line
+``UserWarning`` and computes it again; :func:`open_map` reads it pending
+and warns, and changes nothing. In a store with one chunk per variable
+(:func:`save_map`'s, as the map shipped with the book) a damaged chunk is
+every body's: :func:`open_map` raises ``ValueError``. Each variable is read
+whole and its folder listed once, so a check costs little beside reading
+the store.
 """
 
 from __future__ import annotations
@@ -75,7 +102,7 @@ BODY_VARS = ("status", "reason", "exists", *FAMILY_VARS, "junction_speed", *JUNC
 #: The variables a failed body has a chunk of.
 FAILED_VARS = ("status", "reason")
 #: The attribute of a store whose finished bodies have every chunk on disk, and its value. A store made before
-#: has none: a chunk that held only the fill value was left out, so a missing chunk there is not damage.
+#: has none, and a chunk missing there is not damage (a chunk that held only the fill value was left out).
 CHUNKS_ATTR, CHUNKS_STORED = "quadgait_chunks", "every chunk of a finished body is stored"
 #: How far a stored apex speed may lie below 0 or above the map's largest speed (sqrt(g l0)). A junction
 #: located next to hopping in place lies up to 0.003 below 0 on the shipped map.
@@ -266,7 +293,9 @@ def create_map(path, axes: dict, base: Params, max_speed: float = SPEED_BOUND):
     """The Zarr group of the map at ``path``, made with every body pending if there is none.
 
     An existing store must be a map of the same grid and parameters
-    (``ValueError`` otherwise, saying what differs).
+    (``ValueError`` otherwise, saying what differs). Its finished bodies
+    that are damaged (:func:`check_bodies`) are set pending again, to be
+    computed again, and a ``UserWarning`` says in one line how many and why.
     """
     import zarr  # start-up: only maps need zarr (workers do not)
 
@@ -593,10 +622,14 @@ def _open(path) -> tuple:
 
 __all__ = [
     "AXES",
+    "BODY_VARS",
+    "CHUNKS_ATTR",
+    "FAILED_VARS",
     "MAP_FORMAT",
     "MAX_BODIES",
     "MIN_POINTS",
     "MAX_JUNCTIONS",
+    "SPEED_SLACK",
     "STATUS",
     "axis_length",
     "check_bodies",
