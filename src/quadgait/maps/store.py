@@ -452,18 +452,21 @@ def _out_of_range(v: dict, max_speed: float) -> dict:
     return out
 
 
-def _damage(root: Path, group, values: dict, unreadable: dict) -> dict:
+def _damage(root: Path, group, values: dict, unreadable: dict | None = None) -> dict:
     """``{(lb, kr, J) index: what is wrong}``: the finished bodies of the store at ``root`` (``group``, read into
-    ``values``, with ``unreadable`` chunks) that are damaged (:func:`check_bodies`)."""
+    ``values``, with ``unreadable`` chunks: none if not given) that are damaged (:func:`check_bodies`)."""
+    arrays = {name: group[name] for name in values}
+    if unreadable is None:
+        unreadable = {name: np.zeros(_body_chunks(a)[1], bool) for name, a in arrays.items()}
     status = values["status"]
-    lost = _per_body(unreadable["status"], group["status"])
+    lost = _per_body(unreadable["status"], arrays["status"])
     done, failed = (status == DONE) & ~lost, (status == FAILED) & ~lost
     ranges = _out_of_range(values, float(group.attrs["max_speed"]))
-    listed = CHUNKS_ATTR in group.attrs or _body_chunks(group["status"])[0] != (1, 1, 1)  # save_map's: all chunks
+    listed = CHUNKS_ATTR in group.attrs or _body_chunks(arrays["status"])[0] != (1, 1, 1)  # save_map's: all chunks
     found, wrong = [("unreadable status chunk", lost)], [("status out of range", ranges["status"] & ~lost)]
     for name in (n for n in BODY_VARS if n in values and n != "status"):
         needs = done | failed if name in FAILED_VARS else done
-        array = group[name]
+        array = arrays[name]
         missing = needs & ~_per_body(_stored(root, name, array), array) if listed else np.zeros_like(needs)
         broken = needs & _per_body(unreadable[name], array)
         found += [(f"no {name} chunk", missing), (f"unreadable {name} chunk", broken)]
@@ -607,8 +610,7 @@ def _open(path) -> tuple:
         raise ValueError(f"{path}: a damaged body map (no {', '.join(missing)})")
     names = [n for n in BODY_VARS if n in lazy.data_vars]
     try:
-        ds = lazy.load()  # the usual case: every chunk can be read
-        unreadable = {n: np.zeros(_body_chunks(group[n])[1], bool) for n in names}
+        ds, unreadable = lazy.load(), None  # the usual case: every chunk can be read
     except Exception:  # a codec's error: read each variable chunk-wise, the fill value where a chunk is damaged
         read = {n: _read(group[n]) for n in names}
         ds = lazy.copy(data={n: read[n][0] if n in read else lazy[n].values for n in lazy.data_vars}).load()
