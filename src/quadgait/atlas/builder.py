@@ -556,6 +556,17 @@ class AtlasBuilder:
         )
 
 
+def _atlas_options(max_speed, options) -> ContinuationOptions:
+    """The options of :func:`build_atlas` from its ``max_speed`` or ``options`` (checked: at most one given)."""
+    if options is not None and max_speed is not None:
+        raise ValueError("give max_speed or options, not both (the largest apex speed is options.p_max)")
+    if options is not None and not isinstance(options, ContinuationOptions):
+        raise ValueError(f"options must be a ContinuationOptions, got {type(options).__name__}")
+    if max_speed is not None and not positive_float("max_speed", max_speed) <= MAX_SPEED:
+        raise ValueError(f"max_speed must be at most {MAX_SPEED:g} (apex speed in sqrt(g l0)), got {max_speed!r}")
+    return options or replace(default_options(SPEED_BOUND if max_speed is None else float(max_speed)), p_min=0.0)
+
+
 def build_atlas(
     params=None,
     max_speed: float | None = None,
@@ -617,13 +628,7 @@ def build_atlas(
         If the atlas cannot be built, saying why.
     """
     p = as_params(params)
-    if options is not None and max_speed is not None:
-        raise ValueError("give max_speed or options, not both (the largest apex speed is options.p_max)")
-    if options is not None and not isinstance(options, ContinuationOptions):
-        raise ValueError(f"options must be a ContinuationOptions, got {type(options).__name__}")
-    if max_speed is not None and not positive_float("max_speed", max_speed) <= MAX_SPEED:
-        raise ValueError(f"max_speed must be at most {MAX_SPEED:g} (apex speed in sqrt(g l0)), got {max_speed!r}")
-    opts = options or replace(default_options(SPEED_BOUND if max_speed is None else float(max_speed)), p_min=0.0)
+    opts = _atlas_options(max_speed, options)
     jobs = check_jobs(jobs)
     if reference is not None and reference.params != reference_params(p):
         raise ValueError(f"reference must be the atlas of the balanced body with lb = {p.lb:g}, got {reference.params}")
