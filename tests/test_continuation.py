@@ -409,7 +409,7 @@ def test_a_deadline_stops_a_continuation_only_where_one_is_set():
     opts = ContinuationOptions(max_points=30)
     with deadline(time.monotonic() - 1.0, "the test's time limit"):
         with pytest.raises(
-            BudgetExceeded, match=r"^the test.s time limit ran out \(on a branch, after 1 points"
+            BudgetExceeded, match=r"^the test.s time limit ran out \(on a branch, after 1 point and 0 steps"
         ) as info:
             continuation(Circle(), [1.0, 0.0], [0.0, 1.0], opts)
         with deadline(None):  # no limit inside does not lift the one outside

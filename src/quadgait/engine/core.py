@@ -320,7 +320,8 @@ def deadline_now():
 def _check_budget(run, opts, steps):
     """Raise :class:`~.errors.BudgetExceeded` if this branch's step budget or the caller's deadline ran out."""
     p = run.problem.parameter(run.u)
-    where = f"after {len(run.coords)} points and {steps} steps, at p = {p:.6g}"
+    n = len(run.coords)
+    where = f"after {n} point{'s' * (n != 1)} and {steps} step{'s' * (steps != 1)}, at p = {p:.6g}"
     if steps >= opts.max_steps:
         raise BudgetExceeded(
             f"continuation: the branch's step budget ran out ({where}; ContinuationOptions.max_steps = "
