@@ -5,7 +5,7 @@ Public API (the model's conventions are on the book's page :ref:`conventions`):
 - :class:`~quadgait.Params` - model parameters; :func:`~quadgait.is_balanced`,
   :func:`~quadgait.balanced_kr` - fore-aft balance;
 - :func:`~quadgait.residual`, :func:`~quadgait.jacobian`, :func:`~quadgait.residual_and_jacobian` -
-  the periodic-orbit problem at ``Z``;
+  the periodic-orbit problem at ``Z``; :func:`~quadgait.period_two_residual` - two strides (period two);
 - :func:`~quadgait.simulate` - one stride as a :class:`~quadgait.Trajectory`;
 - :func:`~quadgait.energy`, :func:`~quadgait.classify`, :func:`~quadgait.footfall` - energy of a
   state, gait label and footfall of a ``Z``;
@@ -89,6 +89,7 @@ _EXPORTS = {
     "jacobian": "stride.orbit",
     "residual": "stride.orbit",
     "residual_and_jacobian": "stride.orbit",
+    "period_two_residual": "stride.period_two",
     "Trajectory": "stride.trajectory",
     "simulate": "stride.trajectory",
 }
