@@ -5,8 +5,9 @@ the families of the atlas), the pair-exchange symmetries (:mod:`.symmetry`),
 hopping in place and a first pronking gait (:mod:`.seeds`), the gait,
 parameter and junction problems for the engine (:mod:`.problems`), branch
 switching (:mod:`.branching`), the first branches of an atlas
-(:mod:`.primaries`), the multiple point A (:mod:`.multiple`) and gaits
-carried to other bodies (:mod:`.bodies`).
+(:mod:`.primaries`), the multiple point A (:mod:`.multiple`), gaits
+carried to other bodies (:mod:`.bodies`) and period-two gaits, their problem
+and the switch onto them at a period doubling (:mod:`.period_two`).
 
 May import: :mod:`quadgait.stride`, :mod:`quadgait.engine`,
 :mod:`quadgait.model` and the package's helpers.

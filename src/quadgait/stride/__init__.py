@@ -4,7 +4,8 @@ Owns the integration of one stride from the apex: the compiled steps of a
 contact configuration (``_steps``, ``_flight``, the DOP853 tableau
 ``_dop853``), the residual and its Jacobian (:mod:`.orbit`), one stride
 sampled for looking at it (:mod:`.trajectory`), the readable SciPy
-reference (:mod:`.scipy_backend`) and the simulation whose events are found
+reference (:mod:`.scipy_backend`), two strides joined into a period-two
+problem (:mod:`.period_two`) and the simulation whose events are found
 by the motion (:mod:`.eventdriven`). The residual, the sampled stride and
 the SciPy reference cut the stride at its events by one plan
 (:func:`.orbit.intervals`).

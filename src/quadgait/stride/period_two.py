@@ -140,6 +140,21 @@ def period_two_residual_and_jacobian(z, params=None):
     return R2, J2
 
 
+def stride_jacobians(J) -> tuple[np.ndarray, np.ndarray]:
+    """The one-stride Jacobians (22, 22) of the two strides, from the period-two Jacobian ``J`` (44, 44).
+
+    Each is the diagonal block of its stride with the identity taken off its periodicity block again: the
+    Jacobian :func:`quadgait.stride.orbit.residual_and_jacobian` gives at that stride's own ``Z``.
+    """
+    J = np.asarray(J, dtype=float)
+    out = []
+    for k in (0, 1):
+        block = J[k * HALF : (k + 1) * HALF, k * HALF : (k + 1) * HALF].copy()
+        block[APEX, APEX] -= np.eye(APEX.stop)
+        out.append(block)
+    return out[0], out[1]
+
+
 def doubled(z) -> np.ndarray:
     """A period-one gait ``z`` (22,) counted twice, ``[z, z]`` (44,): a solution of the period-two equations."""
     z = np.asarray(z, dtype=float)
@@ -160,5 +175,6 @@ __all__ = [
     "doubled",
     "period_two_residual",
     "period_two_residual_and_jacobian",
+    "stride_jacobians",
     "strides",
 ]
