@@ -18,6 +18,7 @@ from quadgait.gaits.period_two import (
     stride_difference,
     switch_at_doubling,
 )
+from quadgait.model.layout import ZIDX
 from quadgait.stride.period_two import (
     REDUNDANT,
     doubled,
@@ -185,6 +186,21 @@ def test_it_starts_at_the_doubling_and_its_two_strides_differ(branch, doubling):
     diffs = np.array([stride_difference(z) for z in P])
     assert diffs.min() > 1e-3  # not the period-one branch counted twice
     assert diffs[1:].min() > diffs[0] and diffs.max() > 1.0  # growing away from the doubling
+
+
+@pytest.mark.parametrize("index", [3, 20])
+def test_the_replay_with_events_found_by_the_motion_comes_back_after_two_strides(branch, index):
+    z = branch.points[index]
+    one = qg.replay(z[:22], strides=1)  # stride 1 alone ends where stride 2 starts, not where it began
+    np.testing.assert_allclose(one.state[-1][ZIDX], z[22:35], rtol=0, atol=1e-9)
+    two = qg.replay(z[:22], strides=2)
+    np.testing.assert_allclose(two.state[-1][ZIDX], z[:13], rtol=0, atol=1e-9)
+    assert abs(two.T - z[21] - z[43]) < 1e-9
+
+
+def test_the_strides_exchanged_are_the_same_gait(branch):
+    z = branch.points[12]
+    assert np.abs(period_two_residual(np.concatenate([z[22:], z[:22]]))).max() < 1e-9
 
 
 def test_the_jacobian_blocks_are_the_strides_own(branch):
