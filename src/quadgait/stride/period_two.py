@@ -46,7 +46,7 @@ from .orbit import check_stride, residual, residual_and_jacobian
 N2 = 44
 #: Where stride 2 starts in the unknowns and in the equations.
 HALF = 22
-#: An equation that energy conservation makes redundant: the ``y`` row of the join of stride 1 into stride 2.
+#: The equation that energy conservation makes redundant, the ``y`` row of the join of stride 1 into stride 2.
 REDUNDANT = Y
 
 
