@@ -103,7 +103,8 @@ class PeriodTwoProblem(Problem):
         return self.full(u)[1] if context is None else context
 
     def same_chart(self, u, v) -> bool:
-        """Whether no touchdown crosses the apex in either stride (:meth:`GaitProblem.same_chart`)."""
+        """Whether no touchdown crosses the apex in either stride (as
+        :class:`~quadgait.gaits.problems.GaitProblem` decides for one)."""
         k = self.k
         return self.one.same_chart(u[:k], v[:k]) and self.one.same_chart(u[k:], v[k:])
 
