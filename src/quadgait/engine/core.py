@@ -319,8 +319,11 @@ def deadline_now():
 
 def _check_budget(run, opts, steps):
     """Raise :class:`~.errors.BudgetExceeded` if this branch's step budget or the caller's deadline ran out."""
-    p = run.problem.parameter(run.u)
-    n = len(run.coords)
+    limit = _DEADLINE.get()
+    late = limit is not None and time.monotonic() > limit[0]
+    if steps < opts.max_steps and not late:
+        return
+    n, p = len(run.coords), run.problem.parameter(run.u)
     where = f"after {n} point{'s' * (n != 1)} and {steps} step{'s' * (steps != 1)}, at p = {p:.6g}"
     if steps >= opts.max_steps:
         raise BudgetExceeded(
