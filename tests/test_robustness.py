@@ -427,6 +427,30 @@ def test_cli_bad_arguments_are_one_line(tmp_path, monkeypatch, capsys, argv, mat
     assert not list(tmp_path.iterdir()), "nothing is written on an error"
 
 
+@pytest.mark.parametrize(
+    "error, code, says",
+    [
+        (ConnectionRefusedError(111, "Connection refused"), 1, "quadgait pronking: error: Connection refused"),
+        (FileNotFoundError(2, "No such file or directory", "gone.npy"), 1, "No such file or directory (gone.npy)"),
+        (OSError(28, "No space left on device"), 74, "could not write to standard output: No space left on device"),
+        (OSError(28, "No space left on device", "z.npy"), 74, "could not write to 'z.npy': No space left on device"),
+    ],
+    ids=["refused", "missing", "full-stdout", "full-file"],
+)
+def test_an_os_error_is_said_as_a_failed_write_only_when_it_is_one(monkeypatch, capsys, error, code, says):
+    from quadgait import cli
+
+    def fails(dx):
+        raise error
+
+    monkeypatch.setattr(cli, "find_pronking", fails)
+    got = cli.main(["pronking", "--dx", "0.5"])
+    err = capsys.readouterr().err
+    assert got == code and says in err and len(err.strip().splitlines()) == 1, (got, err)
+    if code == 1:
+        assert "could not write" not in err
+
+
 def test_every_cli_command_refuses_an_unknown_option_in_one_line(capsys):
     from quadgait.cli import build_parser, main
 

@@ -118,8 +118,8 @@ MAX_SPEED = 50.0
 class AtlasBudget:
     """The work one atlas may do, counted over every branch followed, kept or not (module docstring).
 
-    The default atlas uses about a tenth of each (the "Errors and limits" page has the figures); a budget
-    that runs out raises :class:`~quadgait.engine.errors.BudgetExceeded` naming the branch at which it did.
+    The default atlas uses less than a tenth of each (``tests/test_budgets.py`` checks it); a budget that runs
+    out raises :class:`~quadgait.engine.errors.BudgetExceeded` naming the branch at which it did.
     """
 
     branches: int = 500  #: Branches followed (the first ones, and one per switch).
