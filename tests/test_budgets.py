@@ -65,7 +65,7 @@ def test_a_branch_out_of_its_own_steps_is_named(monkeypatch):
 
 def test_a_time_limit_is_kept_only_where_one_is_asked_for(monkeypatch):
     start = r"^build_atlas: the first branches \(from hopping in place\): the time limit \(0.01 s\) ran out"
-    with pytest.raises(BudgetExceeded, match=start + r" \(on a branch, after \d+ points and \d+ steps") as info:
+    with pytest.raises(BudgetExceeded, match=start + r" \(on a branch, after \d+ points? and \d+ steps?") as info:
         qg.build_atlas(time_limit=0.01)
     assert info.value.what == "time"
     for bad in (0, -1.0, float("nan"), "1"):
