@@ -14,6 +14,7 @@ from quadgait.atlas.builder import AtlasBuilder
 from quadgait.atlas.storage import ATLAS_FORMAT, cache_path, cached_atlas, load_atlas, save_atlas
 from quadgait.gaits.branching import switch, switch_direction
 from quadgait.gaits.problems import GaitProblem, gait_options
+from quadgait.gaits.symmetry import is_near
 
 #: The seed paper's map of junctions (its Figs 3-5 and text): families, and the apex speed it states.
 PAPER = {
@@ -55,6 +56,11 @@ def test_first_branch_point_is_the_multiple_point(atlas):
     assert all(s.info["du"] <= 1e-6 for s in at_a)
 
 
+def _at_junctions(atlas, label):
+    """Which points of a family are junctions (stored where it starts or ends, :mod:`quadgait.atlas.through`)."""
+    return np.array([is_near(z, atlas.junction_z, 1e-12) for z in atlas.families[label]], dtype=bool)
+
+
 def test_switching_at_a_lands_on_bg_and_be(atlas):
     pf = atlas.branches[0]
     a = next(s for s in pf.of_kind("bp") if s.info["test"] == "sym")
@@ -63,7 +69,7 @@ def test_switching_at_a_lands_on_bg_and_be(atlas):
     opts = qg.ContinuationOptions(max_points=6)
     labels = {switch(sw, options=opts, sign=s).labels[-1] for s in (1, -1)}
     assert labels == {"BG", "BE"}
-    bg = atlas.families["BG"]
+    bg = atlas.families["BG"][~_at_junctions(atlas, "BG")]  # junction A, its first point, is a pronk
     assert np.all(np.mod(bg[:, 13], bg[:, 21]) < np.mod(bg[:, 15], bg[:, 21]))  # hind legs land first
     assert np.all(bg[:, 4] > 0) and np.all(atlas.families["BE"][:, 4] < 0)
 
@@ -74,11 +80,18 @@ def test_all_nine_families_and_every_point_converged(atlas):
         assert len(pts) >= 5, lab
         for z in pts:
             assert np.abs(qg.residual(z)).max() <= 1e-9
-            if lab in qg.FAMILIES:
-                assert qg.classify(z) == lab
+            if lab in qg.FAMILIES and not is_near(z, atlas.junction_z, 1e-12):
+                shared = [k for k, o in atlas.families.items() if k != lab and is_near(z, o, 1e-12)]
+                assert qg.classify(z) in {lab, *shared}  # where two families meet on one branch, both hold it
+    for j in atlas.junctions:  # a stored junction is a gait of the family it lies on
+        assert qg.classify(j.z) == j.parent or j.parent == "PF" and j.child == "P2", j
     # the pace has the coarse label of a gallop, whose suspension letter the pitch at rest leaves to rounding
-    assert {qg.classify(z) for z in atlas.families["GP"]} <= {"GG", "GE"}
-    assert np.abs(atlas.families["GP"][:, 3:5]).max() < 1e-9
+    assert {qg.classify(z) for z in atlas.families["GP"][~_at_junctions(atlas, "GP")]} <= {"GG", "GE"}
+    # no pitch on the pace, but where the gallop crosses it: that point is located to |du| <= 1e-6 between both
+    gp = next(b for b in atlas.branches if b.labels[0] == "GP")
+    crossing = [s.index for s in gp.of_kind("bp")]
+    assert np.abs(np.delete(gp.points, crossing, axis=0)[:, 3:5]).max() < 1e-9
+    assert crossing and np.abs(gp.points[crossing][:, 3:5]).max() < 1e-8
 
 
 def test_junction_table_matches_the_papers_map(atlas):

@@ -420,3 +420,35 @@ def test_a_deadline_stops_a_continuation_only_where_one_is_set():
     assert type(again) is BudgetExceeded and again.what == "time" and str(again) == str(info.value)
     check_deadline("no limit here")  # outside: nothing is in force
     assert len(continuation(Circle(), [1.0, 0.0], [0.0, 1.0], opts).points) == 30
+
+
+def test_insert_points_stores_points_in_their_places_and_moves_their_special_points():
+    from quadgait.engine.core import Insertion, insert_points
+
+    opts = ContinuationOptions(step=0.3, step_max=0.3, max_points=8, p_min=-2, p_max=2)
+    up = continuation(Circle(), [0.0, -1.0], [1.0, 0.0], opts)  # from (0, -1) through the fold at (1, 0)
+    fold = next(k for k, s in enumerate(up.special_points) if s.kind is Kind.FOLD)
+    angle = np.arctan2(up.points[:, 1], up.points[:, 0])
+    assert np.all(np.diff(angle) > 0)
+    tip = np.array([1.0, 0.0])  # the fold itself, which the steps passed over
+    mid = np.array([np.cos(angle[2] + 0.1), np.sin(angle[2] + 0.1)])  # between points 2 and 3
+    first = np.array([np.cos(angle[0] - 0.2), np.sin(angle[0] - 0.2)])  # before the start
+    ins = [Insertion(tip, (fold,)), Insertion(mid), Insertion(first, at="start", label="x"), Insertion(up.coords[4])]
+    new, kept, placed = insert_points(up, Circle(), ins)
+    assert len(new.points) == len(up.points) + 3  # the last insertion is point 4 itself: stored once
+    np.testing.assert_array_equal(new.points[placed[0]], tip)
+    assert placed[2] == 0 and placed[1] == kept[2] + 1 and placed[3] == kept[4]
+    new_angle = np.arctan2(new.points[:, 1], new.points[:, 0])
+    assert np.all(np.diff(new_angle) > 0)  # in order along the curve
+    np.testing.assert_array_equal(new.points[kept], up.points)
+    steps = np.diff(new.points, axis=0)
+    assert np.all(np.einsum("ij,ij->i", new.tangents[:-1], steps) > 0)  # tangents along the branch
+    assert new.labels[0] == "x" and np.abs(new.residuals).max() < 1e-12
+    moved = new.special_points[[s.kind for s in new.special_points].index(Kind.FOLD)]
+    assert moved.index == placed[0] and np.array_equal(moved.z, tip)
+    assert new.special_points[-1].kind is Kind.END and new.special_points[-1].index == len(new.points) - 1
+    assert up.special_points[fold].index != moved.index and len(up.points) == len(kept)  # up itself unchanged
+    with pytest.raises(ValueError, match="not a solution"):
+        insert_points(up, Circle(), [Insertion(np.array([0.5, 0.5]))])
+    with pytest.raises(ValueError, match="Insertion.at"):
+        insert_points(up, Circle(), [Insertion(tip, at="middle")])

@@ -188,7 +188,9 @@ def test_every_body_of_the_map_is_its_atlas_summarized(reference):
     assert (reference["status"] == mapfile.DONE).all()
     assert reference.attrs["quadgait_map_format"] == mapfile.MAP_FORMAT
     assert reference.attrs["quadgait_version"] == qg.__version__ and reference.attrs["max_speed"] == 5.0
-    expected = mapfile.summarize(qg.build_atlas(qg.Params(J=2.2), max_speed=5.0, admissibility=False))
+    # as a sweep builds it: its folds and stability changes not located (they would be stored points of the atlas)
+    built = qg.build_atlas(qg.Params(J=2.2), max_speed=5.0, locate_changes=False, admissibility=False)
+    expected = mapfile.summarize(built)
     body = reference.isel(lb=0, kr=0, J=2)
     for key, value in expected.items():
         got = body[key].values

@@ -49,11 +49,11 @@ Z_TOL = 1e-5
 UNLOCATED = ["FE", "HE"]
 
 
-def _slopes_across(branch, k, params):
-    """The energy's slope along the family at the points ``k`` and ``k + 1`` of ``branch``, both taken forwards."""
-    chord = branch.points[k + 1] - branch.points[k]
+def _slopes_across(branch, lo, hi, params):
+    """The energy's slope along the family at the points ``lo`` and ``hi`` of ``branch``, both taken forwards."""
+    chord = branch.points[hi] - branch.points[lo]
     out = []
-    for z, label in zip(branch.points[k : k + 2], branch.labels[k : k + 2], strict=True):
+    for z, label in zip(branch.points[[lo, hi]], [branch.labels[lo], branch.labels[hi]], strict=True):
         t = family_tangent(z, label, params)
         out.append(energy_slope(z, t * np.sign(t @ chord), params))
     return out
@@ -78,8 +78,12 @@ def test_every_plus_one_crossing_sits_on_its_cause(atlas):
         if s.category == "at a branch pt":
             assert located and is_near(s.z, meeting, Z_TOL), s
             continue
-        br, k = marks[s.z.tobytes()]  # between the points k and k + 1 of its branch the energy turns back
-        before, after = _slopes_across(br, k, p)
+        br, k = marks[s.z.tobytes()]  # the energy turns back at its point k (located), or between k and k + 1
+        # points of the branch that are special points of it (stored there, quadgait.atlas.through), not steps
+        special = [j for j, z in enumerate(br.points) if any(np.array_equal(z, o.z) for o in br.special_points)]
+        stored = k in special and np.array_equal(br.points[k], s.z)
+        step = next(j for j in range(k + 1, len(br.points)) if j not in special)  # the next step of the continuation
+        before, after = _slopes_across(br, *((k - 1, k + 1) if stored else (k, step)), p)
         assert before * after < 0, (s, before, after)
         if located:  # and at the crossing itself it is stationary
             assert abs(energy_slope(s.z, family_tangent(s.z, s.label, p), p)) < SLOPE_TOL, s

@@ -87,12 +87,15 @@ def test_stability_changes_along_the_atlas(atlas):
     lost = [c for c in pf if 0.3 < c.dx < 1.0]
     # slow pronking loses stability by period doubling: a real multiplier leaves through -1
     assert len(lost) == 1 and lost[0].kind == "-1" and lost[0].located is False and lost[0].label == "PF"
-    assert atlas.stable("PF")[1] and not atlas.stable("PF")[-1]
+    slow = (atlas.families["PF"][:, 0] > 0.1) & (atlas.families["PF"][:, 0] < 0.5)  # on both sides of dx = 0.1 ...
+    assert slow.any() and atlas.stable("PF")[slow].all() and not atlas.stable("PF")[-1]
     located = [c for c in atlas.stability if c.label == "PF" and 0.3 < c.dx < 1.0]
     assert len(located) == 1 and located[0].kind == "-1"
     assert abs(located[0].mu + 1) < 1e-6  # located where the multiplier is -1
     assert abs(qg.residual(located[0].z)).max() < 1e-9
-    assert lost[0].index < np.searchsorted(atlas.families["PF"][:, 0], located[0].dx) <= lost[0].index + 1
+    k = int(np.searchsorted(atlas.families["PF"][:, 0], located[0].dx))
+    assert np.array_equal(atlas.families["PF"][k], located[0].z)  # stored as a point of pronking ...
+    assert lost[0].index in (k - 1, k)  # ... where its points' multipliers say it is (|mu| = 1 to 1e-9 there)
     # computed from the points alone (multipliers and labels found again) the same change is found
     again = stability_changes(atlas.families["PF"][:20])
     assert [(c.kind, c.index) for c in again] == [(c.kind, c.index) for c in pf if c.index < 19]
@@ -129,40 +132,41 @@ def _values(points) -> list:
     return out
 
 
-def _as_continued(br):
-    """``br`` with its special points as the engine marks them: each fold at the point before it, no stability
-    changes (a new branch)."""
-    raw = [
-        replace(s, located=None, u=br.coords[s.index].copy(), z=br.points[s.index].copy()) if s.kind == "fold" else s
-        for s in br.special_points
-        if s.kind != "stability"
-    ]
-    return replace(br, special_points=raw)
+def _bounding_from_a(atlas, n=14):
+    """The first ``n`` points of bounding (BG) as the engine continues it from junction A: its fold marked at the
+    point before it, no stability changes, and the point before A's branch point as its start."""
+    from quadgait.gaits.branching import switch, switch_direction
+    from quadgait.gaits.problems import GaitProblem
+
+    pf = atlas.branches[0]
+    a = next(s for s in pf.of_kind("bp") if s.test == "sym")
+    prob = GaitProblem(symmetry="both")
+    sw = switch_direction(prob, a.z, prob.embed(pf.tangents[a.index]), "sym")
+    opts = qg.ContinuationOptions(max_points=n, step=0.05, step_max=0.25)
+    return next(b for b in (switch(sw, options=opts, sign=k) for k in (1, -1)) if b.labels[-1] == "BG"), a.z
 
 
 def test_locate_folds_and_mark_changes_return_new_branches_and_change_none(atlas):
     from quadgait.analysis.stability import floquet_many, locate_folds, mark_changes
+    from quadgait.atlas.through import through_special_points
 
-    built = next(b for b in atlas.branches if b.labels[0] == "BG")  # a primary branch: symmetry "both"
-    kept = copy.deepcopy(_values(built.special_points))
-    raw = _as_continued(built)
+    raw, a = _bounding_from_a(atlas)
     before = copy.deepcopy(_values(raw.special_points))
     located, n = locate_folds(raw, atlas.params, "both")
     assert _values(raw.special_points) == before  # the branch given is not changed ...
     fold, was = located.of_kind("fold")[0], raw.of_kind("fold")[0]
     assert located is not raw and n == 1 and fold.located and was.located is None  # ... the new one has its fold
     assert not np.array_equal(fold.z, was.z) and np.array_equal(located.points, raw.points)
-    mults = floquet_many(built.points, atlas.params)
+    mults = floquet_many(raw.points, atlas.params)
     at_folds = _values(located.special_points)
     marked, found = mark_changes(located, atlas.params, "both", mults)
-    assert _values(located.special_points) == at_folds and len(found) == 4
+    assert _values(located.special_points) == at_folds and found
     assert len(marked.special_points) == len(located.special_points) + len(found)
-    assert _values(marked.special_points) == kept  # the same as the atlas's branch, as the builder made it
-    # the atlas's own branch, given to both again, is not changed either
-    assert locate_folds(built, atlas.params, "both")[0] is not built
-    assert mark_changes(built, atlas.params, "both", mults)[0] is not built
-    assert _values(built.special_points) == kept
-    assert all(isinstance(b.special_points, tuple) for b in atlas.branches)
+    marks = _values(marked.special_points)
+    through, m, _ = through_special_points(marked, atlas.params, "both", mults, start=a)
+    assert _values(marked.special_points) == marks and len(marked.points) == len(raw.points)  # ... nor this one
+    assert len(through.points) > len(raw.points) and np.array_equal(through.points[0], a) and len(m) == len(through.points)
+    assert all(isinstance(b.special_points, tuple) for b in (raw, located, marked, through, *atlas.branches))
 
 
 def test_nudged_stable_and_unstable_gaits(atlas):

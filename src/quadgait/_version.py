@@ -6,4 +6,4 @@ __version__ = "0.2.0"
 #: ``tests/test_golden.py`` fails when the default atlas differs from the golden one and this number does not.
 #: A change that computes the same values (a rename, a refactoring, documentation) leaves it alone, and so
 #: needs no ``make map``.
-ALGORITHM = 2
+ALGORITHM = 3

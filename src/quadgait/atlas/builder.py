@@ -93,11 +93,12 @@ from ..gaits.families import SPEED_BOUND, family_of
 from ..gaits.multiple import analyse as analyse_multiple
 from ..gaits.multiple import switches as multiple_switches
 from ..gaits.primaries import SEED_FRACTIONS, from_balanced_body, from_hopping, reference_params
-from ..gaits.problems import GaitProblem, gait_options
+from ..gaits.problems import GaitKind, GaitProblem, gait_options
 from ..gaits.symmetry import images, is_near, near_polyline, symmetry_of_label
 from ..model.layout import DX
 from ..model.params import as_params, is_balanced
 from .core import SAME_POINT, Atlas, Junction, assemble, distinct_junctions, junction_name
+from .through import through_special_points
 
 #: A multiple point whose reduced equations keep terms that symmetry forbids above this (relative) is not used.
 FORBIDDEN = 1e-3
@@ -145,6 +146,8 @@ class _Traced:
 
     branch: Branch
     symmetry: str
+    start: np.ndarray | None = None  # the junction it starts from (stored as its first point when assembled)
+    end: np.ndarray | None = None  # the junction it ends on (stored as its last)
 
 
 @dataclass
@@ -251,6 +254,7 @@ class AtlasBuilder:
         self.ends: list = []
         self.hopping = np.zeros((0, 22))
         self.hop = None  # the hopping-in-place branch (balanced bodies)
+        self.hop_junctions: list = []  # (parent, family, z) where a family after pronking leaves hopping in place
         self.n_primaries = 0
         self.level_candidates: list[_Candidate] = []
         self.pending: list = []  # multiple points analysed, whose other branches the next level follows
@@ -435,7 +439,7 @@ class AtlasBuilder:
             name = self._name_of(target) or junction_name(host if task.through_multiple else family_of(host), last)
             self.junctions.append(Junction(host, last, JunctionKind.END, target.copy(), name))
         self.ends.append((s.z, target))
-        traced = _Traced(nb, sw.symmetry)
+        traced = _Traced(nb, sw.symmetry, s.z.copy(), target)
         self.traced.append(traced)
         return traced
 
@@ -469,7 +473,8 @@ class AtlasBuilder:
         """
         t_start = time.perf_counter()
         primaries = self.first_branches()
-        self.traced = [_Traced(br, "both") for br in primaries]
+        starts = {b: z for _, b, z in self.hop_junctions}  # where a family after pronking leaves hopping in place
+        self.traced = [_Traced(br, "both", starts.get(br.labels[0])) for br in primaries]
         self.n_primaries = len(primaries)
         level = list(self.traced)
         while level:
@@ -504,6 +509,7 @@ class AtlasBuilder:
                 primaries, self.hop, extra = from_hopping(p, self.options, progress=self.progress)
                 self.hopping = self.hop.points.copy()
                 self.junctions += [Junction(a, b, JunctionKind.SWITCH, z, "") for a, b, z in extra]
+                self.hop_junctions = extra
             else:
                 ref = self.reference or AtlasBuilder(reference_params(p), self.options, budget=self.budget).build(
                     stability=False
@@ -543,6 +549,20 @@ class AtlasBuilder:
         hop = [self.hop] if self.hop is not None else []
         a = self.multiple[0] if self.multiple else None
         special = explain(branches, junctions, a, hop, self.skipped, p)
+        check_deadline("storing the special points")
+        through = [
+            through_special_points(t.branch, p, t.symmetry, m, t.start, t.end)
+            for t, m in zip(self.traced, mults, strict=True)
+        ]
+        for t, (br, _, _) in zip(self.traced, through, strict=True):
+            t.branch = br
+        branches, mults = [br for br, _, _ in through], [m for _, m, _ in through]
+        moved = {old.tobytes(): new for _, _, pairs in through for old, new in pairs}
+        special = [replace(s, z=moved[s.z.tobytes()]) if s.z.tobytes() in moved else s for s in special]
+        if locate_changes:  # the records of the changes, at the points where they are now stored
+            located, unlocated = [], []
+            for sp in (sp for br in branches for sp in br.special_points if sp.kind is GaitKind.STABILITY):
+                (unlocated if sp.detail.reason else located).append(sp.detail)
         return assemble(
             branches,
             self.hopping,

@@ -16,6 +16,7 @@ from .._version import ALGORITHM, __version__
 from ..analysis.admissible import admissibility
 from ..analysis.admissible import table as admissibility_table
 from ..analysis.stability import is_stable, nontrivial
+from ..engine.core import Kind
 from ..gaits.branching import JunctionKind
 from ..gaits.families import (
     ATLAS_FAMILIES,
@@ -325,24 +326,39 @@ def distinct_junctions(junctions, same_point: float = SAME_POINT, by_kind: bool 
     return out
 
 
+def _pieces(branch) -> list:
+    """``(label, start, stop)`` of each run of one label along ``branch``. Where the label changes at a special
+    point stored as a point of the branch (:mod:`quadgait.atlas.through`), both runs hold it: the families meet
+    there, with no gap between them."""
+    labels = branch.labels
+    at_special = {
+        sp.index
+        for sp in branch.special_points
+        if sp.kind is not Kind.END and np.array_equal(branch.points[sp.index], sp.z)
+    }
+    out, start, current = [], 0, labels[0] if labels else ""
+    for i in range(1, len(labels) + 1):
+        if i == len(labels) or labels[i] != current:
+            shared = i < len(labels) and i in at_special  # the special point at the change ends this run too
+            out.append((current, start, i + 1 if shared else i))
+            if i < len(labels):  # ... or, if it is the run's last point, starts the next one
+                start, current = (i - 1 if i - 1 in at_special and not shared else i), labels[i]
+    return out
+
+
 def split_families(branches, per_point=None):
     """Points (and, if given, one aligned array per branch) split into labelled families in branch order."""
     families: dict = {}
     segments: dict = {}
     extra: dict = {}
     for b, br in enumerate(branches):
-        labels = br.labels
-        start = 0
-        for i in range(1, len(labels) + 1):
-            if i == len(labels) or labels[i] != labels[start]:
-                lab = labels[start]
-                pts = br.points[start:i]
-                prev = families.get(lab, np.zeros((0, 22)))
-                segments.setdefault(lab, []).append((len(prev), len(prev) + len(pts)))
-                families[lab] = np.vstack([prev, pts])
-                if per_point is not None:
-                    extra.setdefault(lab, []).append(per_point[b][start:i])
-                start = i
+        for lab, lo, hi in _pieces(br):
+            pts = br.points[lo:hi]
+            prev = families.get(lab, np.zeros((0, 22)))
+            segments.setdefault(lab, []).append((len(prev), len(prev) + len(pts)))
+            families[lab] = np.vstack([prev, pts])
+            if per_point is not None:
+                extra.setdefault(lab, []).append(per_point[b][lo:hi])
     order = {lab: i for i, lab in enumerate(ATLAS_FAMILIES)}
     families = dict(sorted(families.items(), key=lambda kv: order.get(kv[0], 99)))
     segments = {k: np.array(segments[k], dtype=np.int64).reshape(-1, 2) for k in families}  # in the same order

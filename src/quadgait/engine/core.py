@@ -587,10 +587,150 @@ def prepend_point(branch: Branch, problem: Problem, u) -> Branch:
     )
 
 
+@dataclass(frozen=True)
+class Insertion:
+    """A point to store in a branch (:func:`insert_points`): a solution on the branch's curve, in the problem's
+    coordinates, which the continuation stepped over (a located branch point, fold or junction)."""
+
+    u: np.ndarray  #: The point, in the problem's coordinates (a corrected solution: ``max |F| <= ACCEPT_MAX``).
+    special: tuple = ()  #: Indices into ``branch.special_points`` of the special points that are this point.
+    at: str = ""  #: ``"start"`` or ``"end"`` to store it first or last; ``""`` to place it where it lies.
+    label: str = ""  #: Its label; ``""``: the problem's, if a neighbour has it, else the neighbour's before it.
+    #: Take the tangent from the neighbours (where the curve's own is not unique, at a branch point).
+    along: bool = False
+    #: The point as stored (``problem.embed(u)`` to round-off), to keep it bit for bit; default ``embed(u)``.
+    z: np.ndarray | None = None
+
+
+def _position(coords, u, at: str) -> float:
+    """Where ``u`` lies along the polyline ``coords``, as a fractional index: the segment nearest to it plus the
+    parameter of its projection there (before 0 or beyond the last index only off the branch's ends)."""
+    n = len(coords)
+    if at or n < 2:
+        return -np.inf if at == "start" or (not at and n < 2) else np.inf
+    a, d = coords[:-1], np.diff(coords, axis=0)
+    length2 = np.einsum("ij,ij->i", d, d)
+    s = np.einsum("ij,ij->i", u - a, d) / np.where(length2 > 0, length2, 1.0)
+    near = a + np.clip(s, 0.0, 1.0)[:, None] * d
+    i = int(np.argmin(np.linalg.norm(near - u, axis=1)))
+    lo = -np.inf if i == 0 else 0.0
+    hi = np.inf if i == n - 2 else 1.0
+    return i + float(np.clip(s[i], lo, hi))
+
+
+def _neighbour_tangent(branch: Branch, pos: float):
+    """The unit tangent interpolated at the fractional index ``pos`` (:func:`_position`) from the branch's own."""
+    n = len(branch.tangents)
+    i = int(np.clip(np.floor(pos), 0, n - 1))
+    f = float(np.clip(pos - i, 0.0, 1.0)) if i < n - 1 else 0.0
+    t = (1.0 - f) * branch.tangents[i] + f * branch.tangents[min(i + 1, n - 1)]
+    return t / np.linalg.norm(t)
+
+
+def insert_points(branch: Branch, problem: Problem, insertions, same: float = 1e-9):
+    """A new branch: ``branch`` with the points of ``insertions`` (:class:`Insertion`) stored in their places.
+
+    Each point is placed where it lies along the branch (its projection onto the polyline of the branch's
+    points, in the problem's coordinates), or first or last (``Insertion.at``); one within ``same`` of a point
+    stored already is that point. Each gets its residual, a tangent oriented along the branch, its test
+    functions and (if the branch keeps any) its point data, from one evaluation. The special points named by
+    an insertion move to its index (with its ``u`` and ``z``); every other keeps the point it was at, and the
+    end stays at the last point. ``branch`` itself is not changed.
+
+    Returns
+    -------
+    Branch
+    ndarray of int
+        The new index of each point of ``branch``.
+    list of int
+        The index of each insertion's point in the new branch.
+
+    Raises
+    ------
+    ValueError
+        If an insertion's point is not a solution (``max |F| > ACCEPT_MAX``), or ``at`` is not "", "start", "end".
+    """
+    rows = [(float(i), 0, i, i) for i in range(len(branch.points))]  # (position, order, key, source)
+    coords = list(branch.coords)  # key -> point: the branch's points, then each one inserted
+    placed = []
+    for ins in insertions:
+        if ins.at not in ("", "start", "end"):
+            raise ValueError(f"Insertion.at must be '', 'start' or 'end', got {ins.at!r}")
+        u = np.asarray(ins.u, dtype=float)
+        stored = [j for j, c in enumerate(coords) if np.linalg.norm(c - u) <= same]
+        if stored:  # the same point as one stored (or inserted) already
+            placed.append(stored[0])
+            continue
+        pos = _position(branch.coords, u, ins.at)
+        coords.append(u)
+        placed.append(len(coords) - 1)
+        rows.append((pos, 1, len(coords) - 1, _new_point(branch, problem, ins, pos)))
+    rows.sort(key=lambda r: (r[0], r[1]))
+    new_index = {key: j for j, (_, _, key, _) in enumerate(rows)}
+    return _assembled(branch, [src for *_, src in rows], new_index, insertions, placed)
+
+
+def _new_point(branch: Branch, problem: Problem, ins: Insertion, pos: float) -> dict:
+    """One inserted point's row: its coordinates, tangent, label, residual, tests and data."""
+    u = np.asarray(ins.u, dtype=float)
+    c = correct(_evaluator(problem), u, None, ACCEPT_MAX, 0)  # no step: an evaluation
+    r = float(np.abs(c.F).max())
+    if not r <= ACCEPT_MAX:
+        raise ValueError(f"insert_points: the point to insert is not a solution (max|F| = {r:.1e} > {ACCEPT_MAX:g})")
+    ref = _neighbour_tangent(branch, pos)
+    t = ref if ins.along else orient(problem.tangent(u, c.J), ref)
+    i = int(np.clip(np.floor(pos), 0, len(branch.labels) - 1))
+    around = {branch.labels[i], branch.labels[min(i + 1, len(branch.labels) - 1)]}
+    own = problem.label(u)
+    label = ins.label or (own if own in around else branch.labels[i])
+    data = None if branch.data is None else _data(problem, c)
+    z = problem.embed(u) if ins.z is None else np.asarray(ins.z, dtype=float)
+    return {"u": u, "z": z, "t": t, "label": label, "r": r, "tests": _tests(problem, c, t), "data": data}
+
+
+def _assembled(branch, srcs, new_index, insertions, placed):
+    """The branch of :func:`insert_points` from its points in order (an ``int``: a point of ``branch``; a ``dict``:
+    one inserted, :func:`_new_point`), with its special points moved."""
+
+    def field(src, key, old):
+        return old[src] if isinstance(src, int) else src[key]
+
+    n, n_old = len(srcs), len(branch.points)
+    moved = {}
+    for k, ins in enumerate(insertions):
+        for s in ins.special:
+            moved[s] = new_index[placed[k]]
+    specials = []
+    points = np.array([field(s, "z", branch.points) for s in srcs])
+    coords = np.array([field(s, "u", branch.coords) for s in srcs])
+    for k, sp in enumerate(branch.special_points):
+        if k in moved:
+            j = moved[k]
+            specials.append(replace(sp, index=j, u=coords[j].copy(), z=points[j].copy()))
+        elif sp.kind is Kind.END and sp.index == n_old - 1:
+            specials.append(replace(sp, index=n - 1))
+        else:
+            specials.append(sp.shifted(new_index[sp.index]))
+    specials.sort(key=lambda sp: (sp.index, sp.kind is Kind.END))
+    new = Branch(
+        points=points,
+        coords=coords,
+        tangents=np.array([field(s, "t", branch.tangents) for s in srcs]),
+        labels=[field(s, "label", branch.labels) for s in srcs],
+        residuals=np.array([field(s, "r", branch.residuals) for s in srcs]),
+        tests=np.array([field(s, "tests", branch.tests) for s in srcs]).reshape(n, -1),
+        special_points=specials,
+        data=None if branch.data is None else [field(s, "data", branch.data) for s in srcs],
+        steps=branch.steps,
+    )
+    return new, np.array([new_index[i] for i in range(n_old)], dtype=np.int64), [new_index[p] for p in placed]
+
+
 __all__ = [
     "Branch",
     "ContinuationOptions",
     "EndReason",
+    "Insertion",
     "Kind",
     "Problem",
     "SpecialPoint",
@@ -599,6 +739,7 @@ __all__ = [
     "continuation",
     "deadline",
     "deadline_now",
+    "insert_points",
     "join_branches",
     "locate_branch_point",
     "orient",

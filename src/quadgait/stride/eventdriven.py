@@ -68,8 +68,12 @@ def _flow(P, stance):
     return f
 
 
-def _at_event(s, leg, stance, P, l0, tol=1e-9) -> bool:
-    """Whether ``leg``'s event function is zero at ``s`` and crossing in its event's direction."""
+def _at_event(s, leg, stance, P, l0, tol=1e-8) -> bool:
+    """Whether ``leg``'s event function is zero at ``s`` (within ``tol``) and crossing in its event's direction.
+
+    ``tol`` is where another leg's event counts as the same instant: the gaits stored at junction A, within 1e-9
+    of pronking, land their pairs 2e-9 apart in foot height, and a leg found at 1e-9 below the ground after the
+    other's touchdown would never land (its event function starts past its root)."""
     ds = np.empty(14)
     rhs(s, stance, P, ds)
     h = 1e-7
