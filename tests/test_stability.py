@@ -1,7 +1,7 @@
 """Floquet multipliers: the exact return-map Jacobian against differences of the map, and the trivial multiplier."""
 
 import copy
-from dataclasses import fields, replace
+from dataclasses import fields
 
 import numpy as np
 import pytest
@@ -165,7 +165,8 @@ def test_locate_folds_and_mark_changes_return_new_branches_and_change_none(atlas
     marks = _values(marked.special_points)
     through, m, _ = through_special_points(marked, atlas.params, "both", mults, start=a)
     assert _values(marked.special_points) == marks and len(marked.points) == len(raw.points)  # ... nor this one
-    assert len(through.points) > len(raw.points) and np.array_equal(through.points[0], a) and len(m) == len(through.points)
+    assert len(through.points) > len(raw.points) and np.array_equal(through.points[0], a)
+    assert len(m) == len(through.points)
     assert all(isinstance(b.special_points, tuple) for b in (raw, located, marked, through, *atlas.branches))
 
 
