@@ -121,12 +121,23 @@ def family_admissibility(label: str, points, params=None, replays: int = REPLAYS
     """:class:`Admissibility` of the gaits ``points`` (n, 22) of family ``label``."""
     pts = np.asarray(points, dtype=float)
     m = np.array([measure(z, params) for z in pts])
-    picks = sorted({int(round(i)) for i in np.linspace(0, len(pts) - 1, min(replays, len(pts)))})
-    ok = sum(reproduces(pts[i], params) for i in picks)
+    picks = replay_picks(len(pts), replays)
+    return summarize(label, m, len(picks), sum(reproduces(pts[i], params) for i in picks))
+
+
+def replay_picks(n: int, replays: int = REPLAYS) -> list:
+    """The rows of a family of ``n`` points that :func:`family_admissibility` replays (evenly spaced, ends included)."""
+    return sorted({int(round(i)) for i in np.linspace(0, n - 1, min(replays, n))})
+
+
+def summarize(label: str, m, replayed: int, reproduced: int) -> Admissibility:
+    """The :class:`Admissibility` of a family from the :func:`measure` of each of its points (rows of ``m``) and
+    how many of the ``replayed`` points the replay ``reproduced``."""
+    m = np.asarray(m, dtype=float).reshape(-1, 5)
     f_min = float(m[:, 0].min())
     return Admissibility(
         label,
-        len(pts),
+        len(m),
         0.0 if -1e-9 < f_min < 0 else f_min,  # at touchdown and lift-off the force is zero, up to rounding
         float(m[:, 1].max()),
         int(np.sum(m[:, 0] < -1e-9)),
@@ -135,8 +146,8 @@ def family_admissibility(label: str, points, params=None, replays: int = REPLAYS
         float(m[:, 4].min()),
         float(m[:, 4].max()),
         int(np.sum(m[:, 4] >= -1e-9)),
-        len(picks),
-        int(ok),
+        int(replayed),
+        int(reproduced),
     )
 
 
@@ -167,6 +178,8 @@ __all__ = [
     "admissibility",
     "family_admissibility",
     "measure",
+    "replay_picks",
     "reproduces",
+    "summarize",
     "table",
 ]

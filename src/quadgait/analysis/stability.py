@@ -200,7 +200,7 @@ class StabilityChange:
 
     label: str  #: The family on the side of the point before it along the branch.
     kind: ChangeKind  #: Through +1 (as at a branch point or a fold), -1 (period doubling), or a complex pair (torus).
-    z: np.ndarray  #: The gait (22,) where the crossing multiplier's modulus is 1.
+    z: np.ndarray  #: The gait (22,) where the crossing multiplier's modulus is 1 (44 numbers for a period-two gait).
     mu: complex  #: That multiplier.
     index: int = -1  #: Index of the branch point before the change (-1 if not known, as for one read from a file).
     #: ``True`` if ``z`` was corrected onto the branch (:func:`locate_change`), ``False`` if it is interpolated
@@ -244,13 +244,16 @@ def _crossing(a, b, tol):
     return a[i], b[j]
 
 
-def stability_changes(points, params=None, multipliers=None, symmetry: str | None = None, labels=None, tol=1e-9):
+def stability_changes(
+    points, params=None, multipliers=None, symmetry: str | None = None, labels=None, tol=1e-9, locate=None
+):
     """Where multipliers cross the unit circle between consecutive points of a branch.
 
     Parameters
     ----------
     points : ndarray (n, 22)
-        Gaits in branch order.
+        Gaits in branch order (or the points of another problem's branch, with ``multipliers``, ``labels`` and
+        ``locate`` given: :func:`quadgait.atlas.period_two.period_two_changes`).
     params : Params, optional
         The body.
     multipliers : ndarray (n, 12), optional
@@ -263,6 +266,9 @@ def stability_changes(points, params=None, multipliers=None, symmetry: str | Non
         The family of each point (classified if omitted).
     tol : float
         A multiplier counts as outside the unit circle when ``|mu| > 1 + tol``.
+    locate : callable, optional
+        ``locate(change, z_a, z_b, mu_a) -> StabilityChange``, used instead of :func:`locate_change` (and
+        whatever ``symmetry`` is) to locate each change between its two points.
 
     Returns
     -------
@@ -287,7 +293,9 @@ def stability_changes(points, params=None, multipliers=None, symmetry: str | Non
         z = (1 - s) * points[k] + s * points[k + 1]
         label = labels[k] if labels is not None else classify(points[k], params=p)
         change = StabilityChange(label, kind, z, complex(mb), index=k, located=False)
-        if symmetry is not None:
+        if locate is not None:
+            change = locate(change, points[k], points[k + 1], ma)
+        elif symmetry is not None:
             change = locate_change(change, p, points[k], points[k + 1], ma, symmetry)
         out.append(change)
     return out
@@ -321,17 +329,30 @@ def locate_change(change: StabilityChange, params, z_a, z_b, mu_a, symmetry: str
     secant search (:func:`quadgait.engine.corrector.secant_search`) on ``|mu| - 1``
     until the bracket is below ``tol`` in ``s``. Returns the change with the
     located ``z`` and ``mu``, ``located=True`` and ``width``; if a point
-    cannot be corrected, ``change`` is returned as it was.
+    cannot be corrected, ``change`` is returned as it was. The same search on
+    any problem's branch is :func:`locate_on`.
     """
     prob = GaitProblem(as_params(params), symmetry)
+    return locate_on(prob, lambda J: multipliers(map_jacobian(J)), change, z_a, z_b, mu_a, tol)
+
+
+def locate_on(prob, spectrum, change: StabilityChange, z_a, z_b, mu_a, tol: float = 1e-6):
+    """:func:`locate_change` on the branch of any problem ``prob`` whose evaluation's context is a Jacobian.
+
+    ``prob`` has ``reduce``, ``embed``, ``evaluation`` and ``project`` (a
+    :class:`quadgait.gaits.problems.GaitProblem`, or
+    :class:`quadgait.gaits.period_two.PeriodTwoProblem` for period-two gaits); ``spectrum(J)`` gives the
+    multipliers at a point from the context ``J`` of its evaluation there. If a point next to the change
+    cannot be corrected (as at a branch point of the problem, where a multiplier +1 makes its Jacobian
+    singular), ``change`` is returned as it was.
+    """
     on_chord, length = _chord(prob, z_a, z_b)
 
     def at(s, prev):
         c = on_chord(s)
         if c is None:
             return None
-        J = c.context  # the full Jacobian of the corrector's last evaluation (GaitProblem.evaluation)
-        m = nontrivial(multipliers(map_jacobian(J)))
+        m = nontrivial(spectrum(c.context))  # the context: the full Jacobian of the corrector's last evaluation
         mu = m[int(np.argmin(np.abs(m - prev)))]
         return prob.embed(c.u), mu, abs(mu) - 1.0
 
@@ -423,16 +444,17 @@ def locate_folds(branch, params, symmetry: str = "both"):
 ON_CIRCLE = 1e-4
 
 
-def unlocated_reason(change: StabilityChange, params=None) -> str:
+def unlocated_reason(change: StabilityChange, params=None, equations=residual) -> str:
     """Why ``change`` is not a located stability change (empty if it is).
 
     A located change is a gait (``max |R| <= 1e-9``, corrected onto its branch)
     where the crossing multiplier lies on the unit circle (within
-    :data:`ON_CIRCLE`).
+    :data:`ON_CIRCLE`). ``equations(z, params)``: the residual it must solve
+    (:func:`quadgait.residual`; :func:`quadgait.period_two_residual` for a period-two gait).
     """
     if not change.located:
         return "not corrected onto the branch: a blend of the two points around it"
-    r = float(np.abs(residual(change.z, params)).max())
+    r = float(np.abs(equations(change.z, params)).max())
     if not r <= 1e-9:
         return f"not a gait (max|R| = {r:.1e})"
     if abs(abs(change.mu) - 1.0) > ON_CIRCLE:
@@ -521,6 +543,7 @@ __all__ = [
     "locate_change",
     "locate_fold",
     "locate_folds",
+    "locate_on",
     "map_jacobian",
     "mark_changes",
     "multipliers",

@@ -55,6 +55,10 @@ continued from ``dx = 0`` to ``max_speed``; steps 3 to 5 are the same.
    ``build_atlas(admissibility=False)`` leaves it out).
 7. Every **special point** of every branch gets its explanation
    (:mod:`quadgait.analysis.special`, ``Atlas.special``).
+8. With ``locate_changes``, at pronking's located period doubling the
+   **period-two family** ``PFx2`` is switched onto and followed, with its
+   multipliers, stability changes and admissibility
+   (:mod:`quadgait.atlas.period_two`, ``Atlas.period_two``).
 
 Every stored point was accepted by the corrector at ``max |R| <= 1e-10`` and
 is checked again (``<= 1e-9``) when the atlas is assembled, mirror images
@@ -98,6 +102,7 @@ from ..gaits.symmetry import images, is_near, near_polyline, symmetry_of_label
 from ..model.layout import DX
 from ..model.params import as_params, is_balanced
 from .core import SAME_POINT, Atlas, Junction, assemble, distinct_junctions, junction_name
+from .period_two import follow_doublings
 
 #: A multiple point whose reduced equations keep terms that symmetry forbids above this (relative) is not used.
 FORBIDDEN = 1e-3
@@ -543,6 +548,7 @@ class AtlasBuilder:
         hop = [self.hop] if self.hop is not None else []
         a = self.multiple[0] if self.multiple else None
         special = explain(branches, junctions, a, hop, self.skipped, p)
+        two = follow_doublings(p, located, self.options.p_max, admissibility) if locate_changes else None
         return assemble(
             branches,
             self.hopping,
@@ -553,6 +559,7 @@ class AtlasBuilder:
             unlocated=unlocated,
             special=special,
             measure_admissibility=admissibility,
+            period_two=two,
         )
 
 

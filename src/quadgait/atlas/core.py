@@ -36,6 +36,8 @@ from ..gaits.symmetry import is_near, swap
 from ..model.layout import DPHI, DX
 from ..model.params import Params
 from ..stride.orbit import residual
+from .period_two import PARENTS as PERIOD_TWO_PARENTS
+from .period_two import check_period_two, mean_speed, period_two_admissibility, stride_fine_labels, stride_labels
 
 #: The junctions of the seed paper, apex speeds read off its figures (rounded).
 PAPER_JUNCTIONS = {
@@ -157,6 +159,25 @@ class Atlas:
         ``admissibility=False``, as a body map's are, or read from a file
         of format 4 or older that has none); :func:`with_admissibility`
         measures it.
+    period_two : dict
+        ``key -> ndarray (n, 44)``: the period-two families (``"PFx2"``,
+        :mod:`quadgait.atlas.period_two`), each in branch order from the
+        doubled gait at its parent's period doubling; every point solves
+        :func:`quadgait.period_two_residual` (``<= 1e-9``). Apart from
+        ``families``, which hold one-stride gaits (n, 22) only: :meth:`keys`
+        does not list them; :meth:`gaits`, :meth:`stable`, :meth:`largest_multiplier`
+        and :meth:`fine_labels` take their keys too. Empty for a body with
+        no located period doubling on pronking, and in files of format 5 or older.
+    period_two_multipliers : dict
+        ``key -> ndarray (n, 12) complex``: the multipliers of the two-stride map at each point.
+    period_two_stability : tuple of StabilityChange
+        The stability changes of the period-two branches (``z`` of 44 numbers; one that is not located
+        has its ``reason``).
+    period_two_ends : dict
+        ``key -> str``: why each period-two branch ends.
+    period_two_admissibility : tuple of Admissibility, or None
+        Per period-two family, both strides of every point measured
+        (:func:`quadgait.atlas.period_two.period_two_admissibility`); ``None`` if not measured.
     """
 
     families: dict
@@ -173,13 +194,20 @@ class Atlas:
     mirrors: dict = field(default_factory=dict)
     special: tuple = ()
     admissibility: tuple | None = None
+    period_two: dict = field(default_factory=dict)
+    period_two_multipliers: dict = field(default_factory=dict)
+    period_two_stability: tuple = ()
+    period_two_ends: dict = field(default_factory=dict)
+    period_two_admissibility: tuple | None = None
 
     def __post_init__(self):
-        for name in ("junctions", "branches", "stability", "unlocated", "special"):
+        for name in ("junctions", "branches", "stability", "unlocated", "special", "period_two_stability"):
             object.__setattr__(self, name, tuple(getattr(self, name)))
-        if self.admissibility is not None:
-            object.__setattr__(self, "admissibility", tuple(self.admissibility))
-        for name in ("families", "segments", "multipliers", "mirrors"):
+        for name in ("admissibility", "period_two_admissibility"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, tuple(getattr(self, name)))
+        object.__setattr__(self, "period_two_ends", dict(self.period_two_ends))
+        for name in ("families", "segments", "multipliers", "mirrors", "period_two", "period_two_multipliers"):
             object.__setattr__(self, name, {k: _read_only(v) for k, v in getattr(self, name).items()})
         _read_only(self.hopping)
 
@@ -189,28 +217,46 @@ class Atlas:
         self.__post_init__()
 
     def gaits(self, key: str) -> np.ndarray:
-        """The points of a family (``"FG"``) or of a mirror image (``"FG~F"``)."""
-        if key in self.families:
-            return self.families[key]
-        if key in self.mirrors:
-            return self.mirrors[key]
-        raise ValueError(f"no family or mirror image {key!r} in this atlas; it has {', '.join(self.keys())}")
+        """The points of a family (``"FG"``), of a mirror image (``"FG~F"``) or of a period-two family
+        (``"PFx2"``: (n, 44))."""
+        for where in (self.families, self.mirrors, self.period_two):
+            if key in where:
+                return where[key]
+        keys = ", ".join([*self.keys(), *self.period_two])
+        raise ValueError(f"no family, mirror image or period-two family {key!r} in this atlas; it has {keys}")
 
     def keys(self) -> list:
-        """Every family key, then every mirror key."""
+        """Every family key, then every mirror key (one-stride gaits; the period-two keys are ``period_two``'s)."""
         return [*self.families, *self.mirrors]
 
     def fine_labels(self, key: str) -> list:
-        """The fine label (:func:`~quadgait.gaits.fine_label`, footfall order) of every point of a family or mirror."""
+        """The fine label (:func:`~quadgait.gaits.fine_label`, footfall order) of every point of a family or mirror;
+        of a period-two family, both strides' (``"PF|PF"``)."""
+        if key in self.period_two:
+            return [stride_fine_labels(z) for z in self.period_two[key]]
         return [fine_label(z) for z in self.gaits(key)]
 
+    def period_two_labels(self, key: str) -> list:
+        """Both strides' family labels (``"PF|PF"``) of every point of the period-two family ``key``."""
+        return [stride_labels(z) for z in self._period_two(key)]
+
+    def _period_two(self, key):
+        if key not in self.period_two:
+            raise ValueError(f"no period-two family {key!r} in this atlas; it has {', '.join(self.period_two)}")
+        return self.period_two[key]
+
+    def _multipliers(self, label: str) -> np.ndarray:
+        if label in self.period_two_multipliers:
+            return self.period_two_multipliers[label]
+        return self.multipliers[label]
+
     def stable(self, label: str) -> np.ndarray:
-        """Stability flag (bool, one per point) of a family, from its Floquet multipliers."""
-        return np.array([is_stable(m) for m in self.multipliers[label]], dtype=bool)
+        """Stability flag (bool, one per point) of a family or a period-two family, from its Floquet multipliers."""
+        return np.array([is_stable(m) for m in self._multipliers(label)], dtype=bool)
 
     def largest_multiplier(self, label: str) -> np.ndarray:
-        """Largest non-trivial multiplier modulus per point of a family."""
-        return np.array([np.abs(nontrivial(m)).max() for m in self.multipliers[label]])
+        """Largest non-trivial multiplier modulus per point of a family or a period-two family."""
+        return np.array([np.abs(nontrivial(m)).max() for m in self._multipliers(label)])
 
     @property
     def junction_labels(self) -> np.ndarray:
@@ -293,8 +339,10 @@ class Atlas:
                 labels = self.fine_labels(key)
                 fine = sorted(set(labels), key=labels.count, reverse=True)
                 lines.append(f"{key:<8}{len(self.mirrors[key]):>7}  {', '.join(fine)}")
+        if self.period_two:
+            lines += ["", *self._period_two_lines()]
         if self.admissibility is not None:
-            lines += ["", admissibility_table(self.admissibility)]
+            lines += ["", admissibility_table([*self.admissibility, *(self.period_two_admissibility or ())])]
         elif self.families:
             lines += ["", "admissibility: not measured (quadgait.atlas.core.with_admissibility measures it)"]
         if self.special:
@@ -302,7 +350,40 @@ class Atlas:
             for s in self.special:
                 test = s.test if len(s.test) <= 8 else ""
                 lines.append(f"{s.label:<7}{s.kind:<10}{test:<9}{s.dx:>9.4f}  {s.category:<16}{s.note}")
+        if self.period_two:
+            lines += ["", *self._period_two_special_lines()]
         return "\n".join(lines)
+
+    def _period_two_lines(self) -> list:
+        """The summary's table of period-two families (speeds: the mean of both strides' apex speeds)."""
+        lines = [f"{'period two':<11}{'points':>7}{'mean dx min':>13}{'max':>8}{'stride-1 dx':>13}{'max':>8}"]
+        lines[0] += f"{'stable':>8}{'min |mu|max':>13}  (two-stride map)"
+        for key, pts in self.period_two.items():
+            mean = mean_speed(pts)
+            stab = f"{int(self.stable(key).sum()):>8}{self.largest_multiplier(key).min():>13.3f}"
+            lines.append(
+                f"{key:<11}{len(pts):>7}{mean.min():>13.4f}{mean.max():>8.4f}{pts[:, DX].min():>13.4f}"
+                f"{pts[:, DX].max():>8.4f}{stab}"
+            )
+        return lines
+
+    def _period_two_special_lines(self) -> list:
+        """The special points of the period-two branches: start, stability changes, end (``dx``: the mean speed)."""
+        lines = [f"{'family':<7}{'kind':<10}{'test':<9}{'mean dx':>9}  explanation"]
+        for key, pts in self.period_two.items():
+            parent = PERIOD_TWO_PARENTS.get(key, "")
+            lines.append(
+                f"{key:<7}{'start':<10}{'-1':<9}{mean_speed(pts[0])[0]:>9.4f}  switched at the period doubling "
+                f"of {parent}: the doubled gait, stride 1 at dx = {pts[0, DX]:.4f}"
+            )
+            for c in (c for c in self.period_two_stability if c.label == key):
+                what = {"+1": "a multiplier through +1", "-1": "a multiplier through -1 (period four)"}
+                note = what.get(c.kind, "a complex pair through the unit circle (torus)")
+                note += f", stride 1 at dx = {c.z[DX]:.4f}" + (f"; not located: {c.reason}" if c.reason else "")
+                lines.append(f"{key:<7}{'stability':<10}{c.kind:<9}{mean_speed(c.z)[0]:>9.4f}  {note}")
+            end = self.period_two_ends.get(key, "")
+            lines.append(f"{key:<7}{'end':<10}{'':<9}{mean_speed(pts[-1])[0]:>9.4f}  {end}")
+        return lines
 
 
 def distinct_junctions(junctions, same_point: float = SAME_POINT, by_kind: bool = True) -> list:
@@ -362,6 +443,7 @@ def assemble(
     special=(),
     measure_admissibility: bool = True,
     seconds: float = 0.0,
+    period_two: dict | None = None,
 ) -> Atlas:
     """The complete atlas of continued ``branches``: their points split into labelled families, and their mirror
     images (:func:`mirror_families`).
@@ -372,7 +454,9 @@ def assemble(
     ``measure_admissibility``, each family's admissibility is measured
     (:func:`quadgait.analysis.admissible.admissibility`; ``None`` without);
     without multipliers it is a reference body's, used only for its branches.
-    ``stability``, ``unlocated``, ``special`` and ``seconds`` are stored as given.
+    ``stability``, ``unlocated``, ``special`` and ``seconds`` are stored as given; ``period_two``, the
+    period-two fields of the atlas (:func:`quadgait.atlas.period_two.follow_doublings`), too, once each of
+    their points is checked to solve the period-two equations (:func:`quadgait.atlas.period_two.check_period_two`).
     """
     families, segments, per_family = split_families(branches, multipliers)
     mirrors = mirror_families(families)
@@ -396,16 +480,27 @@ def assemble(
         mirrors=mirrors,
         special=special,
         admissibility=measured,
+        **_checked_period_two(params, period_two),
     )
+
+
+def _checked_period_two(params, period_two) -> dict:
+    """The period-two fields for :class:`Atlas` (none if ``period_two`` is ``None``), every point checked."""
+    if not period_two:
+        return {}
+    check_period_two(params, period_two["period_two"])
+    return dict(period_two)
 
 
 def with_admissibility(atlas: Atlas) -> Atlas:
     """A new atlas, ``atlas`` with each family's admissibility measured (:func:`.admissible.admissibility`).
 
     For an atlas that has none (``Atlas.admissibility`` is ``None``); the
-    values are those :func:`quadgait.build_atlas` measures.
+    values are those :func:`quadgait.build_atlas` measures (the period-two families' too).
     """
-    return replace(atlas, admissibility=admissibility(atlas.families, atlas.params))
+    two = tuple(period_two_admissibility(k, pts, atlas.params) for k, pts in atlas.period_two.items())
+    measured = admissibility(atlas.families, atlas.params)
+    return replace(atlas, admissibility=measured, period_two_admissibility=two if atlas.period_two else None)
 
 
 def mirror_families(families: dict) -> dict:

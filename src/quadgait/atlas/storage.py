@@ -430,6 +430,11 @@ def cache_path(params=None, admissibility: bool = True) -> Path:
     return cache_dir() / f"atlas_f{ATLAS_FORMAT}_{params_tag(params)}{tail}.npz"
 
 
+def _without_admissibility(atlas: Atlas) -> Atlas:
+    """``atlas`` without its admissibility (the period-two families' included), as one built without it."""
+    return replace(atlas, admissibility=None, period_two_admissibility=None)
+
+
 def _cached(path, p):
     """The atlas cached at ``path`` if it is there and valid, else ``None``."""
     try:
@@ -465,7 +470,7 @@ def cached_atlas(
         if not rebuild and path is None:
             other = _cached(cache_path(p, not admissibility), p)
             if other is not None:  # the same atlas with its admissibility, or without it
-                return with_admissibility(other) if admissibility else replace(other, admissibility=None)
+                return with_admissibility(other) if admissibility else _without_admissibility(other)
         reference = None
         if not is_balanced(p):
             ref = reference_params(p)

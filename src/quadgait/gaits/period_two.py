@@ -7,7 +7,9 @@
   engine parameter ``p`` is the apex speed of stride 1, ``z[0]``.
 - :func:`doubling_direction`: at a period doubling of a period-one gait,
   the direction in which the period-two branch leaves the doubled gait.
-- :func:`period_two_branch`: the switch onto that branch and its continuation.
+- :func:`period_two_branch`: the switch onto that branch and its continuation;
+  :func:`branch_from_doubling`: the same branch as the atlas stores it (from the doubled gait on, the slower
+  stride first, ending where stride 1's apex speed reaches 0).
 
 The switch
 ----------
@@ -31,13 +33,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..engine.core import Problem, continuation
+from ..engine.core import Problem, continuation, prepend_point
 from ..engine.corrector import correct, null_vector
 from ..engine.errors import ContinuationError
 from ..model.layout import APEX, DX
 from ..model.params import as_params
 from ..stride.orbit import jacobian
-from ..stride.period_two import HALF, N2, period_two_residual_and_jacobian
+from ..stride.period_two import HALF, N2, doubled, period_two_residual_and_jacobian
 from .families import classify
 from .problems import GaitProblem, gait_options
 from .symmetry import fixed_basis
@@ -179,6 +181,40 @@ def period_two_branch(z, params=None, symmetry: str = "both", eps: float = 1e-2,
     return continuation(prob, u1, d, opts)
 
 
+def branch_from_doubling(z, params=None, symmetry: str = "both", eps: float = 1e-2, options=None):
+    """The period-two branch born at the period doubling ``z``, stored from the doubling on, slower stride first.
+
+    As :func:`period_two_branch`, with two differences that make it the branch an atlas stores
+    (:mod:`quadgait.atlas.period_two`): its first point is the doubled gait ``[z, z]`` itself (the branch
+    starts at the doubling, then goes on at amplitude ``eps``), and its strides are ordered so that stride 1
+    is the slower one (the stride exchange maps the branch to itself). Stride 1's apex speed, the engine's
+    parameter, then falls monotonically from the doubling, and ``options.p_min = 0`` ends the branch exactly
+    where stride 1 stops going forward.
+
+    Parameters
+    ----------
+    z : array_like (22,)
+        A period-one gait where a multiplier is -1.
+    params : Params, optional
+    symmetry : str
+    eps : float
+    options : ContinuationOptions, optional
+        Default :func:`quadgait.gaits.problems.gait_options` with 60 points and ``p_min = 0``.
+
+    Returns
+    -------
+    Branch
+        Points (n, 44), the first ``[z, z]``; ``data`` the full Jacobians (44, 44).
+    """
+    prob, u1, d = switch_at_doubling(z, params, symmetry, eps)
+    k = prob.k
+    if u1[DX] > u1[k + DX]:  # stride 2 is the slower: exchange the strides ([w, -w] becomes [-w, w] = -d)
+        u1, d = np.concatenate([u1[k:], u1[:k]]), -d
+    opts = options or gait_options(max_points=60, detect_bp=False, p_min=0.0)
+    branch = continuation(prob, u1, d, opts)
+    return prepend_point(branch, prob, prob.reduce(doubled(z)))
+
+
 def stride_difference(z2) -> float:
     """How far the two strides of a period-two vector are apart: ``max |z[:22] - z[22:]|`` over the apex state
     and the period (event times left out: they count modulo ``T``)."""
@@ -189,6 +225,7 @@ def stride_difference(z2) -> float:
 
 __all__ = [
     "PeriodTwoProblem",
+    "branch_from_doubling",
     "doubling_direction",
     "period_two_branch",
     "stride_difference",
