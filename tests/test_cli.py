@@ -43,6 +43,9 @@ def test_atlas_command(tmp_path, capsys, monkeypatch):
     import quadgait as qg
 
     assert set(qg.load_atlas(out).families) == set(qg.ATLAS_FAMILIES)
+    with np.load(out) as f:  # the period-two family of pronking, followed from its period doubling
+        assert f["PFx2"].ndim == 2 and f["PFx2"].shape[1] == 44 and len(f["PFx2"]) >= 10
+    assert "PFx2" in text
     # bad arguments
     with pytest.raises(SystemExit):
         main(["atlas", "--out", str(out), "--jobs", "0"])

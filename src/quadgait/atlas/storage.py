@@ -39,6 +39,18 @@ Atlas file (``.npz``, no pickle)
   format 4 or older without them loads with ``Atlas.admissibility`` ``None``
   and a warning on the logger ``quadgait`` (:func:`quadgait.atlas.core.with_admissibility`
   measures it), and the cache (:func:`cached_atlas`) never reads one;
+- ``PFx2`` ``(n, 44)`` (format 6): the period-two family of pronking, in
+  branch order from the doubled gait at pronking's period doubling
+  (:mod:`quadgait.atlas.period_two`, :attr:`quadgait.Atlas.period_two`),
+  with ``PFx2_multipliers`` ``(n, 12)`` complex (of the two-stride map) and
+  ``PFx2_end`` (why the branch ends, a string); ``period_two_stability_*``
+  (``labels``, ``kinds``, ``z`` ``(k, 44)``, ``mu``, ``reasons``, ``index``,
+  ``width``, ``located``) its stability changes as ``stability_*`` are kept,
+  the unlocated ones with their reason; ``period_two_admissibility_labels``
+  and ``period_two_admissibility_values`` as ``admissibility_*``. A file of
+  format 5 or older has none of them (the atlas has no period-two family);
+  on load the first, middle and last point and every located change are
+  checked to solve :func:`quadgait.period_two_residual` (``<= 1e-9``);
 - ``params``: the seven parameters in :class:`quadgait.Params` order;
 - ``version``: the version of the algorithm that built it
   (:func:`quadgait.atlas.core.build_id`).
@@ -73,15 +85,17 @@ from ..gaits.primaries import reference_params
 from ..gaits.problems import GaitKind
 from ..model.params import Params, as_params, is_balanced
 from ..stride.orbit import residual
+from ..stride.period_two import period_two_residual
 from .builder import build_atlas
 from .core import PAPER_JUNCTIONS, Atlas, Junction, build_id, mirror_families, with_admissibility
+from .period_two import PARENTS as PERIOD_TWO_PARENTS
 
 _log = logging.getLogger("quadgait")
 #: Format version written into every atlas file (3 keeps the stability changes that could not be located
 #: apart, in ``unlocated_*``; 4 adds the mirror images ``<label>~<pair>`` and the families beyond the nine;
 #: 5 writes the admissibility whenever the atlas has it, not only once asked for, and each stability change's
-#: ``index`` and ``width``).
-ATLAS_FORMAT = 5
+#: ``index`` and ``width``; 6 adds the period-two family ``PFx2``).
+ATLAS_FORMAT = 6
 #: Format version written into every junction-path file.
 PATH_FORMAT = 1
 _REQUIRED = ("hopping", "junction_labels", "junction_names", "junction_kinds", "junction_z", "params", "version")
@@ -92,6 +106,9 @@ _UNLOCATED = ("unlocated_labels", "unlocated_kinds", "unlocated_z", "unlocated_m
 _WHERE = ("index", "width", "located")
 _ADMISSIBLE = ("admissibility_labels", "admissibility_values")
 _SPECIAL = ("special_labels", "special_kinds", "special_tests", "special_categories", "special_notes", "special_z")
+#: The stability changes of the period-two families (as ``stability_*``, with the reasons of unlocated ones).
+_P2_STABILITY = tuple(f"period_two_stability_{k}" for k in ("labels", "kinds", "z", "mu", "reasons"))
+_P2_ADMISSIBLE = ("period_two_admissibility_labels", "period_two_admissibility_values")
 _PATH_KEYS = ("format", "parameter", "value", "dx", "z", "residual", "reached", "version")
 
 
@@ -158,9 +175,34 @@ def save_atlas(atlas: Atlas, path) -> Path:
         rows = atlas.admissibility
         data["admissibility_labels"] = np.array([a.label for a in rows], dtype=str)
         data["admissibility_values"] = np.array([a.values() for a in rows], dtype=float).reshape(-1, N_VALUES)
+    data.update(_period_two_data(atlas))
     data["params"] = np.array([getattr(atlas.params, f.name) for f in fields(Params)], dtype=float)
     data["version"] = np.array(atlas.version)
     return atomic_savez(path, data)
+
+
+def _period_two_data(atlas: Atlas) -> dict:
+    """The file's arrays of the period-two families (format 6; none for an atlas without them)."""
+    if not atlas.period_two:
+        return {}
+    data = {}
+    for key, pts in atlas.period_two.items():
+        data[key] = np.asarray(pts, dtype=float)
+        data[f"{key}_multipliers"] = np.asarray(atlas.period_two_multipliers[key], dtype=complex)
+        data[f"{key}_end"] = np.array(atlas.period_two_ends.get(key, ""), dtype=str)
+    changes = atlas.period_two_stability
+    for name, attr in zip(_P2_STABILITY, ("label", "kind", "z", "mu", "reason"), strict=True):
+        dtype = {"z": float, "mu": complex}.get(attr, str)
+        data[name] = np.array([getattr(c, attr) for c in changes], dtype=dtype)
+    data[_P2_STABILITY[2]] = data[_P2_STABILITY[2]].reshape(-1, 44)
+    data["period_two_stability_index"] = np.array([c.index for c in changes], dtype=np.int64)
+    data["period_two_stability_width"] = np.array([c.width for c in changes], dtype=float)
+    data["period_two_stability_located"] = np.array([_flag(c.located) for c in changes], dtype=np.int8)
+    if atlas.period_two_admissibility is not None:
+        rows = atlas.period_two_admissibility
+        data[_P2_ADMISSIBLE[0]] = np.array([a.label for a in rows], dtype=str)
+        data[_P2_ADMISSIBLE[1]] = np.array([a.values() for a in rows], dtype=float).reshape(-1, N_VALUES)
+    return data
 
 
 def _families(data, need):
@@ -208,21 +250,22 @@ def _junctions(data, need) -> list:
     return [Junction(str(a), str(b), JunctionKind(str(k)), z.copy(), str(n)) for (a, b), k, z, n in rows]
 
 
-def _changes(data, need, keys, located) -> list:
-    """The stability changes stored under ``keys`` (labels, kinds, z, mu and, for unlocated ones, reasons)."""
+def _changes(data, need, keys, located, width: int = 22, labels=ATLAS_FAMILIES) -> list:
+    """The stability changes stored under ``keys`` (labels, kinds, z, mu and, for unlocated ones, reasons), each
+    ``z`` of ``width`` numbers (44: a period-two gait), each label one of ``labels``."""
     if not any(k in data for k in keys):
         return []
     need(all(k in data for k in keys), f"needs all of {list(keys)} or none")
     sl, sk, sz, smu = (data[k] for k in keys[:4])
     reasons = data[keys[4]] if len(keys) > 4 else np.full(len(sz), "", dtype=str)
     ns = len(sz)
-    ok = sz.dtype.kind == "f" and sz.ndim == 2 and sz.shape[1] == 22 and np.isfinite(sz).all()
-    need(ok, f"{keys[2]} must be a finite float (m, 22) array")
-    need(all(a.shape == (ns,) for a in (sl, sk, smu, reasons)), f"{keys[0].split('_')[0]} arrays disagree in length")
+    prefix = keys[0].rsplit("_", 1)[0]
+    ok = sz.dtype.kind == "f" and sz.ndim == 2 and sz.shape[1] == width and np.isfinite(sz).all()
+    need(ok, f"{keys[2]} must be a finite float (m, {width}) array")
+    need(all(a.shape == (ns,) for a in (sl, sk, smu, reasons)), f"{prefix} arrays disagree in length")
     need(smu.dtype.kind == "c" and np.isfinite(smu).all(), f"{keys[3]} must be finite complex")
     need(set(sk.tolist()) <= set(CHANGE_KINDS), f"unknown stability kinds {sorted(set(sk.tolist()))}")
-    need(set(sl.tolist()) <= set(ATLAS_FAMILIES), f"unknown family labels in {keys[0]}")
-    prefix = keys[0].split("_")[0]
+    need(set(sl.tolist()) <= set(labels), f"unknown family labels in {keys[0]}")
     where = [f"{prefix}_{w}" for w in _WHERE]
     if any(k in data for k in where):  # format 5
         need(all(k in data for k in where), f"needs all of {where} or none")
@@ -245,17 +288,52 @@ def _flag(located) -> int:
     return -1 if located is None else int(bool(located))
 
 
-def _admissibility(data, need):
-    """The admissibility rows, or ``None`` if the file has none (an atlas built without, or an older file's
-    not measured before it was saved)."""
-    if not any(k in data for k in _ADMISSIBLE):
+def _admissibility(data, need, keys=_ADMISSIBLE, families=ATLAS_FAMILIES):
+    """The admissibility rows (stored under ``keys``), or ``None`` if the file has none (an atlas built without,
+    or an older file's not measured before it was saved)."""
+    if not any(k in data for k in keys):
         return None
-    need(all(k in data for k in _ADMISSIBLE), f"needs all of {list(_ADMISSIBLE)} or none")
-    labels, values = (data[k] for k in _ADMISSIBLE)
+    need(all(k in data for k in keys), f"needs all of {list(keys)} or none")
+    labels, values = (data[k] for k in keys)
     ok = values.dtype.kind == "f" and values.shape == (len(labels), N_VALUES) and np.isfinite(values).all()
-    need(ok, f"admissibility_values must be a finite float ({len(labels)}, {N_VALUES}) array")
-    need(set(labels.tolist()) <= set(ATLAS_FAMILIES), "unknown family labels in admissibility_labels")
+    need(ok, f"{keys[1]} must be a finite float ({len(labels)}, {N_VALUES}) array")
+    need(set(labels.tolist()) <= set(families), f"unknown family labels in {keys[0]}")
     return [Admissibility.from_values(str(lab), v) for lab, v in zip(labels, values, strict=True)]
+
+
+def _period_two(data, need) -> dict:
+    """The period-two fields of the atlas (format 6; none in older files), their layout checked."""
+    keys = [k for k in PERIOD_TWO_PARENTS if k in data]
+    if not keys and not any(k in data for k in (*_P2_STABILITY, *_P2_ADMISSIBLE)):
+        return {}
+    out = {"period_two": {}, "period_two_multipliers": {}, "period_two_ends": {}}
+    for key in keys:
+        a, mu, end = data[key], data.get(f"{key}_multipliers"), data.get(f"{key}_end")
+        ok = a.dtype.kind == "f" and a.ndim == 2 and a.shape[1] == 44 and len(a) > 0 and np.isfinite(a).all()
+        need(ok, f"{key} must be a finite float array (n, 44), n >= 1, got {a.dtype} {a.shape}")
+        ok = mu is not None and mu.dtype.kind == "c" and mu.shape == (len(a), 12) and np.isfinite(mu).all()
+        need(ok, f"{key}_multipliers must be a finite complex array ({len(a)}, 12)")
+        need(end is not None and end.shape == () and end.dtype.kind == "U", f"{key}_end must be a string")
+        out["period_two"][key], out["period_two_multipliers"][key], out["period_two_ends"][key] = a, mu, str(end)
+    changes = _changes(data, need, _P2_STABILITY, located=True, width=44, labels=keys)
+    out["period_two_stability"] = tuple(changes)
+    out["period_two_admissibility"] = _admissibility(data, need, _P2_ADMISSIBLE, keys)
+    return out
+
+
+def _check_period_two_sample(atlas: Atlas, need) -> None:
+    """The first, middle and last point of every period-two family and its located stability changes solve the
+    period-two equations of the file's body."""
+    rows = {key: sorted({0, len(pts) // 2, len(pts) - 1}) for key, pts in atlas.period_two.items()}
+    sample = [(f"{key}[{k}]", atlas.period_two[key][k]) for key, ks in rows.items() for k in ks]
+    changes = enumerate(atlas.period_two_stability)  # an unlocated one is only where to look, not a gait
+    sample += [(f"the stability change of {c.label} at {k}", c.z) for k, c in changes if not c.reason]
+    for what, z in sample:
+        try:
+            r = float(np.abs(period_two_residual(z, atlas.params)).max())
+        except ValueError as exc:
+            raise ValueError(f"{what} is not a pair of strides ({exc})") from None
+        need(r <= 1e-9, f"{what} is not a period-two gait of this body (max|R| = {r:.2e})")
 
 
 def _special(data, need) -> list:
@@ -325,6 +403,8 @@ def _load(path, data, params, version) -> Atlas:
     allowed |= {f"{k}_{w}" for k in ("stability", "unlocated") for w in _WHERE}
     allowed |= {f"segments_{lab}" for lab in ATLAS_FAMILIES} | {f"{lab}_multipliers" for lab in ATLAS_FAMILIES}
     allowed |= {mirror_key(lab, pair) for lab in ATLAS_FAMILIES for pair in family_of(lab).mirrors}
+    allowed |= {f"{k}{tail}" for k in PERIOD_TWO_PARENTS for tail in ("", "_multipliers", "_end")}
+    allowed |= {*_P2_STABILITY, *_P2_ADMISSIBLE, *(f"period_two_stability_{w}" for w in _WHERE)}
     unknown = sorted(set(data) - allowed)
     need(not unknown, f"unknown keys {unknown}")
     file_format = _format(data, need, ATLAS_FORMAT, "atlas")
@@ -363,8 +443,10 @@ def _load(path, data, params, version) -> Atlas:
         mirrors=_mirrors(data, fam, need),
         special=_special(data, need),
         admissibility=measured,
+        **_period_two(data, need),
     )
     _check_sample(atlas, need)
+    _check_period_two_sample(atlas, need)
     return atlas
 
 
