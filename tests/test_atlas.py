@@ -215,7 +215,8 @@ def test_what_save_atlas_writes_does_not_depend_on_what_was_asked_before(tmp_pat
     small.summary()
     after = _contents(save_atlas(small, tmp_path / "after.npz"))
     assert "admissibility_values" in before
-    assert list(before) == list(after) and all(np.array_equal(before[k], after[k]) for k in before)
+    same = [np.array_equal(before[k], after[k], equal_nan=before[k].dtype.kind in "fc") for k in before]  # NaN width
+    assert list(before) == list(after) and all(same)  # (of an unlocated change) is the same NaN in both
 
 
 def test_a_loaded_atlas_has_every_field_of_the_built_one(atlas, tmp_path):
@@ -360,8 +361,9 @@ def test_every_body_has_a_cache_file_of_its_own():
     grid = float(np.linspace(0.35, 0.65, 13)[2])
     assert grid != 0.4
     a, b = cache_path(qg.Params(lb=grid, kr=1.5)), cache_path(qg.Params(lb=0.4, kr=1.5))
-    assert a != b and b.name == "atlas_f5_k10_omega220_J2_lb0.4_kr1.5_L1_l01.npz"
-    assert cache_path(qg.Params()).name == "atlas_f5_k10_omega220_J2_lb0.5_kr1_L1_l01.npz"  # short names stay short
+    assert a != b and b.name == f"atlas_f{ATLAS_FORMAT}_k10_omega220_J2_lb0.4_kr1.5_L1_l01.npz"
+    short = f"atlas_f{ATLAS_FORMAT}_k10_omega220_J2_lb0.5_kr1_L1_l01.npz"
+    assert cache_path(qg.Params()).name == short  # short names stay short
 
 
 def test_build_atlas_checks_arguments(atlas):
