@@ -39,6 +39,10 @@ forward gaits only (:mod:`quadgait.atlas.builder`, step 4).
 
 A body without a located ``"-1"`` change on ``PF`` (an unbalanced body has
 no ``PF``; a body map's atlas locates no changes) has no period-two family.
+A period-two branch has its own point budget (:data:`MAX_POINTS`) and the
+continuation's step budget; it is not counted in the atlas's
+:class:`~quadgait.atlas.builder.AtlasBudget`, but a ``time_limit`` of
+:func:`quadgait.build_atlas` holds for it too.
 """
 
 from __future__ import annotations
@@ -51,6 +55,7 @@ from ..analysis.admissible import measure, replay_picks, reproduces, summarize
 from ..analysis.period_two import period_two_floquet_many, two_stride_map_jacobian
 from ..analysis.stability import ChangeKind, locate_on, multipliers, stability_changes, unlocated_reason
 from ..engine.core import EndReason
+from ..engine.errors import BudgetExceeded, ContinuationError
 from ..gaits.families import SPEED_BOUND, classify, fine_label
 from ..gaits.period_two import PeriodTwoProblem, branch_from_doubling
 from ..gaits.problems import gait_options
@@ -64,7 +69,7 @@ PERIOD_TWO = "PFx2"
 PARENTS = {PERIOD_TWO: "PF"}
 #: Points a period-two branch may have (its point budget; the default body's has about 60).
 MAX_POINTS = 150
-#: The largest step of a period-two branch (in its coordinates): small enough that the multipliers of
+#: The largest step of a period-two branch (in its coordinates), small enough that the multipliers of
 #: neighbouring points can be matched one to one where several cross the unit circle close together.
 STEP_MAX = 0.1
 
@@ -181,10 +186,13 @@ def follow_doublings(params, changes, p_max: float = SPEED_BOUND, measure_admiss
         The atlas's period-two fields (:func:`empty`'s keys; :func:`quadgait.atlas.core.assemble` takes them),
         every point checked (:func:`check_period_two`).
 
+    A doubling whose switch finds no branch (:func:`quadgait.gaits.period_two.switch_at_doubling` does not
+    converge) gives no family.
+
     Raises
     ------
-    quadgait.engine.errors.ContinuationError
-        If the switch at a located doubling finds no branch.
+    quadgait.engine.errors.BudgetExceeded
+        If a branch uses up the continuation's step budget or the time limit runs out.
     """
     p = as_params(params)
     out = empty()
@@ -193,7 +201,12 @@ def follow_doublings(params, changes, p_max: float = SPEED_BOUND, measure_admiss
         change = next((c for c in changes if c.label == parent and c.kind is ChangeKind.MINUS and not c.reason), None)
         if change is None or not change.located:
             continue
-        branch = branch_from_doubling(change.z, p, options=period_two_options(p_max))
+        try:
+            branch = branch_from_doubling(change.z, p, options=period_two_options(p_max))
+        except BudgetExceeded:
+            raise
+        except ContinuationError:  # the switch finds no branch: the atlas has none (it is no failure of the rest)
+            continue
         mults = period_two_floquet_many(branch.points, p, branch.data)
         out["period_two"][key] = branch.points
         out["period_two_multipliers"][key] = mults

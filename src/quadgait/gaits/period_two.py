@@ -137,7 +137,7 @@ def switch_at_doubling(z, params=None, symmetry: str = "both", eps: float = 1e-2
 
     Raises
     ------
-    ContinuationError
+    quadgait.engine.errors.ContinuationError
         If ``z`` is not a period doubling (its antiperiodic Jacobian is regular beyond ``max_ratio``) or the
         correction does not converge.
     """
@@ -205,6 +205,11 @@ def branch_from_doubling(z, params=None, symmetry: str = "both", eps: float = 1e
     -------
     Branch
         Points (n, 44), the first ``[z, z]``; ``data`` the full Jacobians (44, 44).
+
+    Raises
+    ------
+    quadgait.engine.errors.ContinuationError
+        If ``z`` is not a period doubling or the branch cannot be started (:func:`switch_at_doubling`).
     """
     prob, u1, d = switch_at_doubling(z, params, symmetry, eps)
     k = prob.k
