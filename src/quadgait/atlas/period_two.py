@@ -183,8 +183,8 @@ def follow_doublings(params, changes, p_max: float = SPEED_BOUND, measure_admiss
     Returns
     -------
     dict
-        The atlas's period-two fields (:func:`empty`'s keys; :func:`quadgait.atlas.core.assemble` takes them),
-        every point checked (:func:`check_period_two`).
+        The atlas's period-two fields (:func:`empty`'s keys), which :func:`quadgait.atlas.core.assemble` takes
+        once every point is checked (:func:`check_period_two`).
 
     A doubling whose switch finds no branch (:func:`quadgait.gaits.period_two.switch_at_doubling` does not
     converge) gives no family.
@@ -214,7 +214,6 @@ def follow_doublings(params, changes, p_max: float = SPEED_BOUND, measure_admiss
         stability += period_two_changes(branch.points, p, mults, key)
         if measure_admissibility:
             rows.append(period_two_admissibility(key, branch.points, p))
-    check_period_two(p, out["period_two"])
     out["period_two_stability"] = tuple(stability)
     out["period_two_admissibility"] = tuple(rows) if measure_admissibility else None
     return out
