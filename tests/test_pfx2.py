@@ -7,7 +7,8 @@ import quadgait as qg
 from helpers import rewrite_npz
 from quadgait.analysis.period_two import period_two_floquet, two_stride_difference_jacobian
 from quadgait.analysis.stability import ON_CIRCLE, nontrivial
-from quadgait.atlas.period_two import PERIOD_TWO, STEP_MAX, check_period_two, mean_speed
+from quadgait.atlas.core import assemble
+from quadgait.atlas.period_two import PERIOD_TWO, STEP_MAX, check_period_two, empty, mean_speed
 from quadgait.atlas.storage import load_atlas, save_atlas
 from quadgait.gaits.period_two import PeriodTwoProblem
 from quadgait.stride.period_two import HALF, period_two_residual
@@ -43,6 +44,10 @@ def test_every_stored_point_solves_the_period_two_equations(atlas, pfx2):
     bad[3, 22 + 1] += 1e-6
     with pytest.raises(RuntimeError, match=r"PFx2\[3\] has max\|R\|"):
         check_period_two(atlas.params, {PERIOD_TWO: bad})
+    fields = {**empty(), "period_two": {PERIOD_TWO: bad}}  # the atlas is assembled only from checked points
+    with pytest.raises(RuntimeError, match=r"PFx2\[3\] has max\|R\|"):
+        assemble([], atlas.hopping, [], atlas.params, period_two=fields)
+    assert assemble([], atlas.hopping, [], atlas.params, period_two={**fields, "period_two": {PERIOD_TWO: pfx2}})
 
 
 def test_the_first_point_is_the_doubled_gait_at_the_located_doubling(pfx2, doubling):
