@@ -55,6 +55,10 @@ continued from ``dx = 0`` to ``max_speed``; steps 3 to 5 are the same.
    ``build_atlas(admissibility=False)`` leaves it out).
 7. Every **special point** of every branch gets its explanation
    (:mod:`quadgait.analysis.special`, ``Atlas.special``).
+8. With ``locate_changes``, at pronking's located period doubling the
+   **period-two family** ``PFx2`` is switched onto and followed, with its
+   multipliers, stability changes and admissibility
+   (:mod:`quadgait.atlas.period_two`, ``Atlas.period_two``).
 
 Every stored point was accepted by the corrector at ``max |R| <= 1e-10`` and
 is checked again (``<= 1e-9``) when the atlas is assembled, mirror images
@@ -98,6 +102,7 @@ from ..gaits.symmetry import images, is_near, near_polyline, symmetry_of_label
 from ..model.layout import DX
 from ..model.params import as_params, is_balanced
 from .core import SAME_POINT, Atlas, Junction, assemble, distinct_junctions, junction_name
+from .period_two import follow_doublings
 from .through import through_special_points
 
 #: A multiple point whose reduced equations keep terms that symmetry forbids above this (relative) is not used.
@@ -563,6 +568,7 @@ class AtlasBuilder:
             located, unlocated = [], []
             for sp in (sp for br in branches for sp in br.special_points if sp.kind is GaitKind.STABILITY):
                 (unlocated if sp.detail.reason else located).append(sp.detail)
+        two = follow_doublings(p, located, self.options.p_max, admissibility) if locate_changes else None
         return assemble(
             branches,
             self.hopping,
@@ -573,6 +579,7 @@ class AtlasBuilder:
             unlocated=unlocated,
             special=special,
             measure_admissibility=admissibility,
+            period_two=two,
         )
 
 
