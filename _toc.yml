@@ -36,6 +36,7 @@ parts:
       - file: notebooks/12_stability_morphology
       - file: notebooks/13_complete_atlas
       - file: notebooks/14_body_map
+      - file: notebooks/15_period_two
   - caption: "Reference"
     chapters:
       - file: book/conventions
