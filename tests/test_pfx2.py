@@ -85,8 +85,9 @@ def test_it_is_stable_just_past_the_doubling_and_each_located_change_is_on_the_u
         assert np.abs(period_two_residual(c.z, atlas.params)).max() <= 1e-9
         m = nontrivial(period_two_floquet(c.z, atlas.params))
         assert np.abs(np.abs(m) - 1).min() <= ON_CIRCLE
-        outside = [int((np.abs(nontrivial(mu[k])) > 1 + 1e-9).sum()) for k in (c.index, c.index + 1)]
-        assert outside[0] != outside[1]  # between the two points around it a multiplier crosses the circle
+        assert np.array_equal(atlas.gaits(PERIOD_TWO)[c.index], c.z)  # a stored point of the family ...
+        outside = [int((np.abs(nontrivial(mu[k])) > 1 + 1e-9).sum()) for k in (c.index - 1, c.index + 1)]
+        assert outside[0] != outside[1]  # ... between whose neighbours a multiplier crosses the circle
 
 
 def test_its_classification_and_admissibility(atlas, pfx2):

@@ -52,9 +52,9 @@ from dataclasses import replace
 import numpy as np
 
 from ..analysis.admissible import measure, replay_picks, reproduces, summarize
-from ..analysis.period_two import period_two_floquet_many, two_stride_map_jacobian
+from ..analysis.period_two import period_two_floquet, period_two_floquet_many, two_stride_map_jacobian
 from ..analysis.stability import ChangeKind, locate_on, multipliers, stability_changes, unlocated_reason
-from ..engine.core import EndReason
+from ..engine.core import EndReason, Insertion, insert_points
 from ..engine.errors import BudgetExceeded, ContinuationError
 from ..gaits.families import SPEED_BOUND, classify, fine_label
 from ..gaits.period_two import PeriodTwoProblem, branch_from_doubling
@@ -116,6 +116,27 @@ def period_two_changes(points, params, mults, label: str = PERIOD_TWO, symmetry:
 
     found = stability_changes(points, p, mults, labels=[label] * len(points), locate=locate)
     return [replace(c, reason=unlocated_reason(c, p, period_two_residual)) for c in found]
+
+
+def through_changes(branch, params, mults, changes):
+    """The points of a period-two branch with its located stability changes stored among them, in their places
+    (:func:`quadgait.engine.core.insert_points`, as :mod:`quadgait.atlas.through` stores a one-stride branch's).
+
+    Returns ``(points, multipliers, changes)``: the new points (m, 44), their multipliers (those given, and
+    computed for the changes), and the changes with ``index`` the point each is stored at (a change not located
+    keeps the index of the point before it).
+    """
+    prob = PeriodTwoProblem(params)
+    located = [k for k, c in enumerate(changes) if c.located and not c.reason]
+    ins = [Insertion(prob.reduce(changes[k].z), z=changes[k].z) for k in located]
+    new, kept, placed = insert_points(branch, prob, ins)
+    m = np.empty((len(new.points), mults.shape[1]), dtype=complex)
+    m[kept] = mults
+    for j in sorted(set(range(len(new.points))) - set(kept.tolist())):
+        m[j] = period_two_floquet(new.points[j], params)
+    at = dict(zip(located, placed, strict=True))
+    moved = [replace(c, index=at[k] if k in at else int(kept[c.index])) for k, c in enumerate(changes)]
+    return new.points, m, moved
 
 
 def period_two_admissibility(label: str, points, params=None):
@@ -208,12 +229,14 @@ def follow_doublings(params, changes, p_max: float = SPEED_BOUND, measure_admiss
         except ContinuationError:  # the switch finds no branch: the atlas has none (it is no failure of the rest)
             continue
         mults = period_two_floquet_many(branch.points, p, branch.data)
-        out["period_two"][key] = branch.points
+        found = period_two_changes(branch.points, p, mults, key)
+        points, mults, found = through_changes(branch, p, mults, found)
+        out["period_two"][key] = points
         out["period_two_multipliers"][key] = mults
         out["period_two_ends"][key] = end_note(branch)
-        stability += period_two_changes(branch.points, p, mults, key)
+        stability += found
         if measure_admissibility:
-            rows.append(period_two_admissibility(key, branch.points, p))
+            rows.append(period_two_admissibility(key, points, p))
     out["period_two_stability"] = tuple(stability)
     out["period_two_admissibility"] = tuple(rows) if measure_admissibility else None
     return out
@@ -226,6 +249,7 @@ __all__ = [
     "STEP_MAX",
     "check_period_two",
     "empty",
+    "through_changes",
     "end_note",
     "follow_doublings",
     "mean_speed",
