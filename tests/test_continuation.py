@@ -448,6 +448,11 @@ def test_insert_points_stores_points_in_their_places_and_moves_their_special_poi
     assert moved.index == placed[0] and np.array_equal(moved.z, tip)
     assert new.special_points[-1].kind is Kind.END and new.special_points[-1].index == len(new.points) - 1
     assert up.special_points[fold].index != moved.index and len(up.points) == len(kept)  # up itself unchanged
+    # a special point outside the branch's indices (join_branches gives -1 to one at the last point of its first
+    # part) keeps its distance from the point it was next to
+    outside = dataclasses.replace(up, special_points=[up.special_points[fold].shifted(-1), *up.special_points])
+    shifted, kept, _ = insert_points(outside, Circle(), [Insertion(first, at="start")])
+    assert shifted.special_points[0].index == kept[0] - 1 == 0
     with pytest.raises(ValueError, match="not a solution"):
         insert_points(up, Circle(), [Insertion(np.array([0.5, 0.5]))])
     with pytest.raises(ValueError, match="Insertion.at"):

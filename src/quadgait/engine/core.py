@@ -709,8 +709,9 @@ def _assembled(branch, srcs, new_index, insertions, placed):
             specials.append(replace(sp, index=j, u=coords[j].copy(), z=points[j].copy()))
         elif sp.kind is Kind.END and sp.index == n_old - 1:
             specials.append(replace(sp, index=n - 1))
-        else:
-            specials.append(sp.shifted(new_index[sp.index]))
+        else:  # at the point it was at (an index outside the branch, as a joined branch may give, as far outside)
+            i = int(np.clip(sp.index, 0, n_old - 1))
+            specials.append(sp.shifted(new_index[i] + sp.index - i))
     specials.sort(key=lambda sp: (sp.index, sp.kind is Kind.END))
     new = Branch(
         points=points,
