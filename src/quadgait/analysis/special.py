@@ -37,7 +37,8 @@ category               meaning
                        them with a multiplier on the circle (two multipliers meet
                        off it; :func:`quadgait.analysis.stability.unlocated_reason`)
 ``period doubling``    a multiplier through -1 (no branch point in this
-                       problem: the period-two orbits are not followed)
+                       problem: period-two orbits branch off; the atlas follows
+                       pronking's, :mod:`quadgait.atlas.period_two`, and says so)
 ``torus``              a complex pair through the unit circle (a torus
                        bifurcation; not followed)
 ``bound``              the branch reaches the speed bound

@@ -54,11 +54,16 @@ continued from ``dx = 0`` to ``max_speed``; steps 3 to 5 are the same.
    Each family's **admissibility** is measured (:mod:`quadgait.analysis.admissible`;
    ``build_atlas(admissibility=False)`` leaves it out).
 7. Every **special point** of every branch gets its explanation
-   (:mod:`quadgait.analysis.special`, ``Atlas.special``).
+   (:mod:`quadgait.analysis.special`, ``Atlas.special``), and every one
+   that is a gait is then **stored as a point** of its branch, in its place
+   along it, with the junction a branch starts from first and the one it
+   ends on last (:mod:`quadgait.atlas.through`): the families reach their
+   junctions and fold tips. Again new branches.
 8. With ``locate_changes``, at pronking's located period doubling the
    **period-two family** ``PFx2`` is switched onto and followed, with its
-   multipliers, stability changes and admissibility
-   (:mod:`quadgait.atlas.period_two`, ``Atlas.period_two``).
+   multipliers, stability changes (stored as points of it too) and
+   admissibility (:mod:`quadgait.atlas.period_two`, ``Atlas.period_two``);
+   the doubling's explanation says so.
 
 Every stored point was accepted by the corrector at ``max |R| <= 1e-10`` and
 is checked again (``<= 1e-9``) when the atlas is assembled, mirror images
@@ -538,36 +543,20 @@ class AtlasBuilder:
             return assemble([t.branch for t in self.traced], self.hopping, junctions, p)
         check_deadline("before the multipliers")
         mults = [floquet_many(t.branch.points, p, J) for t, J in zip(self.traced, kept, strict=True)]
-        located, unlocated = [], []
         if locate_changes:  # the branches with their folds located and their stability changes marked: new ones
             for t in self.traced:
                 check_deadline("locating folds")
                 t.branch = locate_folds(t.branch, p, t.symmetry)[0]
-            changes = []
             for t, m in zip(self.traced, mults, strict=True):
                 check_deadline("locating stability changes")
-                t.branch, found = mark_changes(t.branch, p, t.symmetry, m)
-                changes.append(found)
-            for c in (c for found in changes for c in found):  # the branches' own records, as they are
-                (unlocated if c.reason else located).append(c)
-        branches = [t.branch for t in self.traced]
+                t.branch = mark_changes(t.branch, p, t.symmetry, m)[0]
         hop = [self.hop] if self.hop is not None else []
         a = self.multiple[0] if self.multiple else None
-        special = explain(branches, junctions, a, hop, self.skipped, p)
-        check_deadline("storing the special points")
-        through = [
-            through_special_points(t.branch, p, t.symmetry, m, t.start, t.end)
-            for t, m in zip(self.traced, mults, strict=True)
-        ]
-        for t, (br, _, _) in zip(self.traced, through, strict=True):
-            t.branch = br
-        branches, mults = [br for br, _, _ in through], [m for _, m, _ in through]
-        moved = {old.tobytes(): new for _, _, pairs in through for old, new in pairs}
-        special = [replace(s, z=moved[s.z.tobytes()]) if s.z.tobytes() in moved else s for s in special]
-        if locate_changes:  # the records of the changes, at the points where they are now stored
-            located, unlocated = [], []
-            for sp in (sp for br in branches for sp in br.special_points if sp.kind is GaitKind.STABILITY):
-                (unlocated if sp.detail.reason else located).append(sp.detail)
+        special = explain([t.branch for t in self.traced], junctions, a, hop, self.skipped, p)
+        mults, special = self._through(mults, special)
+        branches = [t.branch for t in self.traced]
+        changes = [sp.detail for br in branches for sp in br.special_points if sp.kind is GaitKind.STABILITY]
+        located = [c for c in changes if not c.reason]  # the branches' own records, at the points they are stored
         two = follow_doublings(p, located, self.options.p_max, admissibility) if locate_changes else None
         return assemble(
             branches,
@@ -576,11 +565,43 @@ class AtlasBuilder:
             p,
             mults,
             stability=located,
-            unlocated=unlocated,
-            special=special,
+            unlocated=[c for c in changes if c.reason],
+            special=_followed(special, two),
             measure_admissibility=admissibility,
             period_two=two,
         )
+
+    def _through(self, mults, special):
+        """Every traced branch made the branch through its special points (:mod:`quadgait.atlas.through`); returns
+        the multipliers of their points and ``special`` with the stability changes stored at a branch point
+        there."""
+        check_deadline("storing the special points")
+        p = self.params
+        through = [
+            through_special_points(t.branch, p, t.symmetry, m, t.start, t.end)
+            for t, m in zip(self.traced, mults, strict=True)
+        ]
+        for t, (br, _, _) in zip(self.traced, through, strict=True):
+            t.branch = br
+        moved = {old.tobytes(): new for _, _, pairs in through for old, new in pairs}
+        special = [replace(s, z=moved[s.z.tobytes()]) if s.z.tobytes() in moved else s for s in special]
+        return [m for _, m, _ in through], special
+
+
+def _followed(special, two) -> list:
+    """``special`` with the period doublings switched at (:func:`quadgait.atlas.period_two.follow_doublings`)
+    saying so: their period-two family is in the atlas."""
+    if not two or not two["period_two"]:
+        return list(special)
+    starts = {key: pts[0][:22] for key, pts in two["period_two"].items()}
+    out = []
+    for s in special:
+        key = next(
+            (k for k, z in starts.items() if s.kind == GaitKind.STABILITY and np.allclose(s.z, z, 0, 1e-12)), None
+        )
+        note = f"a multiplier through -1: the period-two family {key} branches off, followed (Atlas.period_two)"
+        out.append(replace(s, note=note) if key else s)
+    return out
 
 
 def _atlas_options(max_speed, options) -> ContinuationOptions:
