@@ -138,7 +138,9 @@ def test_an_old_file_without_it_loads_and_a_bad_one_is_refused(atlas, tmp_path):
     rewrite_npz(good, old, format5)
     back = load_atlas(old)
     assert back.period_two == {} and back.period_two_stability == () and back.n_points() == atlas.n_points()
-    assert PERIOD_TWO not in back.summary()
+    # no period-two table or special points (the explanation of PF's doubling, stored as made, still names it)
+    assert not [line for line in back.summary().splitlines() if line.startswith(PERIOD_TWO)]
+    assert [line for line in atlas.summary().splitlines() if line.startswith(PERIOD_TWO)]
     cases = {
         "shape": (lambda d: d.__setitem__("PFx2", d["PFx2"][:, :43]), r"\(n, 44\)"),
         "shifted": (lambda d: d["PFx2"].__setitem__(-1, d["PFx2"][-1] * 1.001), r"PFx2\[.*not a period-two gait"),

@@ -328,12 +328,18 @@ def _check_period_two_sample(atlas: Atlas, need) -> None:
     sample = [(f"{key}[{k}]", atlas.period_two[key][k]) for key, ks in rows.items() for k in ks]
     changes = enumerate(atlas.period_two_stability)  # an unlocated one is only where to look, not a gait
     sample += [(f"the stability change of {c.label} at {k}", c.z) for k, c in changes if not c.reason]
+    _solve(sample, period_two_residual, atlas.params, need, ("a pair of strides", "a period-two gait"))
+
+
+def _solve(sample, equations, params, need, what_it_is) -> None:
+    """Each ``(what, z)`` of ``sample`` solves ``equations`` (a residual) to 1e-9: refused (``need``) if not."""
+    shape, gait = what_it_is
     for what, z in sample:
         try:
-            r = float(np.abs(period_two_residual(z, atlas.params)).max())
+            r = float(np.abs(equations(z, params)).max())
         except ValueError as exc:
-            raise ValueError(f"{what} is not a pair of strides ({exc})") from None
-        need(r <= 1e-9, f"{what} is not a period-two gait of this body (max|R| = {r:.2e})")
+            raise ValueError(f"{what} is not {shape} ({exc})") from None
+        need(r <= 1e-9, f"{what} is not {gait} of this body (max|R| = {r:.2e})")
 
 
 def _special(data, need) -> list:
@@ -476,12 +482,7 @@ def _check_sample(atlas: Atlas, need) -> None:
     ]
     sample += [(f"junction {j.name or j.parent + '-' + j.child}", j.z) for j in atlas.junctions]
     sample += [(f"the stability change of {c.label} at {k}", c.z) for k, c in enumerate(atlas.stability)]
-    for what, z in sample:
-        try:
-            r = float(np.abs(residual(z, atlas.params)).max())
-        except ValueError as exc:
-            raise ValueError(f"{what} is not a stride ({exc})") from None
-        need(r <= 1e-9, f"{what} is not a gait of this body (max|R| = {r:.2e})")
+    _solve(sample, residual, atlas.params, need, ("a stride", "a gait"))
 
 
 def _number_tag(v: float) -> str:

@@ -592,10 +592,10 @@ class Insertion:
     """A point to store in a branch (:func:`insert_points`): a solution on the branch's curve, in the problem's
     coordinates, which the continuation stepped over (a located branch point, fold or junction)."""
 
-    u: np.ndarray  #: The point, in the problem's coordinates (a corrected solution: ``max |F| <= ACCEPT_MAX``).
+    u: np.ndarray  #: The point in the problem's coordinates, a corrected solution (``max |F| <= ACCEPT_MAX``).
     special: tuple = ()  #: Indices into ``branch.special_points`` of the special points that are this point.
     at: str = ""  #: ``"start"`` or ``"end"`` to store it first or last; ``""`` to place it where it lies.
-    label: str = ""  #: Its label; ``""``: the problem's, if a neighbour has it, else the neighbour's before it.
+    label: str = ""  #: Its label (by default the problem's if a neighbour has it, else the neighbour's before it).
     #: Take the tangent from the neighbours (where the curve's own is not unique, at a branch point).
     along: bool = False
     #: The point as stored (``problem.embed(u)`` to round-off), to keep it bit for bit; default ``embed(u)``.
