@@ -84,3 +84,17 @@ def test_multipliers_of_stored_special_points_are_their_own(atlas):
             got = np.sort_complex(np.round(mus[k], 8))
             want = np.sort_complex(np.round(qg.floquet(pts[k], atlas.params), 8))
             np.testing.assert_allclose(got, want, atol=1e-6)
+
+
+def test_an_unbalanced_body_is_seeded_from_the_same_gaits_whatever_its_reference_stores(atlas):
+    # the seeds are points at fixed fractions of the reference's families: the points stored at its special
+    # points and junctions must not shift them (they did: the body maps of unbalanced bodies changed)
+    from dataclasses import replace
+
+    from quadgait.atlas.builder import AtlasBuilder, default_options
+    from quadgait.gaits.primaries import _stepped
+
+    plain = AtlasBuilder(atlas.params, replace(default_options(), p_min=0.0)).build(stability=False)
+    for lab in ("PF", "BG", "BE"):
+        assert len(atlas.families[lab]) > len(plain.families[lab])  # the atlas stores more ...
+        assert np.array_equal(_stepped(atlas, lab), plain.families[lab])  # ... than its continuation stepped to

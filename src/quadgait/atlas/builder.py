@@ -576,9 +576,9 @@ class AtlasBuilder:
         the multipliers of their points and ``special`` with the stability changes stored at a branch point
         there."""
         check_deadline("storing the special points")
-        p = self.params
+        p, bounds = self.params, (self.options.p_min, self.options.p_max)
         through = [
-            through_special_points(t.branch, p, t.symmetry, m, t.start, t.end)
+            through_special_points(t.branch, p, t.symmetry, m, t.start, t.end, bounds)
             for t, m in zip(self.traced, mults, strict=True)
         ]
         for t, (br, _, _) in zip(self.traced, through, strict=True):

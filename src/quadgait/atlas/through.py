@@ -29,6 +29,7 @@ from ..analysis.stability import floquet
 from ..engine.core import Branch, Insertion, Kind, insert_points
 from ..gaits.problems import GaitKind, GaitProblem
 from ..gaits.symmetry import images
+from ..model.layout import DX
 from ..stride.orbit import residual
 
 #: A special point is stored when it is a gait to this (the limit every stored point is held to).
@@ -72,7 +73,7 @@ def _nearest_image(z, to):
     return min(images(np.asarray(z, dtype=float)), key=lambda w: float(np.linalg.norm(w - to)))
 
 
-def through_special_points(branch: Branch, params, symmetry: str, multipliers, start=None, end=None):
+def through_special_points(branch: Branch, params, symmetry: str, multipliers, start=None, end=None, bounds=None):
     """A new branch: ``branch`` with its located special points and its junctions stored as points of it.
 
     Parameters
@@ -87,6 +88,9 @@ def through_special_points(branch: Branch, params, symmetry: str, multipliers, s
     start, end : array_like (22,), optional
         The junction it starts from and the one it ends on (or their mirror image nearest its first or last
         point), stored first and last with the label of the family.
+    bounds : (float, float), optional
+        The apex speeds the branch was continued between (``p_min``, ``p_max``): a special point or junction
+        beyond them (a branch point located past the bound where the branch ends) is not stored.
 
     Returns
     -------
@@ -99,7 +103,12 @@ def through_special_points(branch: Branch, params, symmetry: str, multipliers, s
     """
     prob = GaitProblem(params, symmetry)
     ins = []
-    stored = [(k, sp) for k, sp in enumerate(branch.special_points) if _stored(sp) and _is_gait(prob, sp.z)]
+    lo, hi = (-np.inf, np.inf) if bounds is None else bounds
+    stored = [
+        (k, sp)
+        for k, sp in enumerate(branch.special_points)
+        if _stored(sp) and lo <= sp.z[DX] <= hi and _is_gait(prob, sp.z)
+    ]
     bps = [sp.z for _, sp in stored if sp.kind is Kind.BP]
     moved = []
     for k, sp in stored:  # a change at a branch point is stored there (the branch point is the branch's own)
@@ -113,7 +122,7 @@ def through_special_points(branch: Branch, params, symmetry: str, multipliers, s
         if z is None:
             continue
         z = _nearest_image(z, branch.points[near])
-        if _is_gait(prob, z):
+        if lo - GAIT <= z[DX] <= hi + GAIT and _is_gait(prob, z):  # a junction past the bound is not the atlas's
             tail = tuple(ends[-1:]) if at == "end" else ()
             ins.append(Insertion(prob.reduce(z), tail, at=at, label=branch.labels[label], along=True, z=z))
     new, kept, _ = insert_points(branch, prob, ins)

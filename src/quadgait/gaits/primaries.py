@@ -33,7 +33,7 @@ from .branching import gait_continuation, gait_stop, switch, switch_direction
 from .families import classify
 from .problems import GaitProblem, gait_options
 from .seeds import hopping_in_place
-from .symmetry import near_polyline
+from .symmetry import images, near_polyline
 
 #: The families that branch off hopping in place, in the order of their branch points from apex height 1.2 down.
 HOPPING_FAMILIES = ("PF", "P2")
@@ -90,6 +90,20 @@ def from_hopping(params, options, *, progress=None) -> tuple:
     return branches, hop, junctions
 
 
+def _stepped(reference, label):
+    """The points of family ``label`` of the atlas ``reference`` that its continuation stepped to (``None`` if it
+    has no such family): those it stores at its special points and junctions (:mod:`quadgait.atlas.through`)
+    left out, so that the seeds are the same gaits whether the reference stores them or not."""
+    pts = reference.families.get(label)
+    if pts is None:
+        return None
+    marks = [s.z for s in reference.special if s.kind != Kind.END] + [j.z for j in reference.junctions]
+    stored = {w.tobytes() for z in marks for w in images(np.asarray(z, dtype=float))}  # as stored: bit for bit
+    # a family from hopping in place starts at dx = 0 where it leaves it: a point of its continuation, kept
+    keep = [z.tobytes() not in stored or (i == 0 and abs(z[DX]) < 1e-9) for i, z in enumerate(pts)]
+    return pts[keep]
+
+
 def from_balanced_body(params, options, reference, *, progress=None) -> list:
     """The symmetric branches of an unbalanced body, carried over from the balanced body's atlas ``reference``.
 
@@ -100,7 +114,7 @@ def from_balanced_body(params, options, reference, *, progress=None) -> list:
     """
     found: list[Branch] = []
     for lab in ("PF", "BG", "BE"):
-        pts = reference.families.get(lab)
+        pts = _stepped(reference, lab)
         if pts is None:
             continue
         for frac in SEED_FRACTIONS:
