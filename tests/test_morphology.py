@@ -92,7 +92,9 @@ def test_unbalanced_body_atlas(unbalanced):
     for lab, pts in a.families.items():
         for z in pts[:: max(1, len(pts) // 8)]:
             assert np.abs(qg.residual(z, p)).max() < 1e-9, lab
-            assert qg.classify(z, params=p) == lab
+            if not is_near(z, a.junction_z, 1e-12):  # a junction stored in a family is a gait of the one it is on
+                shared = [k for k, o in a.families.items() if k != lab and is_near(z, o, 1e-12)]
+                assert qg.classify(z, params=p) in {lab, *shared}  # where two families meet, both hold the point
             assert z[0] >= -1e-9
     assert not [j for j in a.junctions if j.name == "A"]  # the pitchfork on pronking has unfolded
 
