@@ -206,6 +206,11 @@ KIND_CASES = [
 ]
 
 
+#: The speed of the gallop the assignment classifies: inside GG's range, away from junction F (5.91), where GG
+#: starts and its hind feet land together (a tie that the assignment's reading and the book's order break apart).
+GG_SPEED = 5.8
+
+
 #: Cases on which the assignment's reading and the book's convention disagree, left out of the graded kinds. LH
 #: 0.2, LF 0.3, RF 0.45, RH 0.6 in a stride of 1.5: read round the stride from RH (RH LH LF RF), the assignment's
 #: text has the hind feet one after the other and calls it rotary; by the book's convention (chapter 8,
@@ -218,7 +223,7 @@ def kind_cases():
     atlas = _atlas()
     cases = [c for c in (*KIND_CASES, *ORDER_CASES) if c not in UNSETTLED_KINDS]
     for key in ("GG", "GG~H", "GG~LR"):  # a gallop of the atlas and two of its mirror images
-        z = atlas.gaits(key)[int(np.argmin(np.abs(atlas.gaits(key)[:, 0] - 6.0)))]
+        z = atlas.gaits(key)[int(np.argmin(np.abs(atlas.gaits(key)[:, 0] - GG_SPEED)))]
         cases.append(([float(v) for v in z[[13, 15, 17, 19]]], float(z[21])))
     out = [[td, T, _kind(td, T)] for td, T in cases]
     kinds = [k for *_, k in out]
@@ -226,8 +231,8 @@ def kind_cases():
     return out
 
 
-def kind_GG6():
-    z = _atlas().point("GG", 6.0)
+def kind_GG():
+    z = _atlas().point("GG", GG_SPEED)
     return _kind(z[[13, 15, 17, 19]], z[21])
 
 

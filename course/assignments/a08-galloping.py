@@ -114,9 +114,9 @@ assert all(list(footfall_order(td_, T_)) == want_ for td_, T_, want_ in REF["ord
 # - `"neither"` when no reading round the stride has the two hind feet
 #   together followed by the two front feet (LH, LF, RH, RF, say).
 #
-# Then classify the GG gait near speed 6:
-# `kind_GG6 = gallop_kind(z[[13, 15, 17, 19]], z[21])` with
-# `z = atlas.point("GG", 6.0)`.
+# Then classify the GG gait near speed 5.8:
+# `kind_GG = gallop_kind(z[[13, 15, 17, 19]], z[21])` with
+# `z = atlas.point("GG", 5.8)`.
 
 # %% [raw]
 # # BEGIN SOLUTION
@@ -134,9 +134,9 @@ def gallop_kind(td, T):
     # END SOLUTION
 
 
-z = atlas.point("GG", 6.0)
-kind_GG6 = gallop_kind(z[[13, 15, 17, 19]], z[21])
-print(footfall_order(z[[13, 15, 17, 19]], z[21]), kind_GG6)
+z = atlas.point("GG", 5.8)
+kind_GG = gallop_kind(z[[13, 15, 17, 19]], z[21])
+print(footfall_order(z[[13, 15, 17, 19]], z[21]), kind_GG)
 
 # %% [raw]
 # # END SOLUTION
@@ -163,9 +163,9 @@ assert all(gallop_kind(td_, T_) == want_ for td_, T_, want_ in REF["kind_cases"]
 """ # BEGIN TEST CONFIG
 hidden: true
 points: 1
-failure_message: kind_GG6 is not the kind of the GG gait near speed 6.
+failure_message: kind_GG is not the kind of the GG gait near speed 5.8.
 """ # END TEST CONFIG
-assert kind_GG6 == REF["kind_GG6"]
+assert kind_GG == REF["kind_GG"]
 
 # %% [raw]
 # # END TESTS
