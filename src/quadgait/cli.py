@@ -25,7 +25,15 @@ Commands
     by ``make course``), each in a sandbox of its own, each cell with
     ``--timeout`` seconds: a gradebook with one row per notebook, and a
     feedback file per notebook (:mod:`quadgait.course`). Needs the extra
-    ``quadgait[course]``.
+    ``quadgait[course]``. The teacher's options
+    (:mod:`quadgait.course.gradebook`): ``--only STUDENT`` and
+    ``--assignment NAME`` (each may be given again) regrade just those
+    notebooks into the existing gradebook; ``--deadline 2027-01-15T23:59``
+    (ISO 8601, local time) and ``--collected collected.csv`` mark late
+    notebooks; ``--manual manual.csv`` merges hand-graded points;
+    ``--roster roster.csv --format canvas|gradescope [--export FILE]``
+    writes the gradebook that Canvas or Gradescope imports (default
+    ``<out>-<format>.csv``).
 """
 
 from __future__ import annotations
@@ -50,7 +58,8 @@ from ._interrupt import deferred, pending, report
 from ._version import __version__
 from .atlas.builder import build_atlas
 from .atlas.storage import save_atlas
-from .course.gradebook import DEFAULT_AUTOGRADER, TIMEOUT, grade
+from .course import teacher
+from .course.gradebook import DEFAULT_AUTOGRADER, FORMATS, TIMEOUT, export, grade
 from .gaits.families import SPEED_BOUND
 from .gaits.seeds import find_pronking
 from .maps.morphology import body_map
@@ -275,10 +284,47 @@ def _add_grade(sub) -> None:
         help="run the notebooks without a sandbox where there is none (the teacher's guide says what that risks)",
     )
     p_grade.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_teacher(p_grade)
+
+
+def _deadline(text: str) -> str:
+    try:
+        teacher.deadline(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an ISO 8601 time such as 2027-01-15T23:59: {text!r}") from None
+    return text
+
+
+def _add_teacher(p_grade) -> None:
+    """The teacher's options of ``grade``: regrading, the deadline, hand-graded points, the export."""
+    add = p_grade.add_argument
+    add("--only", action="append", metavar="STUDENT", help="regrade this student's notebooks into the gradebook")
+    add("--assignment", action="append", metavar="NAME", help="regrade this assignment's notebooks into the gradebook")
+    add("--deadline", type=_deadline, help="mark notebooks collected after it late (ISO 8601, local time)")
+    add("--collected", metavar="CSV", help="collected.csv (file, time): when each notebook was collected")
+    add("--manual", metavar="CSV", help="manual.csv (student, assignment, question, points, comment): points by hand")
+    add("--roster", metavar="CSV", help="roster.csv (student, name, email, lms_id), for --format")
+    add("--format", choices=FORMATS, help="also write the gradebook this learning system imports")
+    add("--export", metavar="FILE", help="where --format writes (default: <out>-<format>.csv)")
+
+
+def _export_path(args) -> Path | None:
+    """Where the export goes (checked, with the roster, before anything is graded); ``None`` without one."""
+    if (args.format is None) != (args.roster is None) or (args.export and not args.format):
+        raise ValueError("--roster and --format go together (and --export needs them): the roster's ids key the export")
+    if args.format is None:
+        return None
+    out = Path(args.export) if args.export else Path(args.out).with_name(f"{Path(args.out).stem}-{args.format}.csv")
+    if out.resolve() == Path(args.out).resolve():
+        raise ValueError(f"--export {out}: that is the gradebook itself")
+    check_writable(out, make_folders=False)
+    return out
 
 
 def _grade(args) -> None:
     check_writable(args.out, make_folders=False)  # before any notebook is run
+    export_to = _export_path(args)
+    roster = teacher.read_roster(args.roster) if export_to is not None else None
     _needs("grade")
     rows = grade(
         args.submissions,
@@ -289,9 +335,18 @@ def _grade(args) -> None:
         feedback=args.feedback,
         progress=not args.quiet,
         no_sandbox=args.no_sandbox,
+        only=args.only,
+        assignment=args.assignment,
+        deadline=args.deadline,
+        collected=args.collected,
+        manual=args.manual,
     )
     done = sum(1 for r in rows if r["status"].startswith("graded"))
     print(f"graded {done} of {len(rows)} notebooks; wrote {args.out}")
+    if export_to is not None:
+        text = export(args.out, roster, args.format, warn=lambda line: say(f"quadgait grade: warning: {line}"))
+        atomic_write(export_to, lambda fh: fh.write(text.encode("utf-8")))
+        print(f"wrote {export_to} for {args.format}")
 
 
 def _info(args) -> None:
