@@ -409,6 +409,14 @@ CLI_CASES = [
     (["grade", ".", "--out", "nowhere/g.csv"], "the folder nowhere does not exist"),
     (["atlas", "--out", "a.npz", "--time-limit", "0.01", "--quiet"], "the time limit (0.01 s) ran out"),
     (["atlas", "--out", "a.npz", "--time-limit", "0"], "expected a positive number"),
+    (["grade", ".", "--out", "g.csv", "--deadline", "tomorrow"], "not an ISO 8601 time"),
+    (["grade", ".", "--out", "g.csv", "--format", "canvas"], "--roster and --format go together"),
+    (["grade", ".", "--out", "g.csv", "--export", "e.csv"], "--roster and --format go together"),
+    (["grade", ".", "--out", "g.csv", "--format", "moodle"], "invalid choice"),
+    (["grade", ".", "--out", "g.csv", "--roster", "r.csv", "--format", "gradescope"], "--roster r.csv: no such file"),
+    (["grade", ".", "--out", "g.csv", "--manual", "m.csv"], "--manual m.csv: no such file"),
+    (["grade", ".", "--out", "g.csv", "--collected", "c.csv"], "give --deadline too"),
+    (["grade", ".", "--out", "g.csv", "--deadline", "2027-01-15T23:59", "--collected", "c.csv"], "no such file"),
 ]
 
 
