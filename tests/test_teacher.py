@@ -18,7 +18,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from quadgait.course import gradebook, monitor, sandbox
+from quadgait.course import gradebook, monitor, packet, sandbox
 
 GIVEN = "import numpy as np"
 PROMPTS = {"q1": "**Question 1.** Set `x`.", "q2": "**Question 2.** Set `y`.", "q3": "**Question 3.** Explain."}
@@ -44,11 +44,11 @@ def _spec(name: str) -> dict:
     }  # fmt: skip
 
 
-def _nb(assignment: str, x: int = 1, y: int = 2, claims: str | None = None):
+def _nb(assignment: str, x: int = 1, y: int = 2, claims: str | None = None, answer: str = "Because of the spring."):
     cells = [nbformat.v4.new_code_cell(GIVEN)]
     for q, code in (("q1", f"x = {x}"), ("q2", f"y = {y}")):
         cells += [nbformat.v4.new_markdown_cell(PROMPTS[q]), nbformat.v4.new_code_cell(code)]
-    cells += [nbformat.v4.new_markdown_cell(PROMPTS["q3"]), nbformat.v4.new_markdown_cell("Because of the spring.")]
+    cells += [nbformat.v4.new_markdown_cell(PROMPTS["q3"]), nbformat.v4.new_markdown_cell(answer)]
     meta = {"otter": {"assignment_name": assignment}}
     if claims:  # what a student may write about the time: never read
         meta["quadgait"] = {"submitted": claims, "collected": claims}
@@ -289,6 +289,32 @@ def test_a_bad_roster_is_one_error(klass, tmp_path, rows, match):
         gradebook.export(klass["tmp"] / "grades.csv", _write_csv(tmp_path / "r.csv", ["student"], []), "canvas")
 
 
+# ------------------------------------------------------------------------------------------- the TA's packet
+
+
+def test_the_tas_packet_shows_the_answers_beside_the_rubric_and_its_sheet_feeds_manual(klass, copy):
+    attack = "<script>alert('x')</script> <img src=x onerror=alert(1)> it is the spring"
+    nbformat.write(_nb("t01", answer=attack), copy / "subs" / "carol" / "t01.ipynb")
+    said = []
+    files = packet.packet(copy / "subs", copy / "packet", autograder=klass["tmp"] / "autograder", warn=said.append)
+    assert [f.name for f in files] == ["t01.html", "t01-manual.csv", "t02.html", "t02-manual.csv"] and not said
+    page = (copy / "packet" / "t01.html").read_text()
+    assert page.count('<section class="student">') == 3 and page.count(RUBRIC) == 3
+    assert page.count("Because of the spring.") == 2 and "&lt;script&gt;alert(&#x27;x&#x27;)&lt;/script&gt;" in page
+    assert "<script" not in page and "<img" not in page
+    sheet = copy / "packet" / "t01-manual.csv"
+    rows = list(csv.DictReader(io.StringIO(sheet.read_text(), newline="")))
+    assert [(r["student"], r["question"], r["points"]) for r in rows] == [(s, "q3", "") for s in STUDENTS]
+    # the TA fills it in; the teacher merges it
+    filled = [[r["student"], r["assignment"], r["question"], "2", "ok"] for r in rows]
+    _write_csv(sheet, MANUAL_HEAD, filled)
+    gradebook.grade(copy / "subs", copy / "grades.csv", assignment="t01", manual=sheet, **_opts(klass["tmp"]))
+    assert [_rows(copy / "grades.csv")[(s, "t01")]["total"] for s in STUDENTS] == ["5", "3", "5"]
+    files = packet.packet(copy / "subs", copy / "packet", autograder=klass["tmp"] / "autograder", warn=said.append)
+    assert "t01-manual.csv" not in [f.name for f in files] and len(said) == 2 and "kept as it is" in said[0]
+    assert list(csv.reader(io.StringIO(sheet.read_text(), newline="")))[1][3] == "2"  # the TA's points are kept
+
+
 # ------------------------------------------------------------------------------------------- the command line
 
 
@@ -338,11 +364,12 @@ def test_cli_regrades_merges_and_exports(klass, copy, capsys, monkeypatch):
     manual = _write_csv(copy / "m.csv", MANUAL_HEAD, [["carol", "t02", "q3", "3", "clear"]])
     roster = _write_csv(copy / "r.csv", ["student", "name", "email", "lms_id"], ROSTER)
     argv = _argv(klass, copy, "--only", "carol", "--assignment", "t02", "--manual", str(manual), "--deadline",
-                 DEADLINE, "--roster", str(roster), "--format", "canvas")  # fmt: skip
+                 DEADLINE, "--roster", str(roster), "--format", "canvas", "--packet", str(copy / "packet"))  # fmt: skip
     argv[argv.index("--out") + 1] = str(copy / "grades.csv")
     assert main(argv) == 0
     out, err = capsys.readouterr()
     assert "graded 1 of 1 notebooks" in out and f"wrote {copy / 'grades-canvas.csv'} for canvas" in out
+    assert f"wrote the TA's packet in {copy / 'packet'}: t02.html, t02-manual.csv" in out
     assert err.splitlines() == [
         "quadgait grade: warning: export: carol has grades but is not in the roster; left out",
         "quadgait grade: warning: export: dave (roster) has no grade for t01, t02; left empty",

@@ -33,7 +33,8 @@ Commands
     notebooks; ``--manual manual.csv`` merges hand-graded points;
     ``--roster roster.csv --format canvas|gradescope [--export FILE]``
     writes the gradebook that Canvas or Gradescope imports (default
-    ``<out>-<format>.csv``).
+    ``<out>-<format>.csv``); ``--packet DIR`` writes the TA's packet
+    (:mod:`quadgait.course.packet`).
 """
 
 from __future__ import annotations
@@ -60,6 +61,7 @@ from .atlas.builder import build_atlas
 from .atlas.storage import save_atlas
 from .course import teacher
 from .course.gradebook import DEFAULT_AUTOGRADER, FORMATS, TIMEOUT, export, grade
+from .course.packet import packet
 from .gaits.families import SPEED_BOUND
 from .gaits.seeds import find_pronking
 from .maps.morphology import body_map
@@ -306,6 +308,7 @@ def _add_teacher(p_grade) -> None:
     add("--roster", metavar="CSV", help="roster.csv (student, name, email, lms_id), for --format")
     add("--format", choices=FORMATS, help="also write the gradebook this learning system imports")
     add("--export", metavar="FILE", help="where --format writes (default: <out>-<format>.csv)")
+    add("--packet", metavar="DIR", help="also write the TA's packet there (a page and a manual.csv per assignment)")
 
 
 def _export_path(args) -> Path | None:
@@ -325,6 +328,8 @@ def _grade(args) -> None:
     check_writable(args.out, make_folders=False)  # before any notebook is run
     export_to = _export_path(args)
     roster = teacher.read_roster(args.roster) if export_to is not None else None
+    if args.packet:
+        check_writable(Path(args.packet) / "x.html")
     _needs("grade")
     rows = grade(
         args.submissions,
@@ -347,6 +352,11 @@ def _grade(args) -> None:
         text = export(args.out, roster, args.format, warn=lambda line: say(f"quadgait grade: warning: {line}"))
         atomic_write(export_to, lambda fh: fh.write(text.encode("utf-8")))
         print(f"wrote {export_to} for {args.format}")
+    if args.packet:
+        kw = {"autograder": args.autograder, "only": args.only, "assignment": args.assignment}
+        files = packet(args.submissions, args.packet, **kw, warn=lambda line: say(f"quadgait grade: warning: {line}"))
+        names = ", ".join(f.name for f in files) or "nothing new to grade by hand"
+        print(f"wrote the TA's packet in {args.packet}: {names}")
 
 
 def _info(args) -> None:
