@@ -49,6 +49,7 @@ def _nb(assignment: str, x: int = 1, y: int = 2, claims: str | None = None, answ
     for q, code in (("q1", f"x = {x}"), ("q2", f"y = {y}")):
         cells += [nbformat.v4.new_markdown_cell(PROMPTS[q]), nbformat.v4.new_code_cell(code)]
     cells += [nbformat.v4.new_markdown_cell(PROMPTS["q3"]), nbformat.v4.new_markdown_cell(answer)]
+    cells += [nbformat.v4.new_markdown_cell("<!-- END QUESTION -->"), nbformat.v4.new_markdown_cell("AFTER-THE-END")]
     meta = {"otter": {"assignment_name": assignment}}
     if claims:  # what a student may write about the time: never read
         meta["quadgait"] = {"submitted": claims, "collected": claims}
@@ -302,6 +303,7 @@ def test_the_tas_packet_shows_the_answers_beside_the_rubric_and_its_sheet_feeds_
     assert page.count('<section class="student">') == 3 and page.count(RUBRIC) == 3
     assert page.count("Because of the spring.") == 2 and "&lt;script&gt;alert(&#x27;x&#x27;)&lt;/script&gt;" in page
     assert "<script" not in page and "<img" not in page
+    assert "END QUESTION" not in page and "AFTER-THE-END" not in page  # the answer ends where Otter ends it
     sheet = copy / "packet" / "t01-manual.csv"
     rows = list(csv.DictReader(io.StringIO(sheet.read_text(), newline="")))
     assert [(r["student"], r["question"], r["points"]) for r in rows] == [(s, "q3", "") for s in STUDENTS]

@@ -7,7 +7,8 @@ for each assignment with questions graded by hand,
 
 - ``<assignment>.html``: one section per student (a page each when
   printed), and in it, per question graded by hand, its rubric and the
-  cells the student wrote under its prompt, Markdown and code, as text.
+  cells the student wrote under its prompt (up to the next prompt or to
+  Otter's ``<!-- END QUESTION -->``), Markdown and code, as text.
   Nothing of a notebook is rendered or run: the student's text is escaped,
   so the page shows it and nothing else (no script, no link, no image
   reaches the reader's browser);
@@ -42,8 +43,13 @@ pre.code { background: #fafafa; }
 """
 
 
+#: The Markdown cell with which Otter ends a question graded by hand.
+END = "<!-- END QUESTION -->"
+
+
 def answers(nb: dict, s: spec.Spec) -> dict:
-    """``{question: [(cell type, text), ...]}``: the cells the student wrote under each question's prompt."""
+    """``{question: [(cell type, text), ...]}``: the cells the student wrote under each question's prompt (up
+    to the next prompt, or to Otter's ``<!-- END QUESTION -->``), the handed-out and Otter's cells left out."""
     out: dict = {}
     question = None
     for cell in nb.get("cells", []):
@@ -54,6 +60,9 @@ def answers(nb: dict, s: spec.Spec) -> dict:
         if not isinstance(source, str):
             continue
         digest = monitor.digest(source)
+        if cell.get("cell_type") == "markdown" and source.strip().startswith(END):
+            question = None  # Otter's end of a question graded by hand: what follows is the notebook's again
+            continue
         if cell.get("cell_type") == "markdown" and digest in s.marks:
             question = s.marks[digest]
             out.setdefault(question, [])
