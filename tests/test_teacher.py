@@ -181,7 +181,7 @@ def test_hand_graded_points_are_merged_into_the_total(klass, copy):
     manual = _write_csv(
         copy / "manual.csv",
         ["student", "assignment", "question", "points", "comment"],
-        [["alice", "t01", "q3", "2.5", "names the spring, not the damping"], ["Alice", "t02", "q3", "1", ""]],
+        [["alice", "t01", "q3", "2.5", "names the spring,\nnot the damping"], ["Alice", "t02", "q3", "1", ""]],
     )
     before = (copy / "grades.csv").read_text()
     gradebook.grade(copy / "subs", copy / "grades.csv", only="alice", assignment="t01", manual=manual,
@@ -194,7 +194,7 @@ def test_hand_graded_points_are_merged_into_the_total(klass, copy):
     others = [(s, a) for s in ("alice",) for a in ("t01", "t02")]
     assert _lines((copy / "grades.csv").read_text(), but=others) == _lines(before, but=others)
     mine = (copy / "feedback" / "alice" / "t01.txt").read_text()
-    assert "q3: 2.5 / 3 (graded by hand)" in mine and "names the spring, not the damping" in mine
+    assert "q3: 2.5 / 3 (graded by hand)\n  names the spring, not the damping\n" in mine  # the comment on one line
     assert RUBRIC not in mine and RUBRIC in (copy / "feedback-instructor" / "alice" / "t01.txt").read_text()
 
 

@@ -309,9 +309,10 @@ class _Class:
         }
         hand = self.plan.manual.get((info["student"].casefold(), info["assignment"]), {})
         for name, q in got.items():
-            row[name] = (
-                _number(hand[name][0]) if q["manual"] and name in hand else "" if q["manual"] else _number(q["points"])
-            )
+            if q["manual"]:  # empty until graded by hand
+                row[name] = _number(hand[name][0]) if name in hand else ""
+            else:
+                row[name] = _number(q["points"])
         automatic = sum(q["points"] for q in got.values() if not q["manual"])
         row["total"] = _number(automatic + sum(hand[n][0] for n, q in got.items() if q["manual"] and n in hand))
         row["max"] = _number(sum(q["max"] for q in got.values() if not q["manual"]))

@@ -21,6 +21,7 @@ A column more is allowed (a spreadsheet's own notes); a column less is not.
 from __future__ import annotations
 
 import csv
+import io
 import math
 from datetime import datetime
 from pathlib import Path
@@ -53,7 +54,7 @@ def _rows(path, columns: tuple, flag: str) -> list:
     except UnicodeDecodeError:
         raise ValueError(f"{flag} {path}: not UTF-8 text (save it as CSV UTF-8)") from None
     try:
-        reader = csv.reader(text.splitlines())
+        reader = csv.reader(io.StringIO(text, newline=""))  # a quoted cell may hold a line break
         head = [h.strip() for h in next(reader, [])]
         rows = []
         for number, cells in enumerate(reader, start=2):
