@@ -417,6 +417,7 @@ CLI_CASES = [
     (["grade", ".", "--out", "g.csv", "--manual", "m.csv"], "--manual m.csv: no such file"),
     (["grade", ".", "--out", "g.csv", "--collected", "c.csv"], "give --deadline too"),
     (["grade", ".", "--out", "g.csv", "--deadline", "2027-01-15T23:59", "--collected", "c.csv"], "no such file"),
+    (["grade", ".", "--out", "g.csv", "--packet", "/proc/packet"], "the folder /proc cannot be written to"),
 ]
 
 

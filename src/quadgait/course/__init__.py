@@ -18,7 +18,9 @@ Modules: :mod:`.wire` (plain data), :mod:`.seccomp` (the process filter),
 :mod:`.sandbox` (bubblewrap), :mod:`.watch` (inotify), :mod:`.kernel` (the
 grader's side of one kernel), :mod:`.scan` (the static reading),
 :mod:`.spec` (an assignment's autograder), :mod:`.runner` (one submission),
-:mod:`.gradebook` (a class). It imports the rest of the package only for
+:mod:`.gradebook` (a class), :mod:`.teacher` (the teacher's files: deadline,
+collected times, hand-graded points, roster) and :mod:`.packet` (the TA's
+pages of answers to grade by hand). It imports the rest of the package only for
 the model's ``Params`` (plain data) and the cache folders.
 
 May import: every subpackage below it (:mod:`quadgait.atlas` and what it

@@ -538,7 +538,7 @@ def _run(klass: _Class, chosen: list, launcher, timeout: float, jobs: int, progr
     return [r for r in klass.rows if r is not None]
 
 
-#: The gradebooks :func:`export` writes.
+#: The formats of the gradebooks that export writes for a learning system.
 FORMATS = ("canvas", "gradescope")
 
 
