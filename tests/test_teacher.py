@@ -18,7 +18,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from quadgait.course import gradebook, monitor, packet, sandbox
+from quadgait.course import gradebook, monitor, packet, sandbox, teacher
 
 GIVEN = "import numpy as np"
 PROMPTS = {"q1": "**Question 1.** Set `x`.", "q2": "**Question 2.** Set `y`.", "q3": "**Question 3.** Explain."}
@@ -315,6 +315,13 @@ def test_the_tas_packet_shows_the_answers_beside_the_rubric_and_its_sheet_feeds_
     files = packet.packet(copy / "subs", copy / "packet", autograder=klass["tmp"] / "autograder", warn=said.append)
     assert "t01-manual.csv" not in [f.name for f in files] and len(said) == 2 and "kept as it is" in said[0]
     assert list(csv.reader(io.StringIO(sheet.read_text(), newline="")))[1][3] == "2"  # the TA's points are kept
+
+
+def test_a_name_written_formula_safe_reads_back_as_the_name(tmp_path):
+    manual = _write_csv(tmp_path / "m.csv", MANUAL_HEAD, [["'-dan", "t01", "q3", "1", ""]])
+    assert list(teacher.read_manual(manual)) == [("-dan", "t01")]  # as the packet's sheet writes the student -dan
+    roster = _write_csv(tmp_path / "r.csv", ["student", "name", "email", "lms_id"], [["'-dan", "D", "d@x", "9"]])
+    assert teacher.read_roster(roster)[0]["student"] == "-dan"
 
 
 # ------------------------------------------------------------------------------------------- the command line

@@ -75,7 +75,7 @@ COLUMNS_HEAD = ["file", "student", "assignment"]
 COLUMNS_TAIL = ["total", "max", "manual_max", "status"]
 #: The column a grading with a deadline adds after the others (``yes`` or empty).
 LATE = "late"
-_FORMULA = ("=", "+", "-", "@", "\t", "\r")
+_FORMULA = teacher.FORMULA
 _CONTROL = re.compile(r"[\x00-\x1f\x7f]")
 
 
@@ -389,9 +389,7 @@ def _merge_kept(row: dict, s: spec.Spec, hand: dict) -> None:
     row["total"] = str(_number(total))
 
 
-def _plain(cell: str) -> str:
-    """A gradebook cell as it was before :func:`safe_cell` (its leading ``'`` taken off)."""
-    return cell[1:] if cell.startswith("'") and cell[1:].startswith(_FORMULA) else cell
+_plain = teacher.plain
 
 
 def _span(seconds: float) -> str:
@@ -573,7 +571,9 @@ def export(gradebook, roster, format: str, warn=None) -> str:  # noqa: A002 - th
       https://guides.gradescope.com/hc/en-us/articles/21926598776333-Adding-Students-and-Staff:
       a header, the full name and a unique email for each student, an
       optional student id): ``Name, Email, SID`` (the roster's ``lms_id``),
-      then one column of points per assignment.
+      then one column of points per assignment. The guide describes the
+      roster's columns, not a layout of scores: the email, unique per
+      student, is what to match the scores on when they are brought in.
 
     Never silent: ``warn`` (default: standard error) gets one line for each
     student graded but not in the roster (left out), each student of the

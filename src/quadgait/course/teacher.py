@@ -29,8 +29,16 @@ from pathlib import Path
 COLLECTED = ("file", "time")
 MANUAL = ("student", "assignment", "question", "points", "comment")
 ROSTER = ("student", "name", "email", "lms_id")
+#: What a cell starts with that a spreadsheet would run as a formula (the gradebook writes a ``'`` before it).
+FORMULA = ("=", "+", "-", "@", "\t", "\r")
 #: Rows a teacher's file may have (a class is a few hundred students; this keeps a wrong file from filling memory).
 MAX_ROWS = 100_000
+
+
+def plain(cell: str) -> str:
+    """A cell as it was before a leading ``'`` was put before a formula's first character (a name such as
+    ``-bob`` is written ``'-bob``, and read back as ``-bob``)."""
+    return cell[1:] if cell.startswith("'") and cell[1:].startswith(FORMULA) else cell
 
 
 def deadline(text: str) -> float:
@@ -113,7 +121,7 @@ def read_manual(path) -> dict:
             raise ValueError(f"{where}: the points {row['points']!r} are not a number") from None
         if not math.isfinite(points) or points < 0:
             raise ValueError(f"{where}: the points {row['points']!r} must be a number at least 0")
-        key = (row["student"].casefold(), row["assignment"])
+        key = (plain(row["student"]).casefold(), row["assignment"])
         if row["question"] in out.get(key, {}):
             raise ValueError(f"{where}: {row['student']}, {row['assignment']}, {row['question']} is given points twice")
         out.setdefault(key, {})[row["question"]] = (points, row["comment"], number)
@@ -145,6 +153,7 @@ def read_roster(path) -> list:
         where = f"--roster {path}, row {number}"
         if not row["student"] or not row["lms_id"]:
             raise ValueError(f"{where}: a student needs a name in 'student' and an id in 'lms_id'")
+        row["student"] = plain(row["student"])
         if row["student"].casefold() in seen:
             raise ValueError(f"{where}: the student {row['student']} is listed twice")
         if row["lms_id"] in ids:
