@@ -100,6 +100,18 @@ def _yaml(cell):
     return yaml.safe_load(cell.source) or {}
 
 
+def _test_points(source: str, where: str) -> int | float:
+    """A test's points: the ``points:`` of its ``# BEGIN TEST CONFIG`` block (none, or no block: 0)."""
+    head, sep, _ = source.partition("# END TEST CONFIG")
+    if not sep or "# BEGIN TEST CONFIG" not in head:
+        return 0
+    body = head.split("# BEGIN TEST CONFIG", 1)[1].rstrip().removesuffix('"""')
+    points = (yaml.safe_load(body) or {}).get("points", 0)
+    if isinstance(points, bool) or not isinstance(points, (int, float)):
+        raise ValueError(f"{where}: a test has points: {points!r}, not a number")
+    return points
+
+
 def load(path: Path) -> Assignment:
     """Read one assignment's source; checks that it is complete (info, questions, rubric for manual ones)."""
     nb = jupytext.read(path)
@@ -111,9 +123,16 @@ def load(path: Path) -> Assignment:
         if key not in info:
             raise ValueError(f"{path.name}: the # COURSE cell has no {key!r}")
     config = _yaml(next(c for c in cells if _raw(c, "# ASSIGNMENT CONFIG")))
-    questions, current, in_solution, prompt = [], None, False, False
+    questions, current, in_solution, in_tests, prompt = [], None, False, False, False
+    tested = {}  # question name: the sum of its tests' points
     for c in cells:
-        if _raw(c, "# BEGIN QUESTION"):
+        if _raw(c, "# BEGIN TESTS"):
+            in_tests = True
+        elif _raw(c, "# END TESTS"):
+            in_tests = False
+        elif in_tests and c.cell_type == "code" and current is not None:
+            tested[current.name] = tested.get(current.name, 0) + _test_points(c.source, f"{path.name} {current.name}")
+        elif _raw(c, "# BEGIN QUESTION"):
             q = _yaml(c)
             forbid = q.get("forbid") if isinstance(q.get("forbid"), list) else []
             current = Question(q["name"], q["points"], bool(q.get("manual", False)), forbid=[str(f) for f in forbid])
@@ -132,6 +151,10 @@ def load(path: Path) -> Assignment:
                 [ln[2:].strip() for ln in lines[1].splitlines() if ln.startswith("- ")] if len(lines) > 1 else []
             )
     for q in questions:
+        got = tested.get(q.name, 0)
+        if not q.manual and abs(got - q.points) > 1e-9:
+            raise ValueError(f"{path.name} {q.name}: the question has points: {q.points:g} but its tests' points "
+                             f"add up to {got:g}")  # fmt: skip
         if q.manual and not q.rubric:
             raise ValueError(f"{path.name}: manual question {q.name} has no **Rubric** list in its model answer")
     return Assignment(config["name"], path, info, cells, questions)
