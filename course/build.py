@@ -296,17 +296,58 @@ Markdown cell below the question.
 """
 
 
-def write_pages(all_: list[Assignment], folder: Path) -> None:
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / "index.md").write_text(index_page(all_, student=False))
+GUIDE_TABLE = ("<!-- BEGIN TABLE: written by `python course/build.py --pages` from course/assignments/ -->",
+               "<!-- END TABLE -->")  # fmt: skip
+
+
+def guide_table(all_: list[Assignment]) -> str:
+    """The guide's table of what each assignment needs: chapters, time, points and run time, from the sources."""
+    rows = ["| | assignment | chapters | time | points (automatic + by hand) | runs for about |",
+            "|---|---|---|---|---|---|"]  # fmt: skip
     for a in all_:
-        (folder / f"{a.name}.md").write_text(instructor_page(a))
+        auto = sum(q.points for q in a.questions if not q.manual)
+        runs = f"{a.info['seconds']} s" if "seconds" in a.info else ""
+        rows.append(f"| {a.number} | {{ref}}`{a.info['title']} <course-{a.name}>` | {a.info['chapters']} | "
+                    f"{a.info['minutes']} min | {auto:g} + {a.points - auto:g} | {runs} |")  # fmt: skip
+    return "\n".join(rows)
+
+
+def guide_page(all_: list[Assignment], text: str) -> str:
+    """The teacher's guide ``text`` with its table of assignments written from the sources."""
+    begin, end = GUIDE_TABLE
+    head, sep, rest = text.partition(begin)
+    _, sep2, tail = rest.partition(end)
+    if not sep or not sep2:
+        raise ValueError(f"{PAGES.name}/guide.md has no {begin} ... {end} lines for the table of assignments")
+    return f"{head}{begin}\n\n{guide_table(all_)}\n\n{end}{tail}"
+
+
+def _pages(all_: list[Assignment], folder: Path) -> dict:
+    """The instructor's pages the sources give, by file name (the guide from its text in ``folder``)."""
+    out = {"index.md": index_page(all_, student=False)} | {f"{a.name}.md": instructor_page(a) for a in all_}
+    return out | {"guide.md": guide_page(all_, (folder / "guide.md").read_text())}
+
+
+def write_pages(all_: list[Assignment], folder: Path, only: list[Assignment] | None = None) -> None:
+    """Write the instructor's pages (the index, the guide and, of ``only`` or every assignment, its page)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    names = {"index.md", "guide.md"} | {f"{a.name}.md" for a in (all_ if only is None else only)}
+    for name, text in _pages(all_, folder).items():
+        if name in names and (not (folder / name).exists() or (folder / name).read_text() != text):
+            _write(folder / name, text)
 
 
 def check_pages(all_: list[Assignment]) -> list[str]:
     """Names of the committed instructor pages that differ from what the sources give."""
-    want = {"index.md": index_page(all_, student=False)} | {f"{a.name}.md": instructor_page(a) for a in all_}
+    want = _pages(all_, PAGES)
     return [n for n, text in want.items() if not (PAGES / n).exists() or (PAGES / n).read_text() != text]
+
+
+def _write(path: Path, text: str) -> None:
+    """Write ``text`` into ``path`` atomically (a reader sees the old file or the new one, never a part)."""
+    with tempfile.NamedTemporaryFile("w", dir=path.parent, prefix=f".{path.name}.", delete=False) as f:
+        f.write(text)
+    Path(f.name).replace(path)
 
 
 # ----------------------------------------------------------------------------------- otter assign

@@ -4,6 +4,7 @@ Building the whole course (``make course``) and checking what it made is ``tests
 """
 
 import importlib.util
+import shutil
 import sys
 from pathlib import Path
 
@@ -33,3 +34,19 @@ def test_a_question_whose_points_are_not_its_tests_points_fails_the_build(build,
     source.write_text(text.replace("hidden: true\npoints: 3\n", "hidden: true\npoints: 2\n", 1))  # or a test's
     with pytest.raises(ValueError, match="q1: the question has points: 5 but its tests' points add up to 4$"):
         build.load(source)
+
+
+def test_the_guides_table_is_the_sources_and_check_fails_when_it_is_not(build, tmp_path, monkeypatch):
+    all_ = build.assignments()
+    table = build.guide_table(all_)
+    assert "| 5 | {ref}`Fixed secant steps against adaptive steps <course-a05-continuation>` |" in table
+    assert "| 60 min | 5 + 3 | 6 s |" in table  # a05: q1's 5 points graded automatically, q2's 3 by hand
+    pages = shutil.copytree(ROOT / "book" / "course", tmp_path / "course")
+    monkeypatch.setattr(build, "PAGES", pages)
+    assert build.check_pages(all_) == []
+    guide = pages / "guide.md"
+    guide.write_text(guide.read_text().replace("| 60 min | 5 + 3 | 6 s |", "| 60 min | 5 + 4 | 6 s |", 1))
+    assert build.check_pages(all_) == ["guide.md"]
+    guide.write_text(guide.read_text().replace(build.GUIDE_TABLE[0], "", 1))
+    with pytest.raises(ValueError, match="guide.md has no"):
+        build.check_pages(all_)

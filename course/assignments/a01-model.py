@@ -5,6 +5,7 @@
 # goal: Read the model's conventions (units, stiffness per leg, joint positions) and turn them into numbers and code.
 # prerequisites: Chapter 1; NumPy arrays.
 # minutes: 40
+# seconds: 2
 
 # %% [raw]
 # # ASSIGNMENT CONFIG

@@ -5,6 +5,7 @@
 # goal: Set up a Lagrangian with SymPy, derive the equations of motion by Euler-Lagrange, and turn them into a fast numerical function, as chapter 2 does for the quadruped.
 # prerequisites: Chapter 2; SymPy's diff, solve and lambdify.
 # minutes: 60
+# seconds: 3
 
 # %% [raw]
 # # ASSIGNMENT CONFIG

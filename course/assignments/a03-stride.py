@@ -5,6 +5,7 @@
 # goal: Work out hopping in place in closed form, check it against the stride simulation, and use energy conservation as a test of a simulation.
 # prerequisites: Chapter 3; a harmonic oscillator under gravity.
 # minutes: 60
+# seconds: 3
 
 # %% [raw]
 # # ASSIGNMENT CONFIG

@@ -5,6 +5,7 @@
 # goal: Solve the 22 periodic-orbit equations with your own Newton iteration, see its quadratic convergence, and understand why the Jacobian is singular.
 # prerequisites: Chapter 4; Newton's method; numpy.linalg.lstsq.
 # minutes: 50
+# seconds: 3
 
 # %% [raw]
 # # ASSIGNMENT CONFIG

@@ -5,6 +5,7 @@
 # goal: Implement the paper's continuation (secant predictor, pseudo-arclength corrector, fixed step) and compare its cost with the adaptive continuation of the package.
 # prerequisites: Chapter 5 (reduced coordinates of a symmetric family, the corrector); chapter 4.
 # minutes: 60
+# seconds: 6
 
 # %% [raw]
 # # ASSIGNMENT CONFIG

@@ -5,6 +5,7 @@
 # goal: Read a gait's footfall from its event times, and follow a junction when a body parameter changes.
 # prerequisites: Chapters 5 and 6.
 # minutes: 60
+# seconds: 5
 
 # %% [raw]
 # # ASSIGNMENT CONFIG

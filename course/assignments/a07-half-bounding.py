@@ -5,6 +5,7 @@
 # goal: Find a fold of a gait family from its computed points, refine it between them, and explain what a fold means for continuation.
 # prerequisites: Chapters 5 and 7; polynomial fitting with NumPy.
 # minutes: 45
+# seconds: 3
 # atlases: [{omega2: 22.0}]
 
 # %% [raw]

@@ -5,6 +5,7 @@
 # goal: Turn event times into a footfall sequence, classify gallops as biologists do (Hildebrand's transverse and rotary gallops), and reason about mirror images of a gait.
 # prerequisites: Chapter 8; sorting with NumPy.
 # minutes: 75
+# seconds: 3
 # grader_setup: |
 #   import numpy as np
 #   import quadgait as qg

@@ -5,6 +5,7 @@
 # goal: Turn the footfall definitions of the nine gait labels into a robust function, with event times compared modulo the period and within a tolerance.
 # prerequisites: Chapters 1 and 9.
 # minutes: 60
+# seconds: 3
 
 # %% [raw]
 # # ASSIGNMENT CONFIG

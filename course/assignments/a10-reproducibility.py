@@ -5,6 +5,7 @@
 # goal: Measure the ground clearance of the swinging feet from a simulated stride, and explain what it says about the model's published gaits.
 # prerequisites: Chapters 3 and 10; NumPy masking.
 # minutes: 45
+# seconds: 3
 # grader_setup: |
 #   import numpy as np
 #   import quadgait as qg

@@ -5,6 +5,7 @@
 # goal: Compute Floquet multipliers, separate the trivial one, locate a loss of stability by bisection, and explain how a model that conserves energy can have attracting gaits.
 # prerequisites: Chapters 4 and 12; eigenvalues; bisection.
 # minutes: 90
+# seconds: 4
 
 # %% [raw]
 # # ASSIGNMENT CONFIG

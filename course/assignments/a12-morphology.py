@@ -5,6 +5,7 @@
 # goal: Find the condition for fore-aft balance, build the atlas of another body, and judge how the gait picture depends on body proportions.
 # prerequisites: Chapters 9 and 12; torques about the centre of mass.
 # minutes: 90
+# seconds: 8
 
 # %% [raw]
 # # ASSIGNMENT CONFIG
