@@ -1,8 +1,10 @@
 """Build the course edition from one source per assignment (``make course``).
 
     python course/build.py            # everything, into _build/course/
+    python course/build.py a05        # one assignment (or more: a05 a07-half-bounding), see below
     python course/build.py --pages    # only the instructor's pages of the book (book/course/*.md)
     python course/build.py --check    # fail if those committed pages are not what the sources give
+    python course/build.py --root DIR # the same on the copy in DIR (DIR/course, DIR/book, ...; default: here)
 
 Each assignment is one file in ``course/assignments/`` (Jupytext's percent
 format of an Otter-Grader master notebook: Otter's ``# BEGIN QUESTION`` /
@@ -28,6 +30,18 @@ The build then checks what it made, and fails if a check does not hold:
 no number in the reader's book or in the student edition answers a hidden
 test (``course/leaks.py``), and every solution, graded in its sandbox as a
 student's notebook would be, gets full marks.
+
+Naming assignments (``a05`` or ``a05-continuation``) rebuilds only theirs:
+their instructor's pages (and the index and the guide, which list every
+assignment), notebooks, solutions and autograders, with the references
+they use; then their solutions are graded. The student book, the student
+kit and the check for printed answers are left as the last full build made
+them: run the full build before handing the course out.
+
+The instructor's pages are ``book/course/index.md``, one page per
+assignment, and the table of what each assignment needs in
+``book/course/guide.md`` (between its ``BEGIN TABLE`` and ``END TABLE``
+lines; the rest of the guide is written by hand).
 """
 
 from __future__ import annotations
@@ -48,13 +62,25 @@ import jupytext
 import nbformat
 import yaml
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "course"))  # autograder.py, leaks.py, references.py: imported when they are needed
-SOURCES = ROOT / "course" / "assignments"
-PAGES = ROOT / "book" / "course"
-OUT = ROOT / "_build" / "course"
+ROOT = SOURCES = PAGES = OUT = Path()  # set by use_root, below: every path of the build is under ROOT
 REF = re.compile(r'REF\["(\w+)"\]')
 KERNEL = {"display_name": "Python 3 (ipykernel)", "language": "python", "name": "python3"}
+
+
+def use_root(root: Path) -> None:
+    """Build the project in ``root``: its sources, pages and output (the module's own folder by default)."""
+    global ROOT, SOURCES, PAGES, OUT  # the paths every function below reads
+    ROOT = Path(root).resolve()
+    SOURCES, PAGES, OUT = ROOT / "course" / "assignments", ROOT / "book" / "course", ROOT / "_build" / "course"
+    here = str(ROOT / "course")  # autograder.py, leaks.py, references.py: imported when they are needed
+    sys.path[:] = [here] + [p for p in sys.path if p not in (here, *_ROOTS)]
+    _ROOTS.append(here)
+
+
+_ROOTS: list = []  # the course folders use_root put on sys.path (the one in use first)
+
+
+use_root(Path(__file__).resolve().parents[1])
 
 
 @dataclass
@@ -426,12 +452,18 @@ def check_leaks(all_: list[Assignment], refs: dict) -> list[str]:
     return leaks.leaks(refs, tolerances, [ROOT / "_build" / "html", OUT / "student" / "html"])
 
 
-def check_solutions(jobs: int) -> list[str]:
-    """Every solution graded as a student's notebook: those that do not get full marks, with why."""
+def check_solutions(jobs: int, only: list[Assignment] | None = None) -> list[str]:
+    """Every solution (or those of ``only``) graded as a student's notebook: those short of full marks, with why."""
     from quadgait.course.gradebook import grade  # start-up: grading is needed for this check only
 
     with tempfile.TemporaryDirectory() as tmp:
-        rows = grade(OUT / "solutions", Path(tmp) / "grades.csv", autograder=OUT / "autograder", jobs=jobs,
+        folder = OUT / "solutions"
+        if only is not None:
+            folder = Path(tmp) / "solutions"
+            folder.mkdir()
+            for a in only:
+                shutil.copy(OUT / "solutions" / f"{a.name}.ipynb", folder)
+        rows = grade(folder, Path(tmp) / "grades.csv", autograder=OUT / "autograder", jobs=jobs,
                      progress=False)  # fmt: skip
     return [f"{r['file']}: {r['total']}/{r['max']} ({r['status']})" for r in rows
             if r["total"] != r["max"] or r["status"] != "graded"]  # fmt: skip
@@ -528,48 +560,92 @@ def student_kit() -> None:
         shutil.copytree(ROOT / "src", Path(tmp) / "src", ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
         pip = [sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation", "-w", str(kit), tmp]
         subprocess.run(pip, check=True, capture_output=True)
-    shutil.copy(ROOT / "requirements.txt", kit / "requirements.txt")
+    shutil.copy(ROOT / "course" / "student" / "requirements.txt", kit / "requirements.txt")
     shutil.copy(ROOT / "course" / "student" / "Makefile", kit / "Makefile")
     (wheel,) = kit.glob("quadgait-*.whl")
     readme = (ROOT / "course" / "student" / "README.md").read_text()
     (kit / "README.md").write_text(readme.replace("quadgait-0.2.0-py3-none-any.whl", wheel.name))
 
 
+def select(all_: list[Assignment], names: list[str]) -> list[Assignment]:
+    """The assignments ``names`` asks for, each by its full name or its number (``a05``); all of them for none."""
+    if not names:
+        return all_
+    chosen = []
+    for name in names:
+        found = [a for a in all_ if name in (a.name, a.name.split("-", 1)[0])]
+        if not found:
+            raise SystemExit(f"no assignment {name!r} in {SOURCES} (there are {', '.join(a.name for a in all_)})")
+        chosen += [a for a in found if a not in chosen]
+    return chosen
+
+
+def _references_of(chosen: list[Assignment], every: bool) -> dict:
+    """The references the ``chosen`` assignments use, with those a full build wrote before for the others."""
+    path = OUT / "autograder" / "references.json"
+    refs = {} if every or not path.exists() else json.loads(path.read_text())
+    refs |= _references(chosen)
+    return refs
+
+
+def build(all_: list[Assignment], chosen: list[Assignment], jobs: int) -> list[str]:
+    """Build the ``chosen`` assignments (the whole edition when they are all of them); the problems found."""
+    every = len(chosen) == len(all_)
+    for sub in ("student/assignments", "solutions", "autograder", "work"):
+        if every and sub != "autograder":
+            shutil.rmtree(OUT / sub, ignore_errors=True)
+        (OUT / sub).mkdir(parents=True, exist_ok=True)
+    import autograder  # start-up: the build needs the package
+
+    for a in chosen:
+        autograder.check(a)
+    refs = _references_of(chosen, every)
+    if every:  # what a former build left for an assignment that is no longer there goes
+        shutil.rmtree(OUT / "autograder")
+        (OUT / "autograder").mkdir()
+    for a in chosen:
+        shutil.rmtree(OUT / "autograder" / a.name, ignore_errors=True)
+    _write(OUT / "autograder" / "references.json", json.dumps(refs, indent=1))
+    with ThreadPoolExecutor(jobs) as pool:
+        list(pool.map(lambda a: assign(a, refs), chosen))
+    shutil.rmtree(OUT / "work")
+    if not every:
+        return [f"a solution does not get full marks: {x}" for x in check_solutions(jobs, chosen)]
+    student_kit()
+    student_book(all_)
+    problems = [f"a book prints the answer of a hidden test: {x}" for x in check_leaks(all_, refs)]
+    return problems + [f"a solution does not get full marks: {x}" for x in check_solutions(jobs)]
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("names", nargs="*", help="only these assignments (a05 or a05-continuation; default: all)")
     parser.add_argument("--pages", action="store_true", help="only write the instructor's pages in book/course/")
     parser.add_argument("--check", action="store_true", help="fail if the committed pages are out of date")
     parser.add_argument("--jobs", type=int, default=2, help="assignments built at once (default 2)")
+    parser.add_argument("--root", type=Path, help="the project to build (default: the one this file is in)")
     args = parser.parse_args(argv)
+    if args.root is not None:
+        use_root(args.root)
+    if not SOURCES.is_dir():
+        raise SystemExit(f"no {SOURCES.relative_to(ROOT)} folder in {ROOT}")
     all_ = assignments()
+    chosen = select(all_, args.names)
     if args.check:
         stale = check_pages(all_)
         if stale:
             print(f"out of date: {', '.join(stale)} (run `python course/build.py --pages`)", file=sys.stderr)
         return 1 if stale else 0
-    write_pages(all_, PAGES)
+    write_pages(all_, PAGES, only=chosen)
     if args.pages:
         return 0
-    for sub in ("student/assignments", "solutions", "autograder", "work"):
-        shutil.rmtree(OUT / sub, ignore_errors=True)
-        (OUT / sub).mkdir(parents=True)
-    import autograder  # start-up: the full build needs the package
-
-    for a in all_:
-        autograder.check(a)
-    refs = _references(all_)
-    (OUT / "autograder" / "references.json").write_text(json.dumps(refs, indent=1))
-    with ThreadPoolExecutor(args.jobs) as pool:
-        list(pool.map(lambda a: assign(a, refs), all_))
-    shutil.rmtree(OUT / "work")
-    student_kit()
-    student_book(all_)
-    problems = [f"a book prints the answer of a hidden test: {x}" for x in check_leaks(all_, refs)]
-    problems += [f"a solution does not get full marks: {x}" for x in check_solutions(args.jobs)]
+    problems = build(all_, chosen, args.jobs)
     if problems:
         print("\n".join(problems), file=sys.stderr)
         return 1
-    print(f"course built in {OUT.relative_to(ROOT)}: {len(all_)} assignments, student book in student/html")
+    every = f"{len(all_)} assignments, student book in student/html"
+    what = every if chosen == all_ else ", ".join(a.name for a in chosen)
+    print(f"course built in {OUT}: {what}")
     return 0
 
 

@@ -50,3 +50,39 @@ def test_the_guides_table_is_the_sources_and_check_fails_when_it_is_not(build, t
     guide.write_text(guide.read_text().replace(build.GUIDE_TABLE[0], "", 1))
     with pytest.raises(ValueError, match="guide.md has no"):
         build.check_pages(all_)
+
+
+def test_assignments_are_named_by_number_or_full_name_and_an_unknown_one_is_one_line(build):
+    all_ = build.assignments()
+    assert [a.name for a in build.select(all_, ["a05"])] == ["a05-continuation"]
+    assert [a.name for a in build.select(all_, ["a07-half-bounding", "a05", "a07"])] == [
+        "a07-half-bounding",
+        "a05-continuation",
+    ]
+    assert build.select(all_, []) == all_
+    for wrong in ("a99", "a0", "continuation", "a05-cont"):
+        with pytest.raises(SystemExit) as err:
+            build.select(all_, [wrong])
+        assert str(err.value).startswith(f"no assignment {wrong!r} in ") and "\n" not in str(err.value)
+
+
+def test_a_copied_course_builds_its_pages_with_root(build, tmp_path, capsys):
+    """--root: the pages are read from and written into the copy, and --check reads the copy's."""
+    here = build.ROOT
+    shutil.copytree(ROOT / "course", tmp_path / "course", ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(ROOT / "book" / "course", tmp_path / "book" / "course")
+    a05 = tmp_path / "course" / "assignments" / "a05-continuation.py"
+    a05.write_text(a05.read_text().replace("# minutes: 60\n", "# minutes: 65\n", 1))
+    try:
+        assert build.main(["--root", str(tmp_path), "--check"]) == 1
+        assert "out of date: index.md, a05-continuation.md, guide.md" in capsys.readouterr().err
+        assert build.main(["--root", str(tmp_path), "--pages"]) == 0
+        assert build.main(["--root", str(tmp_path), "--check"]) == 0
+        assert "| 65 min | 5 + 3 | 6 s |" in (tmp_path / "book" / "course" / "guide.md").read_text()
+        assert "About 65 minutes" in (tmp_path / "book" / "course" / "a05-continuation.md").read_text()
+    finally:
+        build.use_root(here)
+    assert build.check_pages(build.assignments()) == []  # the repository's own pages were not touched
+    with pytest.raises(SystemExit, match="no course/assignments folder in"):
+        build.main(["--root", str(tmp_path / "nothing"), "--pages"])
+    build.use_root(here)
