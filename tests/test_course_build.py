@@ -86,3 +86,20 @@ def test_a_copied_course_builds_its_pages_with_root(build, tmp_path, capsys):
     with pytest.raises(SystemExit, match="no course/assignments folder in"):
         build.main(["--root", str(tmp_path / "nothing"), "--pages"])
     build.use_root(here)
+
+
+def _pins(path):
+    lines = [ln.split(";")[0].strip() for ln in path.read_text().splitlines() if ln.strip() and ln[0] != "#"]
+    return {name.lower().replace("_", "-"): version for name, version in (ln.split("==") for ln in lines)}
+
+
+def test_the_student_kits_pins_are_the_notebooks_needs_at_the_developers_versions():
+    kit, dev = _pins(ROOT / "course" / "student" / "requirements.txt"), _pins(ROOT / "requirements.txt")
+    wanted = _pins(ROOT / "course" / "student" / "requirements.in")
+    assert {"numpy", "numba", "scipy", "sympy", "otter-grader", "jupyterlab", "ipykernel"} <= set(wanted)
+    assert all(kit[name] == version for name, version in wanted.items())
+    tools = {"sphinx", "jupyter-book", "playwright", "ruff", "pytest", "dask", "distributed", "zarr", "codespell"}
+    assert not tools & set(kit), "no book, browser, lint, test or cluster tool in the kit"
+    platform_only = {"appnope", "colorama", "pywinpty"}
+    assert {n: v for n, v in kit.items() if dev.get(n) != v}.keys() <= platform_only | {"soupsieve"}
+    assert 100 < len(kit) < len(dev) - 50
