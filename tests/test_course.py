@@ -159,3 +159,26 @@ def test_a_student_runs_the_public_tests_in_the_notebook(tmp_path):
     blank = checks(COURSE / "student" / "assignments" / "a01-model.ipynb")
     assert len(blank) == 3 and not any("All test cases passed" in text for text in blank)
     assert all("q" in text and "failed" in text.lower() for text in blank)
+
+
+def test_one_assignment_rebuilds_alone_and_the_same(capsys):
+    """``python course/build.py a05``: the assignment's autograder and notebooks come out as the full build made
+    them, its solution is graded again, and nothing of another assignment is touched."""
+    import time
+
+    build = _build()
+    names = ("autograder/a05-continuation/grading.json", "student/assignments/a05-continuation.ipynb")
+    before = {n: (COURSE / n).read_bytes() for n in names}
+    other = (AUTOGRADER / "a03-stride" / "grading.json").stat().st_mtime_ns
+    start = time.monotonic()
+    try:
+        assert build.main(["a05"]) == 0, capsys.readouterr().err
+    finally:
+        build.use_root(ROOT)
+    took = time.monotonic() - start
+    assert "a05-continuation" in capsys.readouterr().out
+    assert json.loads((COURSE / names[0]).read_text()) == json.loads(before[names[0]])
+    cells = [c.source for c in nbformat.read(COURSE / names[1], as_version=4).cells]
+    assert cells == [c.source for c in nbformat.reads(before[names[1]].decode(), as_version=4).cells]
+    assert (AUTOGRADER / "a03-stride" / "grading.json").stat().st_mtime_ns == other
+    print(f"one assignment rebuilt in {took:.0f} s")
