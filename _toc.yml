@@ -3,6 +3,7 @@ format: jb-book
 root: book/intro
 parts:
   - caption: "Part 1: the method"
+    numbered: true
     chapters:
       - file: notebooks/01_model
       - file: notebooks/02_derivation
@@ -10,6 +11,7 @@ parts:
       - file: notebooks/04_poincare
       - file: notebooks/05_continuation
   - caption: "Part 2: the gaits"
+    numbered: true
     chapters:
       - file: notebooks/06_pronking_bounding
       - file: notebooks/07_half_bounding
@@ -32,6 +34,7 @@ parts:
           - file: book/course/a11-stability
           - file: book/course/a12-morphology
   - caption: "Part 3: beyond the paper"
+    numbered: true
     chapters:
       - file: notebooks/12_stability_morphology
       - file: notebooks/13_complete_atlas

@@ -39,6 +39,7 @@ main.qg-pdf, section.qg-pdf-page, section.qg-pdf-page > article { display: block
 section.qg-pdf-page { break-before: page; }
 .qg-pdf-title { text-align: center; padding-top: 30vh; }
 .qg-pdf-title h1 { font-size: 2.2em; }
+.qg-pdf-toc { list-style: none; padding-left: 0; }
 .qg-pdf-toc li { margin: 0.15em 0; }
 .qg-pdf-toc .part { font-weight: bold; margin-top: 0.8em; list-style: none; }
 pre, .highlight pre { white-space: pre-wrap; word-break: break-word; }
@@ -130,7 +131,7 @@ def combined(html: Path, root: Path = ROOT) -> str:
         "</script>",
         f'<script defer src="{static}/mathjax/tex-chtml.js"></script>',
     ]
-    bodies, toc, last_part = [], ['<ol class="qg-pdf-toc">'], None
+    bodies, toc, last_part = [], ['<ul class="qg-pdf-toc">'], None
     for part, name in order:
         article, title = _page_body(html, name, names)
         if part != last_part and part:
@@ -140,7 +141,7 @@ def combined(html: Path, root: Path = ROOT) -> str:
         bodies.append(
             f'<section class="qg-pdf-page" id="{_slug(name)}"><article class="bd-article">{article}</article></section>'
         )
-    toc.append("</ol>")
+    toc.append("</ul>")
     title_page = (
         f'<div class="qg-pdf-title"><h1>{config.get("title", "")}</h1><p>{config.get("author", "")}</p>'
         f"<p>{config.get('copyright', '')}</p></div>"
