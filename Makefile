@@ -23,8 +23,8 @@ book: $(STAMP)
 	$(VENV)/bin/jupyter-book build . -W -n --keep-going
 
 # The body map shipped with the book (book/data/body_map.zarr, read by chapter 14): MAP_GRID, 13 x 13 = 169 bodies
-# over (lb, kr), about 9 minutes with JOBS=2 on the book's two-core machine when nothing else runs (`time make map`
-# measures it: 8 min 40 s of wall time on a quiet machine; 21 min 38 s at the last rebuild, with tests running beside it). The sweep's own store in _build/maps resumes if interrupted; the shipped copy
+# over (lb, kr); its last measured time (`time make map`) is in benchmarks/RESULTS.md and on the book's Performance
+# page. The sweep's own store in _build/maps resumes if interrupted; the shipped copy
 # (one chunk per variable) is written only when the sweep is complete. `pytest -m shipped` checks it.
 MAP_GRID := --lb 0.35:0.65:13 --kr 0.5:2:13
 map: $(STAMP)

@@ -59,6 +59,7 @@ parts:
           - file: book/api/cli
       - file: book/cli
       - file: book/limits
+      - file: book/performance
   - caption: Back matter
     chapters:
       - file: book/references
