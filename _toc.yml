@@ -43,6 +43,8 @@ parts:
   - caption: "Reference"
     chapters:
       - file: book/conventions
+      - file: book/paper
+      - file: book/glossary
       - file: book/package
       - file: book/api/index
         sections:
