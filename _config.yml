@@ -43,6 +43,7 @@ html:
 sphinx:
   local_extensions:
     quadgait_refs: book/_ext  # short public names (quadgait.simulate) resolve to where they are documented
+    editions: book/_ext  # the reader's edition (this one) without the exercises' solutions (book/_ext/editions.py)
   extra_extensions:
     - sphinx-mathjax-offline  # MathJax 3 shipped with the book: no CDN, renders offline
     - sphinx_exercise
@@ -61,6 +62,8 @@ sphinx:
     bibtex_reference_style: author_year
     bibtex_default_style: quadgait  # reference list labelled by author and year (book/_ext/quadgait_refs.py)
     nb_execution_raise_on_error: true
+    # "reader": the book everybody reads (and students get); `make course` builds the "instructor" edition.
+    quadgait_edition: reader
     # Markdown printed by a cell (the tables) is parsed as MyST, which has tables; plain CommonMark has none.
     nb_render_markdown_format: myst
     html_show_copyright: true

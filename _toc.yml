@@ -18,7 +18,6 @@ parts:
       - file: notebooks/10_reproducibility
       - file: book/course/index
         sections:
-          - file: book/course/guide
           - file: book/course/a01-model
           - file: book/course/a02-derivation
           - file: book/course/a03-stride

@@ -2,7 +2,7 @@
 
     python course/build.py            # everything, into _build/course/
     python course/build.py a05        # one assignment (or more: a05 a07-half-bounding), see below
-    python course/build.py --pages    # only the instructor's pages of the book (book/course/*.md)
+    python course/build.py --pages    # only the course pages of the book (book/course/*.md)
     python course/build.py --check    # fail if those committed pages are not what the sources give
     python course/build.py --root DIR # the same on the copy in DIR (DIR/course, DIR/book, ...; default: here)
 
@@ -11,7 +11,10 @@ format of an Otter-Grader master notebook: Otter's ``# BEGIN QUESTION`` /
 ``SOLUTION`` / ``TESTS`` blocks, plus a ``# COURSE`` cell with its learning
 goal, prerequisites and time). From it come
 
-- the instructor's page in the book (``book/course/<name>.md``): text,
+- the reader's page in the book (``book/course/<name>.md``, committed, the
+  one ``make book`` shows): the text, the student's starting cells (made by
+  Otter's rules, :func:`starting_code`) and the public tests;
+- the instructor's page (only in the instructor's edition): text,
   solutions, model answers, rubrics and every test, hidden ones included;
 - ``_build/course/student/assignments/<name>.ipynb``: the notebook to hand
   out, with its public tests (``grader.check("q1")``);
@@ -22,9 +25,12 @@ goal, prerequisites and time). From it come
   each question's answer must not call, and the digests of the handed-out
   cells; and ``questions.json``, the questions' points and rubrics;
 
-and ``_build/course/student/html/`` is the whole book without a solution:
-the chapters' executed notebooks of ``make book`` with their solution cells
-removed, and the student pages of the assignments.
+and the two editions of the book: ``_build/course/student/html/`` is a copy
+of the reader's book that ``make book`` built in ``_build/html``, in which
+no solution exists (its chapters' exercise solutions are taken out by
+``book/_ext/editions.py``); ``_build/course/instructor/html/`` is the
+instructor's edition, built from the chapters ``make book`` executed, with
+their exercises' solutions, the instructor's pages and the teacher's guide.
 
 The build then checks what it made, and fails if a check does not hold:
 no number in the reader's book or in the student edition answers a hidden
@@ -32,14 +38,14 @@ test (``course/leaks.py``), and every solution, graded in its sandbox as a
 student's notebook would be, gets full marks.
 
 Naming assignments (``a05`` or ``a05-continuation``) rebuilds only theirs:
-their instructor's pages (and the index and the guide, which list every
+their pages (and the index and the guide, which list every
 assignment), notebooks, solutions and autograders, with the references
-they use; then their solutions are graded. The student book, the student
+they use; then their solutions are graded. The two books, the student
 kit and the check for printed answers are left as the last full build made
 them: run the full build before handing the course out.
 
-The instructor's pages are ``book/course/index.md``, one page per
-assignment, and the table of what each assignment needs in
+The committed pages are ``book/course/index.md`` and one page per
+assignment (the reader's), and the table of what each assignment needs in
 ``book/course/guide.md`` (between its ``BEGIN TABLE`` and ``END TABLE``
 lines; the rest of the guide is written by hand).
 """
@@ -206,7 +212,8 @@ def _info_box(a: Assignment, student: bool) -> str:
         f"({auto:g} graded automatically, {manual:g} by hand).",
     ]
     if student:
-        lines += ["", f"Download the notebook: {{download}}`{a.name}.ipynb <notebooks/{a.name}.ipynb>`."]
+        lines += ["", f"**Notebook.** `{a.name}.ipynb`, handed out with the course (`make course` writes it into "
+                  "`_build/course/student/assignments/`)."]  # fmt: skip
     return "\n".join(lines)
 
 
@@ -229,21 +236,52 @@ def _hidden(test: str) -> bool:
     return "# BEGIN TEST CONFIG" in test and "hidden: true" in test.split("# END TEST CONFIG")[0]
 
 
-def instructor_page(a: Assignment, student_nb=None) -> str:
-    """The assignment as a page of the book: everything, hidden tests included, for the instructor.
+# Otter's rules for the student's copy of a solution cell (otter/assign/solutions.py, replace_solutions): a line
+# ending in ``# SOLUTION`` keeps only its assignment (``x = ...``) or its indentation (``...``); a ``# BEGIN
+# SOLUTION`` ... ``# END SOLUTION`` block becomes one ``...`` (nothing with ``NO PROMPT``); a Markdown model answer
+# becomes the prompt below.
+_ASSIGNED = re.compile(r"(\s*(?:[\w.]+(?=[^\w.])(?:\[['\"]?.*['\"]?\])*(?:,\s*)?)+\s*=).* ?# ?SOLUTION")
+_SOLUTION_LINE = re.compile(r"(\s*).* ?# ?SOLUTION")
+_BEGIN = re.compile(r"(\s*)# BEGIN SOLUTION( NO PROMPT)?")
+_SKIPPED = ("# SOLUTION NO PROMPT", "# BEGIN PROMPT", "# END PROMPT", "# SEED")
+ANSWER_PROMPT = "_Type your answer here, replacing this text._"
 
-    With ``student_nb`` (the student notebook Otter made), the student's page
-    instead: each solution is replaced by the student's starting cell, and
-    the tests by the ``grader.check`` call the student runs.
+
+def starting_code(src: str) -> str:
+    """The student's starting cell for a solution cell ``src``: what ``otter assign`` hands out in its place."""
+    out, inside = [], False
+    for line in src.splitlines():
+        end = line.rstrip()
+        if end.endswith(_SKIPPED) or (inside and not end.endswith("# END SOLUTION")):
+            continue
+        if end.endswith("# END SOLUTION"):
+            inside = False
+            continue
+        begin = _BEGIN.match(line)
+        if begin:
+            inside = True
+            if begin.group(2):
+                continue
+            line = begin.group(1) + "..."
+        m = _ASSIGNED.match(line) or _SOLUTION_LINE.match(line)
+        if m:
+            line = m.group(1) + (" ..." if m.re is _ASSIGNED else "...")
+        out.append(line)
+    if inside:
+        raise ValueError(f"a # BEGIN SOLUTION without its # END SOLUTION in:\n{src}")
+    return "\n".join(out)
+
+
+def instructor_page(a: Assignment, student: bool = False) -> str:
+    """The assignment as a page of the instructor's edition: everything, hidden tests included.
+
+    With ``student``, the page of the reader's edition (:func:`student_page`)
+    instead: each solution is replaced by the student's starting cell
+    (:func:`starting_code`), and the tests by the public ones, with the
+    ``grader.check`` call the student runs.
     """
-    student = student_nb is not None
-    given = iter(c for c in (student_nb.cells if student else []) if "otter_answer_cell" in c.metadata.get("tags", []))
-    out = (
-        []
-        if student
-        else [f"<!-- Generated by course/build.py from course/assignments/{a.path.name}: edit that file. -->", ""]
-    )
-    out += [f"(course-{a.name})=", f"# {a.number}. {a.info['title']}", "", _info_box(a, student=student), ""]
+    out = [f"<!-- Generated by course/build.py from course/assignments/{a.path.name}: edit that file. -->", ""]
+    out += [f"(course-{a.name})=", f"# Assignment {a.number}: {a.info['title']}", "", _info_box(a, student), ""]
     block, q = None, None
     for c in a.cells:
         src = c.source.strip()
@@ -265,14 +303,18 @@ def instructor_page(a: Assignment, student_nb=None) -> str:
                 ]
         elif _raw(c, "# END SOLUTION") or _raw(c, "# END TESTS"):
             if student and block == "tests" and public:  # Otter gives the student a check cell for public tests
+                out += ["Check your answer in the notebook (it runs the public tests above):", ""]
                 out += [_fence(f'grader.check("{q.name}")'), ""]
             block = None
             out += [] if student else ["`````", ""]
+        elif student and block == "tests" and _hidden(src):
+            continue
         elif student and block == "tests":
-            public = public or not _hidden(src)
+            public = True
+            body = src.split('""" # END TEST CONFIG', 1)[-1].strip()
+            out += ["public test:", "", _fence(body), ""]
         elif student and block == "solution":
-            cell = next(given)
-            out += [_fence(cell.source) if cell.cell_type == "code" else cell.source.strip(), ""]
+            out += [_fence(starting_code(src)) if c.cell_type == "code" else ANSWER_PROMPT, ""]
         elif c.cell_type == "markdown":
             out += [_drop_title(src), ""]
         elif c.cell_type == "code" and block == "tests":
@@ -286,9 +328,9 @@ def instructor_page(a: Assignment, student_nb=None) -> str:
     return "\n".join(out).rstrip() + "\n"
 
 
-def student_page(a: Assignment, nb) -> str:
-    """The assignment as the student's page: its text, and the student notebook's starting cells, nothing more."""
-    return instructor_page(a, student_nb=nb)
+def student_page(a: Assignment) -> str:
+    """The assignment as the reader's page (the student's): its text, the starting cells and the public tests."""
+    return instructor_page(a, student=True)
 
 
 def index_page(all_: list[Assignment], student: bool) -> str:
@@ -305,20 +347,28 @@ def index_page(all_: list[Assignment], student: bool) -> str:
 TEACHER_INTRO = """
 Twelve assignments, one per part of the book, from a closed form checked by
 hand to three open questions graded with a rubric. This is the instructor's
-edition: each page shows the solution, the model answers, the rubrics and
-the hidden tests. Students get the student edition, built by `make course`,
-in which none of these exist. The {ref}`teacher's guide <course-guide>` says
-how to build the editions, hand them out, collect the notebooks and grade a
-class with one command.
+edition (`make course` builds it into `_build/course/instructor/html/`):
+each page shows the solution, the model answers, the rubrics and the hidden
+tests, and the chapters show their exercises' solutions. The reader's
+edition, built by `make course` and handed to students, has none of these.
+The {ref}`teacher's guide <course-guide>` says how to build the editions,
+hand them out, collect the notebooks and grade a class with one command.
 """
 
 STUDENT_INTRO = """
 Twelve assignments, one per part of the book. Each page says what the
-assignment teaches, what it needs and how long it takes; download its
-notebook from the page, work in it, run its public tests with
-`grader.check("q1")` (and so on), and hand in the notebook. Questions marked
-"graded by hand" ask you to explain in words: write your answer in the
-Markdown cell below the question.
+assignment teaches, what it needs and how long it takes, and shows the
+assignment as its notebook hands it out: the text, the cells to complete
+and the public tests. Work in the notebook, run its public tests with
+`grader.check("q1")` (and so on), and hand it in. Questions marked "graded
+by hand" ask you to explain in words: write your answer in the Markdown
+cell below the question. Hidden tests grade the notebooks handed in.
+
+This is the reader's edition of the book, also the students'. The
+instructor's edition, with the solutions, the model answers, the rubrics,
+the hidden tests, the chapters' worked exercise solutions and a teacher's
+guide, is built from the book's sources by `make course`, into
+`_build/course/instructor/html/`.
 """
 
 
@@ -349,13 +399,19 @@ def guide_page(all_: list[Assignment], text: str) -> str:
 
 
 def _pages(all_: list[Assignment], folder: Path) -> dict:
-    """The instructor's pages the sources give, by file name (the guide from its text in ``folder``)."""
-    out = {"index.md": index_page(all_, student=False)} | {f"{a.name}.md": instructor_page(a) for a in all_}
+    """The committed pages the sources give, by file name: the reader's (index and assignments) and the teacher's
+    guide (from its text in ``folder``), which only the instructor's edition shows."""
+    out = {"index.md": index_page(all_, student=True)} | {f"{a.name}.md": student_page(a) for a in all_}
     return out | {"guide.md": guide_page(all_, (folder / "guide.md").read_text())}
 
 
+def instructor_pages(all_: list[Assignment]) -> dict:
+    """The course pages of the instructor's edition, by file name (beside the guide): written only in its build."""
+    return {"index.md": index_page(all_, student=False)} | {f"{a.name}.md": instructor_page(a) for a in all_}
+
+
 def write_pages(all_: list[Assignment], folder: Path, only: list[Assignment] | None = None) -> None:
-    """Write the instructor's pages (the index, the guide and, of ``only`` or every assignment, its page)."""
+    """Write the committed course pages (the index, the guide and, of ``only`` or every assignment, its page)."""
     folder.mkdir(parents=True, exist_ok=True)
     names = {"index.md", "guide.md"} | {f"{a.name}.md" for a in (all_ if only is None else only)}
     for name, text in _pages(all_, folder).items():
@@ -364,7 +420,7 @@ def write_pages(all_: list[Assignment], folder: Path, only: list[Assignment] | N
 
 
 def check_pages(all_: list[Assignment]) -> list[str]:
-    """Names of the committed instructor pages that differ from what the sources give."""
+    """Names of the committed course pages that differ from what the sources give."""
     want = _pages(all_, PAGES)
     return [n for n, text in want.items() if not (PAGES / n).exists() or (PAGES / n).read_text() != text]
 
@@ -469,81 +525,61 @@ def check_solutions(jobs: int, only: list[Assignment] | None = None) -> list[str
             if r["total"] != r["max"] or r["status"] != "graded"]  # fmt: skip
 
 
-# ----------------------------------------------------------------------------------- student book
+# ----------------------------------------------------------------------------------- the two books
 
 
-def strip_solutions(nb) -> int:
-    """Remove every chapter exercise's solution (the cells from ``{solution-start}`` to ``{solution-end}``)."""
-    keep, inside, removed = [], False, 0
-    for c in nb.cells:
-        start = c.cell_type == "markdown" and c.source.lstrip().startswith("```{solution-start}")
-        if start:
-            inside = True
-        if inside:
-            removed += 1
-            if c.cell_type == "markdown" and c.source.lstrip().startswith("```{solution-end}"):
-                inside = False
-            continue
-        keep.append(c)
-    if inside:
-        raise ValueError("a {solution-start} without its {solution-end}")
-    nb.cells = keep
-    return removed
+def student_book() -> None:
+    """The student's book: a copy of the reader's (``_build/html``, made by ``make book``), which has no solution."""
+    html = ROOT / "_build" / "html"
+    if not (html / "index.html").exists():
+        raise SystemExit("the reader's book is missing: run `make book` first (make course does)")
+    shutil.rmtree(OUT / "student" / "html", ignore_errors=True)
+    shutil.copytree(html, OUT / "student" / "html")
 
 
-def _student_toc() -> str:
+def _instructor_toc() -> str:
+    """The book's table of contents with the teacher's guide first in the course chapter."""
     toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
     for part in toc["parts"]:
         for ch in part["chapters"]:
             if ch["file"] == "book/course/index":
-                ch["sections"] = [s for s in ch["sections"] if s["file"] != "book/course/guide"]
+                ch["sections"] = [{"file": "book/course/guide"}] + [
+                    s for s in ch["sections"] if s["file"] != "book/course/guide"
+                ]
     return yaml.safe_dump(toc, sort_keys=False)
 
 
-def _student_config() -> str:
+def _instructor_config() -> str:
     cfg = yaml.safe_load((ROOT / "_config.yml").read_text())
-    cfg["title"] += " (student edition)"
+    cfg["title"] += " (instructor's edition)"
     cfg["execute"]["execute_notebooks"] = "off"  # the chapters come executed from `make book`
-    cfg["repository"] = {"url": ""}  # no link to the repository: its chapters hold the solutions
-    cfg.pop("launch_buttons", None)
-    cfg["html"] = {
-        "use_repository_button": False,
-        "use_issues_button": False,
-        "use_edit_page_button": False,
-        "use_download_button": True,
-    }
-    cfg["exclude_patterns"] = [p for p in cfg["exclude_patterns"] if p != "book/_ext"] + ["book/_ext"]
+    cfg["sphinx"].setdefault("config", {})["quadgait_edition"] = "instructor"  # book/_ext/editions.py
     return yaml.safe_dump(cfg, sort_keys=False)
 
 
-def student_book(all_: list[Assignment]) -> None:
+def instructor_book(all_: list[Assignment]) -> None:
+    """The instructor's edition in ``_build/course/instructor/html``: the chapters executed by ``make book`` with
+    their exercises' solutions, the instructor's course pages and the teacher's guide."""
     executed = ROOT / "_build" / "jupyter_execute" / "notebooks"
     if not executed.is_dir():
         raise SystemExit("the executed chapters are missing: run `make book` first (make course does)")
-    src = OUT / "student-src"  # the student book's sources (not handed out; the tests read them)
+    src = OUT / "instructor-src"  # the edition's sources (the tests read them)
     shutil.rmtree(src, ignore_errors=True)
-    shutil.copytree(ROOT / "book", src / "book", ignore=shutil.ignore_patterns("course", "__pycache__"))
+    shutil.copytree(ROOT / "book", src / "book", ignore=shutil.ignore_patterns("__pycache__"))
     (src / "notebooks").mkdir(parents=True)
     for nb_path in sorted((ROOT / "notebooks").glob("*.ipynb")):
-        nb = nbformat.read(executed / nb_path.name, as_version=4)
-        strip_solutions(nb)
-        nbformat.write(nb, src / "notebooks" / nb_path.name)
-    course = src / "book" / "course"
-    (course / "notebooks").mkdir(parents=True)
-    (course / "index.md").write_text(index_page(all_, student=True))
-    for a in all_:
-        nb_file = OUT / "student" / "assignments" / f"{a.name}.ipynb"
-        shutil.copy(nb_file, course / "notebooks" / nb_file.name)
-        (course / f"{a.name}.md").write_text(student_page(a, nbformat.read(nb_file, as_version=4)))
-    (src / "_toc.yml").write_text(_student_toc())
-    (src / "_config.yml").write_text(_student_config())
-    build = OUT / "student" / "_jb"
+        shutil.copy(executed / nb_path.name, src / "notebooks" / nb_path.name)
+    for name, text in instructor_pages(all_).items():
+        (src / "book" / "course" / name).write_text(text)
+    (src / "_toc.yml").write_text(_instructor_toc())
+    (src / "_config.yml").write_text(_instructor_config())
+    build = OUT / "instructor" / "_jb"
     shutil.rmtree(build, ignore_errors=True)
     cmd = [str(Path(sys.executable).parent / "jupyter-book"), "build", str(src), "--path-output", str(build)]
     run = subprocess.run([*cmd, "-W", "-n", "--keep-going", "-q"], capture_output=True, text=True)
     if run.returncode != 0:
-        raise RuntimeError(f"the student book did not build:\n{run.stdout[-3000:]}\n{run.stderr[-3000:]}")
-    html = OUT / "student" / "html"
+        raise RuntimeError(f"the instructor's edition did not build:\n{run.stdout[-3000:]}\n{run.stderr[-3000:]}")
+    html = OUT / "instructor" / "html"
     shutil.rmtree(html, ignore_errors=True)
     shutil.move(build / "_build" / "html", html)
     shutil.rmtree(build)
@@ -612,7 +648,8 @@ def build(all_: list[Assignment], chosen: list[Assignment], jobs: int) -> list[s
     if not every:
         return [f"a solution does not get full marks: {x}" for x in check_solutions(jobs, chosen)]
     student_kit()
-    student_book(all_)
+    student_book()
+    instructor_book(all_)
     problems = [f"a book prints the answer of a hidden test: {x}" for x in check_leaks(all_, refs)]
     return problems + [f"a solution does not get full marks: {x}" for x in check_solutions(jobs)]
 
@@ -620,7 +657,7 @@ def build(all_: list[Assignment], chosen: list[Assignment], jobs: int) -> list[s
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("names", nargs="*", help="only these assignments (a05 or a05-continuation; default: all)")
-    parser.add_argument("--pages", action="store_true", help="only write the instructor's pages in book/course/")
+    parser.add_argument("--pages", action="store_true", help="only write the course pages in book/course/")
     parser.add_argument("--check", action="store_true", help="fail if the committed pages are out of date")
     parser.add_argument("--jobs", type=int, default=2, help="assignments built at once (default 2)")
     parser.add_argument("--root", type=Path, help="the project to build (default: the one this file is in)")
@@ -643,7 +680,7 @@ def main(argv=None) -> int:
     if problems:
         print("\n".join(problems), file=sys.stderr)
         return 1
-    every = f"{len(all_)} assignments, student book in student/html"
+    every = f"{len(all_)} assignments, the student's book in student/html, the instructor's in instructor/html"
     what = every if chosen == all_ else ", ".join(a.name for a in chosen)
     print(f"course built in {OUT}: {what}")
     return 0

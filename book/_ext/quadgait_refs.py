@@ -11,7 +11,12 @@
 - Thebe (live code cells from a Jupyter server) is off in this book, but
   Jupyter Book loads its scripts anyway, twice: a JavaScript error on every
   page ("THEBE_JS_URL has already been declared") and a link to unpkg.com.
-  They are taken out of every page.
+  They are taken out of every page, and so is the configuration sphinx-thebe
+  writes into each page: with none given, it names a repository of
+  somebody else's (``binder-examples/jupyter-stacks-datascience``).
+- With a repository URL in ``_config.yml`` the build has the tag
+  ``repository``, so that a page can say what the launch buttons do only
+  when there are some (``{only} repository``).
 - The types in numpydoc sections (``ndarray, shape (n, 22)``, ``int``) are
   prose: the words that are not names of the package (lower-case words,
   numbers, ``ndarray``, one-letter matrix names) are shown as text instead
@@ -121,12 +126,23 @@ def _drop_thebe(app, pagename, templatename, context, doctree):
             context[key] = [a for a in context[key] if not thebe(a)]
 
 
+def _drop_thebe_config(app, doctree, docname):
+    # sphinx-thebe's per-page configuration (binder options and kernel name): thebe is off, nothing reads it
+    from docutils import nodes  # start-up: docutils is loaded with Sphinx
+
+    for node in list(doctree.findall(nodes.raw)):
+        if "x-thebe-config" in node.astext() or node.astext().startswith("<script>kernelName"):
+            node.parent.remove(node)
+
+
 def _repository_buttons(app, config):
     # source and launch buttons only when _config.yml names a repository (book/_ext/repository.py)
     sys.path.insert(0, str(Path(__file__).parent))
     from repository import repository_options  # start-up: only the book build needs it
 
     config.html_theme_options = repository_options(config.html_theme_options)
+    if config.html_theme_options.get("repository_url"):
+        app.tags.add("repository")
 
 
 def _add_static(app):
@@ -141,6 +157,7 @@ def setup(app):
     register_plugin("pybtex.style.formatting", "quadgait", _author_year_style())
     app.connect("missing-reference", _missing)
     app.connect("html-page-context", _drop_thebe)
+    app.connect("doctree-resolved", _drop_thebe_config, priority=900)  # after sphinx-thebe's own (500)
     app.connect("builder-inited", _add_static)
     app.connect("config-inited", _repository_buttons)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
