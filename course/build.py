@@ -508,6 +508,35 @@ def check_leaks(all_: list[Assignment], refs: dict) -> list[str]:
     return leaks.leaks(refs, tolerances, [ROOT / "_build" / "html", OUT / "student" / "html"])
 
 
+def secrets(a: Assignment) -> list[str]:
+    """What only the instructor's edition may show of ``a``: its solutions (as the instructor reads them), model
+    answers with their rubrics, and hidden tests."""
+    out, block = [], None
+    for c in a.cells:
+        if _raw(c, "# BEGIN SOLUTION") or _raw(c, "# BEGIN TESTS"):
+            block = "solution" if _raw(c, "# BEGIN SOLUTION") else "tests"
+        elif _raw(c, "# END SOLUTION") or _raw(c, "# END TESTS"):
+            block = None
+        elif block == "solution":
+            out.append(_solution_code(c.source) if c.cell_type == "code" else c.source)
+        elif block == "tests" and _hidden(c.source):
+            out.append(c.source)
+    return out
+
+
+def check_secrets(all_: list[Assignment], folders: list[Path]) -> list[str]:
+    """Lines of a solution, a model answer, a rubric or a hidden test that a book in ``folders`` prints."""
+    import leaks  # start-up: as in check_leaks
+
+    given = [student_page(a) for a in all_] + [p.read_text() for p in (ROOT / "book").rglob("*.md")
+                                                 if p != PAGES / "guide.md"]  # fmt: skip
+    given += [p.read_text() for p in (ROOT / "src").rglob("*.py")]  # the API reference, from the docstrings
+    for chapter in sorted((ROOT / "notebooks").glob("*.ipynb")):  # the chapters' cells (their solutions have none)
+        given += [c.source for c in nbformat.read(chapter, as_version=4).cells]
+    lines = leaks.secret_lines([t for a in all_ for t in secrets(a)], given)
+    return leaks.printed_lines(lines, folders)
+
+
 def check_solutions(jobs: int, only: list[Assignment] | None = None) -> list[str]:
     """Every solution (or those of ``only``) graded as a student's notebook: those short of full marks, with why."""
     from quadgait.course.gradebook import grade  # start-up: grading is needed for this check only
@@ -651,6 +680,8 @@ def build(all_: list[Assignment], chosen: list[Assignment], jobs: int) -> list[s
     student_book()
     instructor_book(all_)
     problems = [f"a book prints the answer of a hidden test: {x}" for x in check_leaks(all_, refs)]
+    problems += [f"a book prints a line only the instructor's edition may: {x}"
+                 for x in check_secrets(all_, [ROOT / "_build" / "html", OUT / "student" / "html"])]  # fmt: skip
     return problems + [f"a solution does not get full marks: {x}" for x in check_solutions(jobs)]
 
 

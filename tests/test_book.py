@@ -1,19 +1,26 @@
-"""Browser checks of the built book: every page as a reader's Chromium shows it (tests/browser.py), offline.
+"""Checks of the built book: the reader's edition holds no solution, and every page of both editions as a
+reader's Chromium shows it (tests/browser.py), offline.
 
 Run after ``make book`` (``.ci/run`` does); skipped with a reason when the
-book has not been built or Chromium is not installed.
+book has not been built or Chromium is not installed. The browser checks
+run on the instructor's edition too, after ``make course`` (skipped with a
+reason before).
 """
 
+import html
 import importlib.util
 import json
 import re
 from pathlib import Path
 
+import nbformat
 import pytest
 
 import browser
 
-HTML = Path(__file__).parents[1] / "_build" / "html"
+ROOT = Path(__file__).parents[1]
+HTML = ROOT / "_build" / "html"  # the reader's edition (and, copied, the student's)
+EDITIONS = {"reader": HTML, "instructor": ROOT / "_build" / "course" / "instructor" / "html"}
 
 pytestmark = pytest.mark.book
 
@@ -21,6 +28,15 @@ pytestmark = pytest.mark.book
 def _need_book():
     if not (HTML / "notebooks" / "02_derivation.html").exists():
         pytest.skip("the book is not built: run `make book` first")
+
+
+@pytest.fixture(scope="module", params=list(EDITIONS))
+def edition(request):
+    """The html folder of each edition: the reader's (``make book``) and the instructor's (``make course``)."""
+    _need_book()
+    if not (EDITIONS[request.param] / "notebooks" / "02_derivation.html").exists():
+        pytest.skip("the instructor's edition is not built: run `make course` (after `make book`)")
+    return EDITIONS[request.param]
 
 
 def test_no_page_loads_mathjax_or_fonts_from_the_network():
@@ -41,33 +57,31 @@ needs_browser = pytest.mark.skipif(
 
 
 @needs_browser
-def test_derivation_chapter_renders_math_in_chromium():
-    _need_book()
+def test_derivation_chapter_renders_math_in_chromium(edition):
     with browser.browser() as b:
-        page, _ = browser.open_page(b, (HTML / "notebooks" / "02_derivation.html").as_uri(), browser.WIDE)
+        page, _ = browser.open_page(b, (edition / "notebooks" / "02_derivation.html").as_uri(), browser.WIDE)
         n = page.locator("mjx-container").count()
         page.context.close()
     assert n > 20, f"only {n} MathJax-rendered formulas in the derivation chapter"
 
 
 @pytest.fixture(scope="module")
-def page_problems():
-    """Every page of the book, opened at 1280 px and at 400 px: its problems by kind (browser.CHECKS)."""
-    _need_book()
+def page_problems(edition):
+    """Every page of an edition, opened at 1280 px and at 400 px: its problems by kind (browser.CHECKS)."""
     found = {kind: [] for kind in browser.CHECKS}
     # index.html only forwards to the first page (a meta refresh), which is checked itself
     # (the theme's templates in _static are not pages)
     pages = [
         p
-        for p in sorted(HTML.rglob("*.html"))
-        if p.relative_to(HTML).parts[0] != "_static"
+        for p in sorted(edition.rglob("*.html"))
+        if p.relative_to(edition).parts[0] != "_static"
         and 'http-equiv="refresh"' not in p.read_text(errors="replace").lower()
     ]
     with browser.browser() as b:
         for page in pages:
             for width in (browser.WIDE, browser.NARROW):
                 for kind, items in browser.inspect(b, page, width).items():
-                    found[kind] += [f"{page.relative_to(HTML)} at {width} px: {item}" for item in items]
+                    found[kind] += [f"{page.relative_to(edition)} at {width} px: {item}" for item in items]
     found["pages"] = pages
     return found
 
@@ -122,9 +136,8 @@ def test_each_browser_check_fails_on_its_defect(tmp_path):
 
 
 @needs_browser
-def test_the_interactive_atlas_answers_a_hover_and_a_click():
-    _need_book()
-    chapter = HTML / "notebooks" / "09_atlas.html"
+def test_the_interactive_atlas_answers_a_hover_and_a_click(edition):
+    chapter = edition / "notebooks" / "09_atlas.html"
     with browser.browser() as b:
         assert browser.explorer_problems(b, chapter) == []
         # the same page without the explorer's script: the check sees a dead diagram
@@ -149,6 +162,95 @@ def test_no_button_leads_to_a_placeholder_repository():
     for page in HTML.rglob("*.html"):
         found = button.search(page.read_text(errors="replace"))
         assert not found, f"{page.relative_to(HTML)} links to {found.group(0)}"
+
+
+def test_no_page_configures_thebe_for_another_project(edition):
+    # thebe is off: sphinx-thebe's default configuration would name binder-examples' repository on every page
+    for page in edition.rglob("*.html"):
+        text = page.read_text(errors="replace")
+        assert "x-thebe-config" not in text and "jupyter-stacks" not in text, page.relative_to(edition)
+
+
+def test_the_introduction_describes_launch_buttons_only_with_a_repository():
+    _need_book()
+    intro = html.unescape(re.sub(r"<[^>]+>", " ", (HTML / "book" / "intro.html").read_text()))
+    url = re.search(r"^repository:\n  url: \"(.*)\"", (ROOT / "_config.yml").read_text(), flags=re.M).group(1)
+    assert ("Binder" in intro) == bool(url) and ("Colab" in intro) == bool(url)
+    assert "This is the reader’s edition" in intro
+
+
+# ------------------------------------------------------------------------------ the reader's edition
+
+
+def _course_build():
+    from test_assignments import _build_module  # start-up: course/build.py, for the book checks that use it
+
+    return _build_module()
+
+
+def test_the_readers_book_holds_no_line_of_a_solution_a_rubric_or_a_hidden_test(tmp_path):
+    """No line of an assignment's solutions, model answers, rubrics or hidden tests, anywhere in ``_build/html``
+    (pages, page sources, notebooks, the search index): the check ``make course`` makes, run on the book."""
+    _need_book()
+    build = _course_build()
+    all_ = build.assignments()
+    assert build.check_secrets(all_, [HTML]) == []
+    # the check finds such a line where there is one: one line of a solution, rendered as a page renders code
+    import leaks  # start-up: course/leaks.py, put on the path by course/build.py
+
+    given = [build.student_page(a) for a in all_]
+    lines = sorted(leaks.secret_lines([t for a in all_ for t in build.secrets(a)], given))
+    assert len(lines) > 200  # the check has something to look for
+    solution = next(ln for ln in build.secrets(all_[0])[0].splitlines() if "return" in ln)  # a01 q1
+    assert leaks.words(solution) in lines
+    page = tmp_path / "a01.html"
+    page.write_text("<pre>" + "".join(f'<span class="n">{html.escape(t)}</span> ' for t in solution.split()))
+    assert [f.split(": ", 1)[1] for f in build.check_secrets(all_, [tmp_path])] == [leaks.words(solution)]
+    assert build.check_secrets(all_, [tmp_path / "none"]) == []
+
+
+def _chapter_solutions():
+    """The chapters' cells outside their exercises' solutions, and the cells of those solutions (found here, not by
+    the book's extension, so that this check does not trust what it checks)."""
+    kept, solutions = [], []
+    for chapter in sorted((ROOT / "notebooks").glob("*.ipynb")):
+        inside = False
+        for c in nbformat.read(chapter, as_version=4).cells:
+            inside = inside or (c.cell_type == "markdown" and "{solution-start}" in c.source)
+            (solutions if inside else kept).append(c.source)
+            inside = inside and not (c.cell_type == "markdown" and "{solution-end}" in c.source)
+    return kept, solutions
+
+
+def test_the_readers_book_holds_no_solution_of_a_chapter_exercise():
+    _need_book()
+    _course_build()
+    import leaks  # start-up: as above
+
+    kept, solutions = _chapter_solutions()
+    given = kept + [p.read_text() for folder in ("book", "src") for p in (ROOT / folder).rglob("*.[mp][dy]")]
+    lines = leaks.secret_lines(solutions, given)
+    assert len(lines) > 50 and len(solutions) > 40
+    assert leaks.printed_lines(lines, [HTML]) == []
+    for page in (HTML / "notebooks").glob("*.html"):
+        text = page.read_text(errors="replace")
+        assert 'class="solution' not in text and "Solution to" not in text, page.name
+        assert text.count('class="exercise') >= 1, page.name  # the exercises stay
+    for source in (HTML / "_sources").rglob("*.ipynb"):
+        assert "{solution-start}" not in source.read_text(), source.relative_to(HTML)
+
+
+def test_the_search_index_holds_no_word_that_no_page_shows(tmp_path):
+    _need_book()
+    _course_build()
+    import leaks  # start-up: as above
+
+    assert leaks.unshown_terms(HTML) == []
+    # a word indexed from content that no page shows is found
+    (tmp_path / "page.html").write_text("<p>The <em>gait</em> atlas</p>")
+    index = {"terms": {"gait": 0, "atla": 0, "the": 0, "secretanswer": 0}, "titleterms": {}}
+    (tmp_path / "searchindex.js").write_text(f"Search.setIndex({json.dumps(index)})")
+    assert leaks.unshown_terms(tmp_path) == ["secretanswer"]
 
 
 def test_printed_tables_render_as_tables():
