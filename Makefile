@@ -18,7 +18,9 @@ $(STAMP): requirements.txt pyproject.toml
 	$(PY) -m ipykernel install --sys-prefix --name python3 >/dev/null
 	touch $(STAMP)
 
-# The HTML book in _build/html (warnings are errors; a failing cell's report is in _build/html/reports/).
+# The HTML book in _build/html, the reader's edition: the course chapter shows each assignment's text, starting cells
+# and public tests, and no chapter shows its exercises' solutions (book/_ext/editions.py); it is also the students'
+# (make course copies it). Warnings are errors; a failing cell's report is in _build/html/reports/.
 book: $(STAMP)
 	$(VENV)/bin/jupyter-book build . -W -n --keep-going
 
@@ -64,9 +66,12 @@ test: $(STAMP)
 test-fast: $(STAMP)
 	$(PY) -m pytest -n $(JOBS) --dist loadfile -m "not slow and not course and not wheel" tests src/quadgait
 
-# The course edition in _build/course (student book and notebooks, solutions, autograder), from course/assignments/.
-# The student book reuses the chapters executed by `make book`, which runs first if they are missing. The build grades
-# every solution in its sandbox (bubblewrap) and fails if one is not full marks or if a book prints a hidden answer.
+# The course in _build/course, from course/assignments/: the instructor's edition of the book (instructor/html, with
+# every solution, hidden test and rubric, the chapters' exercise solutions and the teacher's guide), built from the
+# chapters `make book` executed (which runs first if they are missing); the student kit (student/: the notebooks, and
+# html, a copy of the reader's book _build/html); solutions and autograder. The build grades every solution in its
+# sandbox (bubblewrap) and fails if one is not full marks or if a book students get prints a hidden answer or a
+# solution's line.
 course: $(STAMP)
 	@test -d _build/jupyter_execute/notebooks || $(MAKE) book
 	$(PY) course/build.py

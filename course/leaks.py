@@ -118,7 +118,8 @@ def secret_lines(secrets, given, least: int = 4) -> set:
 
 def _files(folder: Path):
     for path in sorted(Path(folder).rglob("*")):
-        if path.is_file() and "_static" not in path.parts and (path.suffix in SUFFIXES or path.name == "searchindex.js"):
+        kept = path.suffix in SUFFIXES or path.name == "searchindex.js"
+        if kept and path.is_file() and "_static" not in path.parts:
             yield path
 
 

@@ -5,6 +5,7 @@ import json
 import subprocess
 import sys
 import textwrap
+import warnings
 from pathlib import Path
 
 import nbformat
@@ -494,14 +495,35 @@ def test_instructor_pages_are_current(build):
     assert build.check_pages(build.assignments()) == [], "run `python course/build.py --pages`"
 
 
-def test_strip_solutions_removes_exactly_the_solutions(build):
-    nb = nbformat.read(ROOT / "notebooks" / "01_model.ipynb", as_version=4)
-    n = len(nb.cells)
-    sols = sum(c.cell_type == "markdown" and "{solution-start}" in c.source for c in nb.cells)
-    removed = build.strip_solutions(nb)
-    assert sols >= 1 and removed >= 2 * sols and len(nb.cells) == n - removed
-    assert not any("{solution" in c.source for c in nb.cells)
-    assert any("{exercise}" in c.source for c in nb.cells)  # the exercises stay
+def test_strip_solutions_removes_exactly_the_solutions():
+    # the reader's edition's notebook sources (book/_ext/editions.py), as a dictionary and as an nbformat notebook
+    spec_ = importlib.util.spec_from_file_location("editions", ROOT / "book" / "_ext" / "editions.py")
+    editions = importlib.util.module_from_spec(spec_)
+    spec_.loader.exec_module(editions)
+    for nb in (json.loads((ROOT / "notebooks" / "01_model.ipynb").read_text()),
+               nbformat.read(ROOT / "notebooks" / "01_model.ipynb", as_version=4)):  # fmt: skip
+        n = len(nb["cells"])
+        sols = sum(c["cell_type"] == "markdown" and "{solution-start}" in "".join(c["source"]) for c in nb["cells"])
+        removed = editions.strip_solutions(nb)
+        assert sols >= 1 and removed >= 2 * sols and len(nb["cells"]) == n - removed
+        assert not any("{solution" in "".join(c["source"]) for c in nb["cells"])
+        assert any("{exercise}" in "".join(c["source"]) for c in nb["cells"])  # the exercises stay
     broken = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell("```{solution-start} x\n```")])
     with pytest.raises(ValueError, match="solution-end"):
-        build.strip_solutions(broken)
+        editions.strip_solutions(broken)
+
+
+def test_the_students_starting_cells_are_what_otter_hands_out(build):
+    # Otter's own rules (otter.assign.solutions.replace_solutions) on every solution cell of every assignment
+    with warnings.catch_warnings():  # Otter's traitlets declarations are deprecated (not this test's concern)
+        warnings.simplefilter("ignore", DeprecationWarning)
+        from otter.assign.solutions import replace_solutions  # start-up: Otter is slow to import, needed here only
+
+    cells = [c.source for a in build.assignments() for c in a.cells if c.cell_type == "code" and "SOLUTION" in c.source]
+    cells += ["x = 1  # SOLUTION\nif x:\n    # BEGIN SOLUTION NO PROMPT\n    y = 2\n    # END SOLUTION\nz = 3  # SEED"]
+    assert len(cells) > 20
+    for src in cells:
+        assert build.starting_code(src) == "\n".join(replace_solutions(src.splitlines(), "python")), src
+    assert build.starting_code("    total = f(x)  # SOLUTION") == "    total = ..."
+    with pytest.raises(ValueError, match="END SOLUTION"):
+        build.starting_code("# BEGIN SOLUTION\nx = 1")

@@ -1,4 +1,5 @@
-"""The built course edition, tried as a student would: look for solutions and answers in what students get.
+"""The built course edition, tried as a student would: look for solutions and answers in what students get; and
+the instructor's edition, which has them all.
 
 Grading a class, honest and cheating, is ``tests/test_class.py``.
 
@@ -142,6 +143,37 @@ def test_the_student_edition_keeps_the_exercises_and_links_only_to_itself():
     assert not (COURSE / "student" / "html" / "book" / "course" / "guide.html").exists()
     assert (COURSE / "student" / "README.md").read_text().count("make env") >= 1
     assert list((COURSE / "student").glob("quadgait-*.whl"))
+
+
+def test_the_students_book_is_the_readers():
+    # make course copies the reader's book (make book's _build/html): no second build, no other content
+    reader, student = ROOT / "_build" / "html", COURSE / "student" / "html"
+    files = sorted(p.relative_to(reader) for p in reader.rglob("*") if p.is_file())
+    assert files == sorted(p.relative_to(student) for p in student.rglob("*") if p.is_file())
+    for name in ("book/course/a01-model.html", "notebooks/01_model.html", "searchindex.js"):
+        assert (reader / name).read_bytes() == (student / name).read_bytes(), name
+
+
+# --------------------------------------------------------------------------------- the instructor's edition
+
+
+def test_the_instructors_edition_has_every_solution_test_and_the_guide():
+    html_ = COURSE / "instructor" / "html"
+    assert (html_ / "book" / "course" / "guide.html").exists()
+    build = _build()
+    all_ = build.assignments()
+    for a in all_:
+        page = (html_ / "book" / "course" / f"{a.name}.html").read_text()
+        assert f"Assignment {a.number}: " in page and "Solution" in page, a.name
+        hidden = sum(build._hidden(c.source) for c in a.cells if c.cell_type == "code")
+        assert page.count("hidden test:") == hidden, a.name
+    # the lines the reader's book may not show are all here (the check of the reader's book has a target)
+    found = build.check_secrets(all_, [html_])
+    assert len({line.split(": ", 1)[1] for line in found}) > 200
+    for chapter in (ROOT / "notebooks").glob("*.ipynb"):
+        if "{solution-start}" in chapter.read_text():
+            assert 'class="solution' in (html_ / "notebooks" / f"{chapter.stem}.html").read_text(), chapter.name
+    assert "instructor" in (html_ / "book" / "intro.html").read_text()
 
 
 def test_a_student_runs_the_public_tests_in_the_notebook(tmp_path):
