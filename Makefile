@@ -73,7 +73,7 @@ test-fast: $(STAMP)
 # sandbox (bubblewrap) and fails if one is not full marks or if a book students get prints a hidden answer or a
 # solution's line.
 course: $(STAMP)
-	@test -d _build/jupyter_execute/notebooks || $(MAKE) book
+	@test -d _build/jupyter_execute/notebooks -a -f _build/html/index.html || $(MAKE) book
 	$(PY) course/build.py
 
 # JupyterLab on the chapters, with the project's kernel (.venv).

@@ -491,7 +491,7 @@ def test_hidden_tests_hold_no_call_for_a_reference(build):
                     assert answer not in c.source, (a.name, answer)
 
 
-def test_instructor_pages_are_current(build):
+def test_course_pages_are_current(build):
     assert build.check_pages(build.assignments()) == [], "run `python course/build.py --pages`"
 
 

@@ -56,7 +56,7 @@ def _edition(app) -> str:
 
 def _transform():
     from sphinx.transforms import SphinxTransform  # start-up: the classes exist only once Sphinx runs
-    from sphinx_exercise.nodes import solution_node
+    from sphinx_exercise.nodes import solution_node  # start-up: as above
 
     class DropSolutions(SphinxTransform):
         """In the reader's edition, take out each solution sphinx-exercise has just merged (priority 10)."""
