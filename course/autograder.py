@@ -19,7 +19,11 @@
   (in order) say which question a cell belongs to; the public tests' texts
   count as handed out too (they run in the kernel);
 - ``setup`` is the ``# COURSE`` cell's ``grader_setup`` (default: NumPy and
-  the package).
+  the package);
+- in a personal build (``course/build.py --personal``), a reference that
+  depends on the student's body is written ``PERSONAL["name"]`` (the
+  grader computes it) and listed in ``personal``, and a test with
+  ``personal: true`` is a ``gate``.
 
 :func:`check` fails for a question that asks for the student's own code and
 declares nothing (its text says "do not use", "yourself", "not from the
@@ -42,6 +46,7 @@ from quadgait.course import monitor, spec
 DEFAULT_SETUP = "import numpy as np\nimport quadgait as qg\n"
 PRELOAD = ["numpy", "quadgait"]
 REF = re.compile(r'REF\["(\w+)"\]')
+PERSONAL = re.compile(r'PERSONAL\["(\w+)"\]')  # a personal build's references (quadgait.course.personal)
 _OWN_WORDS = re.compile(r"do not use|yourself|not from the package|your own", re.I)
 
 
@@ -243,6 +248,8 @@ def grading(a, refs: dict, student_nb) -> dict:
                 public.add(monitor.digest(code))
             tests.append({"code": code, "hidden": hidden, "points": t["config"].get("points", 0),
                           "failure_message": str(t["config"].get("failure_message", ""))})  # fmt: skip
+            if t["config"].get("personal"):  # a personal build's check of the student's own numbers
+                tests[-1]["gate"] = True
         rubric = next((x.rubric for x in a.questions if x.name == cfg["name"]), [])
         out.append({"name": cfg["name"], "points": cfg["points"], "manual": bool(cfg.get("manual")),
                     "rubric": rubric, "forbid": functions, "forbid_cache": cache, "tests": tests})  # fmt: skip
@@ -253,13 +260,20 @@ def grading(a, refs: dict, student_nb) -> dict:
     preload = list(dict.fromkeys(PRELOAD + [f[0] for q in out for f in q["forbid"]]))
     setup = a.info.get("grader_setup", DEFAULT_SETUP)
     atlases = [dict(b) for b in a.info.get("atlases", [])]
-    return {"format": spec.FORMAT, "assignment": a.name, "setup": setup, "questions": out, "cells": cells,
+    data = {"format": spec.FORMAT, "assignment": a.name, "setup": setup, "questions": out, "cells": cells,
             "preload": preload, "atlases": atlases}  # fmt: skip
+    personal = sorted({n for q in out for t in q["tests"] for n in PERSONAL.findall(t["code"])})
+    return data | ({"personal": personal} if personal else {})
 
 
 def write(a, refs: dict, student_nb, folder) -> None:
     """Write ``grading.json`` (validated by loading it back) and ``questions.json`` into ``folder``."""
-    data = grading(a, refs, student_nb)
+    save(grading(a, refs, student_nb), folder)
+
+
+def save(data: dict, folder) -> None:
+    """Write the autograder ``data`` (:func:`grading`'s) into ``folder``: ``grading.json``, validated by loading it
+    back, and ``questions.json``."""
     (folder / spec.FILE).write_text(json.dumps(data, indent=1))
     spec.load(folder / spec.FILE)
     questions_ = {q["name"]: {"points": q["points"], "manual": q["manual"], "rubric": q["rubric"]}

@@ -64,6 +64,9 @@ import yaml
 
 ROOT = SOURCES = PAGES = OUT = Path()  # set by use_root, below: every path of the build is under ROOT
 REF = re.compile(r'REF\["(\w+)"\]')
+#: A number of the student's own body in a source: ``[[kr=1.5]]`` is the body parameter ``kr``, 1.5 in the course
+#: everyone gets (written as it is), the student's own value in a personal build (``--personal``; see personal.py).
+MARK = re.compile(r"\[\[(\w+)=([^\]\s]+)\]\]")
 KERNEL = {"display_name": "Python 3 (ipykernel)", "language": "python", "name": "python3"}
 
 
@@ -138,10 +141,41 @@ def _test_points(source: str, where: str) -> int | float:
     return points
 
 
-def load(path: Path) -> Assignment:
-    """Read one assignment's source; checks that it is complete (info, questions, rubric for manual ones)."""
+def _personal_test(cell) -> bool:
+    """Whether ``cell`` is a test only a personal build has (``personal: true`` in its test configuration)."""
+    head = cell.source.split("# END TEST CONFIG", 1)[0]
+    return cell.cell_type == "code" and "# BEGIN TEST CONFIG" in head and re.search(r"^personal: true$", head, re.M)
+
+
+def _mark(cell, body: dict | None, where: str) -> None:
+    """The marked numbers of ``cell`` (``[[kr=1.5]]``) as the course writes them: as marked, or of ``body``."""
+    from quadgait.course.personal import NAMES  # start-up: only the names, which the pages need too
+
+    def number(m):
+        name, default = m.groups()
+        if name not in NAMES:
+            raise ValueError(f"{where}: [[{name}=...]] is not a personal body parameter ({', '.join(NAMES)})")
+        if body is None:
+            return default
+        value = float(body[name])
+        return repr(value) if cell.cell_type == "code" else f"{value:.6g}"
+
+    if MARK.search(cell.source) and _personal_test(cell):
+        raise ValueError(f"{where}: a test cannot hold a marked number (its reference is personal instead)")
+    cell.source = MARK.sub(number, cell.source)
+
+
+def load(path: Path, body: dict | None = None) -> Assignment:
+    """Read one assignment's source; checks that it is complete (info, questions, rubric for manual ones).
+
+    Its marked numbers (:data:`MARK`) are written as marked, or, with ``body``
+    (a personal build's), as that body's; the tests only a personal build has
+    (:func:`_personal_test`) are kept only with ``body``.
+    """
     nb = jupytext.read(path)
-    cells = list(nb.cells)
+    cells = [c for c in nb.cells if body is not None or not _personal_test(c)]
+    for c in cells:
+        _mark(c, body, path.name)
     if not _raw(cells[0], "# COURSE"):
         raise ValueError(f"{path.name}: the first cell must be the # COURSE cell")
     info = _yaml(cells.pop(0))
@@ -400,6 +434,8 @@ def _master(a: Assignment, refs: dict):
     cells = copy.deepcopy(a.cells)  # the references are written into a copy: the loaded source stays as it is
     for c in cells:
         c.source = REF.sub(lambda m: repr(refs[m.group(1)]), c.source)
+        if _personal_test(c):  # Otter's test configuration has no such key
+            c.source = re.sub(r"^personal: true\n", "", c.source, flags=re.M)
         if _raw(c, "# BEGIN QUESTION"):
             _otter_question(c)
         elif _raw(c, "# ASSIGNMENT CONFIG"):  # the solutions are graded by the course's own grader, below
@@ -418,11 +454,8 @@ def _public_tests_only(nb) -> None:
             suite["cases"] = [c for c in suite.get("cases", []) if not c.get("hidden")]
 
 
-def assign(a: Assignment, refs: dict) -> None:
-    """Run ``otter assign`` on one assignment and put its pieces where the course wants them."""
-    import autograder  # start-up: needs the package, which the pages alone do not
-
-    work = OUT / "work" / a.name
+def _otter(a: Assignment, refs: dict, work: Path) -> tuple:
+    """``otter assign`` on one assignment, in the folder ``work``: its student notebook and its solution."""
     shutil.rmtree(work, ignore_errors=True)
     work.mkdir(parents=True)
     nbformat.write(_master(a, refs), work / f"{a.name}.ipynb")
@@ -431,10 +464,18 @@ def assign(a: Assignment, refs: dict) -> None:
     if run.returncode != 0:
         raise RuntimeError(f"otter assign {a.name} failed:\n{run.stdout[-2000:]}\n{run.stderr[-3000:]}")
     student = nbformat.read(work / "dist" / "student" / f"{a.name}.ipynb", as_version=4)
-    student.metadata["quadgait"] = {"assignment": a.name}
-    nbformat.write(student, OUT / "student" / "assignments" / f"{a.name}.ipynb")
     solution = nbformat.read(work / "dist" / "autograder" / f"{a.name}.ipynb", as_version=4)
     _public_tests_only(solution)
+    return student, solution
+
+
+def assign(a: Assignment, refs: dict) -> None:
+    """Run ``otter assign`` on one assignment and put its pieces where the course wants them."""
+    import autograder  # start-up: needs the package, which the pages alone do not
+
+    student, solution = _otter(a, refs, OUT / "work" / a.name)
+    student.metadata["quadgait"] = {"assignment": a.name}
+    nbformat.write(student, OUT / "student" / "assignments" / f"{a.name}.ipynb")
     nbformat.write(solution, OUT / "solutions" / f"{a.name}.ipynb")
     grader = OUT / "autograder" / a.name
     grader.mkdir(parents=True)
@@ -467,6 +508,156 @@ def check_solutions(jobs: int, only: list[Assignment] | None = None) -> list[str
                      progress=False)  # fmt: skip
     return [f"{r['file']}: {r['total']}/{r['max']} ({r['status']})" for r in rows
             if r["total"] != r["max"] or r["status"] != "graded"]  # fmt: skip
+
+
+# ----------------------------------------------------------------------------------- personal bodies
+
+#: What a student id of a personal build may be: it names the student's folder.
+STUDENT_ID = re.compile(r"[\w@+-][\w.@+-]{0,79}")
+
+
+class _Personal(str):
+    """A reference of the student's own body: written into a test as ``PERSONAL["name"]``, which the grader fills."""
+
+    def __repr__(self):
+        return f'PERSONAL["{self}"]'
+
+
+def read_class(path: Path) -> dict:
+    """``{student: body}`` of the roster ``path``; ``SystemExit`` with one line for a roster that will not do."""
+    from quadgait.course import personal, teacher  # start-up: the package, as for the build
+
+    try:
+        rows = teacher.read_roster(path)
+    except ValueError as exc:
+        raise SystemExit(str(exc).replace("--roster", "--personal", 1)) from None
+    if not rows:
+        raise SystemExit(f"--personal {path}: no students in it (one row per student: student, name, email, lms_id)")
+    for r in rows:
+        if not STUDENT_ID.fullmatch(r["student"]):
+            raise SystemExit(f"--personal {path}: the student id {r['student']!r} cannot name a folder (letters, "
+                             "digits and . _ @ + -, not starting with a dot, at most 80)")  # fmt: skip
+    return {r["student"]: personal.body_of(r["student"]) for r in rows}
+
+
+def _shared(bodies: dict) -> list[str]:
+    """Warnings for students of the class who share a drawn parameter (their numbers would be the same)."""
+    out = []
+    for name in ("lb", "k", "J"):
+        seen: dict = {}
+        for student, body in bodies.items():
+            seen.setdefault(body[name], []).append(student)
+        out += [f"warning: {', '.join(who)} have the same {name} = {v:g}" for v, who in seen.items() if len(who) > 1]
+    return out
+
+
+def is_personal(a: Assignment) -> bool:
+    """Whether ``a`` has numbers of the student's body: marked numbers, personal tests or references."""
+    from quadgait.course.personal import REFERENCES  # start-up: as above
+
+    text = a.path.read_text()
+    return bool(MARK.search(text)) or any(n in REFERENCES for n in REF.findall(text))
+
+
+def _assign_personal(a: Assignment, student: str, body: dict, refs: dict) -> dict:
+    """One student's notebook and solution of ``a``, with their body; the autograder's data of that notebook."""
+    import autograder  # start-up: as in assign
+
+    mine = load(a.path, body)
+    nb, solution = _otter(mine, refs, OUT / "work" / "personal" / student / a.name)
+    for x, folder in ((nb, "personal"), (solution, "personal-solutions")):
+        x.metadata["quadgait"] = {"assignment": a.name, "student": student, "body": dict(body)}
+        (OUT / folder / student).mkdir(parents=True, exist_ok=True)
+        nbformat.write(x, OUT / folder / student / f"{a.name}.ipynb")
+    return autograder.grading(mine, refs, nb)
+
+
+def _merge(datas: list) -> dict:
+    """One autograder for every student's notebook of an assignment: the same tests, the cells of each."""
+    out = copy.deepcopy(datas[0])
+    for d in datas[1:]:
+        if d["questions"] != out["questions"]:
+            raise ValueError(f"{out['assignment']}: its tests differ between students (a marked number in a test?)")
+        for key in ("given", "skip"):
+            out["cells"][key] = sorted(set(out["cells"][key]) | set(d["cells"][key]))
+        out["cells"]["questions"] |= d["cells"]["questions"]
+    out.setdefault("personal", [])
+    return out
+
+
+def _copy_common(a: Assignment, bodies: dict) -> None:
+    """An assignment without personal numbers: everyone's notebook, with the student's body in its metadata."""
+    nb = nbformat.read(OUT / "student" / "assignments" / f"{a.name}.ipynb", as_version=4)
+    for student, body in bodies.items():
+        nb.metadata["quadgait"] = {"assignment": a.name, "student": student, "body": dict(body)}
+        (OUT / "personal" / student).mkdir(parents=True, exist_ok=True)
+        nbformat.write(nb, OUT / "personal" / student / f"{a.name}.ipynb")
+    data = json.loads((OUT / "autograder" / a.name / "grading.json").read_text())
+    folder = OUT / "autograder-personal" / a.name
+    folder.mkdir(parents=True, exist_ok=True)
+    import autograder  # start-up: as in assign
+
+    autograder.save(data | {"personal": []}, folder)
+
+
+def build_personal(all_: list[Assignment], chosen: list[Assignment], roster: Path, jobs: int) -> list[str]:
+    """Each student of ``roster`` their own notebooks of ``chosen`` (``personal/<student>/``), the teacher their
+    solutions (``personal-solutions/``) and one autograder (``autograder-personal/``); the problems found."""
+    from quadgait.course import personal  # start-up: as above
+
+    bodies = read_class(roster)
+    refs_file = OUT / "autograder" / "references.json"
+    if not refs_file.is_file() or any(not (OUT / "autograder" / a.name).is_dir() for a in chosen):
+        raise SystemExit(f"--personal: build the course for everyone first (python course/build.py): {OUT} lacks it")
+    refs = json.loads(refs_file.read_text()) | {n: _Personal(n) for n in personal.REFERENCES}
+    for sub in ("personal", "personal-solutions", "autograder-personal"):
+        for a in chosen:  # what a former personal build left of these assignments goes
+            for old in [*(OUT / sub).glob(f"*/{a.name}.ipynb"), OUT / sub / a.name]:
+                shutil.rmtree(old) if old.is_dir() else old.unlink() if old.exists() else None
+    jobs_ = [(a, s) for a in chosen if is_personal(a) for s in bodies]
+    with ThreadPoolExecutor(jobs) as pool:
+        datas = list(pool.map(lambda job: _assign_personal(job[0], job[1], bodies[job[1]], refs), jobs_))
+    shutil.rmtree(OUT / "work", ignore_errors=True)
+    import autograder  # start-up: as in assign
+
+    for a in chosen:
+        if not is_personal(a):
+            _copy_common(a, bodies)
+            continue
+        folder = OUT / "autograder-personal" / a.name
+        folder.mkdir(parents=True)
+        autograder.save(_merge([d for (b, _), d in zip(jobs_, datas, strict=True) if b is a]), folder)
+    return _shared(bodies) + _personal_references(chosen, bodies) + _check_personal(chosen, jobs)
+
+
+def _personal_references(chosen: list[Assignment], bodies: dict) -> list[str]:
+    """Every student's references computed (and kept for the grader): a body where one does not exist fails."""
+    from quadgait.course import personal, spec  # start-up: as above
+
+    names = set()
+    for a in chosen:
+        names |= set(spec.load(OUT / "autograder-personal" / a.name / spec.FILE).personal or ())
+    problems = []
+    for student, body in bodies.items():
+        try:
+            personal.references(sorted(names), body, OUT / "autograder-personal" / "bodies")
+        except Exception as exc:  # noqa: BLE001 - a body whose reference fails is reported, with its student
+            problems.append(f"the body of {student} ({personal.label(body)}) will not do: {exc}")
+    return problems
+
+
+def _check_personal(chosen: list[Assignment], jobs: int) -> list[str]:
+    """Every student's solutions graded against their own body: those short of full marks."""
+    from quadgait.course.gradebook import grade  # start-up: grading is needed for this check only
+
+    mine = [a.name for a in chosen if is_personal(a)]
+    if not mine:
+        return []
+    with tempfile.TemporaryDirectory() as tmp:
+        rows = grade(OUT / "personal-solutions", Path(tmp) / "grades.csv", autograder=OUT / "autograder-personal",
+                     jobs=jobs, progress=False, assignment=mine)  # fmt: skip
+    return [f"a personal solution does not get full marks: {r['file']}: {r['total']}/{r['max']} ({r['status']})"
+            for r in rows if r["total"] != r["max"] or r["status"] != "graded"]  # fmt: skip
 
 
 # ----------------------------------------------------------------------------------- student book
@@ -624,6 +815,9 @@ def main(argv=None) -> int:
     parser.add_argument("--check", action="store_true", help="fail if the committed pages are out of date")
     parser.add_argument("--jobs", type=int, default=2, help="assignments built at once (default 2)")
     parser.add_argument("--root", type=Path, help="the project to build (default: the one this file is in)")
+    parser.add_argument("--personal", type=Path, metavar="ROSTER",
+                        help="each student of ROSTER (roster.csv) their own body: notebooks in personal/<student>/, "
+                        "after a build for everyone")  # fmt: skip
     args = parser.parse_args(argv)
     if args.root is not None:
         use_root(args.root)
@@ -636,6 +830,12 @@ def main(argv=None) -> int:
         if stale:
             print(f"out of date: {', '.join(stale)} (run `python course/build.py --pages`)", file=sys.stderr)
         return 1 if stale else 0
+    if args.personal is not None:
+        problems = build_personal(all_, chosen, args.personal, args.jobs)
+        print("\n".join(problems), file=sys.stderr) if problems else None
+        failed = [p for p in problems if not p.startswith("warning:")]
+        print(f"personal notebooks in {OUT / 'personal'}, their autograder in {OUT / 'autograder-personal'}")
+        return 1 if failed else 0
     write_pages(all_, PAGES, only=chosen)
     if args.pages:
         return 0

@@ -93,7 +93,7 @@ assert all(abs(standing_height(k_) - want_) < 1e-9 for k_, want_ in REF["standin
 # the pair `(k_hind, k_front)`: the stiffness of one hind leg and of one
 # front leg, for the stiffness $k$ and the stiffness ratio $k_r$. Compute
 # them from the formulas above, not from the package. Then compute them for
-# $k_r = 1.5$ (with $l_b = 0.4$, which balances it) and the default $k$.
+# $k_r = [[kr=1.5]]$ (with $l_b = [[lb=0.4]]$, which balances it) and the default $k$.
 
 # %% [raw]
 # # BEGIN SOLUTION
@@ -105,7 +105,7 @@ def leg_stiffness(k, kr):
     # END SOLUTION
 
 
-k_hind, k_front = leg_stiffness(10.0, 1.5)
+k_hind, k_front = leg_stiffness(10.0, [[kr=1.5]])
 print(k_hind, k_front)
 
 # %% [raw]
@@ -130,6 +130,15 @@ failure_message: leg_stiffness is wrong for some stiffnesses and ratios; which o
 """ # END TEST CONFIG
 cases = REF["leg_cases"]
 assert all(close(leg_stiffness(k_, kr_), want_, 1e-9) for k_, kr_, want_ in cases)
+
+# %%
+""" # BEGIN TEST CONFIG
+hidden: true
+personal: true
+points: 0
+failure_message: k_hind and k_front are not those of the stiffness ratio kr your notebook gives (your own body's).
+""" # END TEST CONFIG
+assert close((k_hind, k_front), REF["leg_pair"], 1e-4)
 
 # %% [raw]
 # # END TESTS

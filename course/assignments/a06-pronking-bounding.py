@@ -118,7 +118,7 @@ assert all(ok_)
 # stopping at the first branch point
 # (`qg.ContinuationOptions(p_max=8.0, stop_at_bp=True)`; the branch's
 # `of_kind("bp")` lists them). Then compute `junction_A` for stiffer legs,
-# $k = 12.5$: `junction_A = junction_a(qg.Params(k=12.5))`.
+# $k = [[k=12.5]]$: `junction_A = junction_a(qg.Params(k=[[k=12.5]]))`.
 
 # %% [raw]
 # # BEGIN SOLUTION
@@ -134,7 +134,7 @@ def junction_a(p):
     # END SOLUTION
 
 
-junction_A = junction_a(qg.Params(k=12.5))
+junction_A = junction_a(qg.Params(k=[[k=12.5]]))
 print(junction_A)
 
 # %% [raw]
@@ -183,7 +183,7 @@ assert abs(junction_a(qg.Params(omega2=25.0)) - want) < 1e-5
 # %% [markdown]
 # **Why?** Compare `junction_A` with the junction A of the default body (in
 # `atlas.junctions`), and compute `junction_a` for a torso of another pitch
-# inertia, $J = 1.5$, too. Which of the two changes moves junction A? Explain
+# inertia, $J = [[J=1.5]]$, too. Which of the two changes moves junction A? Explain
 # why, and say whether you expect the junctions on the bounding families to
 # move with $J$.
 

@@ -23,7 +23,7 @@
 #
 # The hip is $l_b L$ behind the centre of mass (COM) and the shoulder
 # $(1-l_b)L$ ahead of it. The default body has $l_b = 0.5$: the COM is
-# midway. With $l_b = 0.45$ the hip is closer to the COM than the shoulder:
+# midway. With $l_b = [[lb=0.45]]$ the hip is closer to the COM than the shoulder:
 # the COM has moved **back**, towards the hind legs. Hopping in place (all
 # legs vertical, no pitch) exists only if the two pairs' torques about the
 # COM cancel.
@@ -56,7 +56,7 @@ def balanced_kr_of(lb):
     # END SOLUTION
 
 
-print(balanced_kr_of(0.45))
+print(balanced_kr_of([[lb=0.45]]))
 
 # %% [raw]
 # # END SOLUTION
@@ -86,11 +86,11 @@ assert all(abs(balanced_kr_of(lb_) - want_) < 1e-9 for lb_, want_ in REF["kr_cas
 # # END QUESTION
 
 # %% [markdown]
-# The atlas of the body with $l_b = 0.45$ and the stiffness ratio your
+# The atlas of the body with $l_b = [[lb=0.45]]$ and the stiffness ratio your
 # `balanced_kr_of` gives (a few seconds), and the book's atlas beside it:
 
 # %%
-moved = qg.build_atlas(qg.Params(lb=0.45, kr=balanced_kr_of(0.45)), progress=False)
+moved = qg.build_atlas(qg.Params(lb=[[lb=0.45]], kr=balanced_kr_of([[lb=0.45]])), progress=False)
 default = qg.cached_atlas()
 for j in moved.junctions:
     print(j.name, j.parent, "->", j.child, round(float(j.z[0]), 3))

@@ -18,7 +18,15 @@ finished. Rules of the gradebook:
 - a cell that starts like a spreadsheet formula (``=``, ``+``, ``-``,
   ``@``) is written with a leading ``'``;
 - the columns are ``file, student, assignment, q1..qN, total, max,
-  manual_max, status``, and ``late`` after them when a deadline is given.
+  manual_max, status``, and ``late`` after them when a deadline is given;
+- **personal bodies**: with the autograder of a personal build
+  (``course/build.py --personal``), each notebook is graded against the
+  body of the student it is filed under, drawn again from that id
+  (:func:`.personal.body_of`; the body in the notebook's metadata is only
+  compared with it, and the status says when they differ); the references
+  of that body are computed here, outside the sandbox, and kept per body
+  in the autograder's ``bodies`` folder; the gradebook has a ``body``
+  column.
 
 The teacher's side (:mod:`.teacher` reads the teacher's files, each checked
 whole, one error line, before any notebook runs):
@@ -49,6 +57,7 @@ whole, one error line, before any notebook runs):
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import math
 import re
@@ -65,7 +74,7 @@ from .. import _interrupt
 from .._checks import jobs as check_jobs
 from .._checks import positive_float
 from .._files import atomic_write, check_writable
-from . import runner, sandbox, spec, teacher
+from . import personal, runner, sandbox, spec, teacher
 
 #: Seconds each cell of a submission may run by default.
 TIMEOUT = 60.0
@@ -75,6 +84,8 @@ COLUMNS_HEAD = ["file", "student", "assignment"]
 COLUMNS_TAIL = ["total", "max", "manual_max", "status"]
 #: The column a grading with a deadline adds after the others (``yes`` or empty).
 LATE = "late"
+#: The column a grading against personal bodies adds (:func:`.personal.label`).
+BODY = "body"
 _FORMULA = teacher.FORMULA
 _CONTROL = re.compile(r"[\x00-\x1f\x7f]")
 
@@ -192,8 +203,10 @@ class Plan:
 class _Class:
     """One grading of a folder: the notebooks, their rows as they come in, the gradebook written each time."""
 
-    def __init__(self, folder: Path, paths: list, get_spec, out: Path, fb_dir: Path, plan: Plan | None = None):
+    def __init__(self, folder: Path, paths: list, get_spec, out: Path, fb_dir: Path, plan: Plan | None = None,
+                 bodies: Path | None = None):  # fmt: skip
         self.folder, self.paths, self.get_spec, self.out, self.fb_dir = folder, paths, get_spec, out, fb_dir
+        self.cache = bodies  # where the references of personal bodies are kept
         self.plan = plan if plan is not None else Plan()
         self.fb_teacher = fb_dir.with_name(fb_dir.name + "-instructor")
         self.rows: list = [None] * len(paths)
@@ -298,6 +311,8 @@ class _Class:
                 raise ValueError(info["error"])
             s = self.get_spec(info["assignment"])
             questions = s.questions
+            if s.personal is not None:
+                s = self._personal(info, row, s)
             result = runner.grade_submission(info.pop("nb"), s, opts)
         except ValueError as exc:
             result = {"status": f"not graded: {exc}"}
@@ -324,6 +339,21 @@ class _Class:
             self.rows[i] = row
             self.write()
         return row
+
+    def _personal(self, info: dict, row: dict, s: spec.Spec) -> spec.Spec:
+        """``s`` with the references of the body of the student ``info`` is filed under (from the id, never
+        from the notebook); the row gets its ``body``, the status a note if the notebook says another body."""
+        body = personal.body_of(info["student"])
+        row[BODY] = personal.label(body)
+        meta = info.get("nb", {}).get("metadata", {})
+        own = meta.get("quadgait", {}) if isinstance(meta, dict) else {}
+        said = own.get("body") if isinstance(own, dict) else None
+        if said is None:
+            info["notes"].append("its metadata has no body; graded against the body of its student")
+        elif not isinstance(said, dict) or not personal.same(said, body):
+            info["notes"].append(f"its metadata gives another body than {info['student']}'s; graded against "
+                                 f"{info['student']}'s")  # fmt: skip
+        return dataclasses.replace(s, values=personal.references(s.personal, body, self.cache))
 
     def _feedback(self, info: dict, row: dict, got: dict, questions, hand: dict) -> None:
         """The student's feedback file, and the instructor's copy (the same, with the rubrics)."""
@@ -363,7 +393,8 @@ class _Class:
         new = [r for r in self.rows if r is not None]
         rows = new + self.plan.kept
         late = [LATE] if self.plan.deadline is not None or any(LATE in r for r in rows) else []
-        fixed = set(COLUMNS_HEAD) | set(COLUMNS_TAIL) | {LATE}
+        late += [BODY] if any(BODY in r for r in rows) else []
+        fixed = set(COLUMNS_HEAD) | set(COLUMNS_TAIL) | {LATE, BODY}
         names = sorted({k for r in rows for k in r} - fixed, key=_question_order)
         text = io.StringIO(newline="")
         w = csv.DictWriter(text, COLUMNS_HEAD + names + COLUMNS_TAIL + late, restval="")
@@ -497,7 +528,7 @@ def grade(
         raise ValueError(f"{folder}: no .ipynb notebooks in it")
     check_writable(out)  # before the class is graded, not after
     fb_dir = Path(feedback) if feedback is not None else out.parent / "feedback"
-    klass = _Class(folder, paths, _autograders(autograder), out, fb_dir, plan)
+    klass = _Class(folder, paths, _autograders(autograder), out, fb_dir, plan, bodies=autograder / "bodies")
     chosen = klass.selected()
     klass.check_teacher_files(chosen, manual, collected)
     for where in (fb_dir, klass.fb_teacher):

@@ -327,17 +327,21 @@ def close(got, want, atol: float) -> bool:
 def score_question(q: Question, session: Session, setup: dict) -> dict:
     if q.manual:
         return {"points": None, "max": q.points, "manual": True, "feedback": ["graded by hand"]}
-    points, lines = 0.0, []
+    points, lines, shut = 0.0, [], False
     for i, test in enumerate(q.tests):
         ok, error = run_test(test, session, setup, public_test_name(q.name, i))
         session._opened_cache(f"the tests of {q.name}")
         if ok:
             points += test.points
+        elif test.gate:  # the numbers of another body than the student's: the question scores zero
+            shut = True
+            lines.insert(0, f"Zero for this question: {test.failure_message or 'its numbers are not of your body'}")
         elif test.hidden:  # its message is the author's, never the test's own (it may hold a reference)
             lines.append(test.failure_message or "a hidden test failed")
         else:
             lines.append(" ".join([test.failure_message or "a public test failed", f"({error})" if error else ""]))
-    return {"points": points, "max": q.points, "manual": False, "feedback": lines or ["all tests passed"]}
+    return {"points": 0.0 if shut else points, "max": q.points, "manual": False,
+            "feedback": lines or ["all tests passed"]}  # fmt: skip
 
 
 # ---------------------------------------------------------------------------------------- verdicts
@@ -384,6 +388,8 @@ def grade_submission(nb: dict, spec: Spec, opts: Options) -> dict:
     try:
         session.run_cells()
         setup = setup_namespace(spec)
+        if spec.personal:  # the references of the student's own body, computed by the grader (never the student)
+            setup = {**setup, "PERSONAL": dict(spec.values)}
         questions = {q.name: score_question(q, session, setup) for q in spec.questions}
         session._retire()
         for q in spec.questions:

@@ -135,6 +135,9 @@ class Launcher:
             "QUADGAIT_WARM": f"{inside}/warm" if inside else str(paths.warm),
             "QUADGAIT_MONITOR_FD": str(record_fd),
         }
+        here = str(package_dir().parent)
+        if here in os.environ.get("PYTHONPATH", "").split(os.pathsep):  # the grader's package came from PYTHONPATH
+            env["PYTHONPATH"] = here  # (a checkout's src): the kernel imports that one too, not an installed one
         return env
 
     def connection_dir(self, paths: Paths) -> str:

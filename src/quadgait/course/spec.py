@@ -16,7 +16,13 @@ It holds, for one assignment,
   (``questions``, to say which question a cell belongs to);
 - ``preload``: modules the kernel imports before the student's first cell;
 - ``atlases``: bodies (``Params`` fields) whose atlas the handed-out cells
-  load with ``cached_atlas``: the sandbox's cache holds them.
+  load with ``cached_atlas``: the sandbox's cache holds them;
+- ``personal`` (only in a personal build's autograder, ``course/build.py
+  --personal``): the names of the references that depend on the student's
+  body; its tests read them as ``PERSONAL["name"]``, which the grader fills
+  (:mod:`.personal`) for the body of the student a notebook is filed under.
+  A test with ``gate: true`` gives no points, but when it fails its
+  question scores zero (it checks the numbers of the student's own body).
 
 :func:`load` validates the file (a ``ValueError`` in one line for anything
 else); nothing in it is evaluated but the tests' code, in the grader.
@@ -41,6 +47,7 @@ class Test:
     hidden: bool
     failure_message: str
     free_names: tuple = ()
+    gate: bool = False  # failing it zeroes the question (a personal build's check of the student's own numbers)
 
     @property
     def compiled(self):
@@ -73,6 +80,8 @@ class Spec:
     marks: dict = field(default_factory=dict)
     preload: tuple = ()
     atlases: tuple = ()  # Params fields of bodies whose atlas the sandbox's cache must hold
+    personal: tuple | None = None  # a personal build's: the references that depend on the student's body (names)
+    values: dict = field(default_factory=dict)  # those references, for one student's body (filled by the grader)
 
     @property
     def targets(self) -> list:
@@ -142,7 +151,17 @@ def load(path) -> Spec:
         marks=dict(marks),
         preload=tuple(str(m) for m in data.get("preload", [])),
         atlases=_atlases(data.get("atlases", []), path),
+        personal=_personal(data["personal"], path) if "personal" in data else None,
     )
+
+
+def _personal(names, path: Path) -> tuple:
+    from .personal import REFERENCES  # start-up: only a personal build's autograder has them
+
+    _need(isinstance(names, list) and all(isinstance(n, str) for n in names), path, "personal: a list of names")
+    unknown = [n for n in names if n not in REFERENCES]
+    _need(not unknown, path, f"personal: no personal reference {', '.join(unknown)}")
+    return tuple(names)
 
 
 def _atlases(bodies, path: Path) -> tuple:
@@ -169,8 +188,18 @@ def _question(q, path: Path) -> Question:
             names = free_names(t["code"])
         except SyntaxError as exc:
             raise ValueError(f"{path}: {name}: a test does not parse ({exc.msg})") from None
+        gate = bool(t.get("gate"))
+        ok = not gate or (t.get("hidden") and not t.get("points"))
+        _need(ok, path, f"{name}: a gate is a hidden test of 0 points")
         tests.append(
-            Test(t["code"], float(t.get("points", 0)), bool(t.get("hidden")), str(t.get("failure_message", "")), names)
+            Test(
+                t["code"],
+                float(t.get("points", 0)),
+                bool(t.get("hidden")),
+                str(t.get("failure_message", "")),
+                names,
+                gate,
+            )  # fmt: skip
         )
     forbid = tuple(tuple(str(x) for x in f) for f in q.get("forbid", []))
     _need(all(len(f) == 3 for f in forbid), path, f"{name}: forbid entries are [module, name, label]")
