@@ -123,7 +123,7 @@ def junction_a(body: dict) -> float:
 
 def families(body: dict) -> list:
     """Assignment 12: the sorted families of the atlas of the body's ``lb`` and its balanced ``kr``."""
-    from ..atlas import build_atlas  # start-up: as above
+    from ..atlas.builder import build_atlas  # start-up: as above
 
     atlas = build_atlas(_params(body, "lb", "kr"), progress=False)
     return sorted(atlas.families)
