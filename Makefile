@@ -67,9 +67,11 @@ test-fast: $(STAMP)
 # The course edition in _build/course (student book and notebooks, solutions, autograder), from course/assignments/.
 # The student book reuses the chapters executed by `make book`, which runs first if they are missing. The build grades
 # every solution in its sandbox (bubblewrap) and fails if one is not full marks or if a book prints a hidden answer.
+# With PERSONAL=roster.csv, each student of the roster then gets notebooks of their own body (_build/course/personal).
 course: $(STAMP)
 	@test -d _build/jupyter_execute/notebooks || $(MAKE) book
 	$(PY) course/build.py
+	$(if $(PERSONAL),$(PY) course/build.py --personal $(PERSONAL))
 
 # JupyterLab on the chapters, with the project's kernel (.venv).
 lab: $(STAMP)

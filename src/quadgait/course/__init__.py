@@ -19,9 +19,12 @@ Modules: :mod:`.wire` (plain data), :mod:`.seccomp` (the process filter),
 grader's side of one kernel), :mod:`.scan` (the static reading),
 :mod:`.spec` (an assignment's autograder), :mod:`.runner` (one submission),
 :mod:`.gradebook` (a class), :mod:`.teacher` (the teacher's files: deadline,
-collected times, hand-graded points, roster) and :mod:`.packet` (the TA's
-pages of answers to grade by hand). It imports the rest of the package only for
-the model's ``Params`` (plain data) and the cache folders.
+collected times, hand-graded points, roster), :mod:`.packet` (the TA's
+pages of answers to grade by hand) and :mod:`.personal` (a body of its own
+for every student, and the references that depend on it). It imports the
+rest of the package for the model's ``Params`` (plain data), the cache
+folders and, in :mod:`.personal`, the functions that compute a student's
+references.
 
 May import: every subpackage below it (:mod:`quadgait.atlas` and what it
 builds on) and the package's helpers; the assignments' notebooks use the
