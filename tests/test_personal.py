@@ -225,3 +225,7 @@ def test_a_personal_class_each_graded_full_on_its_own_body_and_zero_with_a_neigh
     assert "Zero for this question: k_hind and k_front are not those" in feedback
     head = (tmp_path / "grades.csv").read_text().splitlines()[0]
     assert head.endswith(",status,body")
+    ran = json.loads((tmp_path / "executed" / "bob" / "a01-model.ipynb").read_text())  # as the grader ran it
+    printed = [o["text"] for c in ran["cells"] for o in c.get("outputs", []) if o["output_type"] == "stream"]
+    pair = personal.leg_pair(personal.body_of("alice"))
+    assert f"{pair[0]} {pair[1]}\n" in printed  # bob's copy printed alice's numbers

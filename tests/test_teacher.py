@@ -11,6 +11,7 @@ import csv
 import io
 import json
 import os
+import re
 import shutil
 from datetime import datetime
 from pathlib import Path
@@ -315,6 +316,41 @@ def test_the_tas_packet_shows_the_answers_beside_the_rubric_and_its_sheet_feeds_
     files = packet.packet(copy / "subs", copy / "packet", autograder=klass["tmp"] / "autograder", warn=said.append)
     assert "t01-manual.csv" not in [f.name for f in files] and len(said) == 2 and "kept as it is" in said[0]
     assert list(csv.reader(io.StringIO(sheet.read_text(), newline="")))[1][3] == "2"  # the TA's points are kept
+
+
+PNG_1PX = "iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mP8z8BQDwAEhQGAhKmMIQAAAABJRU5ErkJggg=="
+
+
+def test_the_packet_shows_the_outputs_of_the_grading_never_the_notebooks_own(klass, copy):
+    nb = _nb("t01")
+    shows = nbformat.v4.new_code_cell(
+        "from IPython.display import HTML, SVG, Image, display\nimport base64\n"
+        "print('<b>PRINTED-LINE</b>')\ndisplay(HTML('<script>alert(1)</script>'))\n"
+        f"display(Image(data=base64.b64decode('{PNG_1PX}')))\n"
+        "display(SVG('<svg xmlns=\"http://www.w3.org/2000/svg\"><text>SVG-TEXT</text></svg>'))\n1 / 0"
+    )
+    shows.outputs = [nbformat.v4.new_output("stream", name="stdout", text="FAKE-STORED-OUTPUT")]
+    nb.cells.insert(6, shows)  # under q3's prompt, before the written answer
+    nbformat.write(nb, copy / "subs" / "carol" / "t01.ipynb")
+    gradebook.grade(copy / "subs", copy / "grades.csv", only="carol", assignment="t01", **_opts(klass["tmp"]))
+    ran = json.loads((copy / "executed" / "carol" / "t01.ipynb").read_text())
+    assert [c.get("outputs") for c in ran["cells"] if c["cell_type"] == "code"][0] == []  # given: not run here
+    kinds = [o["output_type"] for o in ran["cells"][6]["outputs"]]
+    assert kinds == ["stream", *["display_data"] * 3, "error"]  # the HTML and the SVG: their text/plain only
+    kw = {"autograder": klass["tmp"] / "autograder", "assignment": "t01", "warn": lambda _: None}
+    packet.packet(copy / "subs", copy / "packet", executed=copy / "executed", **kw)
+    page = (copy / "packet" / "t01.html").read_text()
+    carol = page.split("<h2>carol</h2>")[1]
+    assert "&lt;b&gt;PRINTED-LINE&lt;/b&gt;" in carol and "ZeroDivisionError" in carol
+    assert f'src="data:image/png;base64,{PNG_1PX}"' in carol and carol.count("<img") == 1
+    assert "<script" not in page and "<svg" not in page
+    shown = re.findall(r'<pre class="output">(.*?)</pre>', carol, re.S)
+    assert shown[0] == "&lt;b&gt;PRINTED-LINE&lt;/b&gt;\n" and len(shown) == 3  # and the HTML's, the SVG's text
+    assert not any("alert" in x or "SVG-TEXT" in x for x in shown)  # their text/plain, never their markup
+    assert "FAKE-STORED-OUTPUT" not in page  # what the notebook came with is not the grader's
+    packet.packet(copy / "subs", copy / "packet2", **kw)  # without the executed notebooks: no outputs at all
+    assert "PRINTED-LINE" in (copy / "packet2" / "t01.html").read_text().split("<h2>carol</h2>")[1]
+    assert "<pre class=\"output\">" not in (copy / "packet2" / "t01.html").read_text()
 
 
 def test_a_name_written_formula_safe_reads_back_as_the_name(tmp_path):

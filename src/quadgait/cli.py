@@ -354,6 +354,7 @@ def _grade(args) -> None:
         print(f"wrote {export_to} for {args.format}")
     if args.packet:
         kw = {"autograder": args.autograder, "only": args.only, "assignment": args.assignment}
+        kw["executed"] = Path(args.out).parent / "executed"  # the notebooks as this grading ran them
         files = packet(args.submissions, args.packet, **kw, warn=lambda line: say(f"quadgait grade: warning: {line}"))
         names = ", ".join(f.name for f in files) or "nothing new to grade by hand"
         print(f"wrote the TA's packet in {args.packet}: {names}")

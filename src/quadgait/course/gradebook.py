@@ -50,6 +50,10 @@ whole, one error line, before any notebook runs):
   the hand grader's comment; a copy for the instructor, in a folder
   ``<feedback>-instructor`` beside it, adds each hand-graded question's
   rubric;
+- **executed notebooks**: each notebook as the grader ran it, with the
+  outputs its cells showed then (text and PNG images only,
+  :func:`.kernel.output`), in a folder ``executed`` beside the gradebook,
+  at the notebook's own relative path: the TA's packet shows them;
 - **export**: :func:`export` turns a gradebook and a roster into the CSV
   that Canvas or Gradescope imports.
 """
@@ -59,6 +63,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import io
+import json
 import math
 import re
 import shutil
@@ -209,6 +214,7 @@ class _Class:
         self.cache = bodies  # where the references of personal bodies are kept
         self.plan = plan if plan is not None else Plan()
         self.fb_teacher = fb_dir.with_name(fb_dir.name + "-instructor")
+        self.executed = out.parent / "executed"  # the notebooks as the grader ran them (for the TA's packet)
         self.rows: list = [None] * len(paths)
         self.lock = threading.Lock()
         self.head = {}
@@ -335,6 +341,11 @@ class _Class:
         self._late(info, row)
         row["status"] = one_line("; ".join([result["status"], *info["notes"]]))
         self._feedback(info, row, got, questions, hand)
+        if "executed" in result:
+            path = self.executed / info["rel"]
+            path.parent.mkdir(parents=True, exist_ok=True)
+            data = json.dumps(result["executed"], indent=1).encode("utf-8", "surrogateescape")
+            atomic_write(path, lambda fh: fh.write(data))
         with self.lock:
             self.rows[i] = row
             self.write()
@@ -531,7 +542,7 @@ def grade(
     klass = _Class(folder, paths, _autograders(autograder), out, fb_dir, plan, bodies=autograder / "bodies")
     chosen = klass.selected()
     klass.check_teacher_files(chosen, manual, collected)
-    for where in (fb_dir, klass.fb_teacher):
+    for where in (fb_dir, klass.fb_teacher, klass.executed):
         try:
             where.mkdir(parents=True, exist_ok=True)
             check_writable(where / "x.txt")

@@ -1,9 +1,13 @@
 """One student's kernel, seen from the grader: started in its sandbox, armed, fed cells, asked, killed.
 
 :class:`Kernel` talks to an IPython kernel over the Jupyter protocol (Unix
-sockets in the connection folder; no output channel is read, so nothing a
-cell prints reaches the grader) and reads the monitor's records from a
-pipe. Messages over :data:`MAX_MESSAGE` bytes drop the connection. A cell
+sockets in the connection folder) and reads the monitor's records from a
+pipe. Messages over :data:`MAX_MESSAGE` bytes drop the connection. What a
+cell shows (its output channel) is kept as data only, for the executed
+notebook the TA's packet shows, and bounded (:func:`output`): text
+(streams, ``text/plain``, errors) and PNG images, at most
+:data:`MAX_OUTPUT` characters a cell; nothing of it is ever run or decides
+a grade. A cell
 that outlives its time limit is interrupted (SIGINT); one that ignores the
 interrupt for :data:`INTERRUPT_GRACE` seconds ends the kernel, and with it
 every process of its sandbox.
@@ -34,6 +38,11 @@ INTERRUPT_GRACE = 5.0
 #: The largest message the grader takes from a kernel, in bytes.
 MAX_MESSAGE = wire.MAX_BYTES + (1 << 20)
 _ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")
+#: The characters of output kept of one cell (text and PNG images in base64 together).
+MAX_OUTPUT = 1 << 20
+#: Messages of the output channel the grader's socket holds before it drops more (a flood is dropped).
+OUTPUT_QUEUE = 200
+_BASE64 = re.compile(r"[A-Za-z0-9+/=\s]+")
 
 
 class KernelGone(RuntimeError):
@@ -51,6 +60,7 @@ class Outcome:
     line: int | None = None
     seconds: float = 0.0
     exit_code: int | None = None
+    outputs: list = field(default_factory=list)  # what the cell showed, as a notebook's outputs (:func:`output`)
 
 
 @dataclass
@@ -64,7 +74,7 @@ class Kernel:
     tampered: list = field(default_factory=list)
 
     def __post_init__(self):
-        self._proc = self._shell = self._ctx = self._session = None
+        self._proc = self._shell = self._ctx = self._session = self._iopub = None
         self._pid = self._record_fd = None
         self._log = []
         self._killed_by_us = False
@@ -109,6 +119,10 @@ class Kernel:
         self._session = Session(key=key.encode(), signature_scheme="hmac-sha256", username="grader")
         self._shell = self._ctx.socket(zmq.DEALER)
         self._shell.connect(f"ipc://{self.paths.ipc / 'k'}-{conn['shell_port']}")
+        self._iopub = self._ctx.socket(zmq.SUB)
+        self._iopub.setsockopt(zmq.RCVHWM, OUTPUT_QUEUE)
+        self._iopub.setsockopt(zmq.SUBSCRIBE, b"")
+        self._iopub.connect(f"ipc://{self.paths.ipc / 'k'}-{conn['iopub_port']}")
         self._wait_ready()
         self._watch = watch.watch(self.paths.ipc, watch.CHANGES)
         self._arm()
@@ -231,6 +245,8 @@ class Kernel:
         self.kill()
         if self._shell is not None:
             self._shell.close(linger=0)
+        if self._iopub is not None:
+            self._iopub.close(linger=0)
         if self._proc is not None and self._proc.stderr is not None:
             self._stderr_thread.join(timeout=5)
             self._proc.stderr.close()
@@ -258,19 +274,22 @@ class Kernel:
         content = {"code": code, "silent": silent, "store_history": not silent, "allow_stdin": False}
         content |= {"user_expressions": user_expressions or {}, "stop_on_error": False}
         msg_id = self._send("execute_request", content)
-        deadline, interrupted = start + timeout, None
+        deadline, interrupted, shown = start + timeout, None, Shown()
         while True:
             self._check_folder()
+            self._outputs(msg_id, shown)
             if not self.alive:
                 code_ = self._proc.returncode
                 status = "killed" if self._killed_by_us else "died"
-                return None, Outcome(status, seconds=time.monotonic() - start, exit_code=code_)
+                return None, Outcome(status, seconds=time.monotonic() - start, exit_code=code_, outputs=shown.outputs)
             msg = self._reply(msg_id, 0.1)
             if msg is not None:
                 content = msg["content"]
                 out = _outcome(content, time.monotonic() - start)
                 if interrupted is not None:
                     out.status = "timeout"
+                self._outputs(msg_id, shown, until_idle=0.5)
+                out.outputs = shown.outputs
                 return content, out
             now = time.monotonic()
             if interrupted is None and now > deadline:
@@ -280,6 +299,25 @@ class Kernel:
             elif interrupted is not None and now > interrupted + INTERRUPT_GRACE:
                 self._killed_by_us = True
                 self.kill()
+
+    def _outputs(self, msg_id: str, shown: Shown, until_idle: float = 0.0) -> None:
+        """Read the output channel: what the request ``msg_id`` shows into ``shown`` (the rest is dropped); with
+        ``until_idle``, wait up to that many seconds for the kernel to say it is done with the request."""
+        end = time.monotonic() + until_idle
+        while self._iopub is not None:
+            left = end - time.monotonic()
+            if not self._iopub.poll(max(0, int(left * 1000))):
+                return
+            try:
+                _, msg = self._session.recv(self._iopub)
+            except Exception:  # noqa: BLE001, S112 - a message the session cannot read: dropped
+                continue
+            if msg is None or msg.get("parent_header", {}).get("msg_id") != msg_id:
+                continue
+            content = msg.get("content") or {}
+            if msg.get("msg_type") == "status" and content.get("execution_state") == "idle":
+                return
+            shown.add(output(msg.get("msg_type", ""), content))
 
     def run(self, code: str, timeout: float) -> Outcome:
         """Run one cell with ``timeout`` seconds; a kernel that ends takes the cell with it."""
@@ -310,6 +348,60 @@ class Kernel:
         if not isinstance(reply, dict):
             return {"error": ["WireError", "the answer is not plain data"]}
         return reply
+
+
+@dataclass
+class Shown:
+    """The outputs of one cell as they come, kept to :data:`MAX_OUTPUT` characters in all."""
+
+    outputs: list = field(default_factory=list)
+    size: int = 0
+    cut: bool = False
+
+    def add(self, out: dict | None) -> None:
+        if out is None or self.cut:
+            return
+        size = len(json.dumps(out))
+        if self.size + size > MAX_OUTPUT or len(self.outputs) >= 1000:
+            self.cut = True
+            note = f"[the grader kept the first {MAX_OUTPUT // 1024} kB of this cell's output]"
+            self.outputs.append({"output_type": "stream", "name": "stderr", "text": note})
+            return
+        self.size += size
+        self.outputs.append(out)
+
+
+def _text(value) -> str:
+    text = "".join(value) if isinstance(value, list) else value
+    return _ANSI.sub("", text) if isinstance(text, str) else ""
+
+
+def output(kind: str, content: dict) -> dict | None:
+    """One message of the output channel as a notebook's output: text and PNG images only (``None`` for others).
+
+    A stream keeps its name (``stdout`` or ``stderr``) and text; a result or a display keeps its
+    ``text/plain`` and its ``image/png`` (when that is base64), nothing else (no HTML, no script); an error
+    keeps its name, value and traceback, without terminal colours.
+    """
+    if kind == "stream":
+        name = content.get("name") if content.get("name") in ("stdout", "stderr") else "stdout"
+        return {"output_type": "stream", "name": name, "text": _text(content.get("text"))}
+    if kind in ("execute_result", "display_data"):
+        data = content.get("data") if isinstance(content.get("data"), dict) else {}
+        kept = {"text/plain": _text(data["text/plain"])} if "text/plain" in data else {}
+        png = data.get("image/png")
+        if isinstance(png, str) and _BASE64.fullmatch(png):
+            kept["image/png"] = png
+        if not kept:
+            return None
+        out = {"output_type": kind, "data": kept, "metadata": {}}
+        return out | ({"execution_count": None} if kind == "execute_result" else {})
+    if kind == "error":
+        trace = content.get("traceback") if isinstance(content.get("traceback"), list) else []
+        return {"output_type": "error", "ename": _text(content.get("ename"))[:200],
+                "evalue": _text(content.get("evalue"))[:2000],
+                "traceback": [_text(t) for t in trace[:200]]}  # fmt: skip
+    return None
 
 
 def _outcome(content: dict, seconds: float) -> Outcome:

@@ -407,7 +407,24 @@ def grade_submission(nb: dict, spec: Spec, opts: Options) -> dict:
         "status": _status(cells, session),
         "questions": questions,
         "seconds": round(time.monotonic() - started, 2),
+        "executed": executed(nb, cells),
     }
+
+
+def executed(nb: dict, cells: list) -> dict:
+    """The notebook ``nb`` as the grader ran it: each code cell with the outputs it showed in the grading (none
+    for a cell that did not run), never those the notebook came with (the student could have written them)."""
+    out = dict(nb)
+    out["cells"] = [dict(c) if isinstance(c, dict) else c for c in nb.get("cells", [])]
+    for c in out["cells"]:
+        if isinstance(c, dict) and c.get("cell_type") == "code":
+            c["outputs"], c["execution_count"] = [], None
+        elif isinstance(c, dict):
+            c.pop("outputs", None)
+    for cell in cells:
+        if cell.outcome is not None:
+            out["cells"][cell.index]["outputs"] = list(cell.outcome.outputs)
+    return out
 
 
 def _status(cells: list, session: Session) -> str:
