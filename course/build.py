@@ -572,10 +572,10 @@ def _assign_personal(a: Assignment, student: str, body: dict, refs: dict) -> dic
     return autograder.grading(mine, refs, nb)
 
 
-def _merge(datas: list) -> dict:
+def _merge(built: list) -> dict:
     """One autograder for every student's notebook of an assignment: the same tests, the cells of each."""
-    out = copy.deepcopy(datas[0])
-    for d in datas[1:]:
+    out = copy.deepcopy(built[0])
+    for d in built[1:]:
         if d["questions"] != out["questions"]:
             raise ValueError(f"{out['assignment']}: its tests differ between students (a marked number in a test?)")
         for key in ("given", "skip"):
@@ -616,7 +616,7 @@ def build_personal(all_: list[Assignment], chosen: list[Assignment], roster: Pat
                 shutil.rmtree(old) if old.is_dir() else old.unlink() if old.exists() else None
     jobs_ = [(a, s) for a in chosen if is_personal(a) for s in bodies]
     with ThreadPoolExecutor(jobs) as pool:
-        datas = list(pool.map(lambda job: _assign_personal(job[0], job[1], bodies[job[1]], refs), jobs_))
+        built = list(pool.map(lambda job: _assign_personal(job[0], job[1], bodies[job[1]], refs), jobs_))
     shutil.rmtree(OUT / "work", ignore_errors=True)
     import autograder  # start-up: as in assign
 
@@ -626,7 +626,7 @@ def build_personal(all_: list[Assignment], chosen: list[Assignment], roster: Pat
             continue
         folder = OUT / "autograder-personal" / a.name
         folder.mkdir(parents=True)
-        autograder.save(_merge([d for (b, _), d in zip(jobs_, datas, strict=True) if b is a]), folder)
+        autograder.save(_merge([d for (b, _), d in zip(jobs_, built, strict=True) if b is a]), folder)
     return _shared(bodies) + _personal_references(chosen, bodies) + _check_personal(chosen, jobs)
 
 

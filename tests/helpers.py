@@ -1,5 +1,8 @@
 """Helpers shared by the tests."""
 
+import importlib.util
+import sys
+
 import numpy as np
 
 
@@ -80,3 +83,12 @@ def energy_slope(z, t, params=None, h=1e-6):
         return float(energy(apex_state(w), params, contacts))
 
     return (e(z + h * t) - e(z - h * t)) / (2 * h)
+
+
+def course_build(root):
+    """``course/build.py`` of the project ``root``, imported as the module ``course_build``."""
+    spec_ = importlib.util.spec_from_file_location("course_build", root / "course" / "build.py")
+    mod = importlib.util.module_from_spec(spec_)
+    sys.modules[spec_.name] = mod  # its dataclasses look their module up there
+    spec_.loader.exec_module(mod)
+    return mod

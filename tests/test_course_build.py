@@ -3,12 +3,12 @@
 Building the whole course (``make course``) and checking what it made is ``tests/test_course.py``.
 """
 
-import importlib.util
 import shutil
-import sys
 from pathlib import Path
 
 import pytest
+
+from helpers import course_build
 
 ROOT = Path(__file__).parents[1]
 SOURCES = ROOT / "course" / "assignments"
@@ -16,11 +16,7 @@ SOURCES = ROOT / "course" / "assignments"
 
 @pytest.fixture(scope="module")
 def build():
-    spec_ = importlib.util.spec_from_file_location("course_build", ROOT / "course" / "build.py")
-    mod = importlib.util.module_from_spec(spec_)
-    sys.modules[spec_.name] = mod  # its dataclasses look their module up there
-    spec_.loader.exec_module(mod)
-    return mod
+    return course_build(ROOT)
 
 
 def test_a_question_whose_points_are_not_its_tests_points_fails_the_build(build, tmp_path):

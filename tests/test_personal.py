@@ -6,7 +6,6 @@ build personal notebooks and grade them in the sandbox: they run after
 ``make course`` (``.ci/run``), on a copy of the built course.
 """
 
-import importlib.util
 import json
 import shutil
 import subprocess
@@ -16,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from helpers import course_build
 from quadgait.course import personal, spec
 from quadgait.model.params import balanced_kr
 
@@ -30,11 +30,7 @@ ROSTER = "student,name,email,lms_id\nalice,Alice A,alice@example.org,1001\nbob,B
 
 @pytest.fixture(scope="module")
 def build():
-    spec_ = importlib.util.spec_from_file_location("course_build", ROOT / "course" / "build.py")
-    mod = importlib.util.module_from_spec(spec_)
-    sys.modules[spec_.name] = mod  # its dataclasses look their module up there
-    spec_.loader.exec_module(mod)
-    return mod
+    return course_build(ROOT)
 
 
 # ------------------------------------------------------------------------------------------- fast

@@ -350,7 +350,7 @@ def test_the_packet_shows_the_outputs_of_the_grading_never_the_notebooks_own(kla
     assert "FAKE-STORED-OUTPUT" not in page  # what the notebook came with is not the grader's
     packet.packet(copy / "subs", copy / "packet2", **kw)  # without the executed notebooks: no outputs at all
     assert "PRINTED-LINE" in (copy / "packet2" / "t01.html").read_text().split("<h2>carol</h2>")[1]
-    assert "<pre class=\"output\">" not in (copy / "packet2" / "t01.html").read_text()
+    assert '<pre class="output">' not in (copy / "packet2" / "t01.html").read_text()
 
 
 def test_a_name_written_formula_safe_reads_back_as_the_name(tmp_path):
