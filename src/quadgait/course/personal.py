@@ -17,13 +17,16 @@ stay at the book's defaults):
   on balanced bodies (assignments 1, 6 and 12 ask about it), so ``kr``
   follows ``lb`` on the balance curve. The shipped body map
   (``book/data/body_map.zarr``, ``qg.open_map``; ``k = 10``, ``J = 2``) has
-  two of its grid bodies on that curve inside the range, its ends
+  two of its grid bodies on that curve from 0.40 to 0.50, the ends
   (``lb = 0.4, kr = 1.5``: assignment 1's body; ``lb = 0.5, kr = 1``: the
-  default), and both hold all nine families of the book; so does every
-  grid body next to the curve between them but two (``lb = 0.45, kr = 1.25``
-  and ``1.375`` each miss one family at a grid point that is off the curve),
-  and the map is not used beyond 0.40 to 0.50. Assignment 12's reference
-  builds each drawn body's atlas, which checks it.
+  default), and both hold all nine families of the book, pronking
+  included; so does every grid body next to the curve between them but
+  two (``lb = 0.45`` with ``kr = 1.25`` or ``1.375``: each misses one
+  family, at a grid point off the curve). Below 0.40 some of the bodies near
+  the curve lose families, so the range stops there; it stops at 0.49,
+  short of the default, so that the COM has moved back, as assignment 12's
+  text says. Assignment 12's reference builds each drawn body's atlas
+  (:func:`families`), which the build does for every student.
 - ``k`` in [11.5, 13.5] (assignment 6's ``k = 12.5``, stiffer legs than the
   book's): the map has ``k = 10`` only, so the range is checked instead by
   the reference itself: junction A of every drawn body is found between
@@ -33,9 +36,10 @@ stay at the book's defaults):
   A do not depend on ``J`` at all (assignment 6's model answer), and the map
   (``J = 2`` only) cannot say more.
 
-``lb`` is drawn to four decimals, ``k`` and ``J`` to two: two students of a
-class of thirty share an ``lb`` with a chance of about 7 % (the build warns
-when two of its roster do).
+``lb`` is drawn to six decimals, ``k`` to four and ``J`` to three: two
+students of a class of thirty share an ``lb`` with a chance of about 0.5 %
+and a ``k`` with about 2 % (the build warns when two of its roster share
+one).
 """
 
 from __future__ import annotations
@@ -53,7 +57,7 @@ from .._files import atomic_write
 #: The body parameters a student gets, with the range each is drawn from (``kr`` follows ``lb``: balanced).
 RANGES = {"lb": (0.40, 0.49), "k": (11.5, 13.5), "J": (1.2, 1.8)}
 #: Decimals each drawn parameter is rounded to.
-DECIMALS = {"lb": 4, "k": 2, "J": 2}
+DECIMALS = {"lb": 6, "k": 4, "J": 3}
 #: The names of a personal body, in the order the gradebook's ``body`` column writes them.
 NAMES = ("k", "J", "lb", "kr")
 
@@ -78,8 +82,8 @@ def body_of(student: str) -> dict:
 
 
 def label(body: dict) -> str:
-    """A body as the gradebook's ``body`` column writes it (``k=12.31 J=1.52 lb=0.4372 kr=1.287``)."""
-    return " ".join(f"{n}={body[n]:.4g}" for n in NAMES if n in body)
+    """A body as the gradebook's ``body`` column writes it (``k=12.3141 J=1.523 lb=0.437215 kr=1.28721``)."""
+    return " ".join(f"{n}={body[n]:.6g}" for n in NAMES if n in body)
 
 
 def same(a: dict, b: dict) -> bool:
