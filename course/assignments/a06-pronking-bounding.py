@@ -168,6 +168,15 @@ failure_message: junction_a is wrong for another body (a stiffer swing spring, o
 want = REF["junction_A_w25"]
 assert abs(junction_a(qg.Params(omega2=25.0)) - want) < 1e-5
 
+# %%
+""" # BEGIN TEST CONFIG
+hidden: true
+personal: true
+points: 0
+failure_message: junction_A is not junction A of your own body's k (the number your notebook gives).
+""" # END TEST CONFIG
+assert abs(junction_A - REF["junction_A_k125"]) < 1e-5
+
 # %% [raw]
 # # END TESTS
 

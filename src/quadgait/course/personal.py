@@ -180,5 +180,5 @@ def _save(path: Path, have: dict) -> None:
         path.parent.mkdir(parents=True, exist_ok=True)
         text = json.dumps(have, indent=1).encode()
         atomic_write(path, lambda fh: fh.write(text))
-    except OSError:  # a cache that cannot be written is only slower
+    except (OSError, ValueError):  # a cache that cannot be written (atomic_write says so) is only slower
         pass
