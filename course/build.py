@@ -540,14 +540,19 @@ def read_class(path: Path) -> dict:
     return {r["student"]: personal.body_of(r["student"]) for r in rows}
 
 
+#: How close two students' parameters may be before the build warns: closer, a test cannot tell their numbers apart
+#: (assignment 1's gate checks k_hind to 1e-4, about 2e-5 in lb; assignment 6's junction_A to 1e-5, about 2e-4 in k).
+CLOSE = {"lb": 2e-5, "k": 5e-4, "J": 1e-2}
+
+
 def _shared(bodies: dict) -> list[str]:
-    """Warnings for students of the class who share a drawn parameter (their numbers would be the same)."""
-    out = []
-    for name in ("lb", "k", "J"):
-        seen: dict = {}
-        for student, body in bodies.items():
-            seen.setdefault(body[name], []).append(student)
-        out += [f"warning: {', '.join(who)} have the same {name} = {v:g}" for v, who in seen.items() if len(who) > 1]
+    """Warnings for students of the class whose drawn parameters are too close for a test to tell apart."""
+    out, items = [], list(bodies.items())
+    for name, tol in CLOSE.items():
+        for i, (a, body_a) in enumerate(items):
+            out += [f"warning: {a} and {b} have nearly the same {name} ({body_a[name]:g}, {body_b[name]:g}): "
+                    "a test cannot tell their numbers apart" for b, body_b in items[i + 1:]
+                    if abs(body_a[name] - body_b[name]) < tol]  # fmt: skip
     return out
 
 

@@ -105,6 +105,16 @@ def test_a_bad_roster_is_one_line(build, tmp_path, text, message):
     assert str(err.value).startswith("--personal")
 
 
+def test_students_whose_numbers_a_test_cannot_tell_apart_are_warned_of(build):
+    bodies = {s: personal.body_of(s) for s in CLASS}
+    assert build._shared(bodies) == []
+    bodies["dan"] = bodies["alice"] | {"k": bodies["alice"]["k"] + 1e-4, "J": 1.2}
+    assert [w.split(" (")[0] for w in build._shared(bodies)] == [
+        "warning: alice and dan have nearly the same lb",
+        "warning: alice and dan have nearly the same k",
+    ]
+
+
 def test_the_build_refuses_a_bad_roster_in_one_line_before_any_work(tmp_path):
     roster = tmp_path / "roster.csv"
     roster.write_text("student,name,email\nalice,A,a@x\n")

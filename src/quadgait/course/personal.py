@@ -36,10 +36,11 @@ stay at the book's defaults):
   A do not depend on ``J`` at all (assignment 6's model answer), and the map
   (``J = 2`` only) cannot say more.
 
-``lb`` is drawn to six decimals, ``k`` to four and ``J`` to three: two
-students of a class of thirty share an ``lb`` with a chance of about 0.5 %
-and a ``k`` with about 2 % (the build warns when two of its roster share
-one).
+``lb`` is drawn to six decimals, ``k`` to four and ``J`` to three. Two
+bodies whose ``lb`` are within 2e-5, or ``k`` within 5e-4, give numbers the
+tests cannot tell apart (in a class of thirty, some pair is that close
+with a chance of about one in five for each): the build warns of such
+pairs.
 """
 
 from __future__ import annotations
