@@ -19,7 +19,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from quadgait.course import gradebook, monitor, packet, sandbox, teacher
+from quadgait.course import gradebook, kernel, monitor, packet, sandbox, teacher
 
 GIVEN = "import numpy as np"
 PROMPTS = {"q1": "**Question 1.** Set `x`.", "q2": "**Question 2.** Set `y`.", "q3": "**Question 3.** Explain."}
@@ -351,6 +351,20 @@ def test_the_packet_shows_the_outputs_of_the_grading_never_the_notebooks_own(kla
     packet.packet(copy / "subs", copy / "packet2", **kw)  # without the executed notebooks: no outputs at all
     assert "PRINTED-LINE" in (copy / "packet2" / "t01.html").read_text().split("<h2>carol</h2>")[1]
     assert '<pre class="output">' not in (copy / "packet2" / "t01.html").read_text()
+
+
+def test_a_cell_that_floods_its_output_is_cut_and_the_grading_goes_on(klass, copy):
+    nb = _nb("t01")
+    flood = "import threading\nforever = lambda: [print('x' * 999) for _ in iter(int, 1)]\n"
+    flood += "threading.Thread(target=forever, daemon=True).start()"
+    nb.cells.insert(1, nbformat.v4.new_code_cell(flood))
+    nbformat.write(nb, copy / "subs" / "carol" / "t01.ipynb")
+    rows = gradebook.grade(copy / "subs", copy / "grades.csv", only="carol", assignment="t01", **_opts(klass["tmp"]))
+    assert (rows[0]["q1"], rows[0]["q2"]) == (2, 1), rows[0]  # the cells after it ran, the tests too
+    ran = json.loads((copy / "executed" / "carol" / "t01.ipynb").read_text())
+    shown = [o for c in ran["cells"] if c["cell_type"] == "code" for o in c["outputs"]]
+    assert sum(len(json.dumps(o)) for o in shown) < 3 * kernel.MAX_OUTPUT
+    assert any("the grader kept the first" in o.get("text", "") for o in shown)
 
 
 def test_a_name_written_formula_safe_reads_back_as_the_name(tmp_path):

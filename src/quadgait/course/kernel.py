@@ -288,7 +288,8 @@ class Kernel:
                 out = _outcome(content, time.monotonic() - start)
                 if interrupted is not None:
                     out.status = "timeout"
-                self._outputs(msg_id, shown, until_idle=0.5)
+                self._outputs(msg_id, shown, until_idle=0.0 if silent else 0.5)  # a question of the grader's shows
+                # nothing: what is queued is read (and dropped), without waiting
                 out.outputs = shown.outputs
                 return content, out
             now = time.monotonic()
@@ -304,7 +305,8 @@ class Kernel:
         """Read the output channel: what the request ``msg_id`` shows into ``shown`` (the rest is dropped); with
         ``until_idle``, wait up to that many seconds for the kernel to say it is done with the request."""
         end = time.monotonic() + until_idle
-        while self._iopub is not None:
+        stop = end + 0.2  # a kernel that floods the channel does not keep the grader here
+        while self._iopub is not None and time.monotonic() < stop:
             left = end - time.monotonic()
             if not self._iopub.poll(max(0, int(left * 1000))):
                 return
