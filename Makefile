@@ -72,9 +72,11 @@ test-fast: $(STAMP)
 # html, a copy of the reader's book _build/html); solutions and autograder. The build grades every solution in its
 # sandbox (bubblewrap) and fails if one is not full marks or if a book students get prints a hidden answer or a
 # solution's line.
+# With PERSONAL=roster.csv, each student of the roster then gets notebooks of their own body (_build/course/personal).
 course: $(STAMP)
 	@test -d _build/jupyter_execute/notebooks -a -f _build/html/index.html || $(MAKE) book
 	$(PY) course/build.py
+	$(if $(PERSONAL),$(PY) course/build.py --personal $(PERSONAL))
 
 # JupyterLab on the chapters, with the project's kernel (.venv).
 lab: $(STAMP)

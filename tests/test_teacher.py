@@ -11,6 +11,7 @@ import csv
 import io
 import json
 import os
+import re
 import shutil
 from datetime import datetime
 from pathlib import Path
@@ -18,7 +19,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from quadgait.course import gradebook, monitor, packet, sandbox, teacher
+from quadgait.course import gradebook, kernel, monitor, packet, sandbox, teacher
 
 GIVEN = "import numpy as np"
 PROMPTS = {"q1": "**Question 1.** Set `x`.", "q2": "**Question 2.** Set `y`.", "q3": "**Question 3.** Explain."}
@@ -315,6 +316,55 @@ def test_the_tas_packet_shows_the_answers_beside_the_rubric_and_its_sheet_feeds_
     files = packet.packet(copy / "subs", copy / "packet", autograder=klass["tmp"] / "autograder", warn=said.append)
     assert "t01-manual.csv" not in [f.name for f in files] and len(said) == 2 and "kept as it is" in said[0]
     assert list(csv.reader(io.StringIO(sheet.read_text(), newline="")))[1][3] == "2"  # the TA's points are kept
+
+
+PNG_1PX = "iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mP8z8BQDwAEhQGAhKmMIQAAAABJRU5ErkJggg=="
+
+
+def test_the_packet_shows_the_outputs_of_the_grading_never_the_notebooks_own(klass, copy):
+    nb = _nb("t01")
+    shows = nbformat.v4.new_code_cell(
+        "from IPython.display import HTML, SVG, Image, display\nimport base64\n"
+        "print('<b>PRINTED-LINE</b>')\ndisplay(HTML('<script>alert(1)</script>'))\n"
+        f"display(Image(data=base64.b64decode('{PNG_1PX}')))\n"
+        "display(SVG('<svg xmlns=\"http://www.w3.org/2000/svg\"><text>SVG-TEXT</text></svg>'))\n1 / 0"
+    )
+    shows.outputs = [nbformat.v4.new_output("stream", name="stdout", text="FAKE-STORED-OUTPUT")]
+    nb.cells.insert(6, shows)  # under q3's prompt, before the written answer
+    nbformat.write(nb, copy / "subs" / "carol" / "t01.ipynb")
+    gradebook.grade(copy / "subs", copy / "grades.csv", only="carol", assignment="t01", **_opts(klass["tmp"]))
+    ran = json.loads((copy / "executed" / "carol" / "t01.ipynb").read_text())
+    assert [c.get("outputs") for c in ran["cells"] if c["cell_type"] == "code"][0] == []  # given: not run here
+    kinds = [o["output_type"] for o in ran["cells"][6]["outputs"]]
+    assert kinds == ["stream", *["display_data"] * 3, "error"]  # the HTML and the SVG: their text/plain only
+    kw = {"autograder": klass["tmp"] / "autograder", "assignment": "t01", "warn": lambda _: None}
+    packet.packet(copy / "subs", copy / "packet", executed=copy / "executed", **kw)
+    page = (copy / "packet" / "t01.html").read_text()
+    carol = page.split("<h2>carol</h2>")[1]
+    assert "&lt;b&gt;PRINTED-LINE&lt;/b&gt;" in carol and "ZeroDivisionError" in carol
+    assert f'src="data:image/png;base64,{PNG_1PX}"' in carol and carol.count("<img") == 1
+    assert "<script" not in page and "<svg" not in page
+    shown = re.findall(r'<pre class="output">(.*?)</pre>', carol, re.S)
+    assert shown[0] == "&lt;b&gt;PRINTED-LINE&lt;/b&gt;\n" and len(shown) == 3  # and the HTML's, the SVG's text
+    assert not any("alert" in x or "SVG-TEXT" in x for x in shown)  # their text/plain, never their markup
+    assert "FAKE-STORED-OUTPUT" not in page  # what the notebook came with is not the grader's
+    packet.packet(copy / "subs", copy / "packet2", **kw)  # without the executed notebooks: no outputs at all
+    assert "PRINTED-LINE" in (copy / "packet2" / "t01.html").read_text().split("<h2>carol</h2>")[1]
+    assert '<pre class="output">' not in (copy / "packet2" / "t01.html").read_text()
+
+
+def test_a_cell_that_floods_its_output_is_cut_and_the_grading_goes_on(klass, copy):
+    nb = _nb("t01")
+    flood = "import threading\nforever = lambda: [print('x' * 999) for _ in iter(int, 1)]\n"
+    flood += "threading.Thread(target=forever, daemon=True).start()"
+    nb.cells.insert(1, nbformat.v4.new_code_cell(flood))
+    nbformat.write(nb, copy / "subs" / "carol" / "t01.ipynb")
+    rows = gradebook.grade(copy / "subs", copy / "grades.csv", only="carol", assignment="t01", **_opts(klass["tmp"]))
+    assert (rows[0]["q1"], rows[0]["q2"]) == (2, 1), rows[0]  # the cells after it ran, the tests too
+    ran = json.loads((copy / "executed" / "carol" / "t01.ipynb").read_text())
+    shown = [o for c in ran["cells"] if c["cell_type"] == "code" for o in c["outputs"]]
+    assert sum(len(json.dumps(o)) for o in shown) < 3 * kernel.MAX_OUTPUT
+    assert any("the grader kept the first" in o.get("text", "") for o in shown)
 
 
 def test_a_name_written_formula_safe_reads_back_as_the_name(tmp_path):

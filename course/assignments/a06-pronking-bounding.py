@@ -118,7 +118,7 @@ assert all(ok_)
 # stopping at the first branch point
 # (`qg.ContinuationOptions(p_max=8.0, stop_at_bp=True)`; the branch's
 # `of_kind("bp")` lists them). Then compute `junction_A` for stiffer legs,
-# $k = 12.5$: `junction_A = junction_a(qg.Params(k=12.5))`.
+# $k = [[k=12.5]]$: `junction_A = junction_a(qg.Params(k=[[k=12.5]]))`.
 
 # %% [raw]
 # # BEGIN SOLUTION
@@ -134,7 +134,7 @@ def junction_a(p):
     # END SOLUTION
 
 
-junction_A = junction_a(qg.Params(k=12.5))
+junction_A = junction_a(qg.Params(k=[[k=12.5]]))
 print(junction_A)
 
 # %% [raw]
@@ -168,6 +168,15 @@ failure_message: junction_a is wrong for another body (a stiffer swing spring, o
 want = REF["junction_A_w25"]
 assert abs(junction_a(qg.Params(omega2=25.0)) - want) < 1e-5
 
+# %%
+""" # BEGIN TEST CONFIG
+hidden: true
+personal: true
+points: 0
+failure_message: junction_A is not junction A of your own body's k (the number your notebook gives).
+""" # END TEST CONFIG
+assert abs(junction_A - REF["junction_A_k125"]) < 1e-5
+
 # %% [raw]
 # # END TESTS
 
@@ -183,7 +192,7 @@ assert abs(junction_a(qg.Params(omega2=25.0)) - want) < 1e-5
 # %% [markdown]
 # **Why?** Compare `junction_A` with the junction A of the default body (in
 # `atlas.junctions`), and compute `junction_a` for a torso of another pitch
-# inertia, $J = 1.5$, too. Which of the two changes moves junction A? Explain
+# inertia, $J = [[J=1.5]]$, too. Which of the two changes moves junction A? Explain
 # why, and say whether you expect the junctions on the bounding families to
 # move with $J$.
 
