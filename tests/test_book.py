@@ -253,6 +253,73 @@ def test_the_search_index_holds_no_word_that_no_page_shows(tmp_path):
     assert leaks.unshown_terms(tmp_path) == ["secretanswer"]
 
 
+GLUE_ROLE = re.compile(r"\{glue(?::(text|md))?\}`([^`:]+)(?::([^`]*))?`")
+
+
+def _glue_roles(nb) -> list[tuple[str, str, str]]:
+    """``(kind, key, format)`` of every glue role in a chapter's Markdown cells and figure captions."""
+    texts = ["".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "markdown"]
+    texts += [str(c["metadata"].get("mystnb", {}).get("figure", {}).get("caption", "")) for c in nb["cells"]]
+    return [m for t in texts for m in GLUE_ROLE.findall(t)]
+
+
+def _page_text(page: Path) -> str:
+    """What a page shows as text: no scripts or styles (the interactive atlas's data are numbers too), no tags."""
+    shown = re.sub(r"<(script|style)\b.*?</\1>", " ", page.read_text(), flags=re.S | re.I)
+    return re.sub(r"\s+", " ", html.unescape(re.sub(r"<[^>]+>", " ", shown)))
+
+
+def _shows(text: str, words: str) -> bool:
+    """Whether ``words`` stand in ``text`` on their own (0.05 is not shown by 0.054)."""
+    return re.search(rf"(?<![\w.]){re.escape(words)}(?![\w]|\.\d)", text) is not None
+
+
+def _pasted(kind: str, value: dict, fmt: str) -> str:
+    """The text a glue role shows for the value ``value`` (a mime bundle) with format ``fmt``."""
+    if kind == "md":  # its first stretch of plain words (math and roles render otherwise)
+        pieces = re.split(r"\$[^$]*\$|\{[\w:-]+\}`[^`]*`|`[^`]*`|\*", value["text/markdown"])
+        return next(p.strip(" ,;:") for p in pieces if len(re.findall(r"\w", p)) >= 3)
+    plain = value["text/plain"]
+    if not fmt:
+        return plain
+    number = int(plain) if re.fullmatch(r"-?\d+", plain) else float(plain)
+    return format(number, fmt)
+
+
+def test_every_glued_value_is_on_its_page():
+    # each {glue:text} or {glue:md} of a chapter shows the value its cell computed, formatted as the role asks
+    _need_book()
+    executed = ROOT / "_build" / "jupyter_execute" / "notebooks"
+    checked = 0
+    for path in sorted((ROOT / "notebooks").glob("*.ipynb")):
+        roles = _glue_roles(json.loads(path.read_text()))
+        if not roles:
+            continue
+        values = json.loads((executed / f"{path.stem}.glue.json").read_text())
+        text = _page_text(HTML / "notebooks" / f"{path.stem}.html")
+        for kind, key, fmt in roles:
+            assert key in values, f"{path.name}: nothing glued as {key!r}"
+            shown = _pasted(kind, values[key]["data"], fmt)
+            words = re.sub(r"\s+", " ", shown)
+            words = words if len(words) <= 60 else words[:60].rsplit(" ", 1)[0].rstrip(",;")  # whole words
+            assert _shows(text, words), f"{path.name}: {key!r} should show {words!r} on its page"
+            checked += 1
+    assert checked > 50, f"only {checked} glued values in the chapters"
+
+
+def test_the_glue_check_sees_a_wrong_value(tmp_path):
+    # a page that shows another number than the one glued fails the check's comparison
+    assert _pasted("text", {"text/plain": "0.051929"}, ".2f") == "0.05"
+    assert _pasted("text", {"text/plain": "11"}, "") == "11"
+    assert _pasted("md", {"text/markdown": "BG, BE and GP", "text/plain": ""}, "") == "BG, BE and GP"
+    mixed = {"text/markdown": "$l_b = 0.55$, $k_r = 1$: BG at 0.57; $l_b$", "text/plain": ""}
+    assert _pasted("md", mixed, "") == "BG at 0.57"
+    page = tmp_path / "p.html"
+    page.write_text("<p>junctions lie <span class='pasted-text'>0.06</span> below</p><script>x = 0.05</script>")
+    assert not _shows(_page_text(page), _pasted("text", {"text/plain": "0.051929"}, ".2f"))
+    assert not _shows("speeds 0.054 and 10.05", "0.05") and _shows("lie 0.05 to 0.09", "0.05")
+
+
 def test_printed_tables_render_as_tables():
     # cells print Markdown tables (junctions, stable ranges, the sweep); they must become HTML tables
     _need_book()
