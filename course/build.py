@@ -436,12 +436,49 @@ def _pages(all_: list[Assignment], folder: Path) -> dict:
     """The committed pages the sources give, by file name: the reader's (index and assignments) and the teacher's
     guide (from its text in ``folder``), which only the instructor's edition shows."""
     out = {"index.md": index_page(all_, student=True)} | {f"{a.name}.md": student_page(a) for a in all_}
-    return out | {"guide.md": guide_page(all_, (folder / "guide.md").read_text())}
+    out |= {"guide.md": guide_page(all_, (folder / "guide.md").read_text())}
+    return {name: chapter_refs(text) for name, text in out.items()}
 
 
 def instructor_pages(all_: list[Assignment]) -> dict:
     """The course pages of the instructor's edition, by file name (beside the guide): written only in its build."""
-    return {"index.md": index_page(all_, student=False)} | {f"{a.name}.md": instructor_page(a) for a in all_}
+    pages = {"index.md": index_page(all_, student=False)} | {f"{a.name}.md": instructor_page(a) for a in all_}
+    return {name: chapter_refs(text) for name, text in pages.items()}
+
+
+_CHAPTER = re.compile(r"(?<![\w`<])([Cc]hapters?) (1[0-5]|[1-9])\b(?!\.\d)")
+_LISTED = re.compile(r"(?<![\w`<.])(1[0-5]|[1-9])(?= \()")  # "3 (one stride)" in an info box's chapters
+
+
+def chapter_labels() -> dict:
+    """``{number: label}`` of the book's chapters: each notebook's first line labels its title; 11 is the course."""
+    labels = {11: "course-index"}
+    for nb in sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb")):
+        first = json.loads(nb.read_text())["cells"][0]["source"][0].strip()
+        if first.startswith("(") and first.endswith(")="):
+            labels[int(nb.name[:2])] = first[1:-2]
+    return labels
+
+
+def chapter_refs(text: str) -> str:
+    """A page's "chapter 4" and its info box's chapter numbers as numref roles (code blocks left alone), so that the
+    book's build checks them and they follow the book's numbering."""
+    labels = chapter_labels()
+
+    def role(word: str, n: str) -> str:
+        return f"{{numref}}`{word}%s <{labels[int(n)]}>`" if int(n) in labels else f"{word}{n}"
+
+    parts = re.split(r"(^```.*?^```)", text, flags=re.S | re.M)
+    for i in range(0, len(parts), 2):
+        lines = parts[i].split("\n")
+        for k, line in enumerate(lines):
+            line = _CHAPTER.sub(lambda m: role(m.group(1) + " ", m.group(2)), line)
+            if line.startswith("**Chapters.**"):
+                head, _, rest = line.partition(" **Prerequisites.**")
+                line = _LISTED.sub(lambda m: role("", m.group(1)), head) + (f" **Prerequisites.**{rest}" if _ else "")
+            lines[k] = line
+        parts[i] = "\n".join(lines)
+    return "".join(parts)
 
 
 def write_pages(all_: list[Assignment], folder: Path, only: list[Assignment] | None = None) -> None:
