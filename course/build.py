@@ -450,20 +450,19 @@ _CHAPTER = re.compile(r"(?<![\w`<])([Cc]hapters?) (1[0-5]|[1-9])\b(?!\.\d)")
 _LISTED = re.compile(r"(?<![\w`<.])(1[0-5]|[1-9])(?= \()")  # "3 (one stride)" in an info box's chapters
 
 
-def chapter_labels() -> dict:
-    """``{number: label}`` of the book's chapters: each notebook's first line labels its title; 11 is the course."""
-    labels = {11: "course-index"}
-    for nb in sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb")):
-        first = json.loads(nb.read_text())["cells"][0]["source"][0].strip()
-        if first.startswith("(") and first.endswith(")="):
-            labels[int(nb.name[:2])] = first[1:-2]
-    return labels
+#: The label of each chapter's title, by chapter number, as the course pages cite them. Kept here, not read from the
+#: notebooks, so that a copied course/ folder builds alone; tests/test_course_build.py checks it against the book.
+CHAPTER_LABELS = {
+    1: "ch-model", 2: "ch-derivation", 3: "ch-stride", 4: "ch-poincare", 5: "ch-continuation",
+    6: "ch-pronking-bounding", 7: "ch-half-bounding", 8: "ch-galloping", 9: "ch-atlas", 10: "ch-reproducibility",
+    11: "course-index", 12: "ch-stability-morphology", 13: "ch-complete-atlas", 14: "ch-body-map", 15: "ch-period-two",
+}  # fmt: skip
 
 
 def chapter_refs(text: str) -> str:
     """A page's "chapter 4" and its info box's chapter numbers as numref roles (code blocks left alone), so that the
     book's build checks them and they follow the book's numbering."""
-    labels = chapter_labels()
+    labels = CHAPTER_LABELS
 
     def role(word: str, n: str) -> str:
         return f"{{numref}}`{word}%s <{labels[int(n)]}>`" if int(n) in labels else f"{word}{n}"

@@ -3,6 +3,7 @@
 Building the whole course (``make course``) and checking what it made is ``tests/test_course.py``.
 """
 
+import json
 import shutil
 from pathlib import Path
 
@@ -99,3 +100,16 @@ def test_the_student_kits_pins_are_the_notebooks_needs_at_the_developers_version
     platform_only = {"appnope", "colorama", "pywinpty"}
     assert {n: v for n, v in kit.items() if dev.get(n) != v}.keys() <= platform_only | {"soupsieve"}
     assert 100 < len(kit) < len(dev) - 50
+
+
+def test_the_course_cites_the_chapters_by_their_labels(build):
+    # CHAPTER_LABELS is what each chapter's title is labelled in the book (its notebook's first line)
+    labels = {11: "course-index"}
+    for nb in sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb")):
+        first = json.loads(nb.read_text())["cells"][0]["source"][0].strip()
+        assert first.startswith("(") and first.endswith(")="), f"{nb.name} does not label its title"
+        labels[int(nb.name[:2])] = first[1:-2]
+    assert build.CHAPTER_LABELS == labels
+    assert build.chapter_refs("as chapter 4 shows\n```python\n# chapter 4\n```\n") == (
+        "as {numref}`chapter %s <ch-poincare>` shows\n```python\n# chapter 4\n```\n"
+    )
