@@ -14,6 +14,8 @@ Public API (the model's conventions are on the book's page :ref:`conventions`):
   the continuation engine; :class:`~quadgait.ContinuationError` - what every numerical failure raises;
 - :func:`~quadgait.build_atlas`, :func:`~quadgait.save_atlas`, :func:`~quadgait.load_atlas`,
   :func:`~quadgait.cached_atlas`, :class:`~quadgait.Atlas` - all gait families and their junctions;
+- :func:`~quadgait.bifurcation_curves`, :func:`~quadgait.save_curves`, :func:`~quadgait.load_curves` - the
+  atlas's special points followed in a body parameter;
 - :func:`~quadgait.clearance`, :func:`~quadgait.early_crossings` - where the swinging feet go;
 - :func:`~quadgait.replay` - the event-driven simulation; :func:`~quadgait.floquet` - the
   multipliers of a gait;
@@ -64,6 +66,9 @@ _EXPORTS = {
     "save_atlas": "atlas.storage",
     "open_map": "maps.store",
     "build_atlas": "atlas.builder",
+    "bifurcation_curves": "atlas.curves",
+    "load_curves": "atlas.curves",
+    "save_curves": "atlas.curves",
     "energy": "model.dynamics",
     "Branch": "engine.core",
     "ContinuationOptions": "engine.core",

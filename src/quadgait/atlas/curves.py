@@ -52,7 +52,8 @@ File format
 :func:`load_curves`, which checks it:
 
 - ``format`` ``"quadgait-curves"``, ``format_version`` (:data:`FORMAT_VERSION`),
-  ``parameter``, ``balanced``, ``params`` (the body's :meth:`quadgait.Params.to_array`)
+  ``parameter``, ``balanced``, ``params``
+  (the body's seven parameters in :class:`quadgait.Params` order)
   and ``version`` (:func:`quadgait.atlas.core.build_id`);
 - ``kind``, ``family``, ``label``, ``test``, ``end_first``, ``end_last`` (one
   string per curve, in order: what was followed and why the curve ended at its
@@ -512,7 +513,7 @@ def _follow_or_skip(params, parameter, balanced, start, bounds):
 
 
 def check_curve_arguments(atlas, parameter, start, stop, kinds, balanced=False) -> tuple:
-    """``(parameter, (start, stop), kinds)`` checked for :func:`bifurcation_curves`; ``ValueError`` in one line if not."""
+    """``(parameter, (start, stop), kinds)`` checked for :func:`bifurcation_curves` (``ValueError``, one line)."""
     if not isinstance(atlas, Atlas):
         raise ValueError(f"atlas must be a quadgait.Atlas, got {type(atlas).__name__}")
     if not isinstance(parameter, str):
@@ -619,3 +620,144 @@ def _run(args, jobs: int, bar) -> list:
             for f in pending:
                 f.cancel()
         return [f.result() for f in futures]
+
+
+_STRINGS = ("kind", "family", "label", "test", "end_first", "end_last")
+_SKIPPED = ("family", "kind", "label", "reason")
+
+
+def save_curves(curves: BifurcationCurves, path):
+    """Write ``curves`` to the ``.npz`` file ``path`` atomically (module docstring: the format).
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    if not isinstance(curves, BifurcationCurves):
+        raise ValueError(f"curves must be a BifurcationCurves, got {type(curves).__name__}")
+    cs = curves.curves
+    data = {
+        "format": np.array(_MAGIC),
+        "format_version": np.array(FORMAT_VERSION),
+        "version": np.array(build_id()),
+        "parameter": np.array(curves.parameter),
+        "balanced": np.array(curves.balanced),
+        "params": np.array([getattr(curves.params, f.name) for f in dataclasses.fields(Params)], dtype=float),
+        "special": np.array([c.special for c in cs], dtype=int),
+    }
+    for key in _STRINGS:
+        data[key] = np.array([_field(c, key) for c in cs], dtype=str).reshape(len(cs))
+    for i, c in enumerate(cs):
+        data[f"curve_{i}"] = np.column_stack([c.value, c.dx, c.residual, c.z])
+    for key in _SKIPPED:
+        data[f"skipped_{key}"] = np.array([getattr(s, key) for s in curves.skipped], dtype=str).reshape(-1)
+    return atomic_savez(path, data)
+
+
+def _field(c: BifurcationCurve, key: str) -> str:
+    if key == "end_first":
+        return c.ends[0]
+    if key == "end_last":
+        return c.ends[1]
+    return getattr(c, key)
+
+
+def _text(d: dict, key: str, path) -> str:
+    a = d.get(key)
+    if a is None or a.shape != () or a.dtype.kind != "U":
+        raise ValueError(f"{path}: not a quadgait curves file (no {key!r} string)")
+    return str(a)
+
+
+def load_curves(path) -> BifurcationCurves:
+    """Read a file written by :func:`save_curves`, checked: a file of another kind, of another format version or
+    with an inconsistent or damaged array is refused (``ValueError``, one line naming the file)."""
+    d = load_npz(path, "curves file")
+    if d.get("format") is None or d["format"].shape != () or str(d["format"]) != _MAGIC:
+        raise ValueError(f"{path}: not a quadgait curves file (no format key {_MAGIC!r})")
+    version = d.get("format_version")
+    if version is None or version.shape != () or int(version) != FORMAT_VERSION:
+        raise ValueError(f"{path}: curves file format {version!r} is not {FORMAT_VERSION}")
+    parameter = _text(d, "parameter", path)
+    if parameter not in BODY_PARAMETERS:
+        raise ValueError(f"{path}: unknown parameter {parameter!r}")
+    pv = d.get("params")
+    try:
+        if pv is None or pv.shape != (len(dataclasses.fields(Params)),) or pv.dtype.kind != "f":
+            raise ValueError("params must hold the 7 model parameters as numbers")
+        params = Params(*[float(v) for v in pv])
+    except ValueError as exc:
+        raise ValueError(f"{path}: the body is not readable ({exc})") from None
+    strings = {k: d.get(k) for k in _STRINGS}
+    m = len(strings["kind"]) if strings["kind"] is not None else -1
+    if any(a is None or a.dtype.kind != "U" or a.shape != (m,) for a in strings.values()):
+        raise ValueError(f"{path}: the curves' names are missing or not one string per curve")
+    special = d.get("special")
+    if special is None or special.shape != (m,) or special.dtype.kind not in "iu":
+        raise ValueError(f"{path}: 'special' must hold one integer per curve")
+    balanced = bool(d.get("balanced", np.array(False)))
+    curves = [_curve(d, i, path, strings, int(special[i]), parameter, balanced) for i in range(m)]
+    if any(k.startswith("curve_") and k not in {f"curve_{i}" for i in range(m)} for k in d):
+        raise ValueError(f"{path}: more curve arrays than named curves")
+    skipped = _skipped(d, path)
+    return BifurcationCurves(parameter, balanced, params, tuple(curves), skipped)
+
+
+def _curve(d, i, path, strings, special, parameter, balanced) -> BifurcationCurve:
+    a = d.get(f"curve_{i}")
+    width = len(COLUMNS) + 22
+    if a is None or a.ndim != 2 or a.shape[1] != width or not len(a) or a.dtype.kind != "f":
+        raise ValueError(f"{path}: curve_{i} must be a float array of shape (n, {width}) with n >= 1")
+    if not np.all(np.isfinite(a)) or np.any(a[:, 2] > CURVE_TOL) or np.any(a[:, 1] != a[:, 3 + DX]):
+        raise ValueError(f"{path}: curve_{i} is damaged (a non-finite value, a residual above 1e-9 or a wrong speed)")
+    kind = str(strings["kind"][i])
+    if kind not in CURVE_KINDS:
+        raise ValueError(f"{path}: curve_{i} has unknown kind {kind!r}")
+    s = {k: str(strings[k][i]) for k in _STRINGS}
+    ends = (s["end_first"], s["end_last"])
+    return BifurcationCurve(
+        s["family"],
+        kind,
+        s["label"],
+        s["test"],
+        special,
+        parameter,
+        balanced,
+        a[:, 0],
+        a[:, 1],
+        a[:, 3:],
+        a[:, 2],
+        ends,
+    )
+
+
+def _skipped(d, path) -> tuple:
+    cols = [d.get(f"skipped_{k}") for k in _SKIPPED]
+    if any(c is None or c.ndim != 1 or c.dtype.kind not in "U" or len(c) != len(cols[0]) for c in cols):
+        raise ValueError(f"{path}: the skipped points are missing or damaged")
+    return tuple(Start(-1, f, k, lab, "", np.full(22, np.nan), r) for f, k, lab, r in zip(*cols, strict=True))
+
+
+__all__ = [
+    "AT_REST",
+    "BifurcationCurve",
+    "BifurcationCurves",
+    "COLUMNS",
+    "CURVE_KINDS",
+    "CURVE_TOL",
+    "CurveJunctionProblem",
+    "CurveProblem",
+    "FORMAT_VERSION",
+    "MAX_POINTS",
+    "REUSE",
+    "START_ITERATIONS",
+    "Start",
+    "TOLERANCE",
+    "bifurcation_curves",
+    "check_curve_arguments",
+    "curve_options",
+    "follow",
+    "load_curves",
+    "save_curves",
+    "starts",
+]
