@@ -58,7 +58,8 @@ from ._files import atomic_write, check_writable
 from ._interrupt import deferred, pending, report
 from ._version import __version__
 from .atlas.builder import build_atlas
-from .atlas.storage import save_atlas
+from .atlas.curves import CURVE_KINDS, bifurcation_curves, save_curves
+from .atlas.storage import cached_atlas, save_atlas
 from .course import teacher
 from .course.gradebook import DEFAULT_AUTOGRADER, FORMATS, TIMEOUT, export, grade
 from .course.packet import packet
@@ -67,7 +68,7 @@ from .gaits.seeds import find_pronking
 from .maps.morphology import body_map
 from .maps.store import MAX_BODIES, axis_length
 from .model.layout import Z_NAMES, check_z
-from .model.params import RANGES, Params
+from .model.params import BODY_PARAMETERS, RANGES, Params
 from .stride.orbit import residual
 
 
@@ -255,8 +256,46 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"the most bodies the grid may have (default {MAX_BODIES}); a larger grid is refused at once",
     )
     p_sweep.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_curves(sub)
     _add_grade(sub)
     return parser
+
+
+def _range(text: str) -> tuple:
+    """``START:STOP`` as two finite numbers with START < STOP."""
+    parts = text.split(":")
+    if len(parts) != 2:
+        raise argparse.ArgumentTypeError(f"expected START:STOP, got {text!r}")
+    lo, hi = (_finite_float(t) for t in parts)
+    if not lo < hi:
+        raise argparse.ArgumentTypeError(f"expected START < STOP, got {text!r} (an empty or reversed range)")
+    return lo, hi
+
+
+def _add_curves(sub) -> None:
+    p = sub.add_parser(
+        "curves",
+        help="the default atlas's special points followed in a body parameter, to an .npz file",
+        description="Follow the folds, period doublings, branch points and tori of the default atlas's gait "
+        "families in one body parameter (quadgait.bifurcation_curves) and write the curves atomically to an .npz "
+        "file (quadgait.load_curves reads it).",
+    )
+    p.add_argument("--parameter", required=True, choices=list(BODY_PARAMETERS), help="the body parameter")
+    p.add_argument(
+        "--range", required=True, type=_range, metavar="START:STOP", help="the parameter's range (with its default)"
+    )
+    p.add_argument("--out", required=True, help="output file (.npz)")
+    p.add_argument("--balanced", action="store_true", help="with --parameter lb: kr = (1 - lb)/lb along the curve")
+    p.add_argument(
+        "--kinds",
+        default=",".join(CURVE_KINDS),
+        metavar="K,K",
+        help=f"which special points, comma-separated (default {','.join(CURVE_KINDS)})",
+    )
+    p.add_argument(
+        "--jobs", type=_jobs, default=1, help=f"parallel processes, 1 to {MAX_JOBS} (default 1)", metavar="N"
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
 def _add_grade(sub) -> None:
@@ -392,6 +431,35 @@ def _atlas(args) -> None:
     print(f"\nbuilt in {atlas.seconds:.2f} s ({ms:.1f} ms per point); wrote {args.out}")
 
 
+def _curves(args) -> None:
+    if Path(args.out).suffix != ".npz":
+        raise ValueError(f"--out {args.out}: the file name must end in .npz")
+    check_writable(args.out, make_folders=False)  # before the work, not after it
+    kinds = tuple(k.strip() for k in args.kinds.split(","))
+    bad = [k for k in kinds if k not in CURVE_KINDS]
+    if bad:
+        raise ValueError(f"--kinds: unknown kind {bad[0]!r}; allowed: {', '.join(CURVE_KINDS)}")
+    lo, hi = args.range
+    v0 = getattr(Params(), args.parameter)
+    if not lo <= v0 <= hi:
+        raise ValueError(
+            f"--range {lo:g}:{hi:g} must contain the default {args.parameter} = {v0:g} (curves start there)"
+        )
+    if args.balanced and args.parameter != "lb":
+        raise ValueError(f"--balanced follows lb along the balanced line; got --parameter {args.parameter}")
+    t0 = time.perf_counter()
+    atlas = cached_atlas(Params(), progress=not args.quiet, admissibility=False)
+    curves = bifurcation_curves(
+        atlas, args.parameter, lo, hi, kinds, balanced=args.balanced, jobs=args.jobs, progress=not args.quiet
+    )
+    save_curves(curves, args.out)
+    for c in curves:
+        print(f"  {c.label}: {len(c.value)} points, {args.parameter} in [{c.reached[0]:.4g}, {c.reached[1]:.4g}]")
+    print(
+        f"{len(curves)} curves, {len(curves.skipped)} points not followed; {time.perf_counter() - t0:.0f} s; wrote {args.out}"
+    )
+
+
 def _warning_line(command: str):
     """A ``warnings.showwarning`` writing ``quadgait COMMAND: warning: MESSAGE`` on one line of standard error."""
 
@@ -483,6 +551,7 @@ _COMMANDS = {
     "atlas": _atlas,
     "residual": _residual,
     "sweep": _sweep,
+    "curves": _curves,
     "grade": _grade,
 }
 
