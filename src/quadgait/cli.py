@@ -456,7 +456,7 @@ def _curves(args) -> None:
     for c in curves:
         print(f"  {c.label}: {len(c.value)} points, {args.parameter} in [{c.reached[0]:.4g}, {c.reached[1]:.4g}]")
     print(
-        f"{len(curves)} curves, {len(curves.skipped)} points not followed; {time.perf_counter() - t0:.0f} s; wrote {args.out}"
+        f"{len(curves)} curves, {len(curves.skipped)} not followed; {time.perf_counter() - t0:.0f} s; wrote {args.out}"
     )
 
 
