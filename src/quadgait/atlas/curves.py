@@ -465,7 +465,9 @@ def follow(params, parameter: str, balanced: bool, start: Start, bounds) -> Bifu
     prob, u0 = _problem(params, parameter, balanced, start)
     opts = curve_options(start.kind, lo, hi)
     prob.reuse = 0.0  # full Newton steps: the atlas locates its points to about 1e-8 only
-    c = correct(prob.evaluate, u0, None, opts.tol, START_ITERATIONS)
+    fixed = np.zeros(len(u0))
+    fixed[-1] = 1.0  # corrected at the body's own value of the parameter
+    c = correct(prob.evaluate, u0, fixed, opts.tol, START_ITERATIONS)
     prob.reuse = REUSE
     if not c.converged:
         raise ContinuationError(
