@@ -68,9 +68,8 @@ def test_fold_curve_in_J_passes_the_fold_of_another_body(atlas):
     fold = next(b for b in other.branches for s in b.special_points if s.kind is Kind.FOLD and b.labels[0] == "BG")
     dx = next(s.z[0] for s in fold.special_points if s.kind is Kind.FOLD)
     c = follow(atlas.params, "J", False, _fold(atlas), (2.0, 2.1))
-    assert c.value[-1] == 2.1 or c.value[0] == 2.1
-    end = c.dx[-1] if c.value[-1] == 2.1 else c.dx[0]
-    assert abs(end - dx) < 1e-6
+    assert c.value[0] == 2.0 and c.value[-1] == 2.1 and abs(c.dx[0] - _fold(atlas).z[0]) < 1e-6
+    assert abs(c.dx[-1] - dx) < 1e-6  # the fold the builder finds on the other body (they agree to about 1e-12)
 
 
 def test_balanced_only_points_are_skipped_off_the_balanced_line(atlas):

@@ -484,10 +484,10 @@ def follow(params, parameter: str, balanced: bool, start: Start, bounds) -> Bifu
         if isinstance(prob, CurveProblem):
             prob.border = None  # each way starts from the special point's own tangent
         pieces.append(continuation(prob, u0, direction, opts, stop=_in_speeds))
-    path = join_branches(*pieces)
-    ends = (_why(pieces[0]), _why(pieces[1])) if len(pieces) == 2 else ("the body's own value", _why(pieces[0]))
-    if hi == v0:
-        ends = ends[::-1]
+    if len(pieces) == 2:
+        path, ends = join_branches(*pieces), (_why(pieces[0]), _why(pieces[1]))
+    else:  # the range ends at the body's own value: the curve starts there
+        path, ends = pieces[0], ("the body's own value, an end of the range", _why(pieces[0]))
     res = _measured(prob, path)
     keep = res <= CURVE_TOL  # every stored point solves its equations (the corrector's tolerance is 1e-10)
     return BifurcationCurve(
