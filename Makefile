@@ -85,6 +85,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_atlas.py --write
 	$(PY) benchmarks/bench_stability.py --write
 	$(PY) benchmarks/bench_maps.py --write
+	$(PY) benchmarks/bench_curves.py --write
 	$(PY) benchmarks/bench_grading.py --write  # grading a class: after `make course` (skipped before)
 
 codegen: $(STAMP)

@@ -85,7 +85,7 @@ from ..engine.corrector import correct
 from ..engine.errors import ContinuationError
 from ..gaits.bodies import JUNCTION_SPEEDS, range_options
 from ..gaits.problems import GaitKind, JunctionProblem, _InParameter, check_parameter
-from ..gaits.symmetry import symmetry_of_label
+from ..gaits.symmetry import polyline_distance, symmetry_of_label
 from ..model.layout import DX, Y
 from ..model.params import BODY_PARAMETERS, Params, balanced_kr
 from ..stride.orbit import residual_and_jacobian
@@ -547,6 +547,18 @@ def check_curve_arguments(atlas, parameter, start, stop, kinds, balanced=False) 
     return parameter, (lo, hi), tuple(dict.fromkeys(kinds))
 
 
+def _spread(todo: list) -> list:
+    """``todo`` with the points of one kind and family apart: the first of each group, then the second, ...; so
+    that the curve of one is finished before the next is started, which may lie on it (:func:`on_curve`)."""
+    seen = {}
+    rank = []
+    for s in todo:
+        key = (s.kind, s.family, s.test)
+        rank.append(seen.get(key, 0))
+        seen[key] = rank[-1] + 1
+    return [s for _, _, s in sorted(zip(rank, range(len(todo)), todo, strict=True), key=lambda t: t[:2])]
+
+
 def bifurcation_curves(
     atlas, parameter: str, start: float, stop: float, kinds=CURVE_KINDS, *, balanced=False, jobs=1, progress=False
 ) -> BifurcationCurves:
@@ -587,41 +599,73 @@ def bifurcation_curves(
     parameter, bounds, kinds = check_curve_arguments(atlas, parameter, start, stop, kinds, balanced)
     jobs = check_jobs(jobs)
     found = starts(atlas, parameter, bool(balanced), kinds)
-    todo = [s for s in found if not s.reason]
+    todo = _spread([s for s in found if not s.reason])
     args = [(atlas.params, parameter, bool(balanced), s, bounds) for s in todo]
     bar = counter(progress, total=len(todo), desc=f"curves in {parameter}", unit="curve")
     try:
         results = _run(args, jobs, bar)
     finally:
         bar.close()
-    done = {id(s): r for s, r in zip(todo, results, strict=True)}
-    curves = [done[id(s)] for s in todo if isinstance(done[id(s)], BifurcationCurve)]
+    curves = sorted((r for r in results if isinstance(r, BifurcationCurve)), key=lambda c: c.special)
     skipped = [s for s in found if s.reason] + [r for r in results if isinstance(r, Start)]
     skipped.sort(key=lambda s: s.index)
     return BifurcationCurves(parameter, bool(balanced), atlas.params, tuple(curves), tuple(skipped))
 
 
+#: A special point within this distance (in the plane of parameter and ``Z``) of a finished curve of its kind
+#: and family lies on that curve: it is not followed again (two folds of one body joined by their curve).
+ON_CURVE = 5e-3
+
+
+def on_curve(start: Start, v0: float, curves) -> BifurcationCurve | None:
+    """The curve among ``curves`` that passes through ``start`` (at the parameter's value ``v0``), or ``None``."""
+    p = np.append(v0, start.z)
+    for c in curves:
+        if isinstance(c, BifurcationCurve) and (c.kind, c.family, c.test) == (start.kind, start.family, start.test):
+            if polyline_distance(p, np.column_stack([c.value, c.z])) < ON_CURVE:
+                return c
+    return None
+
+
 def _run(args, jobs: int, bar) -> list:
-    """:func:`_follow_or_skip` of every argument tuple, in ``jobs`` processes (in order)."""
-    if jobs == 1 or len(args) <= 1:
-        out = []
-        for a in args:
-            out.append(_follow_or_skip(*a))
+    """:func:`_follow_or_skip` of every argument tuple, in order, in ``jobs`` processes; a start that lies on a
+    curve already finished (:func:`on_curve`) is not followed again but returned with that reason."""
+    out = [None] * len(args)
+    queue = list(range(len(args)))
+
+    def next_task():
+        while queue:
+            k = queue.pop(0)
+            params, parameter, _, start, _ = args[k]
+            c = on_curve(start, float(getattr(params, parameter)), out)
+            if c is None:
+                return k
+            out[k] = dataclasses.replace(start, reason=f"on the curve of the {c.label}")
+            bar.update()
+        return None
+
+    if jobs == 1:
+        while (k := next_task()) is not None:
+            out[k] = _follow_or_skip(*args[k])
             _interrupt.check()
             bar.update()
         return out
     with ProcessPoolExecutor(max_workers=jobs, initializer=_interrupt.ignore_in_worker) as ex:
-        futures = [ex.submit(_follow_or_skip, *a) for a in args]
-        pending = set(futures)
+        running = {}
         try:
-            while pending:
-                finished, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+            while True:
+                while len(running) < jobs and (k := next_task()) is not None:
+                    running[ex.submit(_follow_or_skip, *args[k])] = k
+                if not running:
+                    return out
+                finished, _ = wait(running, timeout=0.2, return_when=FIRST_COMPLETED)
                 _interrupt.check()  # Ctrl-C under the command line's deferred handler
-                bar.update(len(finished))
+                for f in finished:
+                    out[running.pop(f)] = f.result()
+                    bar.update()
         finally:
-            for f in pending:
+            for f in running:
                 f.cancel()
-        return [f.result() for f in futures]
 
 
 _STRINGS = ("kind", "family", "label", "test", "end_first", "end_last")
@@ -751,6 +795,7 @@ __all__ = [
     "CurveProblem",
     "FORMAT_VERSION",
     "MAX_POINTS",
+    "ON_CURVE",
     "REUSE",
     "START_ITERATIONS",
     "Start",
@@ -760,6 +805,7 @@ __all__ = [
     "curve_options",
     "follow",
     "load_curves",
+    "on_curve",
     "save_curves",
     "starts",
 ]
