@@ -176,4 +176,3 @@ def test_curve_dx_at_interpolates(pd_curves):
     c = dataclasses.replace(pd_curves[0], value=np.array([0.0, 1.0, 0.5]), dx=np.array([1.0, 2.0, 3.0]))
     np.testing.assert_allclose(c.dx_at(0.75), [1.75, 2.5])
     assert len(c.dx_at(2.0)) == 0
-

@@ -220,6 +220,12 @@ def build_parser() -> argparse.ArgumentParser:
         p_atlas.add_argument(
             f"--{name}", type=_finite_float, default=default, help=f"{meaning}, {lo:g} to {hi:g} (default {default:g})"
         )
+    for add in (_add_sweep, _add_curves, _add_grade):  # the subcommands with parsers of their own
+        add(sub)
+    return parser
+
+
+def _add_sweep(sub) -> None:
     p_sweep = sub.add_parser(
         "sweep",
         help="a body map: the atlases of a grid of bodies, to a Zarr store",
@@ -256,9 +262,6 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"the most bodies the grid may have (default {MAX_BODIES}); a larger grid is refused at once",
     )
     p_sweep.add_argument("--quiet", action="store_true", help="no progress bar")
-    _add_curves(sub)
-    _add_grade(sub)
-    return parser
 
 
 def _range(text: str) -> tuple:
