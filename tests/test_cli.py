@@ -88,7 +88,7 @@ def test_parser_documents_every_command():
 
     parser = build_parser()
     sub = next(a for a in parser._actions if a.dest == "command")
-    assert set(sub.choices) == {"info", "pronking", "residual", "atlas", "sweep", "grade"}
+    assert set(sub.choices) == {"info", "pronking", "residual", "atlas", "sweep", "curves", "grade"}
     for name, p in sub.choices.items():
         assert p.description, name
         for action in p._actions:
