@@ -650,22 +650,24 @@ def _run(args, jobs: int, bar) -> list:
             _interrupt.check()
             bar.update()
         return out
-    with ProcessPoolExecutor(max_workers=jobs, initializer=_interrupt.ignore_in_worker) as ex:
-        running = {}
-        try:
-            while True:
-                while len(running) < jobs and (k := next_task()) is not None:
-                    running[ex.submit(_follow_or_skip, *args[k])] = k
-                if not running:
-                    return out
-                finished, _ = wait(running, timeout=0.2, return_when=FIRST_COMPLETED)
-                _interrupt.check()  # Ctrl-C under the command line's deferred handler
-                for f in finished:
-                    out[running.pop(f)] = f.result()
-                    bar.update()
-        finally:
-            for f in running:
-                f.cancel()
+    ex = ProcessPoolExecutor(max_workers=jobs, initializer=_interrupt.ignore_in_worker)
+    running = {}
+    try:
+        while True:
+            while len(running) < jobs and (k := next_task()) is not None:
+                running[ex.submit(_follow_or_skip, *args[k])] = k
+            if not running:
+                return out
+            finished, _ = wait(running, timeout=0.2, return_when=FIRST_COMPLETED)
+            _interrupt.check()  # Ctrl-C under the command line's deferred handler
+            for f in finished:
+                out[running.pop(f)] = f.result()
+                bar.update()
+    finally:
+        if running:  # interrupted or failed: the curves in flight are not waited for
+            for proc in list((getattr(ex, "_processes", None) or {}).values()):
+                proc.terminate()
+        ex.shutdown(wait=True, cancel_futures=True)
 
 
 _STRINGS = ("kind", "family", "label", "test", "end_first", "end_last")
