@@ -80,10 +80,10 @@ from .._files import atomic_savez, load_npz
 from .._progress import counter
 from ..analysis.special import Category, diagnose
 from ..analysis.stability import map_jacobian, multipliers, nontrivial
-from ..engine.core import Kind, continuation, join_branches
+from ..engine.core import Kind, join_branches
 from ..engine.corrector import correct
 from ..engine.errors import ContinuationError
-from ..gaits.bodies import JUNCTION_SPEEDS, range_options
+from ..gaits.bodies import JUNCTION_SPEEDS, from_own_value, range_options
 from ..gaits.problems import GaitKind, JunctionProblem, _InParameter, check_parameter
 from ..gaits.symmetry import polyline_distance, symmetry_of_label
 from ..model.layout import DX, Y
@@ -139,8 +139,9 @@ class _ReusedGradient:
         return tau0, grad
 
     def reset(self):
-        """Forget the kept gradient (before a new run)."""
+        """Forget the kept gradient, and a fold's bordering row (before a new run: each way starts afresh)."""
         self._grad = None
+        self.border = None
 
 
 class CurveProblem(_ReusedGradient, _InParameter):
@@ -474,16 +475,7 @@ def follow(params, parameter: str, balanced: bool, start: Start, bounds) -> Bifu
             f"the special point does not solve its equations (max|R| = {c.residual:.1e}, {c.reason})"
         )
     u0 = c.u
-    pieces = []
-    for sense, bound in ((-1.0, lo), (1.0, hi)):
-        if bound == v0:
-            continue
-        direction = np.zeros(len(u0))
-        direction[-1] = sense
-        prob.reset()
-        if isinstance(prob, CurveProblem):
-            prob.border = None  # each way starts from the special point's own tangent
-        pieces.append(continuation(prob, u0, direction, opts, stop=_in_speeds))
+    pieces = from_own_value(prob, u0, v0, (lo, hi), opts, _in_speeds, prob.reset)
     if len(pieces) == 2:
         path, ends = join_branches(*pieces), (_why(pieces[0]), _why(pieces[1]))
     else:  # the range ends at the body's own value: the curve starts there

@@ -175,18 +175,28 @@ def continue_junction(z, params, name: str, bounds, symmetry: str = "both", test
         raise ValueError(f"bounds {bounds!r} must contain the body's own {name} = {v0}")
     u0 = JunctionProblem(p, name, symmetry, test).start(z)
     prob = JunctionProblem(p, name, symmetry, test, scale=test_scale(p, name, symmetry, test, u0))
-    pieces = []
-    for sense, bound in ((-1.0, lo), (1.0, hi)):
-        if bound == v0:
-            continue
-        direction = np.zeros(len(u0))
-        direction[-1] = sense
-        pieces.append(continuation(prob, u0, direction, options or range_options(lo, hi), stop=_junction_stop))
+    pieces = from_own_value(prob, u0, v0, (lo, hi), options or range_options(lo, hi), _junction_stop)
     path = join_branches(*pieces)
     values = path.coords[:, -1].copy()
     res = np.array([np.abs(residual(w, prob.at(v))).max() for w, v in zip(path.points, values, strict=True)])
     reached = (float(values.min()), float(values.max()))
     return JunctionPath(name, values, path.points[:, DX].copy(), path.points, res, reached)
+
+
+def from_own_value(prob, u0, v0: float, bounds, options, stop=None, before=None) -> list:
+    """The branches of a problem in ``(u, p)`` from ``u0`` (at the body's own value ``v0`` of ``p``) down to
+    ``bounds[0]`` and up to ``bounds[1]``, in that order; a bound equal to ``v0`` has none. ``before()`` is called
+    before each run (to reset what a problem keeps between its evaluations)."""
+    pieces = []
+    for sense, bound in ((-1.0, bounds[0]), (1.0, bounds[1])):
+        if bound == v0:
+            continue
+        direction = np.zeros(len(u0))
+        direction[-1] = sense
+        if before is not None:
+            before()
+        pieces.append(continuation(prob, u0, direction, options, stop=stop))
+    return pieces
 
 
 def junction_slope(z, params, name: str, symmetry: str = "both", test: str = "hind") -> float:
@@ -234,6 +244,7 @@ __all__ = [
     "ParameterPath",
     "continue_junction",
     "continue_parameter",
+    "from_own_value",
     "junction_slope",
     "junction_test",
     "range_options",
