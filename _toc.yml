@@ -37,6 +37,7 @@ parts:
       - file: notebooks/13_complete_atlas
       - file: notebooks/14_body_map
       - file: notebooks/15_period_two
+      - file: notebooks/16_curves
   - caption: "Reference"
     chapters:
       - file: book/conventions
