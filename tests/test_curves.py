@@ -176,3 +176,14 @@ def test_curve_dx_at_interpolates(pd_curves):
     c = dataclasses.replace(pd_curves[0], value=np.array([0.0, 1.0, 0.5]), dx=np.array([1.0, 2.0, 3.0]))
     np.testing.assert_allclose(c.dx_at(0.75), [1.75, 2.5])
     assert len(c.dx_at(2.0)) == 0
+
+
+def test_cli_writes_curves_that_load(atlas, tmp_path, capsys):
+    out = tmp_path / "c.npz"
+    code = main(["curves", "--parameter", "J", "--range", "1.98:2.02", "--kinds", "pd", "--out", str(out), "--quiet"])
+    assert code == 0, capsys.readouterr().err
+    back = load_curves(out)
+    assert back.parameter == "J" and not back.balanced and back.params == qg.Params()
+    (pd,) = back.of("pd", "PF")  # J keeps the body balanced: pronking's doubling is followed
+    assert pd.reached == (1.98, 2.02) and np.all(pd.residual <= CURVE_TOL)
+    assert "wrote" in capsys.readouterr().out

@@ -351,42 +351,43 @@ TOLERANCE = {"fold": 5e-10}
 START_ITERATIONS = 30
 
 
+def _bp_start(i: int, s, where: str) -> Start:
+    """The branch point ``s`` of an atlas as a :class:`Start`: followed if it is a junction of a pair test."""
+    cat = s.category
+    name = s.note.split(",")[0].split(":")[0] if cat in (Category.JUNCTION, Category.MULTIPLE_POINT) else s.test
+    start = Start(i, s.label, "bp", f"{name} on {where} ({s.test})", s.test, s.z)
+    if cat is Category.MULTIPLE_POINT:
+        start = dataclasses.replace(start, label=f"junction A on {where} ({s.test})")
+        return start if s.test == "hind" else dataclasses.replace(start, reason="junction A: followed by its hind test")
+    if s.test not in _PAIR_TESTS:
+        why = (
+            "the families cross: not a codimension-one point of either"
+            if cat is Category.CROSSING
+            else "a branch point inside Fix(G), where the restricted equations are singular; the junction is "
+            "followed by the pair test of the family it branches off"
+        )
+        return dataclasses.replace(start, reason=why)
+    return start if cat is Category.JUNCTION else dataclasses.replace(start, reason=f"{cat}: {s.note}")
+
+
 def _start_of(i: int, s) -> Start | None:
     """What the atlas's special point ``s`` (index ``i``) is to :func:`bifurcation_curves`, or ``None`` (an end)."""
     kind, cat, where = s.kind, s.category, f"{s.label} at {s.dx:.4f}"
     if kind is Kind.FOLD:
         return Start(i, s.label, "fold", f"fold of {where}", "", s.z)
     if kind is Kind.BP:
-        name = s.note.split(",")[0].split(":")[0] if cat in (Category.JUNCTION, Category.MULTIPLE_POINT) else s.test
-        start = Start(i, s.label, "bp", f"{name} on {where} ({s.test})", s.test, s.z)
-        if cat is Category.MULTIPLE_POINT:
-            name = "junction A"
-            start = dataclasses.replace(start, label=f"junction A on {where} ({s.test})")
-            return (
-                start
-                if s.test == "hind"
-                else dataclasses.replace(start, reason="junction A: followed by its hind test")
-            )
-        if s.test not in _PAIR_TESTS:
-            why = (
-                "the families cross: not a codimension-one point of either"
-                if cat is Category.CROSSING
-                else "a branch point inside Fix(G), where the restricted equations are singular; the junction is "
-                "followed by the pair test of the family it branches off"
-            )
-            return dataclasses.replace(start, reason=why)
-        return start if cat is Category.JUNCTION else dataclasses.replace(start, reason=f"{cat}: {s.note}")
-    if kind is GaitKind.STABILITY:
-        if s.test == "-1":
-            start = Start(i, s.label, "pd", f"period doubling of {where}", s.test, s.z)
-        else:
-            start = Start(i, s.label, "stability", f"{s.test} multiplier of {where}", s.test, s.z)
-        if s.test == "+1":
-            return dataclasses.replace(start, reason=f"a multiplier through +1 {cat}: its curve is that point's")
-        if cat not in (Category.PERIOD_DOUBLING, Category.TORUS):
-            return dataclasses.replace(start, reason=f"{cat}: {s.note}")
-        return start
-    return None
+        return _bp_start(i, s, where)
+    if kind is not GaitKind.STABILITY:
+        return None
+    if s.test == "-1":
+        start = Start(i, s.label, "pd", f"period doubling of {where}", s.test, s.z)
+    else:
+        start = Start(i, s.label, "stability", f"{s.test} multiplier of {where}", s.test, s.z)
+    if s.test == "+1":
+        return dataclasses.replace(start, reason=f"a multiplier through +1 {cat}: its curve is that point's")
+    if cat not in (Category.PERIOD_DOUBLING, Category.TORUS):
+        return dataclasses.replace(start, reason=f"{cat}: {s.note}")
+    return start
 
 
 def starts(atlas, parameter: str, balanced: bool = False, kinds=CURVE_KINDS) -> list:
@@ -397,7 +398,7 @@ def starts(atlas, parameter: str, balanced: bool = False, kinds=CURVE_KINDS) -> 
         st = _start_of(i, s)
         if st is None or st.kind not in kinds:
             continue
-        if not st.reason and abs(s.dx) < AT_REST:
+        if abs(s.dx) < AT_REST and "+1" not in st.test:
             st = dataclasses.replace(st, reason="at apex speed 0 (hopping in place), where its curve ends at once")
         balanced_only = st.family == "PF" or st.label.startswith("junction A")
         if not st.reason and balanced_only and parameter in ("lb", "kr") and not balanced:
