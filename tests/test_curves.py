@@ -187,3 +187,12 @@ def test_cli_writes_curves_that_load(atlas, tmp_path, capsys):
     (pd,) = back.of("pd", "PF")  # J keeps the body balanced: pronking's doubling is followed
     assert pd.reached == (1.98, 2.02) and np.all(pd.residual <= CURVE_TOL)
     assert "wrote" in capsys.readouterr().out
+
+
+@pytest.mark.slow
+def test_the_curves_do_not_depend_on_the_processes(atlas):
+    one, two = (qg.bifurcation_curves(atlas, "J", 1.98, 2.02, kinds=("fold",), jobs=j) for j in (1, 2))
+    assert [c.label for c in one] == [c.label for c in two] and len(one) >= 5
+    assert [s.reason for s in one.skipped] == [s.reason for s in two.skipped]
+    for a, b in zip(one, two, strict=True):
+        np.testing.assert_array_equal(a.z, b.z)

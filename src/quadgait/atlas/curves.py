@@ -421,11 +421,21 @@ def _problem(params, parameter: str, balanced: bool, st: Start):
     return CurveJunctionProblem(params, parameter, sym, st.test, scale, balanced), u0
 
 
-def _in_speeds(points, labels):
-    """End a curve where its apex speed leaves :data:`quadgait.gaits.bodies.JUNCTION_SPEEDS`."""
+#: A curve ends when its last :data:`CRAWL` ``[0]`` points together moved less than ``CRAWL[1]`` in ``Z``: the
+#: corrector keeps failing there (two events of the stride meet, as a rule) and the steps have collapsed.
+CRAWL = (20, 2e-3)
+
+
+def _stop(points, labels):
+    """End a curve where its apex speed leaves :data:`quadgait.gaits.bodies.JUNCTION_SPEEDS`, or where it crawls
+    (:data:`CRAWL`)."""
     dx = float(points[-1][DX])
     if not JUNCTION_SPEEDS[0] <= dx <= JUNCTION_SPEEDS[1]:
         return f"apex speed {dx:.3f} left [{JUNCTION_SPEEDS[0]:g}, {JUNCTION_SPEEDS[1]:g}]"
+    n, length = CRAWL
+    if len(points) > n and np.linalg.norm(np.asarray(points[-1]) - np.asarray(points[-1 - n])) < length:
+        cause = diagnose(points[-1])
+        return f"the steps collapsed ({n} points within {length:g})" + (f" where {cause}" if cause else "")
     return None
 
 
@@ -476,7 +486,7 @@ def follow(params, parameter: str, balanced: bool, start: Start, bounds) -> Bifu
             f"the special point does not solve its equations (max|R| = {c.residual:.1e}, {c.reason})"
         )
     u0 = c.u
-    pieces = from_own_value(prob, u0, v0, (lo, hi), opts, _in_speeds, prob.reset)
+    pieces = from_own_value(prob, u0, v0, (lo, hi), opts, _stop, prob.reset)
     if len(pieces) == 2:
         path, ends = join_branches(*pieces), (_why(pieces[0]), _why(pieces[1]))
     else:  # the range ends at the body's own value: the curve starts there
@@ -622,13 +632,20 @@ def on_curve(start: Start, v0: float, curves) -> BifurcationCurve | None:
 
 def _run(args, jobs: int, bar) -> list:
     """:func:`_follow_or_skip` of every argument tuple, in order, in ``jobs`` processes; a start that lies on a
-    curve already finished (:func:`on_curve`) is not followed again but returned with that reason."""
+    curve already finished (:func:`on_curve`) is not followed again but returned with that reason.
+
+    A start waits until the curves of its kind and family before it have finished, so the result does not
+    depend on the number of processes or on which curve finishes first.
+    """
     out = [None] * len(args)
     queue = list(range(len(args)))
+    group = [(a[3].kind, a[3].family, a[3].test) for a in args]
 
-    def next_task():
-        while queue:
-            k = queue.pop(0)
+    def next_task(busy=()):
+        for k in list(queue):
+            if group[k] in busy:
+                continue
+            queue.remove(k)
             params, parameter, _, start, _ = args[k]
             c = on_curve(start, float(getattr(params, parameter)), out)
             if c is None:
@@ -647,7 +664,7 @@ def _run(args, jobs: int, bar) -> list:
     running = {}
     try:
         while True:
-            while len(running) < jobs and (k := next_task()) is not None:
+            while len(running) < jobs and (k := next_task({group[i] for i in running.values()})) is not None:
                 running[ex.submit(_follow_or_skip, *args[k])] = k
             if not running:
                 return out
@@ -784,6 +801,7 @@ __all__ = [
     "BifurcationCurve",
     "BifurcationCurves",
     "COLUMNS",
+    "CRAWL",
     "CURVE_KINDS",
     "CURVE_TOL",
     "CurveJunctionProblem",
