@@ -44,7 +44,14 @@ What is not followed, and why, is listed in :attr:`BifurcationCurves.skipped`:
   (:func:`quadgait.model.params.is_balanced`): in ``lb`` they are followed along
   the balanced line (``balanced=True``: ``kr = (1 - lb) / lb`` at every
   ``lb``), in ``kr`` not at all; ``J``, ``k`` and ``omega2`` keep the balance;
-- points at apex speed 0 (hopping in place), where every curve ends at once.
+- points at apex speed 0 (hopping in place), where every curve ends at once;
+- a point that lies on the curve of one followed before it (:func:`on_curve`: two folds of one body that
+  one fold curve joins).
+
+A curve ends at the range's bounds, where its apex speed leaves
+:data:`quadgait.gaits.bodies.JUNCTION_SPEEDS`, where the corrector fails (as a rule where two events of the
+stride meet, and the equations change form: :attr:`BifurcationCurve.ends` names them), where its steps collapse
+(:data:`CRAWL`), or after :data:`MAX_POINTS` points each way.
 
 File format
 -----------
