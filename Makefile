@@ -7,7 +7,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 JOBS   ?= 2
 
-.PHONY: env book pdf test test-fast course lab serve bench codegen lint clean map golden
+.PHONY: env book pdf test test-fast course lab serve bench codegen lint clean map curves golden
 
 env: $(STAMP)
 
@@ -32,6 +32,17 @@ MAP_GRID := --lb 0.35:0.65:13 --kr 0.5:2:13
 map: $(STAMP)
 	$(PY) -m quadgait sweep $(MAP_GRID) --out _build/maps/body_map.zarr --jobs $(JOBS)
 	$(PY) -c "import quadgait as qg, quadgait.maps.store as m; m.save_map(qg.open_map('_build/maps/body_map.zarr'), 'book/data/body_map.zarr')"
+
+# The bifurcation curves shipped with the book (book/data/curves_*.npz, read by chapter 16): every special point of
+# the default atlas followed in lb at kr = 1 and along the balanced line, and in J, k and omega2 (about two minutes
+# with JOBS=2; benchmarks/RESULTS.md). Each file is written atomically; `pytest -m shipped` checks them.
+CURVES_DATA := book/data
+curves: $(STAMP)
+	$(PY) -m quadgait curves --parameter lb --range 0.35:0.65 --out $(CURVES_DATA)/curves_lb.npz --jobs $(JOBS)
+	$(PY) -m quadgait curves --parameter lb --balanced --range 0.35:0.65 --out $(CURVES_DATA)/curves_lb_balanced.npz --jobs $(JOBS)
+	$(PY) -m quadgait curves --parameter J --range 1.5:2.5 --out $(CURVES_DATA)/curves_J.npz --jobs $(JOBS)
+	$(PY) -m quadgait curves --parameter k --range 8:12 --out $(CURVES_DATA)/curves_k.npz --jobs $(JOBS)
+	$(PY) -m quadgait curves --parameter omega2 --range 15:25 --out $(CURVES_DATA)/curves_omega2.npz --jobs $(JOBS)
 
 # The golden atlas (tests/data/golden_atlas.json), a fingerprint of the default atlas that tests/test_golden.py holds
 # quadgait._version.ALGORITHM to. Write it again only with a bump of ALGORITHM, in a change meant to alter values.

@@ -5,7 +5,8 @@ special point of the default atlas is followed over ``lb`` in [0.35, 0.65]
 at ``kr = 1``, and along the balanced line (``kr = (1 - lb) / lb``), with
 :func:`quadgait.bifurcation_curves` on two processes (one curve per task).
 The default atlas is built first, outside the timing. Target: both sets in
-under 50 s; the 13 x 13 body map takes 4 to 9 minutes.
+under 50 s, against the 13 x 13 body map of ``make map`` (its time is in the
+"Shipped body map" section of RESULTS.md).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ def main() -> int:
 
     import quadgait as qg
 
+    load = os.getloadavg()[0]  # other work on the machine, before this run's own
     atlas = qg.build_atlas(admissibility=False)
     rows, total, worst = [], 0.0, 0.0
     for balanced in (False, True):
@@ -41,8 +43,8 @@ def main() -> int:
         "",
         f"largest residual of a curve point's defining equations: {worst:.1e} (at most 1e-9)",
         f"both sets: {total:.1f} s (target < {TARGET:g} s: {'met' if total < TARGET else 'NOT MET'}); "
-        "the 13 x 13 body map: 4 to 9 minutes",
-        f"machine: {os.cpu_count()} cores (shared with other work while measured), numpy {np.__version__}",
+        "the 13 x 13 body map: see Shipped body map",
+        f"machine: {os.cpu_count()} cores, load average {load:.1f} at the start, numpy {np.__version__}",
     ]
     sys.path.insert(0, os.path.dirname(__file__))
     from _results import report

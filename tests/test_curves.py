@@ -1,12 +1,14 @@
 """Bifurcation curves over the body (quadgait.atlas.curves): folds, period doublings, branch points and tori."""
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import quadgait as qg
 from quadgait.analysis.stability import floquet, nontrivial
+from quadgait.atlas.core import build_id
 from quadgait.atlas.curves import CURVE_TOL, follow, load_curves, save_curves, starts
 from quadgait.cli import main
 from quadgait.engine.core import Kind
@@ -130,6 +132,7 @@ def test_npz_round_trip(pd_curves, tmp_path):
     path = save_curves(pd_curves, tmp_path / "c.npz")
     back = load_curves(path)
     assert back.parameter == "lb" and back.balanced and back.params == pd_curves.params
+    assert back.version == pd_curves.version == build_id()
     assert len(back) == len(pd_curves) and len(back.skipped) == len(pd_curves.skipped)
     for a, b in zip(pd_curves, back, strict=True):
         assert (a.kind, a.family, a.label, a.ends) == (b.kind, b.family, b.label, b.ends)
@@ -196,3 +199,46 @@ def test_the_curves_do_not_depend_on_the_processes(atlas):
     assert [s.reason for s in one.skipped] == [s.reason for s in two.skipped]
     for a, b in zip(one, two, strict=True):
         np.testing.assert_array_equal(a.z, b.z)
+
+
+# -- the curves shipped with the book (chapter 16), written by make curves
+SHIPPED = Path(__file__).parents[1] / "book" / "data"
+#: file -> (parameter, balanced, range), as the Makefile's curves target writes them
+SHIPPED_CURVES = {
+    "curves_lb.npz": ("lb", False, (0.35, 0.65)),
+    "curves_lb_balanced.npz": ("lb", True, (0.35, 0.65)),
+    "curves_J.npz": ("J", False, (1.5, 2.5)),
+    "curves_k.npz": ("k", False, (8.0, 12.0)),
+    "curves_omega2.npz": ("omega2", False, (15.0, 25.0)),
+}
+
+
+def _shipped(name):
+    if not (SHIPPED / name).exists():
+        pytest.fail(f"{SHIPPED / name} is missing: make curves")
+    return load_curves(SHIPPED / name)  # validated: every point's residual at most 1e-9
+
+
+@pytest.mark.shipped
+@pytest.mark.parametrize("name", SHIPPED_CURVES)
+def test_the_shipped_curves_are_made_by_this_version_of_the_algorithm(name):
+    cs = _shipped(name)
+    parameter, balanced, bounds = SHIPPED_CURVES[name]
+    assert cs.version == build_id(), f"quadgait._version.ALGORITHM changed since {name} was made: run make curves"
+    assert (cs.parameter, cs.balanced, cs.params) == (parameter, balanced, qg.Params())
+    assert len(cs) >= 1 and all(np.all(c.residual <= CURVE_TOL) for c in cs)
+    assert all(bounds[0] <= c.value.min() and c.value.max() <= bounds[1] for c in cs)
+
+
+@pytest.mark.parametrize("name, family, kind", [("curves_lb.npz", "BG", "fold"), ("curves_J.npz", "PF", "pd")])
+@pytest.mark.shipped
+def test_the_shipped_curves_are_what_the_package_computes(atlas, name, family, kind):
+    # one curve of each file followed again here, from the same special point over the same range
+    cs = _shipped(name)
+    parameter, balanced, bounds = SHIPPED_CURVES[name]
+    st = next(s for s in starts(atlas, parameter, balanced, (kind,)) if s.family == family and not s.reason)
+    shipped = next(c for c in cs if c.label == st.label)
+    ran = follow(atlas.params, parameter, balanced, st, bounds)
+    assert ran.ends == shipped.ends
+    np.testing.assert_allclose(ran.value, shipped.value, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(ran.z, shipped.z, rtol=0, atol=1e-7)

@@ -330,6 +330,9 @@ class BifurcationCurves:
     params: Params  #: The body the curves start on.
     curves: tuple  #: The :class:`BifurcationCurve` objects.
     skipped: tuple  #: The :class:`Start` points not followed, each with its ``reason``.
+    #: What computed them (:func:`quadgait.atlas.core.build_id`): curves of another version of the algorithm may
+    #: differ, as a shipped map of one does.
+    version: str = dataclasses.field(default_factory=build_id)
 
     def __iter__(self):
         return iter(self.curves)
@@ -704,7 +707,7 @@ def save_curves(curves: BifurcationCurves, path):
     data = {
         "format": np.array(_MAGIC),
         "format_version": np.array(FORMAT_VERSION),
-        "version": np.array(build_id()),
+        "version": np.array(curves.version),
         "parameter": np.array(curves.parameter),
         "balanced": np.array(curves.balanced),
         "params": np.array([getattr(curves.params, f.name) for f in dataclasses.fields(Params)], dtype=float),
@@ -765,7 +768,7 @@ def load_curves(path) -> BifurcationCurves:
     if any(k.startswith("curve_") and k not in {f"curve_{i}" for i in range(m)} for k in d):
         raise ValueError(f"{path}: more curve arrays than named curves")
     skipped = _skipped(d, path)
-    return BifurcationCurves(parameter, balanced, params, tuple(curves), skipped)
+    return BifurcationCurves(parameter, balanced, params, tuple(curves), skipped, _text(d, "version", path))
 
 
 def _curve(d, i, path, strings, special, parameter, balanced) -> BifurcationCurve:
