@@ -456,6 +456,7 @@ CHAPTER_LABELS = {
     1: "ch-model", 2: "ch-derivation", 3: "ch-stride", 4: "ch-poincare", 5: "ch-continuation",
     6: "ch-pronking-bounding", 7: "ch-half-bounding", 8: "ch-galloping", 9: "ch-atlas", 10: "ch-reproducibility",
     11: "course-index", 12: "ch-stability-morphology", 13: "ch-complete-atlas", 14: "ch-body-map", 15: "ch-period-two",
+    16: "ch-curves",
 }  # fmt: skip
 
 
