@@ -34,12 +34,13 @@ map: $(STAMP)
 	$(PY) -c "import quadgait as qg, quadgait.maps.store as m; m.save_map(qg.open_map('_build/maps/body_map.zarr'), 'book/data/body_map.zarr')"
 
 # The bifurcation curves shipped with the book (book/data/curves_*.npz, read by chapter 16): every special point of
-# the default atlas followed in lb at kr = 1 and along the balanced line, and in J, k and omega2 (about two minutes
+# the default atlas followed in lb at kr = 1 and along the balanced line, in kr at lb = 0.5, and in J, k and omega2 (a few minutes
 # with JOBS=2; benchmarks/RESULTS.md). Each file is written atomically; `pytest -m shipped` checks them.
 CURVES_DATA := book/data
 curves: $(STAMP)
 	$(PY) -m quadgait curves --parameter lb --range 0.35:0.65 --out $(CURVES_DATA)/curves_lb.npz --jobs $(JOBS)
 	$(PY) -m quadgait curves --parameter lb --balanced --range 0.35:0.65 --out $(CURVES_DATA)/curves_lb_balanced.npz --jobs $(JOBS)
+	$(PY) -m quadgait curves --parameter kr --range 0.5:2 --out $(CURVES_DATA)/curves_kr.npz --jobs $(JOBS)
 	$(PY) -m quadgait curves --parameter J --range 1.5:2.5 --out $(CURVES_DATA)/curves_J.npz --jobs $(JOBS)
 	$(PY) -m quadgait curves --parameter k --range 8:12 --out $(CURVES_DATA)/curves_k.npz --jobs $(JOBS)
 	$(PY) -m quadgait curves --parameter omega2 --range 15:25 --out $(CURVES_DATA)/curves_omega2.npz --jobs $(JOBS)

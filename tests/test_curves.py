@@ -207,6 +207,7 @@ SHIPPED = Path(__file__).parents[1] / "book" / "data"
 SHIPPED_CURVES = {
     "curves_lb.npz": ("lb", False, (0.35, 0.65)),
     "curves_lb_balanced.npz": ("lb", True, (0.35, 0.65)),
+    "curves_kr.npz": ("kr", False, (0.5, 2.0)),
     "curves_J.npz": ("J", False, (1.5, 2.5)),
     "curves_k.npz": ("k", False, (8.0, 12.0)),
     "curves_omega2.npz": ("omega2", False, (15.0, 25.0)),
