@@ -207,7 +207,7 @@ class CurveProblem(_ReusedGradient, _InParameter):
         return float(np.abs(pair[int(np.argmin(np.abs(np.abs(pair) - 1.0)))]) - 1.0)
 
     def tau(self, u) -> float:
-        """:meth:`test` at ``(u, p)`` (NaN where the gait is invalid)."""
+        """The defining equation (:meth:`value`) at ``(u, p)`` (NaN where the gait is invalid)."""
         g = self._full(u, derivative=False)
         return np.nan if g is None else self.value(g[1])
 
@@ -239,6 +239,7 @@ class CurveJunctionProblem(_ReusedGradient, JunctionProblem):
         return self.gait.block_test(J, self.test) / self.scale
 
     def point_data(self, u, context=None):
+        """Nothing is kept with a point of a junction curve (its test function has no state to carry)."""
         return None
 
 

@@ -134,7 +134,7 @@ def families(body: dict) -> list:
     return sorted(atlas.families)
 
 
-#: The references that depend on the body, by the name the assignments' tests give them: in a personal
+#: The references that depend on the body, by the name the assignments' tests give them. In a personal
 #: build a test's ``REF["name"]`` becomes ``PERSONAL["name"]``, which the grader fills from these.
 REFERENCES = {"leg_pair": leg_pair, "junction_A_k125": junction_a, "families_045": families}
 
