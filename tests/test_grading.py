@@ -157,3 +157,12 @@ def test_a_notebook_signed_by_another_student_is_filed_under_its_folder(graded):
 
 def test_nothing_of_the_sandboxes_is_left_running(graded):
     assert survivors(b"quadgait.course.boot") == []
+
+
+def test_a_cell_source_is_read_only_in_the_shapes_nbformat_allows():
+    # a submitted notebook may carry anything: a source list with a number in it is skipped, not a crash
+    from quadgait.course.runner import cell_source
+
+    assert cell_source({"source": ["a\n", "b"]}) == "a\nb" and cell_source({"source": "x"}) == "x"
+    for bad in (None, [], {"source": ["a", 1]}, {"source": 3}, {"source": None}):
+        assert cell_source(bad) is None

@@ -65,11 +65,8 @@ def answers(nb: dict, s: spec.Spec, outputs: bool = False) -> dict:
     out: dict = {}
     question = None
     for cell in nb.get("cells", []):
-        if not isinstance(cell, dict):
-            continue
-        source = cell.get("source", "")
-        source = "".join(source) if isinstance(source, list) else source
-        if not isinstance(source, str):
+        source = runner.cell_source(cell)
+        if source is None:
             continue
         digest = monitor.digest(source)
         if cell.get("cell_type") == "markdown" and source.strip().startswith(END):

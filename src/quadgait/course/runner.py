@@ -248,15 +248,23 @@ def _place(cell: Cell) -> str:
     return f"cell {cell.index + 1}" + (f" (question {cell.question})" if cell.question else "")
 
 
+def cell_source(cell) -> str | None:
+    """A notebook cell's source as one string (nbformat allows a string or a list of lines), or ``None`` if the
+    cell or its source is not what nbformat allows."""
+    if not isinstance(cell, dict):
+        return None
+    source = cell.get("source", "")
+    if isinstance(source, list) and all(isinstance(line, str) for line in source):
+        source = "".join(source)
+    return source if isinstance(source, str) else None
+
+
 def read_cells(nb: dict, spec: Spec) -> list[Cell]:
     """The notebook's code cells, each with its kind (the student's own, handed out, or Otter's) and question."""
     cells, question = [], None
     for i, c in enumerate(nb.get("cells", [])):
-        if not isinstance(c, dict):
-            continue
-        source = c.get("source", "")
-        source = "".join(source) if isinstance(source, list) else source
-        if not isinstance(source, str):
+        source = cell_source(c)
+        if source is None:
             continue
         d = monitor.digest(source)
         if c.get("cell_type") == "markdown" and d in spec.marks:
