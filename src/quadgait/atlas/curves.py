@@ -77,6 +77,7 @@ File format
 from __future__ import annotations
 
 import dataclasses
+import enum
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
 import numpy as np
@@ -87,7 +88,7 @@ from .._files import atomic_savez, load_npz
 from .._progress import counter
 from ..analysis.special import Category, diagnose
 from ..analysis.stability import map_jacobian, multipliers, nontrivial
-from ..engine.core import Kind, join_branches
+from ..engine.core import EndReason, Kind, join_branches
 from ..engine.corrector import correct
 from ..engine.errors import ContinuationError
 from ..gaits.bodies import JUNCTION_SPEEDS, from_own_value, range_options
@@ -98,8 +99,18 @@ from ..model.params import BODY_PARAMETERS, Params, balanced_kr
 from ..stride.orbit import residual_and_jacobian
 from .core import Atlas, build_id
 
-#: The kinds of special point :func:`bifurcation_curves` follows.
-CURVE_KINDS = ("fold", "pd", "bp", "stability")
+class CurveKind(enum.StrEnum):
+    """The kinds of special point :func:`bifurcation_curves` follows (equal to their strings:
+    ``CurveKind.PD == "pd"``, as the API and the files spell them)."""
+
+    FOLD = "fold"  #: A fold of the family.
+    PD = "pd"  #: A multiplier through -1.
+    BP = "bp"  #: A branch point where two families meet (a junction).
+    STABILITY = "stability"  #: A complex pair through the unit circle (a torus).
+
+
+#: The kinds of special point :func:`bifurcation_curves` follows, as strings.
+CURVE_KINDS = tuple(k.value for k in CurveKind)
 #: The format of a curves file (:func:`save_curves`); bumped when its layout changes.
 FORMAT_VERSION = 1
 #: Every stored curve point solves its defining equations to this (:attr:`BifurcationCurve.residual`).
@@ -190,7 +201,7 @@ class CurveProblem(_ReusedGradient, _InParameter):
             return np.nan
 
     def _value(self, J) -> float:
-        if self.kind == "fold":
+        if self.kind == CurveKind.FOLD:
             rows = np.delete(self.B.T @ J @ self.B, Y, axis=0)
             border = self.border if self.border is not None else np.linalg.svd(rows)[2][-1]
             rhs = np.zeros(len(border))
@@ -198,7 +209,7 @@ class CurveProblem(_ReusedGradient, _InParameter):
             v = np.linalg.solve(np.vstack([rows, border]), rhs)
             return float(v[DX] / np.linalg.norm(v))
         m = nontrivial(multipliers(map_jacobian(J)))
-        if self.kind == "pd":
+        if self.kind == CurveKind.PD:
             mu = m[int(np.argmin(np.abs(m + 1.0)))]
             return float(mu.real + 1.0) if abs(mu.imag) < 1e-8 else np.nan
         pair = m[m.imag > 1e-8]
@@ -213,7 +224,7 @@ class CurveProblem(_ReusedGradient, _InParameter):
 
     def point_data(self, u, context=None):
         """At an accepted point: the fold's bordering row becomes the family's tangent there."""
-        if self.kind == "fold":
+        if self.kind == CurveKind.FOLD:
             g = self._full(u, derivative=False)
             if g is not None:
                 rows = np.delete(self.B.T @ g[1] @ self.B, Y, axis=0)
@@ -357,7 +368,7 @@ MAX_POINTS = 150
 #: The corrector's tolerance on ``max |F|`` by kind (1e-10 by default). The fold's equation, a component of a
 #: tangent found by a linear solve, carries rounding noise of about 1e-10 itself: its points are corrected to
 #: 5e-10, still below :data:`CURVE_TOL`.
-TOLERANCE = {"fold": 5e-10}
+TOLERANCE = {CurveKind.FOLD: 5e-10}
 #: Newton steps allowed to correct a special point of the atlas onto its defining equations.
 START_ITERATIONS = 30
 
@@ -366,7 +377,7 @@ def _bp_start(i: int, s, where: str) -> Start:
     """The branch point ``s`` of an atlas as a :class:`Start`: followed if it is a junction of a pair test."""
     cat = s.category
     name = s.note.split(",")[0].split(":")[0] if cat in (Category.JUNCTION, Category.MULTIPLE_POINT) else s.test
-    start = Start(i, s.label, "bp", f"{name} on {where} ({s.test})", s.test, s.z)
+    start = Start(i, s.label, CurveKind.BP, f"{name} on {where} ({s.test})", s.test, s.z)
     if cat is Category.MULTIPLE_POINT:
         start = dataclasses.replace(start, label=f"junction A on {where} ({s.test})")
         return start if s.test == "hind" else dataclasses.replace(start, reason="junction A: followed by its hind test")
@@ -385,15 +396,15 @@ def _start_of(i: int, s) -> Start | None:
     """What the atlas's special point ``s`` (index ``i``) is to :func:`bifurcation_curves`, or ``None`` (an end)."""
     kind, cat, where = s.kind, s.category, f"{s.label} at {s.dx:.4f}"
     if kind is Kind.FOLD:
-        return Start(i, s.label, "fold", f"fold of {where}", "", s.z)
+        return Start(i, s.label, CurveKind.FOLD, f"fold of {where}", "", s.z)
     if kind is Kind.BP:
         return _bp_start(i, s, where)
     if kind is not GaitKind.STABILITY:
         return None
     if s.test == "-1":
-        start = Start(i, s.label, "pd", f"period doubling of {where}", s.test, s.z)
+        start = Start(i, s.label, CurveKind.PD, f"period doubling of {where}", s.test, s.z)
     else:
-        start = Start(i, s.label, "stability", f"{s.test} multiplier of {where}", s.test, s.z)
+        start = Start(i, s.label, CurveKind.STABILITY, f"{s.test} multiplier of {where}", s.test, s.z)
     if s.test == "+1":
         return dataclasses.replace(start, reason=f"a multiplier through +1 {cat}: its curve is that point's")
     if cat not in (Category.PERIOD_DOUBLING, Category.TORUS):
@@ -423,7 +434,7 @@ def starts(atlas, parameter: str, balanced: bool = False, kinds=CURVE_KINDS) -> 
 def _problem(params, parameter: str, balanced: bool, st: Start):
     """The continuation problem of the curve of ``st`` and its starting coordinates."""
     sym = symmetry_of_label(st.family)
-    if st.kind != "bp":
+    if st.kind != CurveKind.BP:
         prob = CurveProblem(params, parameter, sym, st.kind, balanced)
         return prob, prob.start(st.z)
     first = CurveJunctionProblem(params, parameter, sym, st.test, balanced=balanced)
@@ -453,7 +464,7 @@ def _stop(points, labels):
 def _why(branch) -> str:
     """Why ``branch`` ended, with the events that meet there when the corrector failed."""
     text = branch.end_reason
-    if text.startswith("step below step_min"):
+    if branch.end.reason is EndReason.STEP_MIN:
         cause = diagnose(branch.points[-1])
         text += f" where {cause}" if cause else "; no two events meet there"
     return text
@@ -815,6 +826,7 @@ __all__ = [
     "CRAWL",
     "CURVE_KINDS",
     "CURVE_TOL",
+    "CurveKind",
     "CurveJunctionProblem",
     "CurveProblem",
     "FORMAT_VERSION",
