@@ -99,6 +99,7 @@ from ..model.params import BODY_PARAMETERS, Params, balanced_kr
 from ..stride.orbit import residual_and_jacobian
 from .core import Atlas, build_id
 
+
 class CurveKind(enum.StrEnum):
     """The kinds of special point :func:`bifurcation_curves` follows (equal to their strings:
     ``CurveKind.PD == "pd"``, as the API and the files spell them)."""
