@@ -257,9 +257,17 @@ GLUE_ROLE = re.compile(r"\{glue(?::(text|md))?\}`([^`:]+)(?::([^`]*))?`")
 
 
 def _glue_roles(nb) -> list[tuple[str, str, str]]:
-    """``(kind, key, format)`` of every glue role in a chapter's Markdown cells and figure captions."""
-    texts = ["".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "markdown"]
-    texts += [str(c["metadata"].get("mystnb", {}).get("figure", {}).get("caption", "")) for c in nb["cells"]]
+    """``(kind, key, format)`` of every glue role in a chapter's Markdown cells and figure captions, outside its
+    exercises' solutions (the reader's edition leaves those out)."""
+    shown, inside = [], False
+    for c in nb["cells"]:
+        source = "".join(c["source"])
+        inside = inside or (c["cell_type"] == "markdown" and "{solution-start}" in source)
+        if not inside:
+            shown.append(c)
+        inside = inside and not (c["cell_type"] == "markdown" and "{solution-end}" in source)
+    texts = ["".join(c["source"]) for c in shown if c["cell_type"] == "markdown"]
+    texts += [str(c["metadata"].get("mystnb", {}).get("figure", {}).get("caption", "")) for c in shown]
     return [m for t in texts for m in GLUE_ROLE.findall(t)]
 
 
