@@ -819,6 +819,25 @@ def _instructor_config() -> str:
     return yaml.safe_dump(cfg, sort_keys=False)
 
 
+def _with_glue(executed: Path, out: Path) -> None:
+    """Copy a chapter executed by ``make book`` to ``out`` with its glued values back among its outputs.
+
+    MyST-NB takes the glue outputs out of the notebooks it writes and keeps them beside each one in
+    ``<name>.glue.json``; a build that does not execute (the instructor's edition) reads them from the outputs."""
+    glued = executed.with_name(executed.stem + ".glue.json")
+    if not glued.exists():
+        shutil.copy(executed, out)
+        return
+    nb = json.loads(executed.read_text())
+    outputs = []
+    for output in json.loads(glued.read_text()).values():
+        prefix = output.get("metadata", {}).get("scrapbook", {}).get("mime_prefix", "")
+        outputs.append({**output, "data": {prefix + k: v for k, v in output.get("data", {}).items()}})
+    first = next(c for c in nb["cells"] if c["cell_type"] == "code")
+    first["outputs"] = [*first.get("outputs", []), *outputs]
+    out.write_text(json.dumps(nb, indent=1, ensure_ascii=False) + "\n")
+
+
 def instructor_book(all_: list[Assignment]) -> None:
     """The instructor's edition in ``_build/course/instructor/html``: the chapters executed by ``make book`` with
     their exercises' solutions, the instructor's course pages and the teacher's guide."""
@@ -830,7 +849,12 @@ def instructor_book(all_: list[Assignment]) -> None:
     shutil.copytree(ROOT / "book", src / "book", ignore=shutil.ignore_patterns("__pycache__"))
     (src / "notebooks").mkdir(parents=True)
     for nb_path in sorted((ROOT / "notebooks").glob("*.ipynb")):
-        shutil.copy(executed / nb_path.name, src / "notebooks" / nb_path.name)
+        _with_glue(executed / nb_path.name, src / "notebooks" / nb_path.name)
+    for page in sorted((executed.parent / "book").glob("*.ipynb")):  # pages with code (the introduction)
+        _with_glue(page, src / "book" / page.name)
+        (src / "book" / f"{page.stem}.md").unlink(missing_ok=True)
+    (src / "benchmarks").mkdir()  # the Performance page includes the benchmarks' results
+    shutil.copy(ROOT / "benchmarks" / "RESULTS.md", src / "benchmarks" / "RESULTS.md")
     for name, text in instructor_pages(all_).items():
         (src / "book" / "course" / name).write_text(text)
     (src / "_toc.yml").write_text(_instructor_toc())

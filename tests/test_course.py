@@ -174,6 +174,13 @@ def test_the_instructors_edition_has_every_solution_test_and_the_guide():
         if "{solution-start}" in chapter.read_text():
             assert 'class="solution' in (html_ / "notebooks" / f"{chapter.stem}.html").read_text(), chapter.name
     assert "instructor" in (html_ / "book" / "intro.html").read_text()
+    # the pages come executed, with their glued values and figures, as in the reader's book (an unexecuted
+    # introduction has no figure and no glued value, and no warning says so)
+    pages = ["book/intro.html", *(f"notebooks/{p.stem}.html" for p in (ROOT / "notebooks").glob("*.ipynb"))]
+    for page in pages:
+        reader, mine = (ROOT / "_build" / "html" / page).read_text(), (html_ / page).read_text()
+        for mark in ('class="pasted-text"', "<figure", "<img"):
+            assert mine.count(mark) >= reader.count(mark), (page, mark)
 
 
 def test_a_student_runs_the_public_tests_in_the_notebook(tmp_path):
