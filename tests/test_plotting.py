@@ -130,7 +130,7 @@ def _texts(arts):
     return [a.get_text() for a in arts if isinstance(a, matplotlib.text.Text)]
 
 
-def test_branch_diagrams_name_the_curves_and_only_junctions_between_drawn_families(atlas):
+def test_branch_diagrams_name_the_curves_draw_pronking_and_mark_every_junction_of_a_drawn_family(atlas):
     fig, ax = plt.subplots()
     arts = qp.plot_branches(atlas, ax=ax)
     texts = _texts(arts)
@@ -139,9 +139,16 @@ def test_branch_diagrams_name_the_curves_and_only_junctions_between_drawn_famili
     legend = arts[-1]
     assert [t.get_text() for t in legend.get_texts()] == ["gathered, pronking", "extended", "stable"]
     ax.cla()
-    # the half-bounds with the bounds they branch off: F (to GG) and G (to GE) and A (on PF) are not drawn
-    texts = _texts(qp.plot_branches(atlas, ax=ax, families=["BG", "BE", "HG", "HE", "FG", "FE"]))
-    assert {"B", "C", "D", "E"} <= set(texts) and not {"A", "F", "G"} & set(texts)
+    # the half-bounds: the pronking line they start from is drawn, and every junction they take part in,
+    # F (to GG) and G (to GE) included, though the gallops are not drawn
+    arts = qp.plot_branches(atlas, ax=ax, families=["BG", "BE", "HG", "HE", "FG", "FE"])
+    assert "PF" in {ln.get_gid() for ln in ax.get_lines()}
+    assert set("ABCDEFG") <= set(_texts(arts))
+    ax.cla()
+    # bounding alone, without pronking: its own junctions only
+    arts = qp.plot_branches(atlas, ax=ax, families=["BG"], pronking=False)
+    assert "PF" not in {ln.get_gid() for ln in ax.get_lines()}
+    assert {t for t in _texts(arts) if len(t) == 1} == {"A", "B", "D"}
     ax.cla()
     # the names keep away from each other and from the junctions
     arts = qp.plot_branches(atlas, ax=ax)
@@ -149,7 +156,7 @@ def test_branch_diagrams_name_the_curves_and_only_junctions_between_drawn_famili
     names = [a for a in arts if isinstance(a, matplotlib.text.Text) and a.get_text() in qg.FAMILIES]
     boxes = [a.get_window_extent() for a in names]
     overlaps = sum(boxes[i].overlaps(boxes[j]) for i in range(len(boxes)) for j in range(i))
-    assert overlaps <= 1, f"{overlaps} family names overlap"
+    assert overlaps == 0, f"{overlaps} family names overlap"
     plt.close(fig)
 
 

@@ -78,6 +78,14 @@ def _leg(ax, joint, foot, stance, color, alpha):
     return line + dot
 
 
+def _around(gap):
+    """Sixteen offsets (points) ``gap`` from a point, from the right counter-clockwise."""
+    return [
+        ((gap * math.cos(a), gap * math.sin(a)), "center", "center")
+        for a in np.linspace(0, 2 * math.pi, 16, endpoint=False)
+    ]
+
+
 def draw_model_diagram(params=None, ax=None) -> list:
     """An annotated drawing of the model with the symbols of the parameter table; returns its artists."""
     ax = _ax(ax)
@@ -90,20 +98,30 @@ def draw_model_diagram(params=None, ax=None) -> list:
     lengths[2] = hip[1] / math.cos(s[2] + s[5])  # the right hind foot is on the ground
     arts = draw_quadruped(s, p, lengths, contacts=[False, False, True, False], ax=ax)
     ft = feet(s, p, lengths)
-    kw = dict(fontsize=11, ha="center", textcoords="offset points")
-    com = (s[0], s[1])
-    arts.append(ax.annotate(r"$(x, y)$, $M$, $J$", com, xytext=(0, 16), **kw))
-    arts.append(ax.annotate(r"hip", hip, xytext=(-22, 4), **kw))
-    arts.append(ax.annotate(r"shoulder", shoulder, xytext=(36, -4), **kw))
-    arts.append(ax.annotate(r"$l_b L$", 0.5 * (hip + np.array(com)), xytext=(0, -18), **kw))
-    arts.append(ax.annotate(r"$(1-l_b) L$", 0.5 * (shoulder + np.array(com)), xytext=(0, -18), **kw))
-    arts.append(ax.annotate(r"pitch $\phi$", com, xytext=(70, 34), **kw))
-    arts.append(ax.annotate(r"torso length $L$", 0.5 * (hip + shoulder), xytext=(0, 44), **kw))
-    arts.append(ax.annotate(r"$l_{RH} < l_0$", 0.5 * (hip + ft[2]), xytext=(-30, 0), **kw))
-    arts.append(ax.annotate(r"$\alpha_{RF}$, $\omega^2$", 0.5 * (shoulder + ft[3]), xytext=(36, 8), **kw))
-    arts.append(ax.annotate(r"rest length $l_0$", 0.5 * (shoulder + ft[3]), xytext=(48, -12), **kw))
-    arts.append(ax.annotate("stance foot (black)", ft[2], xytext=(-40, -22), **kw))
-    arts.append(ax.annotate("swing foot", ft[3], xytext=(34, -22), **kw))
+    com = np.array([s[0], s[1]])
+    labels = [  # (text, where it points, first offset in points): each goes to the first clear spot near it
+        (r"$(x, y)$, $M$, $J$", com, (0, 16)),
+        (r"hip", hip, (-22, 4)),
+        (r"shoulder", shoulder, (30, -4)),
+        (r"$l_b L$", 0.5 * (hip + com), (0, -18)),
+        (r"$(1-l_b) L$", 0.5 * (shoulder + com), (0, -18)),
+        (r"pitch $\phi$", com, (70, 34)),
+        (r"torso length $L$", 0.5 * (hip + shoulder), (0, 44)),
+        (r"$l_{RH} < l_0$", 0.5 * (hip + ft[2]), (-30, 0)),
+        (r"$\alpha_{RF}$, $\omega^2$", 0.5 * (shoulder + ft[3]), (36, 8)),
+        (r"rest length $l_0$", 0.5 * (shoulder + ft[3]), (48, -12)),
+        ("stance foot (black)", ft[2], (-40, -22)),
+        ("swing foot", ft[3], (34, -22)),
+    ]
+    from . import layout
+
+    for text, xy, off in labels:
+        t = ax.annotate(text, xy, xytext=off, textcoords="offset points", fontsize=11, ha="center", va="center")
+        gap = max(12.0, float(np.hypot(*off)))
+        spots = [(off, "center", "center")] + [
+            ((k * dx, k * dy), "center", "center") for k in (0.6, 1.0, 1.5) for (dx, dy), _, _ in _around(gap)
+        ]
+        arts.append(layout.place_labels(ax, t, [(tuple(xy), o, ha, va) for o, ha, va in spots]))
     note = "\n".join(
         [
             r"hind legs: $k_{\rm hind} = 2k\,k_r/(1+k_r)$",
@@ -111,7 +129,7 @@ def draw_model_diagram(params=None, ax=None) -> list:
             "left legs drawn transparent",
         ]
     )
-    arts.append(ax.text(1.03, 0.98, note, fontsize=10, va="top", transform=ax.transAxes))
+    arts.append(ax.text(1.03, 0.98, note, fontsize=11, va="top", transform=ax.transAxes))
     # the torso's downward normal, from which the leg angle is measured
     n = np.array([math.sin(s[2]), -math.cos(s[2])])
     arts += ax.plot(*np.c_[shoulder, shoulder + 0.45 * n], color="0.5", ls=":", lw=1)

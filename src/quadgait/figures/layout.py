@@ -78,6 +78,8 @@ def _text_box(t: Text, renderer):
     """The window extent of a text's words (an annotation's arrow left out), or None if it shows nothing."""
     if not t.get_visible() or not t.get_text().strip() or _free(t):
         return None
+    if isinstance(t, Annotation):
+        t.update_positions(renderer)  # where its offset puts it now
     return Text.get_window_extent(t, renderer)
 
 
@@ -334,9 +336,16 @@ class _Placer(Artist):
         axes_box = self.ax.bbox
         if not (axes_box.contains(box.x0, box.y0) and axes_box.contains(box.x1, box.y1)):
             return False
+        if any(box.overlaps(child.get_window_extent(renderer)) for child in getattr(self.ax, "child_axes", [])):
+            return False
         return not [d for d in _covers(box, fig, renderer) if d not in ignore]
 
     def _place_text(self, text, candidates, placed, renderer):
+        inside = [c for c in candidates if self.ax.bbox.contains(*self.ax.transData.transform(c[0]))]
+        text.set_visible(bool(inside))  # a label of a point out of view is not shown (a zoomed inset)
+        if not inside:
+            return
+        candidates = inside
         for xy, offset, ha, va in candidates:
             text.xy = xy
             text.set_position(offset)
@@ -370,7 +379,7 @@ def _below(ax, renderer) -> float:
 
 
 def _placer(ax) -> _Placer:
-    for a in ax.artists if hasattr(ax, "artists") else []:
+    for a in ax.artists:
         if isinstance(a, _Placer):
             return a
     p = _Placer(ax)
@@ -399,6 +408,14 @@ def place_legend(ax, legend: Legend) -> Legend:
     """
     _placer(ax).legends.append(legend)
     return legend
+
+
+def managed(ax) -> set:
+    """The ids of the texts and legends of ``ax`` that are placed at draw time (they move out of the way)."""
+    for a in ax.artists:
+        if isinstance(a, _Placer):
+            return {id(t) for t, _ in a.texts} | {id(leg) for leg in a.legends}
+    return set()
 
 
 def offsets_around(gap: float = 4.0) -> list:

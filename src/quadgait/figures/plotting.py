@@ -30,11 +30,13 @@ import matplotlib.patheffects
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.lines import Line2D
+from scipy.interpolate import PchipInterpolator
 
 from ..gaits.families import FAMILIES
 from ..model.layout import DPHI, DX, PERIOD, Y
 from ..model.params import IS_HIND, LEGS
 from ..stride.trajectory import simulate
+from . import layout
 from .drawing import _ax, animate_stride, animate_strides, animation_html, draw_model_diagram, draw_quadruped, keyframes
 
 #: One colour per gait family, used in every figure (a hue per footfall pattern, gathered dark, extended light).
@@ -99,7 +101,15 @@ def family_legend(labels=FAMILIES, ax=None, stability=True, **kw):
     handles = [Line2D([], [], color=FAMILY_COLORS[lab], ls=family_linestyle(lab), label=lab) for lab in labels]
     if stability:
         handles.append(Line2D([], [], color="0.35", label="stable", **STABLE_BAND))
-    return ax.legend(handles=handles, **kw)
+    return _legend(ax, handles, kw)
+
+
+def _legend(ax, handles, kw):
+    """A legend of ``handles``; without ``loc``, in the first spot of ``ax`` where it covers nothing."""
+    leg = ax.legend(handles=handles, **kw)
+    if "loc" not in kw and "bbox_to_anchor" not in kw:
+        layout.place_legend(ax, leg)
+    return leg
 
 
 def suspension_legend(ax=None, stability=True, **kw):
@@ -111,7 +121,7 @@ def suspension_legend(ax=None, stability=True, **kw):
     ]
     if stability:
         handles.append(Line2D([], [], color="0.3", label="stable", **STABLE_BAND))
-    return ax.legend(handles=handles, **kw)
+    return _legend(ax, handles, kw)
 
 
 def stability_runs(stable) -> list:
@@ -159,24 +169,75 @@ def plot_family(atlas, label, ax=None, x="dx", y="dphi", values=None, stability=
     xs, ys = _values(atlas, label, x, y, values)
     flags = atlas.stable(label) if stability and label in atlas.multipliers else np.zeros(len(pts), dtype=bool)
     kw.setdefault("color", FAMILY_COLORS[label])
+    kw.setdefault("gid", label)
     if "linestyle" not in kw:
         kw.setdefault("ls", family_linestyle(label))
+    extra = _special_points(atlas, label, x, y) if values is None else np.empty((0, 2))
     lines, bands = [], []
     for a, b in atlas.segments[label]:
-        lines += ax.plot(xs[a:b], ys[a:b], **kw)
-        for i, j, st in stability_runs(flags[a:b]):
-            if not st:
-                continue
-            i, j = a + i, a + j
-            px, py = list(xs[i:j]), list(ys[i:j])
-            if i > a:  # start halfway from the previous point
-                px.insert(0, 0.5 * (xs[i - 1] + xs[i]))
-                py.insert(0, 0.5 * (ys[i - 1] + ys[i]))
-            if j < b:  # end halfway to the next point
-                px.append(0.5 * (xs[j - 1] + xs[j]))
-                py.append(0.5 * (ys[j - 1] + ys[j]))
-            bands += ax.plot(px, py, color=kw["color"], zorder=1, **STABLE_BAND)
+        px, py, where = smooth_path(xs[a:b], ys[a:b], extra)
+        lines += ax.plot(px, py, **kw)
+        # a drawn point is stable as the stored point nearest along the branch (so a band starts or ends halfway)
+        st = flags[a:b][np.clip(np.floor(where + 0.5).astype(int), 0, b - a - 1)]
+        for i, j, on in stability_runs(st):
+            if on:
+                bands += ax.plot(px[i:j], py[i:j], color=kw["color"], zorder=1, gid=label, **STABLE_BAND)
     return lines + bands
+
+
+def _special_points(atlas, label, x, y) -> np.ndarray:
+    """The family's stored folds and junctions in the plane ``(x, y)``: the places a drawn branch must pass."""
+    keep = {"fold", "junction", "at a fold"}
+    zs = [s.z for s in getattr(atlas, "special", ()) if s.label == label and str(s.category) in keep]
+    zs += [j.z for j in atlas.junctions if label in (j.parent, j.child)]
+    if not zs:
+        return np.empty((0, 2))
+    z = np.asarray(zs, dtype=float)
+    return np.column_stack([z[:, _INDEX[x]], z[:, _INDEX[y]]])
+
+
+def smooth_path(xs, ys, extra=(), per_step: int = 8):
+    """A branch's points joined by a smooth curve through them, with the ``extra`` points it passes inserted.
+
+    ``extra`` are points known to lie on the branch between stored points
+    (its folds and junctions, :attr:`quadgait.Atlas.special`): each goes
+    into the interval where it lengthens the polyline least, if that is
+    less than half the interval's length (else it is elsewhere and left
+    out). The curve is a monotone cubic (PCHIP) in each coordinate against
+    the length along the polyline, ``per_step`` pieces per interval, in
+    units of the points' ranges: it passes through every point, does not
+    overshoot, and turns smoothly at a fold (where the speed stops
+    growing, its derivative is zero).
+
+    Returns ``(x, y, where)``: the drawn points and, for each, its place
+    among the stored points (``2.5`` is halfway between the third and the
+    fourth).
+    """
+    xs, ys = np.asarray(xs, dtype=float), np.asarray(ys, dtype=float)
+    n = len(xs)
+    where = np.arange(n, dtype=float)
+    if n < 2:
+        return xs, ys, where
+    scale = np.array([np.ptp(xs), np.ptp(ys)])
+    scale[scale == 0] = 1.0
+    p = np.column_stack([xs, ys]) / scale
+    for q in np.asarray(extra, dtype=float).reshape(-1, 2) / scale:
+        seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
+        if np.min(np.linalg.norm(p - q, axis=1)) < 1e-9 * max(1.0, seg.max()):
+            continue
+        excess = np.linalg.norm(p[:-1] - q, axis=1) + np.linalg.norm(p[1:] - q, axis=1) - seg
+        k = int(np.argmin(excess))
+        if excess[k] < 0.5 * seg[k]:
+            p = np.insert(p, k + 1, q, axis=0)
+            where = np.insert(where, k + 1, 0.5 * (where[k] + where[k + 1]))
+    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))]
+    ok = np.r_[True, np.diff(s) > 0]
+    p, s, where = p[ok], s[ok], where[ok]
+    if len(s) < 3:
+        return p[:, 0] * scale[0], p[:, 1] * scale[1], where
+    t = np.concatenate([np.linspace(s[i], s[i + 1], per_step, endpoint=False) for i in range(len(s) - 1)] + [s[-1:]])
+    fx, fy, fw = (PchipInterpolator(s, c) for c in (p[:, 0], p[:, 1], where))
+    return fx(t) * scale[0], fy(t) * scale[1], fw(t)
 
 
 def _values(atlas, label, x, y, values):
@@ -191,19 +252,32 @@ def _values(atlas, label, x, y, values):
 
 
 def label_family(atlas, label, ax=None, x="dx", y="dphi", values=None, at="end", offset=(4, 0), **kw):
-    """Write a family's label on its curve, in its colour: at the fastest point (``at="end"``) or at point ``at``.
+    """Write a family's label beside its curve, in its colour, where it covers no data and no other label.
 
-    Returns the Text.
+    ``at``: the point to start from, ``"end"`` (the fastest) or an index.
+    When the figure is drawn, the label goes to the first clear spot: beside
+    that point (``offset`` points away, then the other sides of it), then
+    beside the family's other points, nearest first
+    (:func:`quadgait.figures.layout.place_labels`). Returns the Text.
     """
     ax = _ax(ax)
     xs, ys = _values(atlas, label, x, y, values)
     k = int(np.nanargmax(xs)) if at == "end" else int(at)
+    order = np.argsort(np.abs(np.arange(len(xs)) - k), kind="stable")
+    return _place_beside(ax, label, [(xs[i], ys[i]) for i in order], offset, color=FAMILY_COLORS[label], **kw)
+
+
+def _place_beside(ax, text, points, offset=(4, 0), **kw):
+    """An annotation of ``text`` beside the first of ``points`` (data) where it is clear, placed at draw time."""
     kw.setdefault("fontsize", mpl.rcParams["font.size"])
     kw.setdefault("fontweight", "bold")
-    kw.setdefault("va", "center")
-    return _halo(
-        ax.annotate(label, (xs[k], ys[k]), xytext=offset, textcoords="offset points", color=FAMILY_COLORS[label], **kw)
-    )
+    gap = float(np.hypot(*offset)) or 4.0
+    first = ((float(offset[0]), float(offset[1])), "left" if offset[0] >= 0 else "right", "center")
+    sides = [first] + [o for k in (1, 2, 3) for o in layout.offsets_around(k * gap) if o[0] != first[0]]
+    candidates = [(tuple(map(float, xy)), off, ha, va) for xy in points for off, ha, va in sides]
+    xy, off, ha, va = candidates[0]
+    t = _halo(ax.annotate(text, xy, xytext=off, textcoords="offset points", ha=ha, va=va, **kw))
+    return layout.place_labels(ax, t, candidates)
 
 
 AXIS_LABELS = {
@@ -221,15 +295,21 @@ def _check_axes(*names):
             raise ValueError(f"an axis must be one of {', '.join(_INDEX)}, got {n!r}")
 
 
-def plot_branches(atlas, ax=None, x="dx", y="dphi", families=None, junctions=True, legend=True, labels=True, **kw):
+def plot_branches(
+    atlas, ax=None, x="dx", y="dphi", families=None, junctions=True, legend=True, labels=True, pronking=True, **kw
+):
     """Draw the atlas's families in the plane of two apex quantities (``"dx"``, ``"dphi"``, ``"y"``, ``"T"``).
 
-    Each family in its colour and line style, stable stretches on a pale
-    band (:func:`plot_family`), and (if ``labels``) named on its curve at its
-    fastest point. Junctions are white dots with their letter, drawn only
-    where both families that meet there are drawn. The legend (if
-    ``legend``) explains the line styles and the band; without labels on
-    the curves it lists the families instead.
+    Each family in its colour and line style, from the junction it starts
+    at to where it ends, smooth through its folds, stable stretches on a
+    pale band (:func:`plot_family`), and (if ``labels``) named beside its
+    curve where the name covers nothing (:func:`label_family`). With
+    ``pronking`` the pronking family ``PF``, which every other family
+    branches off, is drawn too. Junctions (if ``junctions``) are white dots
+    with their letter, at every junction of a drawn family. The legend (if
+    ``legend``) explains the line styles and the band (without labels on
+    the curves, it lists the families), in a corner where it covers no data
+    or else below the axes.
 
     Returns
     -------
@@ -238,23 +318,27 @@ def plot_branches(atlas, ax=None, x="dx", y="dphi", families=None, junctions=Tru
     _check_axes(x, y)
     ax = _ax(ax)
     ix, iy = _INDEX[x], _INDEX[y]
-    drawn = [lab for lab in (families or FAMILIES) if lab in atlas.families]
+    wanted = list(families or FAMILIES)
+    if pronking and "PF" not in wanted:
+        wanted.insert(0, "PF")
+    drawn = [lab for lab in wanted if lab in atlas.families]
     arts = []
-    spots = _label_spots(atlas, drawn, ix, iy) if labels else {}
     for lab in drawn:
         arts += plot_family(atlas, lab, ax, x=x, y=y, **kw)
-        if labels:
-            arts.append(label_family(atlas, lab, ax, x=x, y=y, at=spots[lab]))
     if junctions:
         arts += _junction_dots(atlas, ax, ix, iy, drawn)
+    if labels:
+        spots = _label_spots(atlas, drawn, ix, iy)
+        for lab in drawn:
+            arts.append(label_family(atlas, lab, ax, x=x, y=y, at=spots[lab]))
     ax.set_xlabel(AXIS_LABELS[x])
     ax.set_ylabel(AXIS_LABELS[y])
     if legend:
         stability = bool(atlas.multipliers)
         if labels:
-            arts.append(suspension_legend(ax=ax, stability=stability, loc="best"))
+            arts.append(suspension_legend(ax=ax, stability=stability))
         else:
-            arts.append(family_legend(drawn, ax=ax, stability=stability, ncol=3, loc="best"))
+            arts.append(family_legend(drawn, ax=ax, stability=stability, ncol=3))
     return arts
 
 
@@ -285,15 +369,86 @@ def _label_spots(atlas, drawn, ix, iy) -> dict:
     return out
 
 
+def zoom_inset(atlas, ax, xlim, ylim, families=None, x="dx", y="dphi", size=(0.36, 0.36), **kw):
+    """An inset of a branch diagram that zooms on ``xlim`` x ``ylim``, put where it covers no data.
+
+    The inset is :func:`plot_branches` of the same families (its
+    junctions lettered, no legend and no family names: the colours are
+    those of the main diagram) in a box ``size`` (axes fractions) at the
+    first spot of ``ax``, from the top right, whose box covers none of
+    ``ax``'s curves and none of their labels as they stand when it is
+    called (draw the main diagram first, and set its limits). The zoomed
+    region is outlined on ``ax``. Keywords go to :func:`plot_branches`.
+    Returns the inset Axes (``None`` if no spot is clear: then no inset is
+    drawn, and a warning says so).
+    """
+    import warnings
+
+    ax = _ax(ax)
+    w, h = size
+    spot = _clear_box(ax, w, h)
+    if spot is None:
+        warnings.warn("zoom_inset: no clear spot of that size in these axes; no inset drawn", stacklevel=2)
+        return None
+    inset = ax.inset_axes([spot[0], spot[1], w, h])
+    kw.setdefault("legend", False)
+    kw.setdefault("labels", False)
+    plot_branches(atlas, inset, x=x, y=y, families=families, **kw)
+    inset.set_xlim(*xlim)
+    inset.set_ylim(*ylim)
+    inset.set_xlabel("")
+    inset.set_ylabel("")
+    inset.tick_params(labelleft=False, labelbottom=False, length=0)
+    inset.grid(False)
+    inset.set_facecolor("white")
+    for side in inset.spines.values():
+        side.set_visible(True)
+        side.set_color("0.45")
+    ax.add_patch(
+        mpl.patches.Rectangle(
+            (xlim[0], ylim[0]), xlim[1] - xlim[0], ylim[1] - ylim[0], fill=False, ec="0.45", lw=1, ls=":", zorder=4
+        )
+    )
+    return inset
+
+
+def _clear_box(ax, w, h, step=0.02):
+    """The lower-left corner (axes fractions) of the first box ``w`` x ``h`` from the top right that covers no data."""
+    fig = ax.figure
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    to_axes = ax.transAxes.inverted()
+    data, words = [], []
+    for a in layout._data_artists(ax):
+        for path, filled, r in layout._paths(a):
+            data.append((mpl.path.Path(to_axes.transform(path.vertices)), filled, r / max(ax.bbox.width, 1.0)))
+    moving = layout.managed(ax)  # labels and legends placed at draw time keep out of the inset's way
+    fixed = [t for t in ax.texts if id(t) not in moving]
+    if ax.get_legend() is not None and id(ax.get_legend()) not in moving:
+        fixed.append(ax.get_legend())
+    for t in fixed:
+        b = layout._text_box(t, renderer) if hasattr(t, "get_text") else t.get_window_extent(renderer)
+        if b is not None:
+            words.append(b.transformed(to_axes))
+    margin = 0.02
+    for y0 in np.arange(1 - margin - h, margin - 1e-9, -step):
+        for x0 in np.arange(1 - margin - w, margin - 1e-9, -step):
+            box = mpl.transforms.Bbox.from_bounds(x0 - margin, y0 - margin, w + 2 * margin, h + 2 * margin)
+            if any(layout._hits(p, f, r, box) for p, f, r in data) or any(box.overlaps(b) for b in words):
+                continue
+            return float(x0), float(y0)
+    return None
+
+
 def junction_places(atlas, ix, iy, drawn) -> list:
-    """Each junction between two ``drawn`` families, once per place: ``[(name, x, y), ...]``.
+    """Each junction of a ``drawn`` family (with a drawn family or not), once per place: ``[(name, x, y), ...]``.
 
     ``x`` and ``y`` are the junction's ``Z`` entries ``ix`` and ``iy``.
     """
     out, seen = [], set()
     for j in atlas.junctions:
         key = (j.name, round(j.z[ix], 6), round(j.z[iy], 6))
-        if {j.parent, j.child} <= set(drawn) and key not in seen:
+        if {j.parent, j.child} & set(drawn) and key not in seen:
             seen.add(key)
             out.append((j.name, j.z[ix], j.z[iy]))
     return out
@@ -306,12 +461,14 @@ def _halo(text):
 
 
 def _junction_dots(atlas, ax, ix, iy, drawn):
-    """A white dot and its letter per junction between two drawn families (each place once)."""
+    """A white dot and its letter per junction of a drawn family (each place once), the letter where it is clear."""
     arts = []
-    for name, jx, jy in junction_places(atlas, ix, iy, drawn):
-        arts += ax.plot(jx, jy, "o", mfc="white", mec="k", mew=1.4, ms=6.5, zorder=5)
+    places = junction_places(atlas, ix, iy, drawn)
+    for name, jx, jy in places:
+        arts += ax.plot(jx, jy, "o", mfc="white", mec="k", mew=1.4, ms=6.5, zorder=5, gid=f"junction {name}")
+    for name, jx, jy in places:
         if name:
-            arts.append(_halo(ax.annotate(name, (jx, jy), xytext=(4, 5), textcoords="offset points", weight="bold")))
+            arts.append(_place_beside(ax, name, [(jx, jy)], offset=(5, 5), color="k"))
     return arts
 
 
@@ -392,7 +549,7 @@ def plot_legs(traj, ax=None, quantity="angle"):
         arts += ax.plot(traj.t, y, color=LEG_COLORS[leg], label=leg, ls="-" if IS_HIND[i] else "--")
     ax.set_xlabel(r"time $t$ [$\sqrt{l_0/g}$]")
     ax.set_ylabel(lab)
-    ax.legend(ncol=4, loc="best")
+    layout.place_legend(ax, ax.legend(ncol=4))
     return arts
 
 
@@ -488,5 +645,7 @@ __all__ = [
     "plot_legs",
     "stability_runs",
     "suspension_legend",
+    "smooth_path",
     "use_style",
+    "zoom_inset",
 ]
