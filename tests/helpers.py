@@ -92,3 +92,20 @@ def course_build(root):
     sys.modules[spec_.name] = mod  # its dataclasses look their module up there
     spec_.loader.exec_module(mod)
     return mod
+
+
+def split_solutions(cells):
+    """A chapter's cells outside its exercises' solutions, and the cells of those solutions: ``(kept, solutions)``.
+
+    Found here, from the ``{solution-start}`` and ``{solution-end}`` Markdown cells, not by the book's extension
+    (book/_ext/editions.py), so that the checks of the editions do not trust what they check. ``cells`` are
+    nbformat cells or the dicts of a notebook's JSON (``source`` a string or a list of lines).
+    """
+    kept, solutions, inside = [], [], False
+    for c in cells:
+        source = c["source"] if isinstance(c["source"], str) else "".join(c["source"])
+        marker = c["cell_type"] == "markdown"
+        inside = inside or (marker and "{solution-start}" in source)
+        (solutions if inside else kept).append(c)
+        inside = inside and not (marker and "{solution-end}" in source)
+    return kept, solutions

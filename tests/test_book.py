@@ -17,6 +17,7 @@ import nbformat
 import pytest
 
 import browser
+from helpers import split_solutions
 
 ROOT = Path(__file__).parents[1]
 HTML = ROOT / "_build" / "html"  # the reader's edition (and, copied, the student's)
@@ -210,15 +211,12 @@ def test_the_readers_book_holds_no_line_of_a_solution_a_rubric_or_a_hidden_test(
 
 
 def _chapter_solutions():
-    """The chapters' cells outside their exercises' solutions, and the cells of those solutions (found here, not by
-    the book's extension, so that this check does not trust what it checks)."""
+    """The sources of the chapters' cells outside their exercises' solutions, and of the cells of those solutions."""
     kept, solutions = [], []
     for chapter in sorted((ROOT / "notebooks").glob("*.ipynb")):
-        inside = False
-        for c in nbformat.read(chapter, as_version=4).cells:
-            inside = inside or (c.cell_type == "markdown" and "{solution-start}" in c.source)
-            (solutions if inside else kept).append(c.source)
-            inside = inside and not (c.cell_type == "markdown" and "{solution-end}" in c.source)
+        k, s = split_solutions(nbformat.read(chapter, as_version=4).cells)
+        kept += [c.source for c in k]
+        solutions += [c.source for c in s]
     return kept, solutions
 
 
@@ -259,13 +257,7 @@ GLUE_ROLE = re.compile(r"\{glue(?::(text|md))?\}`([^`:]+)(?::([^`]*))?`")
 def _glue_roles(nb) -> list[tuple[str, str, str]]:
     """``(kind, key, format)`` of every glue role in a chapter's Markdown cells and figure captions, outside its
     exercises' solutions (the reader's edition leaves those out)."""
-    shown, inside = [], False
-    for c in nb["cells"]:
-        source = "".join(c["source"])
-        inside = inside or (c["cell_type"] == "markdown" and "{solution-start}" in source)
-        if not inside:
-            shown.append(c)
-        inside = inside and not (c["cell_type"] == "markdown" and "{solution-end}" in source)
+    shown, _ = split_solutions(nb["cells"])
     texts = ["".join(c["source"]) for c in shown if c["cell_type"] == "markdown"]
     texts += [str(c["metadata"].get("mystnb", {}).get("figure", {}).get("caption", "")) for c in shown]
     return [m for t in texts for m in GLUE_ROLE.findall(t)]

@@ -17,6 +17,8 @@ from pathlib import Path
 import nbformat
 import pytest
 
+from helpers import split_solutions
+
 ROOT = Path(__file__).parents[1]
 COURSE = ROOT / "_build" / "course"
 AUTOGRADER = COURSE / "autograder"
@@ -69,14 +71,8 @@ def _tokens(text):
 
 
 def _chapter_parts(chapter):
-    """A chapter's cells outside its exercises' solutions, and the cells of those solutions (found here, not by
-    the build's own stripping, so that this check does not trust what it checks)."""
-    kept, solutions, inside = [], [], False
-    for c in nbformat.read(chapter, as_version=4).cells:
-        inside = inside or (c.cell_type == "markdown" and "{solution-start}" in c.source)
-        (solutions if inside else kept).append(c)
-        inside = inside and not (c.cell_type == "markdown" and "{solution-end}" in c.source)
-    return kept, solutions
+    """A chapter's cells outside its exercises' solutions, and the cells of those solutions."""
+    return split_solutions(nbformat.read(chapter, as_version=4).cells)
 
 
 @functools.cache
