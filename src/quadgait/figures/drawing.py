@@ -21,6 +21,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 from ..model.kinematics import feet, joints
 from ..model.params import IS_HIND, as_params
+from . import layout
 
 
 def _ax(ax):
@@ -113,8 +114,6 @@ def draw_model_diagram(params=None, ax=None) -> list:
         ("stance foot (black)", ft[2], (-40, -22)),
         ("swing foot", ft[3], (34, -22)),
     ]
-    from . import layout
-
     for text, xy, off in labels:
         t = ax.annotate(text, xy, xytext=off, textcoords="offset points", fontsize=11, ha="center", va="center")
         gap = max(12.0, float(np.hypot(*off)))

@@ -19,11 +19,14 @@ The book's figure conventions, the same in every figure:
 Every branch diagram goes through :func:`plot_family`. :func:`use_style`
 sets the book's matplotlib style. The drawings of the quadruped itself and
 the animations are in :mod:`quadgait.figures.drawing` and re-exported here; the
-figures of body maps are in :mod:`quadgait.figures.mapplots`. Only these three
-modules import matplotlib.
+figures of body maps are in :mod:`quadgait.figures.mapplots`; where the words of
+every figure go (and the check that they cover nothing) in
+:mod:`quadgait.figures.layout`.
 """
 
 from __future__ import annotations
+
+import warnings
 
 import matplotlib as mpl
 import matplotlib.patheffects
@@ -382,8 +385,6 @@ def zoom_inset(atlas, ax, xlim, ylim, families=None, x="dx", y="dphi", size=(0.3
     Returns the inset Axes (``None`` if no spot is clear: then no inset is
     drawn, and a warning says so).
     """
-    import warnings
-
     ax = _ax(ax)
     w, h = size
     spot = _clear_box(ax, w, h)
