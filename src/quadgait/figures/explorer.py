@@ -2,13 +2,23 @@
 
 :func:`atlas_explorer` returns one self-contained piece of HTML (the drawing,
 the data and the script inline: no library, no network, so it works from
-``file://``). Hovering a gait shows its family, apex speed, period, duty
-factors and largest Floquet multiplier; clicking it draws the keyframes of
-its stride (the apex, then every touchdown and lift-off) under the diagram.
-The colours and line styles are the book's (:mod:`quadgait.figures.plotting`); the
-drawing is hidden when the page is printed, where the static figure stands.
-The markup and style (``explorer.html``, a ``string.Template``) and the
-script (``explorer.js``) are files of the package beside this module.
+``file://``). Pointing at the diagram (mouse or touch) picks the gait
+nearest to the pointer on the screen, among the families shown, and the
+panel under the diagram gives its family, apex speed, period, duty factors
+and largest Floquet multiplier; clicking draws the keyframes of its stride
+(the apex, then every touchdown and lift-off). A legend of buttons above
+the diagram shows and hides each family.
+
+The script lays the diagram out again for the width it is given, one unit
+of the drawing to one CSS pixel, so that its text keeps its size on a phone;
+it also places the family and junction labels where they overlap nothing.
+The SVG written here is the same layout at the full width, for the moment
+before the script runs. Pronking is drawn over ``P2`` and the pace, which
+share its line of zero pitch rate. The colours and line styles are the
+book's (:mod:`quadgait.figures.plotting`); the drawing is hidden when the
+page is printed, where the static figure stands. The markup and style
+(``explorer.html``, a ``string.Template``) and the script (``explorer.js``)
+are files of the package beside this module.
 """
 
 from __future__ import annotations
@@ -27,7 +37,7 @@ from ..model.kinematics import joints
 from ..model.layout import DPHI, DX, PERIOD, Y
 from ..model.params import LEGS, as_params
 from ..stride.trajectory import simulate
-from .plotting import FAMILY_COLORS, SUSPENSION_DASHES, _label_spots, junction_places
+from .plotting import FAMILY_COLORS, _label_spots, family_linestyle, junction_places
 
 #: Axis quantities and their labels, in plain text (SVG has no MathJax).
 AXES = {
@@ -38,6 +48,20 @@ AXES = {
 }
 _W, _H, _KF_H = 720, 430, 110  # the drawing's size in its own units (it scales with the page)
 _LEFT, _RIGHT, _TOP, _BOTTOM = 66, 44, 14, 50
+#: Families drawn first, so that pronking (``PF``), on the same line of zero pitch rate, is drawn over them.
+_UNDER = ("P2", "GP")
+
+
+def _draw_order(atlas) -> list:
+    """The atlas's families in the order they are drawn (and listed in the legend): ``_UNDER`` first."""
+    drawn = [lab for lab in ATLAS_FAMILIES if lab in atlas.families]
+    return [lab for lab in drawn if lab in _UNDER] + [lab for lab in drawn if lab not in _UNDER]
+
+
+def _dashes(lab) -> str:
+    """The family's line style as an SVG ``stroke-dasharray`` (empty for a solid line), twice matplotlib's."""
+    style = family_linestyle(lab)
+    return " ".join(f"{2 * d:g}" for d in style[1]) if isinstance(style, tuple) else ""
 
 
 def _ticks(lo, hi, n=6):
@@ -60,11 +84,9 @@ def _poses(z, params):
     return out
 
 
-def _data(atlas, params, ix, iy, sx, sy):
+def _data(atlas, params, ix, iy, order):
     points = []
-    for lab in ATLAS_FAMILIES:
-        if lab not in atlas.families:
-            continue
+    for lab in order:
         pts = atlas.families[lab]
         mu = atlas.largest_multiplier(lab) if lab in atlas.multipliers else np.full(len(pts), np.nan)
         stable = atlas.stable(lab) if lab in atlas.multipliers else np.zeros(len(pts), bool)
@@ -72,9 +94,9 @@ def _data(atlas, params, ix, iy, sx, sy):
             points.append(
                 {
                     "f": lab,
-                    "px": round(sx(z[ix]), 1),
-                    "py": round(sy(z[iy]), 1),
-                    "dx": round(float(z[DX]), 4),
+                    "x": float(z[ix]),
+                    "y": float(z[iy]),
+                    "dx": float(z[DX]),
                     "T": round(float(z[PERIOD]), 4),
                     "dphi": round(float(z[DPHI]), 4),
                     "duty": [round(float(d), 3) for d in footfall(z)["duty"]],
@@ -120,30 +142,94 @@ def atlas_explorer(atlas, params=None, x="dx", y="dphi", id="qg-atlas") -> str:
     def sy(v):
         return _H - _BOTTOM - (v - y0) / (y1 - y0) * (_H - _TOP - _BOTTOM)
 
-    svg = [_axes(x0, x1, y0, y1, sx, sy, xlabel, ylabel)]
-    drawn = [lab for lab in ATLAS_FAMILIES if lab in atlas.families]
-    spots = _label_spots(atlas, drawn, ix, iy)
-    for lab in drawn:
-        svg.append(_family(atlas, lab, ix, iy, sx, sy, spots[lab]))
-    for name, jx, jy in junction_places(atlas, ix, iy, drawn):
-        if not name:  # only the named junctions (A to G) are marked here
-            continue
-        svg.append(f'<circle cx="{sx(jx):.1f}" cy="{sy(jy):.1f}" r="4" class="qg-junction"/>')
-        svg.append(f'<text x="{sx(jx) + 5:.1f}" y="{sy(jy) - 5:.1f}" class="qg-jlabel">{name}</text>')
-    points = _data(atlas, p, ix, iy, sx, sy)
+    order = _draw_order(atlas)
+    spots = _label_spots(atlas, order, ix, iy)
+    points = _data(atlas, p, ix, iy, order)
+    families, first = [], 0
+    for lab in order:
+        n = len(atlas.families[lab])
+        stable = atlas.stable(lab) if lab in atlas.multipliers else np.zeros(n, bool)
+        families.append(
+            {
+                "f": lab,
+                "color": FAMILY_COLORS[lab],
+                "dash": _dashes(lab),
+                "first": first,
+                "n": n,
+                "segs": [[int(a), int(b)] for a, b in atlas.segments[lab]],
+                "stable": [int(k) for k in np.flatnonzero(stable)],
+            }
+        )
+        first += n
+    junctions = _junctions(atlas, ix, iy, order)
+    svg = [f'<g class="qg-axes">{_axes(x0, x1, y0, y1, sx, sy, xlabel, ylabel)}</g>']
+    for lab in order:
+        svg.append(_family(atlas, lab, ix, iy, sx, sy))
+    svg.append('<g class="qg-junctions">')
+    for i, j in enumerate(junctions):
+        svg.append(f'<circle cx="{sx(j["x"]):.1f}" cy="{sy(j["y"]):.1f}" r="4" class="qg-junction" data-j="{i}"/>')
+    svg.append('</g>\n<g class="qg-pts">')
     for i, q in enumerate(points):
         svg.append(
-            f'<circle class="qg-pt" data-i="{i}" cx="{q["px"]}" cy="{q["py"]}" r="3" fill="{FAMILY_COLORS[q["f"]]}"/>'
+            f'<circle class="qg-pt" data-i="{i}" cx="{sx(q["x"]):.1f}" cy="{sy(q["y"]):.1f}" r="3"'
+            f' fill="{FAMILY_COLORS[q["f"]]}"/>'
         )
-    data = json.dumps({"legs": list(LEGS), "points": points}, separators=(",", ":"))
+    svg.append('</g>\n<g class="qg-labels">')
+    for lab in order:
+        z = atlas.families[lab][spots[lab]]
+        tx, ty = sx(z[ix]) + 5, sy(z[iy]) + 4
+        svg.append(
+            f'<text x="{tx:.1f}" y="{ty:.1f}" fill="{FAMILY_COLORS[lab]}" class="qg-flabel" data-f="{lab}">{lab}</text>'
+        )
+    for i, j in enumerate(junctions):
+        svg.append(
+            f'<text x="{sx(j["x"]) + 5:.1f}" y="{sy(j["y"]) - 5:.1f}" class="qg-jlabel" data-j="{i}">{j["name"]}</text>'
+        )
+    svg.append("</g>")
+    legend = "\n".join(_legend_entry(lab) for lab in ATLAS_FAMILIES if lab in atlas.families)
+    axes = {"x": [float(x0), float(x1), xlabel], "y": [float(y0), float(y1), ylabel]}
+    data = json.dumps(
+        {"legs": list(LEGS), "axes": axes, "families": families, "junctions": junctions, "points": points},
+        separators=(",", ":"),
+    )
     return _template().substitute(
         id=html.escape(id),
         w=_W,
         h=_H,
         kh=_KF_H,
+        legend=legend,
         svg="\n".join(svg),
         data=data,
         script=_resource("explorer.js").replace("ROOT_ID", json.dumps(id)),
+    )
+
+
+def _junctions(atlas, ix, iy, drawn) -> list:
+    """The named junctions (A to G) between drawn families, each place once, with the pairs that meet there."""
+    out = []
+    for name, jx, jy in junction_places(atlas, ix, iy, drawn):
+        if not name:  # the unnamed ones (where P2 leaves pronking at rest) are not marked
+            continue
+        pairs = sorted(
+            {
+                (j.parent, j.child)
+                for j in atlas.junctions
+                if j.name == name and {j.parent, j.child} <= set(drawn) and np.allclose([j.z[ix], j.z[iy]], [jx, jy])
+            }
+        )
+        out.append({"name": name, "x": float(jx), "y": float(jy), "pairs": [list(pr) for pr in pairs]})
+    return out
+
+
+def _legend_entry(lab) -> str:
+    """A button that shows and hides a family: a stretch of its line, in its colour and style, and its label."""
+    dash = _dashes(lab)
+    dash = f' stroke-dasharray="{dash}"' if dash else ""
+    return (
+        f'<button type="button" class="qg-key" data-f="{lab}" aria-pressed="true"'
+        f' title="show or hide the family {lab}"><svg width="26" height="10" aria-hidden="true">'
+        f'<line x1="1" x2="25" y1="5" y2="5" stroke="{FAMILY_COLORS[lab]}" stroke-width="2.5"{dash}/></svg>'
+        f"{lab}</button>"
     )
 
 
@@ -163,22 +249,22 @@ def _axes(x0, x1, y0, y1, sx, sy, xlabel, ylabel):
     return "\n".join(out)
 
 
-def _family(atlas, lab, ix, iy, sx, sy, spot):
+def _family(atlas, lab, ix, iy, sx, sy):
+    """A family's group: its line (one polyline per segment) and a pale dot under each stable gait."""
     pts, color = atlas.families[lab], FAMILY_COLORS[lab]
-    style = SUSPENSION_DASHES[lab[-1]]
-    dashes = style[1] if isinstance(style, tuple) else ()
-    dash = f' stroke-dasharray="{" ".join(f"{2 * d:g}" for d in dashes)}"' if dashes else ""
+    dash = _dashes(lab)
+    dash = f' stroke-dasharray="{dash}"' if dash else ""
     stable = atlas.stable(lab) if lab in atlas.multipliers else np.zeros(len(pts), bool)
-    out = []
+    out = [f'<g class="qg-fam" data-f="{lab}">']
     for a, b in atlas.segments[lab]:
         xy = " ".join(f"{sx(v[ix]):.1f},{sy(v[iy]):.1f}" for v in pts[a:b])
         out.append(f'<polyline points="{xy}" stroke="{color}"{dash} class="qg-line"/>')
     for k in np.flatnonzero(stable):
         out.append(
-            f'<circle cx="{sx(pts[k, ix]):.1f}" cy="{sy(pts[k, iy]):.1f}" r="6" fill="{color}" class="qg-stable"/>'
+            f'<circle cx="{sx(pts[k, ix]):.1f}" cy="{sy(pts[k, iy]):.1f}" r="6" fill="{color}" class="qg-stable"'
+            f' data-k="{k}"/>'
         )
-    tx, ty = sx(pts[spot, ix]) + 5, sy(pts[spot, iy]) + 4
-    out.append(f'<text x="{tx:.1f}" y="{ty:.1f}" fill="{color}" class="qg-flabel">{lab}</text>')
+    out.append("</g>")
     return "\n".join(out)
 
 
