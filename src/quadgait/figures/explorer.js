@@ -109,7 +109,8 @@
   }
 
   // Put every label (the junctions' letters first, then the families' names) where it overlaps no other label
-  // and no junction, inside the frame, covering as few gaits of other families as it can.
+  // and no junction, inside the frame, covering as few gaits of other families as it can, a family's name nearer
+  // to its own curve than to any other, and away from the junctions.
   function placeLabels() {
     const taken = [], shown = [];
     for (let i = 0; i < pts.length; i++) if (visible(i)) shown.push(i);
@@ -129,9 +130,14 @@
         if (r[0] < box[0] + 2 || r[1] < box[1] + 2 || r[2] > box[2] - 2 || r[3] > box[3] - 2) return;
         let s = pref + o * 0.01;
         for (const t of taken) s += 1000 * area(r, t);
+        const cx = (r[0] + r[2]) / 2, cy = (r[1] + r[3]) / 2;
+        let closest = -1, d2 = Infinity;
         for (const i of shown) {
           if (px[i] > r[0] - 2 && px[i] < r[2] + 2 && py[i] > r[1] - 2 && py[i] < r[3] + 2) s += pts[i].f === f ? 1 : 4;
+          const d = (px[i] - cx) ** 2 + (py[i] - cy) ** 2;
+          if (d < d2) [d2, closest] = [d, i];
         }
+        if (f !== null && closest >= 0 && pts[closest].f !== f) s += 6;  // a name is read as the nearest curve's
         if (s < score) [score, best] = [s, r];
       }));
       if (best === null) best = [box[0] + 4, box[1] + 4, box[0] + 4 + w, box[1] + 4 + h];  // no room anywhere

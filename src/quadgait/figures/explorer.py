@@ -111,6 +111,10 @@ def _data(atlas, params, ix, iy, order):
 def atlas_explorer(atlas, params=None, x="dx", y="dphi", id="qg-atlas") -> str:
     """The atlas as an interactive diagram in the plane of two apex quantities; returns HTML.
 
+    A legend of buttons shows and hides the families; pointing picks the
+    gait nearest to the pointer among the families shown and describes it in
+    a panel under the diagram; clicking draws its stride there too.
+
     Parameters
     ----------
     atlas : Atlas
@@ -143,49 +147,12 @@ def atlas_explorer(atlas, params=None, x="dx", y="dphi", id="qg-atlas") -> str:
         return _H - _BOTTOM - (v - y0) / (y1 - y0) * (_H - _TOP - _BOTTOM)
 
     order = _draw_order(atlas)
-    spots = _label_spots(atlas, order, ix, iy)
     points = _data(atlas, p, ix, iy, order)
-    families, first = [], 0
-    for lab in order:
-        n = len(atlas.families[lab])
-        stable = atlas.stable(lab) if lab in atlas.multipliers else np.zeros(n, bool)
-        families.append(
-            {
-                "f": lab,
-                "color": FAMILY_COLORS[lab],
-                "dash": _dashes(lab),
-                "first": first,
-                "n": n,
-                "segs": [[int(a), int(b)] for a, b in atlas.segments[lab]],
-                "stable": [int(k) for k in np.flatnonzero(stable)],
-            }
-        )
-        first += n
+    families = _families(atlas, order)
     junctions = _junctions(atlas, ix, iy, order)
     svg = [f'<g class="qg-axes">{_axes(x0, x1, y0, y1, sx, sy, xlabel, ylabel)}</g>']
-    for lab in order:
-        svg.append(_family(atlas, lab, ix, iy, sx, sy))
-    svg.append('<g class="qg-junctions">')
-    for i, j in enumerate(junctions):
-        svg.append(f'<circle cx="{sx(j["x"]):.1f}" cy="{sy(j["y"]):.1f}" r="4" class="qg-junction" data-j="{i}"/>')
-    svg.append('</g>\n<g class="qg-pts">')
-    for i, q in enumerate(points):
-        svg.append(
-            f'<circle class="qg-pt" data-i="{i}" cx="{sx(q["x"]):.1f}" cy="{sy(q["y"]):.1f}" r="3"'
-            f' fill="{FAMILY_COLORS[q["f"]]}"/>'
-        )
-    svg.append('</g>\n<g class="qg-labels">')
-    for lab in order:
-        z = atlas.families[lab][spots[lab]]
-        tx, ty = sx(z[ix]) + 5, sy(z[iy]) + 4
-        svg.append(
-            f'<text x="{tx:.1f}" y="{ty:.1f}" fill="{FAMILY_COLORS[lab]}" class="qg-flabel" data-f="{lab}">{lab}</text>'
-        )
-    for i, j in enumerate(junctions):
-        svg.append(
-            f'<text x="{sx(j["x"]) + 5:.1f}" y="{sy(j["y"]) - 5:.1f}" class="qg-jlabel" data-j="{i}">{j["name"]}</text>'
-        )
-    svg.append("</g>")
+    svg += [_family(atlas, lab, ix, iy, sx, sy) for lab in order]
+    svg += _marks(atlas, order, ix, iy, sx, sy, points, junctions)
     legend = "\n".join(_legend_entry(lab) for lab in ATLAS_FAMILIES if lab in atlas.families)
     axes = {"x": [float(x0), float(x1), xlabel], "y": [float(y0), float(y1), ylabel]}
     data = json.dumps(
@@ -202,6 +169,54 @@ def atlas_explorer(atlas, params=None, x="dx", y="dphi", id="qg-atlas") -> str:
         data=data,
         script=_resource("explorer.js").replace("ROOT_ID", json.dumps(id)),
     )
+
+
+def _families(atlas, order) -> list:
+    """What the script needs of each family: colour, dashes, its gaits' place in the points, segments, stable ones."""
+    out, first = [], 0
+    for lab in order:
+        n = len(atlas.families[lab])
+        stable = atlas.stable(lab) if lab in atlas.multipliers else np.zeros(n, bool)
+        out.append(
+            {
+                "f": lab,
+                "color": FAMILY_COLORS[lab],
+                "dash": _dashes(lab),
+                "first": first,
+                "n": n,
+                "segs": [[int(a), int(b)] for a, b in atlas.segments[lab]],
+                "stable": [int(k) for k in np.flatnonzero(stable)],
+            }
+        )
+        first += n
+    return out
+
+
+def _marks(atlas, order, ix, iy, sx, sy, points, junctions) -> list:
+    """The junctions' dots, every gait's dot, then the labels (families' names, junctions' letters), as SVG."""
+    svg = ['<g class="qg-junctions">']
+    for i, j in enumerate(junctions):
+        svg.append(f'<circle cx="{sx(j["x"]):.1f}" cy="{sy(j["y"]):.1f}" r="4" class="qg-junction" data-j="{i}"/>')
+    svg.append('</g>\n<g class="qg-pts">')
+    for i, q in enumerate(points):
+        svg.append(
+            f'<circle class="qg-pt" data-i="{i}" cx="{sx(q["x"]):.1f}" cy="{sy(q["y"]):.1f}" r="3"'
+            f' fill="{FAMILY_COLORS[q["f"]]}"/>'
+        )
+    svg.append('</g>\n<g class="qg-labels">')
+    spots = _label_spots(atlas, order, ix, iy)  # where the script does not run; it places the labels itself
+    for lab in order:
+        z = atlas.families[lab][spots[lab]]
+        tx, ty = sx(z[ix]) + 5, sy(z[iy]) + 4
+        svg.append(
+            f'<text x="{tx:.1f}" y="{ty:.1f}" fill="{FAMILY_COLORS[lab]}" class="qg-flabel" data-f="{lab}">{lab}</text>'
+        )
+    for i, j in enumerate(junctions):
+        svg.append(
+            f'<text x="{sx(j["x"]) + 5:.1f}" y="{sy(j["y"]) - 5:.1f}" class="qg-jlabel" data-j="{i}">{j["name"]}</text>'
+        )
+    svg.append("</g>")
+    return svg
 
 
 def _junctions(atlas, ix, iy, drawn) -> list:
