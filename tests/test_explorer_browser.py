@@ -232,3 +232,21 @@ def test_the_text_is_readable_and_the_page_does_not_scroll_sideways(page):
     size, what = page.evaluate(_JS_SMALLEST_TEXT)
     assert size >= SMALLEST_TEXT, f"the text {what!r} is {size:.1f} px high"
     assert page.evaluate("() => document.documentElement.scrollWidth") <= page.viewport_size["width"]
+
+
+def test_a_tap_picks_a_gait_on_a_touch_screen(atlas, chromium, widget):
+    # a phone: no mouse, a tap on the gait (then its stride is drawn, as after a click)
+    context = chromium.new_context(viewport={"width": browser.NARROW, "height": 900}, has_touch=True, is_mobile=True)
+    try:
+        page = context.new_page()
+        browser.stay_offline(page)
+        page.goto(widget.as_uri(), wait_until="load")
+        points, dots = _dots(page)
+        z, k = _gaits(atlas, points, dots)["HE"][1]  # the one closest to another family's gait
+        x, y, _ = dots[k]
+        page.touchscreen.tap(x, y)
+        text = page.locator(".qg-explorer .qg-tip").inner_text()
+        assert text.startswith(f"HE, apex speed {z[DX]:.3f}"), text[:40]
+        assert page.locator(".qg-explorer .qg-caption").inner_text().startswith(f"HE at apex speed {z[DX]:.3f}")
+    finally:
+        context.close()
