@@ -173,6 +173,12 @@ def test_animate_strides_side_by_side(traj):
         qp.animate_strides([])
 
 
+def test_every_family_has_a_typical_gait_on_it(atlas):
+    for lab, pts in atlas.families.items():  # P2 raised a KeyError once
+        z = atlas.typical(lab)
+        assert np.min(np.abs(pts - z).max(axis=1)) == 0.0, lab
+
+
 def test_keyframes_beside_their_branch_show_a_typical_gait(atlas):
     fig, ax = plt.subplots()
     z = atlas.typical("HG")

@@ -291,12 +291,14 @@ class Atlas:
 
         The one whose split pair is split the most (``H*``: the hind pair,
         ``F*``: the front pair, gallops: the less split of the two), bounding
-        with the largest fore lead, pronking at its median speed. Near a
-        junction a family looks like the one it branches off; this picks the
-        gait farthest from looking so.
+        with the largest fore lead (the pace ``GP`` is scored as the gallops
+        are); pronking and the second pronking family (``P2``), whose
+        pattern does not change along the family, at their median speed. Near a junction a family looks like
+        the one it branches off; this picks the gait farthest from looking so.
         """
-        if label == "PF" or label not in self.families:
-            return self.point(label)  # pronking at its median speed, or point()'s error
+        kind = family_of(label) if label in self.families else None
+        if kind not in (HIND_SPLIT, FRONT_SPLIT, GALLOP, BOUNDING):
+            return self.point(label)  # the median speed, or point()'s error
         ff = [footfall(z) for z in self.families[label]]
         score = {
             HIND_SPLIT: [f["hind_split"] for f in ff],
