@@ -20,9 +20,11 @@ $(STAMP): requirements.txt pyproject.toml
 
 # The HTML book in _build/html, the reader's edition: the course chapter shows each assignment's text, starting cells
 # and public tests, and no chapter shows its exercises' solutions (book/_ext/editions.py); it is also the students'
-# (make course copies it). Warnings are errors; a failing cell's report is in _build/html/reports/.
+# (make course copies it). Warnings are errors; a failing cell's report is in _build/html/reports/. A figure that the
+# book's check finds unreadable on a phone or with a label over its data fails its cell (QUADGAIT_FIGURE_CHECKS=error,
+# quadgait.figures.display).
 book: $(STAMP)
-	$(VENV)/bin/jupyter-book build . -W -n --keep-going
+	QUADGAIT_FIGURE_CHECKS=error $(VENV)/bin/jupyter-book build . -W -n --keep-going
 
 # The body map shipped with the book (book/data/body_map.zarr, read by chapter 14): MAP_GRID, 13 x 13 = 169 bodies
 # over (lb, kr); its last measured time (`time make map`) is in benchmarks/RESULTS.md and on the book's Performance
@@ -70,9 +72,10 @@ NOTEBOOKS := $(NB_FIRST) $(filter-out $(NB_FIRST),$(sort $(wildcard notebooks/*.
 # recomputation of the shipped map (`shipped`) and the wheel installed outside the repository (`wheel`,
 # tests/test_wheel.py); the checks of the built book (`book`) skip, with the reason, when there is no book.
 # .ci/run runs them all. Tests the machine cannot run (no sandbox for grading, no Chromium, another SymPy than
-# _generated.py's, root or not root) skip with their reason.
+# _generated.py's, root or not root) skip with their reason. As in make book, a chapter's figure that fails the
+# book's figure check fails its cell (QUADGAIT_FIGURE_CHECKS=error).
 test: $(STAMP)
-	$(PY) -m pytest -n $(JOBS) --dist loadfile --no-loadscope-reorder -m "not course and not shipped and not wheel" --nbmake $(NOTEBOOKS) tests src/quadgait
+	QUADGAIT_FIGURE_CHECKS=error $(PY) -m pytest -n $(JOBS) --dist loadfile --no-loadscope-reorder -m "not course and not shipped and not wheel" --nbmake $(NOTEBOOKS) tests src/quadgait
 
 # Unit tests only, without the notebooks and the tests marked slow.
 test-fast: $(STAMP)

@@ -111,7 +111,7 @@ def draw_model_diagram(params=None, ax=None) -> list:
             "left legs drawn transparent",
         ]
     )
-    arts.append(ax.text(1.03, 0.98, note, fontsize=10, va="top", transform=ax.transAxes))
+    arts.append(ax.text(0.0, -0.2, note, fontsize=11, va="top", transform=ax.transAxes))  # below: narrow figures
     # the torso's downward normal, from which the leg angle is measured
     n = np.array([math.sin(s[2]), -math.cos(s[2])])
     arts += ax.plot(*np.c_[shoulder, shoulder + 0.45 * n], color="0.5", ls=":", lw=1)

@@ -19,7 +19,8 @@ The book's figure conventions, the same in every figure:
 Every branch diagram goes through :func:`plot_family`. :func:`use_style`
 sets the book's matplotlib style. The drawings of the quadruped itself and
 the animations are in :mod:`quadgait.figures.drawing` and re-exported here; the
-figures of body maps are in :mod:`quadgait.figures.mapplots`. Only these three
+figures of body maps are in :mod:`quadgait.figures.mapplots`; every figure a cell shows passes the
+check of :mod:`quadgait.figures.display`. Only these four
 modules import matplotlib.
 """
 
@@ -69,8 +70,11 @@ def family_linestyle(label: str):
     return SUSPENSION_DASHES[label[-1]]
 
 
+#: The book's matplotlib style. A figure is drawn for the text column on a phone, where it is shown 352 px
+#: wide (:data:`quadgait.figures.display.PHONE_COLUMN_PX`): 4.6 in wide with text of at least 11 pt, it shows its
+#: smallest text at 11 px or more there, and at its own size (about 17 px) in a laptop's wider column.
 STYLE = {
-    "figure.figsize": (6.4, 3.6),
+    "figure.figsize": (4.6, 3.2),
     "figure.dpi": 110,
     "savefig.dpi": 150,
     "font.size": 12,
@@ -89,8 +93,16 @@ STYLE = {
 
 
 def use_style():
-    """Apply the book's matplotlib style (fonts readable at the page width, light grid)."""
+    """Apply the book's matplotlib style (fonts readable at the page width, light grid).
+
+    Under IPython it also puts in the book's figure check
+    (:func:`quadgait.figures.display.install`): every figure a cell shows
+    goes through it.
+    """
     mpl.rcParams.update(STYLE)
+    from . import display  # start-up: the display hook, only where figures are shown
+
+    display.install()
 
 
 def family_legend(labels=FAMILIES, ax=None, stability=True, **kw):
@@ -449,10 +461,10 @@ def gait_sheet(z, params=None, axs=None, spacing=2.3) -> list:
     The keyframes are the apex and every touchdown and lift-off in order
     (:func:`keyframes`), ``spacing`` apart; the footfall diagram is
     :func:`plot_footfalls`. ``axs`` is a pair of Axes (default: a new
-    figure, 9 x 4.6 inches). Returns the artists.
+    figure, 4.6 x 3.6 inches, as wide as the book's other figures). Returns the artists.
     """
     if axs is None:
-        fig, axs = plt.subplots(2, 1, figsize=(9, 4.6), gridspec_kw={"height_ratios": [2.2, 1]})
+        fig, axs = plt.subplots(2, 1, figsize=(4.6, 3.6), gridspec_kw={"height_ratios": [2.2, 1]})
     tr = simulate(z, params)
     arts = keyframes(tr, params, ax=axs[0], spacing=spacing)
     axs[0].set_xlabel("keyframes: apex, then every touchdown and lift-off in order")
