@@ -16,7 +16,16 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "book" / "_ext"))
 from headless import CHROMIUM, browser, stay_offline, wait_for_math  # noqa: E402  (the book's own tooling)
 
-__all__ = ["CHROMIUM", "CHECKS", "browser", "explorer_problems", "inspect", "open_page", "wait_for_math"]
+__all__ = [
+    "CHROMIUM",
+    "CHECKS",
+    "browser",
+    "explorer_problems",
+    "inspect",
+    "open_page",
+    "phone_figure_problems",
+    "wait_for_math",
+]
 WIDE, NARROW = 1280, 400  # the widths of a laptop window and a phone
 
 #: Every kind of problem :func:`inspect` reports, and what it means.
@@ -148,6 +157,66 @@ def inspect(b, path, width) -> dict:
     finally:
         page.context.close()
     return problems
+
+
+_JS_PHONE_FIGURES = """async () => {
+  const article = document.querySelector('article.bd-article') || document.body;
+  const found = [];
+  const boxes = 'div.cell_output, div.cell_output div.output, figure, .animation, div.cell_output > div';
+  for (const el of article.querySelectorAll(boxes)) {
+    if (el.getClientRects().length && el.scrollWidth > el.clientWidth + 1) {
+      const what = `${el.tagName.toLowerCase()}.${[...el.classList].join('.')}`;
+      found.push(`${what} scrolls sideways: ${el.scrollWidth} px of content in ${el.clientWidth} px`);
+    }
+  }
+  const doc = document.documentElement;
+  if (doc.scrollWidth > doc.clientWidth + 1) found.push(`the page scrolls sideways: ${doc.scrollWidth} px wide`);
+  const imgs = [...article.querySelectorAll('div.cell_output img, figure img')].filter(i => /\\.png$/i.test(i.src));
+  imgs.forEach(i => { i.loading = 'eager'; });
+  await Promise.all(imgs.map(i => i.decode().catch(() => null)));
+  const shown = imgs.filter(i => i.getClientRects().length && !i.closest('.qg-print-only'))
+    .map(i => ({src: i.src, width: i.getBoundingClientRect().width, natural: i.naturalWidth}));
+  return {found, shown};
+}"""
+
+
+def phone_figure_problems(b, path, width=NARROW) -> list:
+    """What a phone shows badly of the figures on the page at ``path`` (a window ``width`` px wide).
+
+    An output box, figure or animation that scrolls sideways, a page wider
+    than the window, and every PNG of a cell whose smallest text, shown at
+    its width on the page, is below
+    :data:`quadgait.figures.display.MIN_TEXT_PX`: the text size comes from
+    the PNG's own record of its smallest font and dpi, written by the
+    book's figure check (an image without that record is a problem too).
+    """
+    from urllib.parse import unquote, urlparse
+
+    from quadgait.figures import display  # start-up: only the figure checks need it
+
+    page, problems = open_page(b, Path(path).resolve().as_uri(), width)
+    try:
+        seen = page.evaluate(_JS_PHONE_FIGURES)
+    finally:
+        page.context.close()
+    found = list(seen["found"])
+    for img in seen["shown"]:
+        name = Path(unquote(urlparse(img["src"]).path))
+        if not name.exists() or not img["natural"]:
+            found.append(f"{name.name}: not loaded")
+            continue
+        meta = display.png_metadata(name.read_bytes())
+        if display.META_MIN_TEXT not in meta or display.META_DPI not in meta:
+            found.append(f"{name.name}: no record of its text size (not drawn through quadgait.figures.display)")
+            continue
+        pt, dpi = float(meta[display.META_MIN_TEXT]), float(meta[display.META_DPI])
+        px = pt / 72 * dpi * img["width"] / img["natural"]
+        if px < display.MIN_TEXT_PX:
+            found.append(
+                f"{name.name}: smallest text {pt:g} pt shows at {px:.1f} px ({img['natural']} px wide PNG shown "
+                f"{img['width']:.0f} px wide)"
+            )
+    return found
 
 
 def explorer_problems(b, path, width=WIDE) -> list:

@@ -135,6 +135,80 @@ def test_each_browser_check_fails_on_its_defect(tmp_path):
     assert len(wide["alt_text"]) == 1 and wide["alt_text"][0].endswith(png.name[-20:])  # a file name is no alt text
 
 
+def _book_pages(html_dir):
+    """The pages of a built book that a reader opens (not the theme's templates, not the forwarding index)."""
+    return [
+        p
+        for p in sorted(html_dir.rglob("*.html"))
+        if p.relative_to(html_dir).parts[0] != "_static"
+        and 'http-equiv="refresh"' not in p.read_text(errors="replace").lower()
+    ]
+
+
+@needs_browser
+def test_every_figure_fits_a_phone_and_its_text_is_readable_there():
+    # at 400 px: no output box, figure or animation scrolls sideways, the page does not either, and every cell's
+    # PNG shows its smallest text at 11 px or more at the width the page gives it (browser.phone_figure_problems)
+    _need_book()
+    found = []
+    with browser.browser() as b:
+        for page in _book_pages(HTML):
+            found += [f"{page.relative_to(HTML)}: {p}" for p in browser.phone_figure_problems(b, page)]
+    assert not found, f"{len(found)} figure problems on a phone, e.g.\n" + "\n".join(found[:12])
+
+
+PHONE_PAGE = """<!DOCTYPE html><html><head><meta charset="utf-8"></head>
+<body style="margin: 0"><article class="bd-article">
+<div class="cell_output" style="overflow-x: auto"><img src="{wide}" style="max-width: none" alt="a wide figure"></div>
+<div class="cell_output"><img src="{small}" style="max-width: 100%" alt="a figure with small text"></div>
+<div class="cell_output"><img src="{good}" style="max-width: 100%" alt="a figure drawn for the column"></div>
+<div class="cell_output"><img src="{bare}" style="max-width: 100%" alt="a figure not drawn through the check"></div>
+</article></body></html>"""
+
+
+@needs_browser
+def test_the_phone_check_sees_a_scroll_box_small_text_and_an_unchecked_figure(tmp_path):
+    # a page with each defect the phone check guards against, and one figure without a defect
+    _need_book()
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from quadgait.figures import display
+
+    def png(name, width, fontsize, meta=True):
+        fig, ax = plt.subplots(figsize=(width, 3), dpi=110)
+        ax.plot([0, 1], [0, 1])
+        ax.tick_params(labelsize=fontsize)
+        ax.set_xlabel("time [s]", fontsize=fontsize)
+        ax.set_ylabel("height [m]", fontsize=fontsize)
+        path = tmp_path / "_images" / name
+        path.parent.mkdir(exist_ok=True)
+        keys = {display.META_MIN_TEXT: f"{fontsize:g}", display.META_DPI: "110"} if meta else {}
+        fig.savefig(path, dpi=110, bbox_inches="tight", metadata=keys)
+        plt.close(fig)
+        return path.as_uri()
+
+    page = tmp_path / "page.html"
+    page.write_text(
+        PHONE_PAGE.format(
+            wide=png("wide.png", 6.0, 12),
+            small=png("small.png", 9.0, 11),
+            good=png("good.png", 4.6, 11),
+            bare=png("bare.png", 4.6, 11, meta=False),
+        )
+    )
+    with browser.browser() as b:
+        found = browser.phone_figure_problems(b, page)
+    assert any(p.startswith("div.cell_output scrolls sideways") for p in found), found
+    assert any(p.startswith("the page scrolls sideways") for p in found) is False  # the box scrolls, not the page
+    assert any(p.startswith("small.png: smallest text 11 pt shows at") for p in found), found
+    assert any(p.startswith("bare.png: no record") for p in found), found
+    assert not any(p.startswith(("good.png", "wide.png")) for p in found), found  # wide.png: shown at full size
+    assert len(found) == 3, found
+
+
 @needs_browser
 def test_the_interactive_atlas_answers_a_hover_and_a_click(edition):
     chapter = edition / "notebooks" / "09_atlas.html"

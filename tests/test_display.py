@@ -131,3 +131,20 @@ def test_the_books_style_passes_the_check(error_mode):
         ax.set_title("a title")
         display.figure_png(fig)
         plt.close(fig)
+
+
+def test_in_error_mode_a_cell_that_shows_a_bad_figure_fails(error_mode):
+    # IPython prints what a formatter raises and goes on: the check marks the cell's result as failed instead
+    shell = InteractiveShell.instance()
+    try:
+        display.install(shell)
+        bad = shell.run_cell(
+            "import matplotlib.pyplot as plt\nfig, ax = plt.subplots(figsize=(9, 3))\nax.tick_params(labelsize=9)\n"
+            "from IPython.display import display as show\nshow(fig)"
+        )
+        assert not bad.success and isinstance(bad.error_in_exec, display.FigureProblem)
+        good = shell.run_cell("fig, ax = plt.subplots(figsize=(4.6, 3))\nshow(fig)")
+        assert good.success  # the next cell starts clean
+    finally:
+        plt.close("all")
+        InteractiveShell.clear_instance()

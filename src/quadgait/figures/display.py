@@ -13,9 +13,11 @@ figure's dpi) and first checks the figure (:func:`figure_problems`):
   must find no label or legend over the data.
 
 With the environment variable ``QUADGAIT_FIGURE_CHECKS=error`` (``make
-book`` and ``make test`` set it) a problem raises :class:`FigureProblem`,
-so the cell fails; otherwise it is a warning, so that a reader who runs a
-chapter with other values still gets the figure. The PNG carries the
+book`` and ``make test`` set it) a problem raises :class:`FigureProblem`
+and the cell that showed the figure fails (also when the figure is shown
+after the cell's code, as the inline backend shows figures left open);
+otherwise it is a warning, so that a reader who runs a chapter with other
+values still gets the figure. The PNG carries the
 figure's smallest font size in points and its dpi as text chunks
 (:data:`META_MIN_TEXT`, :data:`META_DPI`), so that a browser test can tell
 from the built page how large the text is shown.
@@ -23,7 +25,6 @@ from the built page how large the text is shown.
 
 from __future__ import annotations
 
-import io
 import os
 import struct
 import warnings
@@ -153,9 +154,27 @@ def figure_png(fig):
     if problems:
         message = "\n".join(problems)
         if os.environ.get(ENV, "").strip().lower() == "error":
+            _failed.append(message)  # IPython prints what a formatter raises: the cell is failed after it ran
             raise FigureProblem(message)
         warnings.warn(message, FigureWarning, stacklevel=2)
     return data
+
+
+#: The problems of the figures shown by the cell that is running, in error mode (see :func:`_fail_the_cell`).
+_failed: list = []
+
+
+def _fail_the_cell(result):
+    """After a cell ran (IPython's ``post_run_cell``): a figure it showed had problems, so the cell failed.
+
+    IPython catches what a display formatter raises and only prints it, and
+    the inline backend shows the figures a cell leaves open only after the
+    cell's code (``post_execute``); neither fails the cell. Setting the
+    result's ``error_in_exec`` does: the kernel replies with an error.
+    """
+    if _failed and result is not None and result.error_in_exec is None and result.error_before_exec is None:
+        result.error_in_exec = FigureProblem("\n".join(_failed))
+    _failed.clear()
 
 
 def png_metadata(data: bytes) -> dict:
@@ -189,6 +208,8 @@ def install(shell=None) -> bool:
         # the inline backend registers its own formatter when it is first loaded: load it before ours goes in
         import matplotlib_inline.backend_inline  # noqa: F401
     shell.display_formatter.formatters["image/png"].for_type(Figure, figure_png)
+    if _fail_the_cell not in shell.events.callbacks["post_run_cell"]:
+        shell.events.register("post_run_cell", _fail_the_cell)
     return True
 
 
