@@ -29,6 +29,7 @@ import os
 import struct
 import warnings
 
+import matplotlib
 from matplotlib.axis import Axis
 from matplotlib.figure import Figure
 from matplotlib.text import Text
@@ -202,10 +203,8 @@ def install(shell=None) -> bool:
         shell = get_ipython()
     if shell is None:
         return False
-    import matplotlib
-
     if "inline" in str(matplotlib.get_backend(auto_select=False)):
-        # the inline backend registers its own formatter when it is first loaded: load it before ours goes in
+        # start-up: the inline backend puts in its own formatter when it is loaded, so it is loaded before ours
         import matplotlib_inline.backend_inline  # noqa: F401
     shell.display_formatter.formatters["image/png"].for_type(Figure, figure_png)
     if _fail_the_cell not in shell.events.callbacks["post_run_cell"]:
