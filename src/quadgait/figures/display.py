@@ -2,14 +2,14 @@
 
 :func:`install` (which :func:`quadgait.figures.plotting.use_style` calls under
 IPython) registers :func:`figure_png` as IPython's ``image/png`` formatter
-for :class:`matplotlib.figure.Figure`, in place of the inline backend's. It
+for ``matplotlib.figure.Figure``, in place of the inline backend's. It
 draws the PNG as the inline backend does (``bbox_inches="tight"`` at the
 figure's dpi) and first checks the figure (:func:`figure_problems`):
 
 - its smallest text, shown at the width of the book's text column on a
   phone (:data:`PHONE_COLUMN_PX`), must be at least :data:`MIN_TEXT_PX`
   CSS pixels;
-- :func:`quadgait.figures.layout.collisions` (where that module exists)
+- ``quadgait.figures.layout.collisions`` (where that module exists)
   must find no label or legend over the data.
 
 With the environment variable ``QUADGAIT_FIGURE_CHECKS=error`` (``make
@@ -42,8 +42,10 @@ PHONE_COLUMN_PX = 352
 MIN_TEXT_PX = 11.0
 #: Environment variable that turns the figure checks' warnings into errors (value ``error``).
 ENV = "QUADGAIT_FIGURE_CHECKS"
-#: PNG text keys: the figure's smallest font size [pt] and the dpi its PNG was drawn at.
-META_MIN_TEXT, META_DPI = "quadgait:min-text-pt", "quadgait:dpi"
+#: The key of the PNG text chunk that holds the figure's smallest font size in points.
+META_MIN_TEXT = "quadgait:min-text-pt"
+#: The key of the PNG text chunk that holds the dpi the PNG was drawn at.
+META_DPI = "quadgait:dpi"
 
 
 class FigureProblem(ValueError):
@@ -161,7 +163,7 @@ def figure_png(fig):
     return data
 
 
-#: The problems of the figures shown by the cell that is running, in error mode (see :func:`_fail_the_cell`).
+#: The problems of the figures shown by the cell that is running, in error mode (see ``_fail_the_cell``).
 _failed: list = []
 
 
