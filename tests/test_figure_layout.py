@@ -53,6 +53,7 @@ def test_two_labels_on_each_other_and_a_legend_on_markers_are_found():
 def test_a_leader_line_across_a_curve_is_found_but_not_at_its_own_point():
     fig, ax = plt.subplots()
     ax.plot([0, 1], [0.5, 0.5])
+    ax.set_ylim(0, 1)
     ax.annotate("", xy=(0.5, 0.5), xytext=(0.5, 0.9), arrowprops=dict(arrowstyle="-"))
     assert layout.collisions(fig) == []  # it ends on the curve: allowed
     ax.annotate("", xy=(0.5, 0.1), xytext=(0.5, 0.9), arrowprops=dict(arrowstyle="-"))
@@ -64,6 +65,13 @@ def test_an_inset_over_data_is_found():
     ax.plot([0, 1], [0, 1])
     ax.inset_axes([0.3, 0.3, 0.4, 0.4]).plot([0, 1], [1, 0])
     assert any(p.startswith("inset at") and "covers Line2D" in p for p in layout.collisions(fig))
+
+
+def test_a_family_inside_a_bundle_is_reported_not_hidden(atlas):
+    """In the whole atlas's period plane GE lies inside the others: its name has no clear spot, and that is said."""
+    fig = _branches(atlas, y="T")
+    found = layout.collisions(fig)
+    assert found and all(p.startswith("label 'GE'") for p in found)
 
 
 def test_placement_moves_a_label_off_the_data():
@@ -92,6 +100,15 @@ HALF_BOUNDS = ["BG", "BE", "HG", "HE", "FG", "FE"]
 def _branches(atlas, **kw):
     fig, ax = plt.subplots()
     qp.plot_branches(atlas, ax, **kw)
+    return fig
+
+
+def _period(atlas):
+    """The stride period over the speeds where the families meet (chapter 9): named on their curves there."""
+    fig, ax = plt.subplots(figsize=(5.2, 4.6))
+    qp.plot_branches(atlas, ax, y="T", legend=False)
+    ax.set_xlim(2.8, 6.6)
+    ax.set_ylim(1.305, 1.43)
     return fig
 
 
@@ -175,8 +192,8 @@ FIGURES = {
     "plot_branches": lambda a: _branches(a),
     "plot_branches, half-bounds": lambda a: _branches(a, families=HALF_BOUNDS),
     "plot_branches, gallops": lambda a: _branches(a, families=["FG", "HE", "GG", "GE"]),
-    "plot_branches, period": lambda a: _branches(a, y="T"),
-    "plot_branches, period-height": lambda a: _branches(a, x="T", y="y", junctions=False),
+    "plot_branches, period": _period,
+    "plot_branches, period-height": lambda a: _branches(a, x="T", y="y", junctions=False, labels=False),
     "plot_branches, no labels": lambda a: _branches(a, labels=False),
     "zoom_inset": _zoom,
     "plot_family, label_family, family_legend, suspension_legend": _family_and_legends,

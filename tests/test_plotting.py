@@ -78,12 +78,16 @@ def test_stance_feet_are_on_the_ground_and_the_feet_agree(traj):
 def test_gait_sheet(atlas):
     arts = qp.gait_sheet(atlas.point("BG", dx=6.0))
     fig = plt.gcf()
-    top, bottom = fig.axes
-    assert arts and top.get_xlabel().startswith("keyframes") and bottom.get_xlabel().startswith("time in the stride")
-    # a bounding stride: the apex and four event times (each pair lands and lifts together): 5 drawings
-    torsos = [ln for ln in top.get_lines() if ln.get_linewidth() == 5]
-    assert len(torsos) == 5
+    *rows, bottom = fig.axes
+    assert arts and rows[0].get_title().startswith("keyframes") and bottom.get_xlabel().startswith("time in the stride")
+    # a bounding stride: the apex and four event times (each pair lands and lifts together): 5 drawings, 3 to a row
+    torsos = [[ln for ln in ax.get_lines() if ln.get_linewidth() == 5] for ax in rows]
+    assert [len(t) for t in torsos] == [3, 2]
     assert [t.get_text() for t in bottom.get_yticklabels()] == ["RF", "LF", "RH", "LH"]
+    plt.close(fig)
+    fig, axs = plt.subplots(2, 1)  # given a pair of axes: all in the first
+    qp.gait_sheet(atlas.point("BG", dx=6.0), axs=axs)
+    assert len([ln for ln in axs[0].get_lines() if ln.get_linewidth() == 5]) == 5
     plt.close(fig)
 
 

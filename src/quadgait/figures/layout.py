@@ -240,8 +240,13 @@ def _leader_paths(fig, renderer) -> list:
             if not isinstance(t, Annotation) or t.arrow_patch is None or not t.get_visible() or _free(t):
                 continue
             t.update_positions(renderer)
-            verts = t.arrow_patch.get_path().vertices
-            verts = t.arrow_patch.get_transform().transform(verts) if len(verts) else verts
+            path = t.arrow_patch.get_transform().transform_path(t.arrow_patch.get_path())
+            pieces = [
+                seg(np.linspace(0.0, 1.0, 24)) for seg, _ in path.iter_bezier()
+            ]  # the curve, not its control points
+            if not pieces:
+                continue
+            verts = np.vstack(pieces)
             end = np.asarray(ax.transData.transform(t.xy) if t.xycoords == "data" else verts[-1], float)
             d = np.linalg.norm(verts - end, axis=1)
             keep = verts[d > LEADER_END_PX]

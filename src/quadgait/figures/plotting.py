@@ -326,6 +326,12 @@ def plot_branches(
     the curves, it lists the families), in a corner where it covers no data
     or else below the axes.
 
+    A name that finds no clear spot beside any point of its curve (a family
+    inside a bundle of others, in a view of the whole atlas) stays beside
+    its first point, and :func:`quadgait.figures.layout.collisions` reports
+    it: zoom on the bundle (``ax.set_xlim``), or name the families in the
+    legend (``labels=False``).
+
     Returns
     -------
     list of matplotlib artists
@@ -613,21 +619,41 @@ def keyframes_beside(atlas, label, box, ax=None, z=None, x="dx", y="dphi", param
     return arts
 
 
-def gait_sheet(z, params=None, axs=None, spacing=2.3) -> list:
+def gait_sheet(z, params=None, axs=None, spacing=2.3, per_row=3) -> list:
     """One gait on a page: keyframes of its stride above its footfall diagram.
 
     The keyframes are the apex and every touchdown and lift-off in order
     (:func:`keyframes`), ``spacing`` apart; the footfall diagram is
-    :func:`plot_footfalls`. ``axs`` is a pair of Axes (default: a new
-    figure, 4.6 x 3.6 inches, as wide as the book's other figures). Returns the artists.
+    :func:`plot_footfalls`. By default a new figure as wide as the book's
+    others (4.6 in) holds the keyframes in rows of ``per_row``, read left to
+    right and top to bottom, so that a gallop's nine drawings stay large on
+    a phone; ``axs``, a pair of Axes, puts them all in ``axs[0]`` instead.
+    Returns the artists.
     """
-    if axs is None:
-        fig, axs = plt.subplots(2, 1, figsize=(4.6, 3.6), gridspec_kw={"height_ratios": [2.2, 1]})
     tr = simulate(z, params)
-    arts = keyframes(tr, params, ax=axs[0], spacing=spacing)
-    axs[0].set_xlabel("keyframes: apex, then every touchdown and lift-off in order")
-    arts += plot_footfalls(tr, ax=axs[1])
-    axs[0].figure.tight_layout()
+    if axs is not None:
+        arts = keyframes(tr, params, ax=axs[0], spacing=spacing)
+        axs[0].set_xlabel("keyframes: apex, then every touchdown and lift-off in order")
+        arts += plot_footfalls(tr, ax=axs[1])
+        axs[0].figure.tight_layout()
+        return arts
+    times = np.unique(np.r_[0.0, np.sort(tr.event_times)])
+    rows = [times[k : k + per_row] for k in range(0, len(times), per_row)]
+    fig, axs = plt.subplots(
+        len(rows) + 1,
+        1,
+        figsize=(4.6, 1.05 * len(rows) + 1.9),
+        gridspec_kw={"height_ratios": [1.0] * len(rows) + [1.5]},
+    )
+    arts = []
+    for ax, row in zip(axs[:-1], rows, strict=True):
+        arts += keyframes(tr, params, ax=ax, times=row, spacing=spacing)
+        ax.set_xlim(-1.6, (per_row - 1) * spacing + 1.6)
+        ax.set_ylim(-0.3, 1.5)
+        ax.set_axis_off()
+    axs[0].set_title("keyframes: the apex, then each touchdown and lift-off", fontsize=mpl.rcParams["font.size"])
+    arts += plot_footfalls(tr, ax=axs[-1])
+    fig.tight_layout(h_pad=0.2)
     return arts
 
 
