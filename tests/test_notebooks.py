@@ -89,3 +89,39 @@ def test_the_python_versions_allowed_are_the_ones_tested():
     allowed = [f"3.{minor}" for minor in range(100) if f"3.{minor}" in spec]
     assert allowed == [pinned.removeprefix("python=")], (str(spec), pinned)
     assert f"{sys.version_info.major}.{sys.version_info.minor}" in allowed
+
+
+def _captions():
+    """``(chapter, figure name, caption)`` of every figure caption of the chapters (MyST-NB cell metadata)."""
+    out = []
+    for path in NOTEBOOKS:
+        for cell in json.loads(path.read_text())["cells"]:
+            fig = cell.get("metadata", {}).get("mystnb", {}).get("figure", {})
+            if fig.get("caption"):
+                out.append((path.name, fig.get("name", "?"), fig["caption"]))
+    return out
+
+
+def _clauses(text):
+    """A caption's clauses (split at sentence ends, semicolons and colons), as lower-case word tuples."""
+    import re
+
+    parts = re.split(r"[.;:](?:\s|$)", text)
+    return [tuple(re.findall(r"[a-z0-9]+", p.lower())) for p in parts]
+
+
+def test_no_caption_repeats_another():
+    """One explanation per convention: a clause of more than eight words appears in one caption only (a pointer to
+    the figure that explains, "as in {numref}`...`", is not a repetition).
+
+    The gait sheets' captions once each repeated the whole explanation of how a sheet is drawn (issue 29)."""
+    seen, repeated = {}, []
+    for chapter, name, caption in _captions():
+        for clause in _clauses(caption):
+            pointer = any(clause[i : i + 3] == ("as", "in", "numref") for i in range(len(clause)))
+            if len(clause) <= 8 or pointer:
+                continue
+            if clause in seen and seen[clause] != name:
+                repeated.append(f"{chapter} {name} repeats {seen[clause]}: {' '.join(clause)}")
+            seen.setdefault(clause, name)
+    assert len(_captions()) > 40 and repeated == []
