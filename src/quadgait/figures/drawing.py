@@ -134,7 +134,7 @@ def draw_model_diagram(params=None, ax=None) -> list:
     arts += ax.plot(*np.c_[shoulder, shoulder + 0.45 * n], color="0.5", ls=":", lw=1)
     ax.set_aspect("equal")
     ax.set_xlim(-1.3, 1.3)
-    ax.set_ylim(-0.25, 1.45)
+    ax.set_ylim(-0.45, 1.45)
     ax.set_xlabel(r"$x$ [$l_0$]")
     ax.set_ylabel(r"$y$ [$l_0$]")
     return arts

@@ -332,35 +332,47 @@ class _Placer(Artist):
         for leg in self.legends:
             self._place_legend(leg, placed, renderer)
 
-    def _clear(self, box, placed, renderer, ignore=()) -> bool:
-        fig = self.ax.figure
-        if any(box.padded(PAD_PX).overlaps(p) for p in placed):
-            return False
-        if not fig.bbox.contains(box.x0, box.y0) or not fig.bbox.contains(box.x1, box.y1):
-            return False
-        axes_box = self.ax.bbox
-        if not (axes_box.contains(box.x0, box.y0) and axes_box.contains(box.x1, box.y1)):
-            return False
-        if any(box.overlaps(child.get_window_extent(renderer)) for child in getattr(self.ax, "child_axes", [])):
-            return False
-        return not [d for d in _covers(box, fig, renderer) if d not in ignore]
+    def _clear(self, box, placed, renderer) -> bool:
+        return self._cost(box, placed, renderer) == (0, 0, 0)
+
+    def _cost(self, box, placed, renderer, stop=True) -> tuple:
+        """``(words, out, data)``: how many placed words ``box`` overlaps, whether it leaves the axes (or
+        covers an inset), how many data artists it covers; with ``stop``, the first nonzero count ends it."""
+        words = sum(box.padded(PAD_PX).overlaps(p) for p in placed)
+        if stop and words:
+            return (words, 0, 0)
+        a = self.ax.bbox
+        out = not (a.contains(box.x0, box.y0) and a.contains(box.x1, box.y1))
+        out = out or any(box.overlaps(c.get_window_extent(renderer)) for c in getattr(self.ax, "child_axes", []))
+        if stop and out:
+            return (words, 1, 0)
+        return (words, int(out), len(_covers(box, self.ax.figure, renderer)))
 
     def _place_text(self, text, candidates, placed, renderer):
         inside = [c for c in candidates if self.ax.bbox.contains(*self.ax.transData.transform(c[0]))]
         text.set_visible(bool(inside))  # a label of a point out of view is not shown (a zoomed inset)
         if not inside:
             return
-        candidates = inside
-        for xy, offset, ha, va in candidates:
-            text.xy = xy
-            text.set_position(offset)
-            text.set_ha(ha)
-            text.set_va(va)
+        best, best_cost = inside[0], None
+        for cand in inside:
+            self._put(text, cand)
             box = _text_box(text, renderer)
-            if box is None or self._clear(box, placed, renderer):
+            if box is None:
                 return
-        xy, offset, ha, va = candidates[0]  # nothing clear: the first choice, which collisions() will report
-        text.xy, _ = xy, text.set_position(offset)
+            cost = self._cost(box, placed, renderer, stop=best_cost is not None)
+            if cost == (0, 0, 0):
+                return
+            if best_cost is None or cost < best_cost:  # a lower bound: the whole count decides
+                full = self._cost(box, placed, renderer, stop=False)
+                if best_cost is None or full < best_cost:
+                    best, best_cost = cand, full
+        self._put(text, best)  # nothing clear: the spot that overlaps the fewest words, then data (collisions() says)
+
+    @staticmethod
+    def _put(text, candidate):
+        xy, offset, ha, va = candidate
+        text.xy = xy
+        text.set_position(offset)
         text.set_ha(ha)
         text.set_va(va)
 
