@@ -259,7 +259,7 @@ def collisions(fig) -> list[str]:
     """Every place where ``fig``'s words overlap each other or cover data, one line each (empty: none).
 
     The figure is drawn first (its layout as it will be saved). Checked:
-    each pair of word boxes (:func:`_labels`: texts, legends, titles, axis
+    each pair of word boxes (texts, legends, titles, axis
     and tick labels); each label, legend and inset against every data
     artist of every axes (lines with their markers, bars and patches,
     scatters; clipped to their axes); each leader line against the data

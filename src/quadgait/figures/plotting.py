@@ -460,14 +460,18 @@ def _clear_box(ax, w, h, step=0.02):
 
 
 def junction_places(atlas, ix, iy, drawn) -> list:
-    """Each junction of a ``drawn`` family (with a drawn family or not), once per place: ``[(name, x, y), ...]``.
+    """Each junction of a ``drawn`` family, once per place: ``[(name, x, y), ...]``.
 
-    ``x`` and ``y`` are the junction's ``Z`` entries ``ix`` and ``iy``.
+    A named junction (A to G) is listed when either of its families is
+    drawn, an unnamed one (where P2 leaves pronking, at zero speed) only
+    when both are. ``x`` and ``y`` are the junction's ``Z`` entries ``ix``
+    and ``iy``.
     """
     out, seen = [], set()
     for j in atlas.junctions:
         key = (j.name, round(j.z[ix], 6), round(j.z[iy], 6))
-        if {j.parent, j.child} & set(drawn) and key not in seen:
+        shown = {j.parent, j.child} & set(drawn) if j.name else {j.parent, j.child} <= set(drawn)
+        if shown and key not in seen:
             seen.add(key)
             out.append((j.name, j.z[ix], j.z[iy]))
     return out
