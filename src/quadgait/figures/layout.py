@@ -323,6 +323,21 @@ class _Placer(Artist):
         self.set_in_layout(False)
 
     def draw(self, renderer):
+        # the same layout as at the last draw (the check, then the PNG, which may shift the whole figure but not
+        # resize it): the spots found then still hold
+        key = (
+            round(self.ax.bbox.width, 3),
+            round(self.ax.bbox.height, 3),
+            tuple(self.ax.get_xlim()),
+            tuple(self.ax.get_ylim()),
+            self.figure.dpi,
+            len(self.texts),
+            len(self.legends),
+            sum(len(ax.lines) + len(ax.collections) + len(ax.patches) for ax in _all_axes(self.figure)),
+        )
+        if key == getattr(self, "_key", None):
+            return
+        self._key = key
         placed = []
         for text, candidates in self.texts:
             self._place_text(text, candidates, placed, renderer)
